@@ -1,0 +1,156 @@
+"""The chained group: the Lie group law (A.16) on R^n, exact flows and the endpoint map.
+
+The (2,n) chained system (6) is ``x1' = v, x2' = w, xk' = x_{k-1} v (k >= 3)``.  Its vector
+fields are left-invariant for the group law (A.16)
+
+    x . y = exp(A y1) x + y,   A = sum_{i>=2} E_{i+1,i},
+
+so the flow of a held control from ``x`` is ``x . e^{Y}(0)``, and the endpoint map (10)/(A.17)
+of a control sequence is a product of exponentials.
+
+Every function here is generic over the number type: it needs ``+``, ``-``, ``*`` and
+multiplication by a :class:`fractions.Fraction`.  Fractions give exact points, floats give
+numerics, and elements of a sympy polynomial ring (``sympy.polys.rings``) over ``QQ`` give
+the endpoint map as exact polynomials in the controls.  Indices are 0-based in code:
+``x[0]`` is the paper's ``x_1``.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from math import factorial
+from typing import Sequence
+
+__all__ = [
+    "identity",
+    "group_product",
+    "group_inverse",
+    "exp_shift",
+    "exp_point",
+    "flow",
+    "endpoint",
+    "trajectory",
+]
+
+
+def _inv_fact(m: int) -> Fraction:
+    return Fraction(1, factorial(m))
+
+
+def identity(n: int) -> list:
+    """Identity element ``0`` of the chained group on R^n.
+
+    Examples
+    --------
+    >>> identity(3)
+    [0, 0, 0]
+    """
+    return [0] * n
+
+
+def exp_shift(tau, x: Sequence) -> list:
+    """``exp(A tau) x`` for the nilpotent shift ``A`` of (A.16).
+
+    ``A`` has ones at ``(i+1, i)`` for ``i >= 2`` (1-based), so ``(exp(A tau) x)_k =
+    sum_{m=0}^{k-2} tau^m/m! x_{k-m}`` for ``k >= 2`` and ``x_1`` is left alone.
+    """
+    n = len(x)
+    out = [x[0]] if n else []
+    powers = [1]
+    for m in range(1, n):
+        powers.append(powers[-1] * tau)
+    for k in range(1, n):  # 0-based k is the paper's k+1 >= 2
+        acc = x[k]
+        for m in range(1, k):  # x_{k-m} must have paper index >= 2, i.e. 0-based >= 1
+            acc = acc + powers[m] * _inv_fact(m) * x[k - m]
+        out.append(acc)
+    return out
+
+
+def group_product(x: Sequence, y: Sequence) -> list:
+    """Group law (A.16): ``x . y = exp(A y_1) x + y``.
+
+    Examples
+    --------
+    >>> from fractions import Fraction as Q
+    >>> group_product([1, 2, 3], [Q(1, 2), 0, 0])
+    [Fraction(3, 2), 2, Fraction(4, 1)]
+    """
+    if len(x) != len(y):
+        raise ValueError(f"group elements of different dimensions {len(x)} and {len(y)}")
+    shifted = exp_shift(y[0], x)
+    return [a + b for a, b in zip(shifted, y)]
+
+
+def group_inverse(x: Sequence) -> list:
+    """Inverse for (A.16): ``x^{-1} = -exp(-A x_1) x``.
+
+    Examples
+    --------
+    >>> x = [1, 2, 3, 4]
+    >>> [int(c) for c in group_product(x, group_inverse(x))]
+    [0, 0, 0, 0]
+    """
+    return [-c for c in exp_shift(-x[0], x)]
+
+
+def exp_point(v, w, n: int, Te=1) -> list:
+    """``e^{Te (X1 v + X2 w)}(0)``: the exact flow from the identity, eq. (A.18).
+
+    ``(v T, w T, v w T^2/2!, ..., v^{n-2} w T^{n-1}/(n-1)!)``.
+
+    Examples
+    --------
+    >>> exp_point(2, 3, 5)
+    [2, 3, Fraction(3, 1), Fraction(2, 1), Fraction(1, 1)]
+    """
+    if n < 2:
+        raise ValueError(f"a (2,n) chained system needs n >= 2, got n = {n}")
+    out = [v * Te, w * Te]
+    vt = v * Te
+    term = w * Te
+    for k in range(2, n):  # paper index k+1 >= 3: v^{k-1} w T^k / k!
+        term = term * vt
+        out.append(term * _inv_fact(k))
+    return out
+
+
+def flow(x: Sequence, v, w, Te=1) -> list:
+    """State after holding ``(v, w)`` for ``Te`` from ``x`` (left invariance: ``x . e^Y(0)``)."""
+    return group_product(x, exp_point(v, w, len(x), Te))
+
+
+def trajectory(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | None = None, Te=1) -> list:
+    """States at the sampling instants ``[x(0), x(Te), ..., x(Nc Te)]`` of a held-control sequence.
+
+    Parameters
+    ----------
+    vs, ws : sequences of equal length Nc
+        The controls ``v_1..v_Nc`` and ``w_1..w_Nc``.
+    x0 : sequence, optional
+        Initial state (default: the identity ``0``); its length is ``n``.
+    n : int, optional
+        Dimension when ``x0`` is not given.
+    """
+    if len(vs) != len(ws):
+        raise ValueError(f"{len(vs)} values of v but {len(ws)} of w")
+    if x0 is None:
+        if n is None:
+            raise ValueError("give x0 or n")
+        x0 = identity(n)
+    states = [list(x0)]
+    for v, w in zip(vs, ws):
+        states.append(flow(states[-1], v, w, Te))
+    return states
+
+
+def endpoint(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | None = None, Te=1) -> list:
+    """Endpoint map ``s`` of (10)/(A.17): ``x0 . e^{Y_1}(0) . ... . e^{Y_Nc}(0)``.
+
+    Examples
+    --------
+    Move along x2, then along x1: the second move turns x2 into x3.
+
+    >>> [int(c) for c in endpoint([0, 1], [1, 0], n=3)]
+    [1, 1, 1]
+    """
+    return trajectory(vs, ws, x0=x0, n=n, Te=Te)[-1]

@@ -1,0 +1,55 @@
+"""Every claim of the paper, stated as printed, each with a check that decides it.
+
+One module per part of the paper.  Importing this package registers every check in
+:data:`paper_checks.claim.REGISTRY`; :func:`run_all` runs them in paper order.
+"""
+from __future__ import annotations
+
+import importlib
+import traceback
+
+from .claim import REGISTRY, STATUSES, Claim, Context, Timer, check
+
+#: The modules holding checks, in the order of the paper.
+SECTIONS = (
+    "paper_checks.section2",
+)
+
+for _name in SECTIONS:
+    importlib.import_module(_name)
+
+__all__ = ["Claim", "Context", "STATUSES", "REGISTRY", "check", "run_check", "run_all"]
+
+
+def run_check(claim_id: str, ctx: Context) -> Claim:
+    """Run one registered check; an exception becomes an ``unresolved`` verdict with the error."""
+    func = REGISTRY[claim_id]
+    with Timer() as timer:
+        try:
+            claim = func(ctx)
+        except Exception as exc:  # a crashed check is reported, never hidden
+            claim = Claim(
+                id=claim_id,
+                ref=getattr(func, "ref", ""),
+                statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
+                reading="",
+                status="unresolved",
+                method="the check raised an exception",
+                evidence={
+                    "summary": f"error: {type(exc).__name__}: {exc}",
+                    "traceback": traceback.format_exc(limit=6),
+                },
+            )
+    claim.seconds = round(timer.seconds, 4)
+    return claim
+
+
+def run_all(ctx: Context, only: list[str] | None = None, on_start=None) -> list[Claim]:
+    """Run every registered check (or those in ``only``) and return the claims in order."""
+    ids = [cid for cid in REGISTRY if only is None or cid in only]
+    results = []
+    for index, claim_id in enumerate(ids, 1):
+        if on_start is not None:
+            on_start(index, len(ids), claim_id)
+        results.append(run_check(claim_id, ctx))
+    return results

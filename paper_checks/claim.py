@@ -1,0 +1,115 @@
+"""The claim record and the context a check runs in.
+
+A check is a function ``check(ctx) -> Claim`` registered with :func:`check`.  It states the
+paper's words, the reading it uses, and *computes* its verdict; the runner times it and turns
+an exception into an ``unresolved`` verdict that carries the error.
+"""
+from __future__ import annotations
+
+import random
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any, Callable
+
+__all__ = ["STATUSES", "Claim", "Context", "TooLarge", "check", "Timer"]
+
+#: The four verdicts, in the order the summary line lists them.
+STATUSES = ("holds", "corrected", "fails", "unresolved")
+
+
+@dataclass
+class Claim:
+    """One claim of the paper and the verdict of its check.
+
+    The field names are the keys of the ``--json`` output (a public interface).
+    """
+
+    id: str
+    """Claim id, e.g. ``"D2"`` or ``"A.22"``."""
+    ref: str
+    """Where the paper says it, e.g. ``"Definition 2, eq. (6)"``."""
+    statement: str
+    """The claim as printed (formulas in plain text or LaTeX)."""
+    reading: str
+    """The reading of the printed text that was checked (the transcription notes ambiguities)."""
+    status: str = "unresolved"
+    """One of :data:`STATUSES`."""
+    correction: str | None = None
+    """For ``corrected``: the formula that holds, checked the same way."""
+    method: str = ""
+    """How the verdict was computed (exact ring arithmetic, Schwartz-Zippel points, ...)."""
+    sizes: dict = field(default_factory=dict)
+    """The sizes covered, e.g. ``{"n": 5, "Nc": [3, 4, 5]}``; what is not covered is not claimed."""
+    evidence: dict = field(default_factory=dict)
+    """JSON-serialisable evidence; always has a one-line ``"summary"``."""
+    seconds: float = 0.0
+    """Wall time of the check."""
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"unknown status {self.status!r}; expected one of {STATUSES}")
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class Context:
+    """What a check may depend on: the size asked for, the seed, and a progress callback."""
+
+    n: int
+    """Dimension of the (2,n) chained system the run is about."""
+    seed: int = 0
+    """Seed of every random point; each claim draws from its own stream (see :meth:`rng`)."""
+    nc_max: int | None = None
+    """Largest control horizon for identities that do not depend on n (default: n)."""
+    progress: Callable[[str], None] = lambda message: None
+    """Called with a short message on long work; the CLI prints it on stderr."""
+    budget: float = 600.0
+    """Seconds a single check may plan to spend; a check whose estimate exceeds it raises
+    :class:`TooLarge` instead of starting (see :meth:`require`)."""
+
+    def require(self, estimate_seconds: float, what: str) -> None:
+        """Refuse work estimated to take longer than :attr:`budget`."""
+        if estimate_seconds > self.budget:
+            raise TooLarge(
+                f"{what}: estimated {estimate_seconds:.0f} s exceeds the budget of "
+                f"{self.budget:.0f} s (raise it with --budget, or choose a smaller size)"
+            )
+
+    def rng(self, claim_id: str) -> random.Random:
+        """A random stream that depends only on the seed and the claim id (not on run order)."""
+        return random.Random(f"{self.seed}:{claim_id}")
+
+
+class TooLarge(Exception):
+    """A computation refused because its estimated time exceeds the budget."""
+
+
+#: id -> check function, in registration order.
+REGISTRY: dict[str, Callable[[Context], Claim]] = {}
+
+
+def check(claim_id: str) -> Callable:
+    """Register ``func(ctx) -> Claim`` as the check of ``claim_id``."""
+
+    def register(func: Callable[[Context], Claim]) -> Callable[[Context], Claim]:
+        if claim_id in REGISTRY:
+            raise ValueError(f"claim {claim_id} registered twice")
+        REGISTRY[claim_id] = func
+        func.claim_id = claim_id
+        return func
+
+    return register
+
+
+class Timer:
+    """Wall-clock timer: ``with Timer() as t: ...; t.seconds``."""
+
+    def __enter__(self) -> "Timer":
+        self._start = time.perf_counter()
+        self.seconds = 0.0
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.seconds = time.perf_counter() - self._start

@@ -1,0 +1,142 @@
+"""``python -m verify``: run the paper's claims, or one of the tools (``growth``, ...).
+
+Exit status: 0 when every claim was decided (a claim that ``fails`` is a finding about the
+paper, not an error of the tool), 1 when a check errored or stayed ``unresolved`` (and, with
+``--strict``, when a claim fails), 2 on bad usage.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+
+from .errors import UsageError
+
+#: Subcommand name -> module with ``add_arguments(parser)`` and ``run(args) -> int``.
+SUBCOMMANDS = {
+    "growth": "verify.growth",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr and exit 2."""
+
+    def error(self, message: str) -> None:  # noqa: D401 - argparse API
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def positive_int(minimum: int, name: str):
+    """argparse type: an integer >= ``minimum``, with a one-line message otherwise."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{name} must be >= {minimum}, got {value}")
+        return value
+
+    return parse
+
+
+def _main_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="python -m verify",
+        description="Check every claim of Courtial-Fruchard-Allibert (ICRA 2012) for a (2,n) chained system. "
+        f"Tools: {', '.join(SUBCOMMANDS)} (python -m verify TOOL --help).",
+    )
+    parser.add_argument("--n", type=positive_int(2, "--n"), default=5, help="dimension of the (2,n) chained system (default 5)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of every random point (default 0)")
+    parser.add_argument("--nc-max", type=positive_int(1, "--nc-max"), default=None,
+                        help="largest control horizon for the identities that do not depend on n (default n)")
+    parser.add_argument("--budget", type=float, default=600.0, help="seconds one check may plan to take (default 600)")
+    parser.add_argument("--only", default=None, help="comma-separated claim ids to run")
+    parser.add_argument("--json", metavar="FILE", default=None, help="write the results as JSON (- for stdout)")
+    parser.add_argument("--strict", action="store_true", help="also exit 1 when a claim fails")
+    parser.add_argument("-v", "--verbose", action="store_true", help="print each claim's evidence summary")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    parser.add_argument("--list", action="store_true", help="list the claim ids and exit")
+    return parser
+
+
+def _run_claims(args: argparse.Namespace) -> int:
+    import paper_checks
+    from paper_checks.claim import REGISTRY, STATUSES, Context
+
+    from .report import format_sizes, table, write_json
+
+    if args.list:
+        for claim_id in REGISTRY:
+            print(claim_id)
+        return 0
+    only = None
+    if args.only:
+        only = [c.strip() for c in args.only.split(",") if c.strip()]
+        unknown = [c for c in only if c not in REGISTRY]
+        if unknown:
+            raise UsageError(f"unknown claim id(s): {', '.join(unknown)} (see --list)")
+    if args.budget <= 0:
+        raise UsageError(f"--budget must be positive, got {args.budget}")
+
+    def progress(message: str) -> None:
+        if not args.quiet:
+            print(f"  … {message}", file=sys.stderr, flush=True)
+
+    def on_start(index: int, total: int, claim_id: str) -> None:
+        if not args.quiet:
+            print(f"[{index}/{total}] {claim_id}", file=sys.stderr, flush=True)
+
+    ctx = Context(n=args.n, seed=args.seed, nc_max=args.nc_max, progress=progress, budget=args.budget)
+    start = time.perf_counter()
+    claims = paper_checks.run_all(ctx, only=only, on_start=on_start)
+    total = time.perf_counter() - start
+
+    rows = [(c.id, c.ref, c.status, c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s") for c in claims]
+    print(table(("id", "reference", "verdict", "method", "sizes", "time"), rows))
+    if args.verbose:
+        print()
+        for c in claims:
+            print(f"{c.id}: {c.evidence.get('summary', '')}")
+            if c.correction:
+                print(f"    holds instead: {c.correction}")
+    counts = {s: sum(c.status == s for c in claims) for s in STATUSES}
+    summary = ", ".join(f"{counts[s]} {s}" for s in STATUSES)
+    print(f"\n{len(claims)} claims for n = {args.n} (seed {args.seed}): {summary}; {total:.1f} s")
+    for c in claims:
+        if c.status in ("fails", "corrected", "unresolved"):
+            print(f"  {c.id} {c.status}: {c.evidence.get('summary', '')}")
+    if args.json:
+        write_json(args.json, {
+            "n": args.n,
+            "seed": args.seed,
+            "claims": [c.to_json() for c in claims],
+            "seconds": round(total, 3),
+        })
+    if counts["unresolved"]:
+        return 1
+    if args.strict and counts["fails"]:
+        return 1
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``python -m verify``; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        if argv and argv[0] in SUBCOMMANDS:
+            module = importlib.import_module(SUBCOMMANDS[argv[0]])
+            parser = _Parser(prog=f"python -m verify {argv[0]}", description=module.__doc__)
+            module.add_arguments(parser)
+            args = parser.parse_args(argv[1:])
+            return module.run(args)
+        if argv and not argv[0].startswith("-"):
+            raise UsageError(f"unknown command {argv[0]!r}; the tools are: {', '.join(SUBCOMMANDS)}")
+        return _run_claims(_main_parser().parse_args(argv))
+    except UsageError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,46 @@
+"""Plain-text tables and JSON for the command line (formatting only, no mathematics)."""
+from __future__ import annotations
+
+import json
+from typing import Iterable, Sequence
+
+
+def format_sizes(sizes: dict) -> str:
+    """``{"n": 5, "Nc": [3, 4, 5]}`` -> ``n=5 Nc=3..5``."""
+    parts = []
+    for key, value in sizes.items():
+        if isinstance(value, (list, tuple)) and value and all(isinstance(v, int) for v in value):
+            if list(value) == list(range(value[0], value[0] + len(value))) and len(value) > 2:
+                value = f"{value[0]}..{value[-1]}"
+            else:
+                value = ",".join(map(str, value))
+        parts.append(f"{key}={value}")
+    return " ".join(parts)
+
+
+def table(headers: Sequence[str], rows: Iterable[Sequence], max_width: int = 60) -> str:
+    """A left-aligned text table; cells longer than ``max_width`` are cut with an ellipsis."""
+    cells = [[str(h) for h in headers]]
+    for row in rows:
+        out = []
+        for value in row:
+            text = str(value)
+            out.append(text if len(text) <= max_width else text[: max_width - 1] + "…")
+        cells.append(out)
+    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
+    lines = []
+    for k, row in enumerate(cells):
+        lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
+        if k == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def write_json(path: str, payload: dict) -> None:
+    """Write ``payload`` as indented JSON (``-`` writes to stdout)."""
+    text = json.dumps(payload, indent=2, default=str)
+    if path == "-":
+        print(text)
+    else:
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.write(text + "\n")
