@@ -1,0 +1,95 @@
+"""Vector fields, driftless systems and the Lie bracket ``[X, Y] = DY X - DX Y``.
+
+A vector field is a ``sympy.Matrix`` column over a tuple of coordinate symbols; a driftless
+system ``z' = sum_i u_i Z_i(z)`` (eq. (3)) is a :class:`DriftlessSystem`.  The bracket is
+computed with Jacobians, not with ``sympy.diffgeom`` (its ``Commutator`` is known to miss cases).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import sympy as sp
+
+__all__ = ["DriftlessSystem", "jacobian", "bracket", "lie_derivative", "is_zero_field"]
+
+
+@dataclass(frozen=True)
+class DriftlessSystem:
+    """A driftless control system ``z' = sum_i u_i Z_i(z)``, eq. (3).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, y, th = sp.symbols("x y theta")
+    >>> uni = DriftlessSystem((x, y, th), (sp.Matrix([sp.cos(th), sp.sin(th), 0]), sp.Matrix([0, 0, 1])))
+    >>> uni.dimension, uni.inputs
+    (3, 2)
+    """
+
+    coords: tuple
+    """The coordinate symbols ``z_1, ..., z_n``."""
+    fields: tuple
+    """The control vector fields ``Z_1, ..., Z_m`` as ``n x 1`` sympy matrices."""
+    name: str = ""
+    """A label for reports."""
+
+    def __post_init__(self) -> None:
+        coords = tuple(self.coords)
+        if not coords:
+            raise ValueError("a system needs at least one coordinate")
+        if not all(isinstance(c, sp.Symbol) for c in coords):
+            raise ValueError("coordinates must be sympy Symbols")
+        if len(set(coords)) != len(coords):
+            raise ValueError(f"repeated coordinate in {coords}")
+        fields = tuple(sp.Matrix(f) for f in self.fields)
+        if not fields:
+            raise ValueError("a system needs at least one vector field")
+        for k, f in enumerate(fields, 1):
+            if f.shape != (len(coords), 1):
+                raise ValueError(
+                    f"field Z{k} has {f.shape[0] * f.shape[1]} components but there are {len(coords)} coordinates"
+                )
+        object.__setattr__(self, "coords", coords)
+        object.__setattr__(self, "fields", fields)
+
+    @property
+    def dimension(self) -> int:
+        """Number of coordinates ``n``."""
+        return len(self.coords)
+
+    @property
+    def inputs(self) -> int:
+        """Number of inputs ``m``."""
+        return len(self.fields)
+
+
+def jacobian(X: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.Matrix:
+    """``DX``: the ``n x n`` Jacobian matrix ``dX_i/dz_j``."""
+    return sp.Matrix(X).jacobian(sp.Matrix(list(coords)))
+
+
+def bracket(X: sp.Matrix, Y: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.Matrix:
+    """Lie bracket ``[X, Y] = DY X - DX Y``.
+
+    Examples
+    --------
+    The first bracket of the (2,3) chained system is ``-e_3``:
+
+    >>> import sympy as sp
+    >>> x1, x2, x3 = sp.symbols("x1:4")
+    >>> bracket(sp.Matrix([1, 0, x2]), sp.Matrix([0, 1, 0]), (x1, x2, x3)).T
+    Matrix([[0, 0, -1]])
+    """
+    X, Y = sp.Matrix(X), sp.Matrix(Y)
+    return jacobian(Y, coords) * X - jacobian(X, coords) * Y
+
+
+def lie_derivative(f: sp.Expr, X: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.Expr:
+    """``L_X f = df . X``, the derivative of a function along a field."""
+    return sum(sp.diff(f, c) * X[i] for i, c in enumerate(coords))
+
+
+def is_zero_field(X: sp.Matrix) -> bool:
+    """Whether every component simplifies to zero (exact for rational and trigonometric entries)."""
+    return all(sp.simplify(sp.expand_trig(e)) == 0 for e in sp.Matrix(X))
