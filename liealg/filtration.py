@@ -235,7 +235,7 @@ class _RealSpan:
         for p in self.points:
             for e in vector:
                 v = _evaluate(e, p)
-                if v is None:  # a pole at a random point: use a fresh exact identity test instead
+                if v is None:
                     return None
                 sig.append(v)
         return sig
@@ -517,37 +517,37 @@ def _jet_filtration(chart: RationalChart, z0: tuple, R: int, bound: int):
     values = _SparseEchelon()
     kept = []  # (jet, level, word)
     newest = []
+    ech = _SparseEchelon()  # jets of the kept brackets, truncated to the current level's order
 
-    def independent(jet, level):
-        order = R - level
-        ech = _SparseEchelon()
-        for j, lv, _ in kept:
-            ech.add(_jet_key_vector(j, order))
-        return bool(ech.reduce(_jet_key_vector(jet, order)))
+    def keep(jet, level, word):
+        kept.append((jet, level, word))
+        values.add({i: c for i, p in enumerate(jet) for m, c in p.terms() if sum(m) == 0})
 
     for i, Z in enumerate(gens):
-        if any(Z) and independent(Z, 1):
-            kept.append((Z, 1, _word(i)))
+        if any(Z) and ech.add(_jet_key_vector(Z, R - 1)):
+            keep(Z, 1, _word(i))
             newest.append((Z, _word(i)))
-            values.add({i2: c for i2, p in enumerate(Z) for m, c in p.terms() if sum(m) == 0})
     dims = [len(values.rows)]
     level = 1
     while True:
+        words = [(w, lv) for _, lv, w in kept]
         if dims[-1] == n:
-            return dims, [(w, lv) for _, lv, w in kept], "full"
+            return dims, words, "full"
         if dims[-1] == bound:
-            return dims, [(w, lv) for _, lv, w in kept], "generic bound"
+            return dims, words, "generic bound"
         if level >= R:
-            return dims, [(w, lv) for _, lv, w in kept], "max_length"
+            return dims, words, "max_length"
         level += 1
+        ech = _SparseEchelon()
+        for jet, _, _ in kept:
+            ech.add(_jet_key_vector(jet, R - level))
         added = []
         for Y, yw in newest:
             for i, Z in enumerate(gens):
                 C = jets.bracket(Z, Y, R - level)
-                if any(C) and independent(C, level):
-                    kept.append((C, level, _word(i, yw)))
+                if any(C) and ech.add(_jet_key_vector(C, R - level)):
+                    keep(C, level, _word(i, yw))
                     added.append((C, _word(i, yw)))
-                    values.add({i2: c for i2, p in enumerate(C) for m, c in p.terms() if sum(m) == 0})
         dims.append(len(values.rows))
         newest = added
 
