@@ -30,6 +30,7 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.rings import ring
 
 from .fields import DriftlessSystem
+from .fracs import DenominatorBasis, Frac
 from .rational_chart import RationalChart, rational_chart
 
 __all__ = [
@@ -143,6 +144,27 @@ def _bracket(K, X, Y, DX=None):
     return tuple(out)
 
 
+def _bracket_generic(X, Y, DX, zero):
+    """``[X, Y] = DY X - DX Y`` for entries with ``+ - *`` and ``.diff(k)`` (e.g. :class:`~liealg.fracs.Frac`)."""
+    n = len(X)
+    xs = [j for j in range(n) if X[j]]
+    ys = [j for j in range(n) if Y[j]]
+    out = []
+    for i in range(n):
+        acc = zero
+        if Y[i]:
+            for j in xs:
+                dy = Y[i].diff(j)
+                if dy:
+                    acc = acc + dy * X[j]
+        for j in ys:
+            dx = DX[i][j]
+            if dx:
+                acc = acc - dx * Y[j]
+        out.append(acc.reduced() if acc else acc)
+    return tuple(out)
+
+
 def _eval_poly(p, values):
     # sympy's PolyElement.__call__ rebuilds a ring per variable; a direct sum over terms is much faster
     total = QQ(0)
@@ -156,7 +178,14 @@ def _eval_poly(p, values):
 
 
 def _evaluate(f, values):
-    """Value of a fraction-field element at an exact point (``None`` if a denominator vanishes)."""
+    """Value of a fraction at an exact point (``None`` if a denominator vanishes)."""
+    if isinstance(f, Frac):
+        d = QQ(1)
+        for i, e in f.exps.items():
+            d *= _eval_poly(f.basis.factors[i], values) ** e
+        if not d:
+            return None
+        return _eval_poly(f.num, values) / d
     d = _eval_poly(f.denom, values)
     if not d:
         return None
@@ -189,9 +218,10 @@ def _rank_qq(rows):
 class _GenericSpan:
     """An incrementally grown family of fields, independent over the function field ``K``."""
 
-    def __init__(self, K, n, rng, generators=()):
+    def __init__(self, K, n, rng, generators=(), raw_avoid=False):
         self.K, self.n = K, n
-        self.point = next(_random_points(K, rng, _denominators(generators)))
+        avoid = [q for v in generators for q in v] if raw_avoid else _denominators(generators)
+        self.point = next(_random_points(K, rng, avoid))
         self.vectors, self.values = [], []
         self.certified = 0
 
@@ -213,7 +243,8 @@ class _GenericSpan:
             return True
         # Dependent at the random point: decide exactly over the function field.
         self.certified += 1
-        M = DomainMatrix([list(v) for v in self.vectors + [vector]], (len(self.vectors) + 1, self.n), self.K)
+        rows = [[e.to_field(self.K) if isinstance(e, Frac) else e for e in v] for v in self.vectors + [vector]]
+        M = DomainMatrix(rows, (len(self.vectors) + 1, self.n), self.K)
         if M.rank() == len(self.vectors) + 1:
             self.vectors.append(vector)
             self.values.append(vals)
@@ -277,6 +308,11 @@ class _RealSpan:
         # combos[k] expresses echelon row k in the kept vectors' signatures
 
 
+def _redundant(i, y_word):
+    """``[Z_i, Z_j]`` with ``i >= j`` is zero or ``-[Z_j, Z_i]``: skip it (antisymmetry)."""
+    return y_word.startswith("Z") and i >= int(y_word[1:]) - 1
+
+
 def _word(i, j_word=None):
     return f"Z{i + 1}" if j_word is None else f"[Z{i + 1},{j_word}]"
 
@@ -304,14 +340,18 @@ def generic_filtration(system: DriftlessSystem, max_length: int | None = None, s
     chart = rational_chart(system)
     K, n = chart.domain, system.dimension
     rng = random.Random(seed)
-    span = _GenericSpan(K, n, rng, chart.fields)
+    # fractions over the generators' denominator factors: exact, and no gcds in the bracket loop
+    basis = DenominatorBasis(K.field.ring)
+    fields = [tuple(basis.from_field(e) for e in Z) for Z in chart.fields]
+    zero = Frac(basis, basis.ring.zero)
+    span = _GenericSpan(K, n, rng, [[basis.factors[i] for i in range(len(basis.factors))]], raw_avoid=True)
     max_length = max_length or n
     words, newest = [], []
-    for i, Z in enumerate(chart.fields):
+    for i, Z in enumerate(fields):
         if span.add_if_independent(Z):
             newest.append((Z, _word(i)))
             words.append((_word(i), 1))
-    generators = [(i, Z, _jacobian(K, Z)) for i, Z in enumerate(chart.fields)]
+    generators = [(i, Z, [[e.diff(j) for j in range(n)] for e in Z]) for i, Z in enumerate(fields)]
     dims = [len(span.vectors)]
     stopped = "full" if dims[-1] == n else None
     length = 1
@@ -323,7 +363,9 @@ def generic_filtration(system: DriftlessSystem, max_length: int | None = None, s
         added = []
         for Y, yw in newest:
             for i, Z, DZ in generators:
-                C = _bracket(K, Z, Y, DZ)
+                if _redundant(i, yw):
+                    continue
+                C = _bracket_generic(Z, Y, DZ, zero)
                 if span.add_if_independent(C):
                     added.append((C, _word(i, yw)))
                     words.append((_word(i, yw), length))
@@ -544,6 +586,8 @@ def _jet_filtration(chart: RationalChart, z0: tuple, R: int, bound: int):
         added = []
         for Y, yw in newest:
             for i, Z in enumerate(gens):
+                if _redundant(i, yw):
+                    continue
                 C = jets.bracket(Z, Y, R - level)
                 if any(C) and ech.add(_jet_key_vector(C, R - level)):
                     keep(C, level, _word(i, yw))
@@ -576,6 +620,8 @@ def lie_algebra_span(system: DriftlessSystem, max_length: int | None = None, see
         added = []
         for Y, yw in newest:
             for i, Z, DZ in generators:
+                if _redundant(i, yw):
+                    continue
                 C = _bracket(K, Z, Y, DZ)
                 if span.add_if_independent(C):
                     words.append(_word(i, yw))
