@@ -29,6 +29,7 @@ __all__ = [
     "flow",
     "endpoint",
     "trajectory",
+    "flow_by_integration",
 ]
 
 
@@ -154,3 +155,47 @@ def endpoint(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | No
     [1, 1, 1]
     """
     return trajectory(vs, ws, x0=x0, n=n, Te=Te)[-1]
+
+
+def flow_by_integration(x: Sequence, v, w, Te=1) -> list:
+    """Flow of the chained ODE (6) with held ``(v, w)``, by integrating it term by term.
+
+    Independent of the group law: with constant controls ``x1(t) = x1 + v t``,
+    ``x2(t) = x2 + w t`` and ``xk(t) = xk + v int_0^t x_{k-1}``, so each coordinate is a
+    polynomial in ``t``; its coefficients are integrated exactly and the result is evaluated at
+    ``t = Te``.  It is the reference against which (A.16)-(A.18) are checked.
+
+    Parameters
+    ----------
+    x : sequence
+        Initial state, length ``n >= 2`` (Fractions, floats or ring elements).
+    v, w : number or ring element
+        The held controls.
+    Te : number, optional
+        Holding time (default 1).
+
+    Returns
+    -------
+    list
+        The state at ``t = Te``.
+
+    Examples
+    --------
+    >>> [str(c) for c in flow_by_integration([0, 0, 0, 0], 2, 3)]
+    ['2', '3', '3', '2']
+    """
+    n = len(x)
+    if n < 2:
+        raise ValueError(f"a (2,n) chained system needs n >= 2, got n = {n}")
+    coeffs = [[x[0], v], [x[1], w]]  # coordinate k as coefficients of t^0, t^1, ...
+    for k in range(2, n):
+        prev = coeffs[-1]
+        integ = [x[k]] + [c * v * Fraction(1, m + 1) for m, c in enumerate(prev)]
+        coeffs.append(integ)
+    out = []
+    for cs in coeffs:
+        acc = cs[-1]
+        for c in reversed(cs[:-1]):  # Horner in t = Te
+            acc = acc * Te + c
+        out.append(acc)
+    return out

@@ -8,17 +8,18 @@ from __future__ import annotations
 import importlib
 import traceback
 
-from .claim import REGISTRY, STATUSES, Claim, Context, Timer, check
+from .claim import REGISTRY, STATUSES, Claim, Context, NotApplicable, Timer, check
 
 #: The modules holding checks, in the order of the paper.
 SECTIONS = (
     "paper_checks.section2",
+    "paper_checks.appendix",
 )
 
 for _name in SECTIONS:
     importlib.import_module(_name)
 
-__all__ = ["Claim", "Context", "STATUSES", "REGISTRY", "check", "run_check", "run_all"]
+__all__ = ["Claim", "Context", "NotApplicable", "STATUSES", "REGISTRY", "check", "run_check", "run_all"]
 
 
 def run_check(claim_id: str, ctx: Context) -> Claim:
@@ -27,6 +28,8 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
     with Timer() as timer:
         try:
             claim = func(ctx)
+        except NotApplicable:
+            raise
         except Exception as exc:  # a crashed check is reported, never hidden
             claim = Claim(
                 id=claim_id,
@@ -44,12 +47,20 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
     return claim
 
 
-def run_all(ctx: Context, only: list[str] | None = None, on_start=None) -> list[Claim]:
-    """Run every registered check (or those in ``only``) and return the claims in order."""
+def run_all(ctx: Context, only: list[str] | None = None, on_start=None, skipped: list | None = None) -> list[Claim]:
+    """Run every registered check (or those in ``only``) and return the claims in order.
+
+    Checks that raise :class:`~paper_checks.claim.NotApplicable` are left out of the result; pass a
+    list as ``skipped`` to receive ``{"id": ..., "reason": ...}`` for each of them.
+    """
     ids = [cid for cid in REGISTRY if only is None or cid in only]
     results = []
     for index, claim_id in enumerate(ids, 1):
         if on_start is not None:
             on_start(index, len(ids), claim_id)
-        results.append(run_check(claim_id, ctx))
+        try:
+            results.append(run_check(claim_id, ctx))
+        except NotApplicable as exc:
+            if skipped is not None:
+                skipped.append({"id": claim_id, "reason": str(exc)})
     return results

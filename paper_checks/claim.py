@@ -11,7 +11,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
-__all__ = ["STATUSES", "Claim", "Context", "TooLarge", "check", "Timer"]
+__all__ = ["STATUSES", "Claim", "Context", "TooLarge", "NotApplicable", "check", "Timer"]
 
 #: The four verdicts, in the order the summary line lists them.
 STATUSES = ("holds", "corrected", "fails", "unresolved")
@@ -84,6 +84,13 @@ class Context:
 
 class TooLarge(Exception):
     """A computation refused because its estimated time exceeds the budget."""
+
+
+class NotApplicable(Exception):
+    """The claim says nothing at this size (e.g. an Appendix object needs Nc >= 3 but n = 2).
+
+    The runner lists such a claim as skipped, with the reason, instead of giving it a verdict.
+    """
 
 
 #: id -> check function, in registration order.

@@ -84,3 +84,13 @@ def test_growth_of_the_two_trailer_system_at_the_perpendicular_configuration(tmp
 def test_python_dash_m_verify_runs_as_a_program():
     proc = subprocess.run([sys.executable, "-m", "verify", "--n", "0"], capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+
+
+def test_a_claim_that_says_nothing_at_this_n_is_skipped_not_unresolved(tmp_path, capsys):
+    path = tmp_path / "r.json"
+    code, out, _ = run(["--n", "3", "--only", "D2,A.31", "-q", "--json", str(path)], capsys)
+    data = json.loads(path.read_text())
+    assert code == 0
+    assert [c["id"] for c in data["claims"]] == ["D2"]
+    assert [s["id"] for s in data["skipped"]] == ["A.31"]
+    assert "not applicable for n = 3: A.31" in out

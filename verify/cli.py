@@ -90,7 +90,8 @@ def _run_claims(args: argparse.Namespace) -> int:
 
     ctx = Context(n=args.n, seed=args.seed, nc_max=args.nc_max, progress=progress, budget=args.budget)
     start = time.perf_counter()
-    claims = paper_checks.run_all(ctx, only=only, on_start=on_start)
+    skipped: list = []
+    claims = paper_checks.run_all(ctx, only=only, on_start=on_start, skipped=skipped)
     total = time.perf_counter() - start
 
     rows = [(c.id, c.ref, c.status, c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s") for c in claims]
@@ -107,11 +108,17 @@ def _run_claims(args: argparse.Namespace) -> int:
     for c in claims:
         if c.status in ("fails", "corrected", "unresolved"):
             print(f"  {c.id} {c.status}: {c.evidence.get('summary', '')}")
+    reasons: dict = {}
+    for item in skipped:
+        reasons.setdefault(item["reason"], []).append(item["id"])
+    for reason, ids in reasons.items():
+        print(f"  not applicable for n = {args.n}: {', '.join(ids)} ({reason})")
     if args.json:
         write_json(args.json, {
             "n": args.n,
             "seed": args.seed,
             "claims": [c.to_json() for c in claims],
+            "skipped": skipped,
             "seconds": round(total, 3),
         })
     if counts["unresolved"]:

@@ -1,0 +1,1192 @@
+"""Appendix (proof of Proposition 1): every formula (A.16)-(A.33), derived by the engine and compared.
+
+The truth is never the printed formula: it is the group product of exact flows
+(:mod:`liealg.group`), with the eliminations of the proof done by the engine
+(:mod:`liealg.appendix`).  Two exact routes decide each identity:
+
+ring
+    for ``Nc <= RING_LIMIT`` the objects are expanded polynomials over ``QQ`` (sympy ring) and the
+    identity is decided by comparing polynomials; determinants by Bareiss (sympy ring) *and*
+    Berkowitz (python-flint ``fmpq_mpoly``);
+points
+    for larger ``Nc`` the derived objects are computed exactly at ``POINTS`` random integer points
+    (coordinates uniform in ``[-2^31, 2^31]``, from ``ctx.rng(claim id)``) and compared with the
+    printed formula evaluated there; a false "holds" has probability at most ``(d/N)^K``
+    (Schwartz-Zippel, ``N = 2^32 + 1`` values, ``d`` the stated degree bound, ``K`` points).
+
+Sizes: ``Nc = 3..n`` and ``q = 0..n-Nc`` unless a claim says otherwise; ``ctx.nc_max`` extends
+``Nc`` beyond ``n`` (with ``q = 0..1``) for the identities that do not depend on ``n``
+(``A.22-sum``, ``A.29``'s ``P_{Nc,0} = 1``, ``P-closed-form``, ``A.31``, ``detE-factored``, ``A.33``).
+
+Claims: ``A.16``, ``A.16-left-invariance``, ``A.17`` ... ``A.33`` (one per formula, ``A.22-sum`` for
+``sum_j v_j bbar_{i,j} = 0``), ``A.32-numerator`` (Step 4's reading of the numerator of (A.32)), and
+beyond the paper ``P-closed-form``, ``detE-factored``, ``detF-factored``.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from functools import lru_cache
+from math import factorial
+
+from sympy import QQ, ring
+
+from liealg import appendix as ap
+from liealg.group import endpoint, exp_point, flow_by_integration, group_inverse, group_product
+from liealg.polyring import evaluate as ap_eval
+from liealg.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
+                             det_ring, to_flint)
+
+from .claim import Claim, Context, NotApplicable, check
+
+#: Largest ``Nc`` decided by full expansion in the polynomial ring (above: exact random points).
+RING_LIMIT = 6
+#: Random points per size on the points route (and on the constraint set).
+POINTS = 3
+#: Coordinates of random points are integers in ``[-BOUND, BOUND]``.
+BOUND = 2 ** 31
+_N_VALUES = 2 * BOUND + 1
+
+REF = "Appendix, eq. "
+
+
+# --------------------------------------------------------------------------- helpers
+
+def _q(x) -> str:
+    x = Fraction(x)
+    return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+
+
+def _sizes(ctx: Context, extend: bool = False) -> list[tuple[int, list[int]]]:
+    """``[(Nc, [q...]), ...]``: ``Nc = 3..n``, ``q = 0..n-Nc``; beyond ``n`` up to nc_max with q = 0..1."""
+    out = [(Nc, list(range(ctx.n - Nc + 1))) for Nc in range(3, ctx.n + 1)]
+    if extend and ctx.nc_max and ctx.nc_max > ctx.n:
+        out += [(Nc, [0, 1]) for Nc in range(max(3, ctx.n + 1), ctx.nc_max + 1)]
+    return out
+
+
+def _nc_list(ctx: Context, extend: bool = False) -> list[int]:
+    return [Nc for Nc, _ in _sizes(ctx, extend)]
+
+
+@lru_cache(maxsize=32)
+def _derived(n: int, Nc: int):
+    """Derived objects in the ring: (C, B, Bbar, sbar, D, residual)."""
+    C = control_ring(Nc)
+    C, B = ap.B_derived(n, Nc, C)
+    C, Bbar, sbar = ap.Bbar_derived(n, Nc, C)
+    D, residual = ap.lambda_change(sbar, C)
+    return C, B, Bbar, sbar, D, residual
+
+
+@lru_cache(maxsize=64)
+def _det(n: int, Nc: int, which: str, q: int = 0):
+    """Determinant of F_{Nc+q} or E (ring, Bareiss) and the same by Berkowitz on flint; returns (det, agree)."""
+    C, _, _, _, D, _ = _derived(n, Nc)
+    M = ap.F_matrix(D, Nc, q) if which == "F" else ap.E_matrix(D, Nc)
+    if not M:
+        return C.one, True
+    d1 = det_ring(M)
+    d2 = berkowitz_det_flint(M)
+    import flint
+
+    ctx = flint.fmpq_mpoly_ctx.get(tuple(str(g) for g in C.ring.gens), "lex")
+    return d1, to_flint(d1, ctx) == d2
+
+
+def _rand(rng, k: int) -> list[Fraction]:
+    return [Fraction(rng.randint(-BOUND, BOUND)) for _ in range(k)]
+
+
+def _generic_vbar(rng, Nc: int, bound: int = BOUND) -> list[Fraction]:
+    """Random ``v_1..v_{Nc-1}`` (no factor of the proof vanishes: checked, redrawn if needed)."""
+    while True:
+        vb = [Fraction(rng.randint(-bound, bound)) for _ in range(Nc - 1)]
+        C = ControlPoint(Nc, tuple(ap.close_chain(vb)))
+        bad = [C.run(a, b) for a, b in ap.genericity_factors(Nc)] + list(C.v)
+        if Nc > 3:
+            bad.append(ap.Q_sum(Nc, C))
+        if all(x != 0 for x in bad):
+            return vb
+
+
+def _sz(d: int, k: int = POINTS) -> str:
+    return f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= ({d}/{_N_VALUES})^{k}"
+
+
+def _verdict(all_ok: bool, corrected: bool = False) -> str:
+    if not all_ok:
+        return "fails"
+    return "corrected" if corrected else "holds"
+
+
+# --------------------------------------------------------------------------- (A.16)-(A.18)
+
+def _state_ring(n: int, extra: str = ""):
+    names = [f"x{k}" for k in range(1, n + 1)] + [f"y{k}" for k in range(1, n + 1)] + [f"z{k}" for k in range(1, n + 1)]
+    names += ["v", "w", "t"]
+    R, *g = ring(",".join(names), QQ)
+    return R, g[:n], g[n:2 * n], g[2 * n:3 * n], g[3 * n], g[3 * n + 1], g[3 * n + 2]
+
+
+def _group_product_reading_i1(x, y):
+    """Group law with the other reading of A: ones at (i+1, i) for i >= 1 (x_1 also shifted)."""
+    n = len(x)
+    out = [x[0] + y[0]]
+    powers = [1]
+    for _ in range(n):
+        powers.append(powers[-1] * y[0])
+    for k in range(1, n):
+        acc = x[k]
+        for m in range(1, k + 1):
+            acc = acc + powers[m] * Fraction(1, factorial(m)) * x[k - m]
+        out.append(acc + y[k])
+    return out
+
+
+@check("A.16")
+def check_a16(ctx: Context) -> Claim:
+    """Group law (A.16): x.y = exp(A y1) x + y; its exponentials are the flows of (6)."""
+    n = ctx.n
+    R, x, y, z, v, w, t = _state_ring(n)
+    zero = [R.zero] * n
+    # the flow of (6) from x for time t, integrated term by term, versus x . e^{t(X1 v + X2 w)}(0)
+    flow_ok = group_product(x, exp_point(v, w, n, t)) == flow_by_integration(x, v, w, t)
+    assoc = group_product(group_product(x, y), z) == group_product(x, group_product(y, z))
+    ident = group_product(x, zero) == list(x) and group_product(zero, x) == list(x)
+    inv = group_product(x, group_inverse(x)) == zero and group_product(group_inverse(x), x) == zero
+    alt = _group_product_reading_i1(x, exp_point(v, w, n, t)) == flow_by_integration(x, v, w, t)
+    ok = flow_ok and assoc and ident and inv
+    return Claim(
+        id="A.16", ref=REF + "(A.16)",
+        statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
+        reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1",
+        status=_verdict(ok),
+        method="identities in QQ[x, y, z, v, w, t] (sympy ring): associativity, identity 0, inverse "
+               "-exp(-A x_1) x, and x . exp_point(v, w, t) = flow of (6) integrated term by term",
+        sizes={"n": n},
+        evidence={"summary": f"group axioms {'hold' if assoc and ident and inv else 'FAIL'}; exponential = ODE flow: "
+                             f"{flow_ok}; reading a_{{i+1,i}} for i >= 1 gives the ODE flow: {alt}",
+                  "associative": assoc, "identity": ident, "inverse": inv, "flow_is_group_translate": flow_ok,
+                  "reading_i_ge_1_matches_flow": alt},
+    )
+
+
+@check("A.16-left-invariance")
+def check_a16_left(ctx: Context) -> Claim:
+    """X1, X2 are left-invariant for (A.16): dL_sigma(tau) X(tau) = X(sigma tau)."""
+    n = ctx.n
+    R, sig, tau, _, _, _, _ = _state_ring(n)
+    prod = group_product(sig, tau)
+
+    def X1(p):
+        return [R.one, R.zero] + [p[k - 1] for k in range(2, n)]
+
+    def X2(p):
+        return [R.zero, R.one] + [R.zero] * (n - 2)
+
+    results = {}
+    for name, X in (("X1", X1), ("X2", X2)):
+        Xt = X(tau)
+        push = [sum((prod[i].diff(tau[j]) * Xt[j] for j in range(n)), R.zero) for i in range(n)]
+        results[name] = push == X(prod)
+    # right invariance, for contrast: dR_sigma(tau) X(tau) = X(tau sigma)?
+    prod_r = group_product(tau, sig)
+    Xt = X1(tau)
+    push_r = [sum((prod_r[i].diff(tau[j]) * Xt[j] for j in range(n)), R.zero) for i in range(n)]
+    right = push_r == X1(prod_r)
+    ok = all(results.values())
+    return Claim(
+        id="A.16-left-invariance", ref=REF + "(A.16) and footnote 1",
+        statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) = sigma tau",
+        reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16)",
+        status=_verdict(ok),
+        method="Jacobian of tau -> sigma . tau in QQ[sigma, tau] applied to X(tau), compared with X(sigma . tau)",
+        sizes={"n": n},
+        evidence={"summary": f"X1 left-invariant: {results['X1']}, X2 left-invariant: {results['X2']} "
+                             f"(X1 right-invariant: {right})", **results, "X1_right_invariant": right},
+    )
+
+
+@check("A.17")
+def check_a17(ctx: Context) -> Claim:
+    """s(nu) = x0 e^{Y1}(0) ... e^{YNc}(0); with x0 = 0 WLOG, s = x(1) ... x(Nc)."""
+    n = ctx.n
+    rng = ctx.rng("A.17")
+    ring_ncs = [Nc for Nc in range(1, n + 1) if Nc <= 3]
+    ok = True
+    names = [f"x{k}" for k in range(1, n + 1)]
+    for Nc in ring_ncs:
+        R, *g = ring(",".join(names + [f"v{j}" for j in range(Nc)] + [f"w{j}" for j in range(Nc)]), QQ)
+        x0, vs, ws = g[:n], g[n:n + Nc], g[n + Nc:]
+        state = list(x0)
+        for a, b in zip(vs, ws):
+            state = flow_by_integration(state, a, b)
+        prod = list(x0)
+        for a, b in zip(vs, ws):
+            prod = group_product(prod, exp_point(a, b, n))
+        zero_start = endpoint(list(vs), list(ws), n=n)
+        ok &= state == prod == endpoint(list(vs), list(ws), x0=list(x0)) and group_product(list(x0), zero_start) == prod
+    pts = 0
+    for Nc in range(1, n + 1):
+        for _ in range(POINTS):
+            x0, vs, ws = _rand(rng, n), _rand(rng, Nc), _rand(rng, Nc)
+            state = x0
+            for a, b in zip(vs, ws):
+                state = flow_by_integration(state, a, b)
+            ok &= state == endpoint(vs, ws, x0=x0) == group_product(x0, endpoint(vs, ws, n=n))
+            pts += 1
+    return Claim(
+        id="A.17", ref=REF + "(A.17)",
+        statement="s(nu) = x0 e^{Y_1}(0) e^{Y_2}(0) ... e^{Y_Nc}(0); x0 = 0 without loss of generality: s = x(1) x(2) ... x(Nc)",
+        reading="product left to right with the law (A.16); x(j) = e^{Y_j}(0); the general x0 is the left translate x0 . s_0",
+        status=_verdict(ok),
+        method=f"composition of the ODE flows of (6) (integrated term by term) versus the group product: identity in "
+               f"QQ[x0, v, w] for Nc = {ring_ncs}, exact at {pts} random integer points for Nc = 1..{n}",
+        sizes={"n": n, "Nc_ring": ring_ncs, "Nc_points": list(range(1, n + 1))},
+        evidence={"summary": f"flows compose to x0 . x(1) ... x(Nc) and s_x0 = x0 . s_0: {ok}", "points": pts},
+    )
+
+
+@check("A.18")
+def check_a18(ctx: Context) -> Claim:
+    """x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)."""
+    n = ctx.n
+    R, v, w = ring("v,w", QQ)
+    printed = [v, w] + [v ** (k - 2) * w * Fraction(1, factorial(k - 1)) for k in range(3, n + 1)]
+    derived = flow_by_integration([R.zero] * n, v, w)
+    ok = derived == printed == exp_point(v, w, n)
+    return Claim(
+        id="A.18", ref=REF + "(A.18)",
+        statement="x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)",
+        reading="component k >= 3 is v_j^{k-2} w_j/(k-1)! (T_e = 1)",
+        status=_verdict(ok),
+        method="flow of (6) from 0 integrated term by term in QQ[v, w], compared with the printed vector",
+        sizes={"n": n},
+        evidence={"summary": f"printed x(j) equals the exact flow from 0: {ok}"},
+    )
+
+
+# --------------------------------------------------------------------------- (A.19)-(A.23)
+
+def _ring_or_points(ctx, claim_id, ring_test, point_test, extend=False):
+    """Run ``ring_test(Nc)`` for Nc <= RING_LIMIT and ``point_test(Nc, rng)`` beyond; collect results."""
+    rng = ctx.rng(claim_id)
+    ring_ok, pts_ok, ring_ncs, pts_ncs, fails = True, True, [], [], []
+    for Nc in _nc_list(ctx, extend):
+        ctx.progress(f"{claim_id}: Nc = {Nc}")
+        if Nc <= RING_LIMIT:
+            r = ring_test(Nc)
+            ring_ncs.append(Nc)
+            ring_ok &= r
+        else:
+            r = all(point_test(Nc, rng) for _ in range(POINTS))
+            pts_ncs.append(Nc)
+            pts_ok &= r
+        if not r:
+            fails.append(Nc)
+    return ring_ok and pts_ok, ring_ncs, pts_ncs, fails
+
+
+def _method(ring_ncs, pts_ncs, what, d):
+    parts = []
+    if ring_ncs:
+        parts.append(f"{what} as polynomials over QQ (sympy ring) for Nc = {ring_ncs}")
+    if pts_ncs:
+        parts.append(f"exact at {POINTS} random integer points per size for Nc = {pts_ncs} ({_sz(d)})")
+    return "; ".join(parts)
+
+
+@check("A.19")
+def check_a19(ctx: Context) -> Claim:
+    """s = [[1^T, 0], [0, 1^T], [0, B]] nu."""
+    if ctx.n < (4 if "A.19" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.19")
+    n = ctx.n
+
+    def ring_test(Nc):
+        C, B, _, _, _, _ = _derived(n, Nc)
+        s = ap.endpoint_polys(n, Nc, C)[1]
+        lin = all(s[i + 2] == sum((B[i][j] * C.w[j] for j in range(Nc)), C.zero) for i in range(n - 2))
+        free = all(b.diff(wj) == 0 for row in B for b in row for wj in C.w)
+        return s[0] == sum(C.v, C.zero) and s[1] == sum(C.w, C.zero) and lin and free
+
+    def point_test(Nc, rng):
+        vs, ws = _rand(rng, Nc), _rand(rng, Nc)
+        s = endpoint(vs, ws, n=n)
+        B = ap.B_at(n, vs)
+        return s[0] == sum(vs) and s[1] == sum(ws) and all(s[i + 2] == sum(B[i][j] * ws[j] for j in range(Nc)) for i in range(n - 2))
+
+    ok, rn, pn, fails = _ring_or_points(ctx, "A.19", ring_test, point_test)
+    return Claim(
+        id="A.19", ref=REF + "(A.19)",
+        statement="s(nu) = [1 0 .. 1 .. 0; 0 1 .. 0 .. 1; 0_{n-2,Nc} B(nu)] nu",
+        reading="nu = (v_1..v_Nc, w_1..w_Nc) stacked (not interleaved): s_1 = sum v, s_2 = sum w, (s_3..s_n) = B(v) w "
+                "with B independent of w (the interleaved reading is the same map with permuted columns)",
+        status=_verdict(ok),
+        method=_method(rn, pn, "s_1, s_2, linearity in w and B = ds/dw", n),
+        sizes={"n": n, "Nc": rn + pn},
+        evidence={"summary": f"first rows sum v and w, s_3..s_n = B(v) w: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
+    )
+
+
+@check("A.20")
+def check_a20(ctx: Context) -> Claim:
+    """b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_r (sum_{q>j} v_q)^{i-r} v_j^r/((i-r)!(r+1)!)."""
+    if ctx.n < (4 if "A.20" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.20")
+    n = ctx.n
+
+    def ring_test(Nc):
+        C, B, _, _, _, _ = _derived(n, Nc)
+        return B == ap.B_printed(n, Nc, C)
+
+    def point_test(Nc, rng):
+        vs = _rand(rng, Nc)
+        return ap.B_at(n, vs) == ap.B_printed(n, Nc, ControlPoint(Nc, tuple(vs)))
+
+    ok, rn, pn, fails = _ring_or_points(ctx, "A.20", ring_test, point_test)
+    return Claim(
+        id="A.20", ref=REF + "(A.20)",
+        statement="b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_{r=0}^{i} (sum_{q=j+1}^{Nc} v_q)^{i-r} v_j^r / ((i-r)!(r+1)!), j <= Nc-1",
+        reading="row i = 1..n-2 gives s_{i+2}; equivalently b_{i,j} = ((tau_j+v_j)^{i+1} - tau_j^{i+1})/((i+1)! v_j), tau_j = sum_{q>j} v_q",
+        status=_verdict(ok),
+        method=_method(rn, pn, "B derived from the group product (coefficients of w) versus printed B", n - 2),
+        sizes={"n": n, "Nc": rn + pn},
+        evidence={"summary": f"printed B equals the derived B: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
+    )
+
+
+@check("A.21")
+def check_a21(ctx: Context) -> Claim:
+    """If s_1 = s_2 = 0: (s_3, ..., s_n) = Bbar(nu) wbar."""
+    if ctx.n < (4 if "A.21" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.21")
+    n = ctx.n
+
+    def ring_test(Nc):
+        C, B, Bbar, sbar, _, _ = _derived(n, Nc)
+        zero12 = sbar[0] == 0 and sbar[1] == 0
+        lin = all(sbar[i + 2] == sum((Bbar[i][j] * C.w[j] for j in range(Nc - 1)), C.zero) for i in range(n - 2))
+        no_last = all(p.diff(C.v[-1]) == 0 and p.diff(C.w[-1]) == 0 for p in sbar)
+        # Bbar is the column difference of B at v_Nc = -S_{Nc-1}
+        diff = all(Bbar[i][j] == ap.eliminate_s1_s2(B[i][j] - B[i][Nc - 1], C) for i in range(n - 2) for j in range(Nc - 1))
+        return zero12 and lin and no_last and diff
+
+    def point_test(Nc, rng):
+        vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
+        vs = ap.close_chain(vb)
+        ws = wb + [-sum(wb)]
+        s = endpoint(vs, ws, n=n)
+        Bb = ap.Bbar_at(n, vb)
+        return s[0] == 0 and s[1] == 0 and all(s[i + 2] == sum(Bb[i][j] * wb[j] for j in range(Nc - 1)) for i in range(n - 2))
+
+    ok, rn, pn, fails = _ring_or_points(ctx, "A.21", ring_test, point_test)
+    return Claim(
+        id="A.21", ref=REF + "(A.21)",
+        statement="if s_1 = s_2 = 0, (s_3, ..., s_n)(nu) = Bbar(nu) wbar, wbar = (w_1..w_{Nc-1})",
+        reading="s_1 = s_2 = 0 solved as v_Nc = -S_{Nc-1}, w_Nc = -(w_1+...+w_{Nc-1}); Bbar_{.,j} = (B_{.,j} - B_{.,Nc}) there",
+        status=_verdict(ok),
+        method=_method(rn, pn, "elimination by substitution in the endpoint polynomials; linearity in wbar", n),
+        sizes={"n": n, "Nc": rn + pn},
+        evidence={"summary": f"after the elimination s_1 = s_2 = 0 and s_3..s_n = Bbar wbar: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
+    )
+
+
+@check("A.22")
+def check_a22(ctx: Context) -> Claim:
+    """bbar_{i,j} = (-1)^{i+1}/(i+1)! [S_{Nc-1}^i - sum_q C(i+1,q) v_j^{i-q} S_{j-1}^q]."""
+    if ctx.n < (4 if "A.22" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.22")
+    n = ctx.n
+    res = {}
+    for sign in (-1, 1):
+        def ring_test(Nc, sign=sign):
+            C, _, Bbar, _, _, _ = _derived(n, Nc)
+            return Bbar == ap.Bbar_printed(n, Nc, C, sign)
+
+        def point_test(Nc, rng, sign=sign):
+            vb = _rand(rng, Nc - 1)
+            return ap.Bbar_at(n, vb) == ap.Bbar_printed(n, Nc, ControlPoint(Nc, tuple(ap.close_chain(vb))), sign)
+
+        res[sign] = _ring_or_points(ctx, f"A.22{sign}", ring_test, point_test)
+    ok_minus, rn, pn, fails = res[-1]
+    ok_plus = res[1][0]
+    cex = None
+    if not ok_plus:
+        for Nc in range(3, n + 1):
+            vb = [Fraction(k + 1) for k in range(Nc - 1)]
+            Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
+            a, b = ap.Bbar_printed(n, Nc, Cp, 1), ap.Bbar_at(n, vb)
+            if a != b:
+                i, j = next((i, j) for i in range(n - 2) for j in range(Nc - 1) if a[i][j] != b[i][j])
+                cex = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "entry": [i + 1, j + 1], "plus_reading": _q(a[i][j]), "derived": _q(b[i][j])}
+                break
+    return Claim(
+        id="A.22", ref=REF + "(A.22)",
+        statement="bbar_{i,j} = (-1)^{i+1}/(i+1)! [ S_{Nc-1}^i -/+ sum_{q=0}^{i} C(i+1,q) v_j^{i-q} S_{j-1}^q ], i <= n-2, j <= Nc-1",
+        reading="both signs between the terms tried; row i gives s_{i+2}",
+        status=_verdict(ok_minus),
+        method=_method(rn, pn, "Bbar derived (elimination in the endpoint polynomials) versus printed, each sign", n - 2),
+        sizes={"n": n, "Nc": rn + pn},
+        evidence={"summary": f"minus reading holds: {ok_minus}; plus reading holds: {ok_plus}"
+                             + (f" (counterexample Nc={cex['Nc']}, v={cex['v']}, entry {cex['entry']}: {cex['plus_reading']} vs {cex['derived']})" if cex else ""),
+                  "minus_reading": ok_minus, "plus_reading": ok_plus, "plus_counterexample": cex},
+    )
+
+
+@check("A.22-sum")
+def check_a22_sum(ctx: Context) -> Claim:
+    """sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i."""
+    if ctx.n < (4 if "A.22-sum" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.22-sum")
+    n = ctx.n
+    ncs = _nc_list(ctx, extend=True)
+    ok = True
+    rng = ctx.rng("A.22-sum")
+    ring_ncs, pts_ncs = [], []
+    for Nc in ncs:
+        rows = max(n, Nc + 1)
+        if Nc <= RING_LIMIT:
+            C = control_ring(Nc)
+            Bp = ap.Bbar_printed(rows, Nc, C, -1)
+            ok &= all(sum((C.v[j] * Bp[i][j] for j in range(Nc - 1)), C.zero) == 0 for i in range(rows - 2))
+            ring_ncs.append(Nc)
+            if Nc <= n:
+                ok &= all(r == 0 for r in _derived(n, Nc)[5])
+        else:
+            for _ in range(POINTS):
+                vb = _rand(rng, Nc - 1)
+                Bp = ap.Bbar_printed(rows, Nc, ControlPoint(Nc, tuple(ap.close_chain(vb))), -1)
+                ok &= all(sum(vb[j] * Bp[i][j] for j in range(Nc - 1)) == 0 for i in range(rows - 2))
+                # and the derived Bbar at the same point
+                Bd = ap.Bbar_at(rows, vb)
+                ok &= all(sum(vb[j] * Bd[i][j] for j in range(Nc - 1)) == 0 for i in range(rows - 2))
+            pts_ncs.append(Nc)
+    return Claim(
+        id="A.22-sum", ref=REF + "(A.22), the sum after it",
+        statement="sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i",
+        reading="bbar as printed in (A.22), minus reading, rows i = 1..max(n, Nc+1)-2",
+        status=_verdict(ok),
+        method=f"identity in QQ[v] (sympy ring) for Nc = {ring_ncs}, where for Nc <= n also the derived residual of the "
+               f"lambda change is 0" + (f"; printed and derived Bbar exact at {POINTS} random points for Nc = {pts_ncs} "
+                                        f"({_sz(max(n, max(pts_ncs) + 1) - 1)})" if pts_ncs else ""),
+        sizes={"n": n, "Nc": ncs},
+        evidence={"summary": f"sum_j v_j bbar_ij = 0 identically (it telescopes: S_j^(i+1) - S_(j-1)^(i+1)): {ok}"},
+    )
+
+
+@check("A.23")
+def check_a23(ctx: Context) -> Claim:
+    """(s_3..s_n) = D lambda, D the first Nc-2 columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}."""
+    if ctx.n < (4 if "A.23" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.23")
+    n = ctx.n
+
+    def ring_test(Nc):
+        C, _, Bbar, _, D, residual = _derived(n, Nc)
+        return all(r == 0 for r in residual) and all(D[i] == Bbar[i][:Nc - 2] for i in range(n - 2))
+
+    def point_test(Nc, rng):
+        vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
+        vs = ap.close_chain(vb)
+        s = endpoint(vs, wb + [-sum(wb)], n=n)
+        lam = ap.lambdas(vs, wb)
+        D = ap.D_at(n, vb)
+        return all(s[i + 2] == sum(D[i][j] * lam[j] for j in range(Nc - 2)) for i in range(n - 2))
+
+    ok, rn, pn, fails = _ring_or_points(ctx, "A.23", ring_test, point_test)
+    return Claim(
+        id="A.23", ref=REF + "(A.23)",
+        statement="(s_3, ..., s_n) = D(nu) lambda, D the Nc-2 first columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}",
+        reading="substitution w_j = lambda_j + v_j w_{Nc-1}/v_{Nc-1} (j <= Nc-2) in the eliminated endpoint map",
+        status=_verdict(ok),
+        method=_method(rn, pn, "the substitution done in the ring on v_{Nc-1} s (w_{Nc-1} must drop out)", n),
+        sizes={"n": n, "Nc": rn + pn},
+        evidence={"summary": f"w_(Nc-1) drops out and the lambda coefficients are the first Nc-2 columns of Bbar: {ok}"},
+    )
+
+
+# --------------------------------------------------------------------------- the constraint set
+
+def _constraint_samples(ctx, claim_id, n, Nc, k=POINTS, small=False):
+    """Exact points of s_1 = ... = s_{Nc-1} = 0: (vbar, v, w, s, lambda, D at v).
+
+    ``small``: coordinates in [-9, 9] (readable counterexamples) instead of [-2^31, 2^31].
+    """
+    rng = ctx.rng(f"{claim_id}:{Nc}:{'small' if small else 'big'}")
+    out = []
+    tries = 0
+    while len(out) < k:
+        tries += 1
+        if tries > 100 * k:
+            raise ArithmeticError("could not draw non-degenerate points of the constraint set")
+        vb = _generic_vbar(rng, Nc, 9 if small else BOUND)
+        a, b = (Fraction(rng.randint(1, 3)), Fraction(rng.randint(1, 3))) if small else _rand(rng, 2)
+        vs, ws = ap.constraint_point(vb, a, b)
+        s = endpoint(vs, ws, n=n)
+        if any(s[i] != 0 for i in range(Nc - 1)):
+            raise ArithmeticError("constraint point is not on s_1 = ... = s_{Nc-1} = 0")
+        if n >= Nc and s[Nc - 1] == 0:
+            continue  # w in the span of v (or lambda_1 = 0): s = 0 there, such a sample proves nothing
+        out.append((vb, vs, ws, s, ap.lambdas(vs, ws), ap.D_at(n, vb)))
+    return out
+
+
+def _constraint_degree(Nc, q):
+    """Conservative degree bound of the cleared identities on the polynomial parametrisation of the constraint set."""
+    return (Nc + q) * Nc + Nc * Nc
+
+
+def _det_degree(pairs, which="F"):
+    """Degree bound in v of det F_{Nc+q} - P det F_Nc (or det E) over the listed (Nc, q)."""
+    if not pairs:
+        return 0
+    if which == "E":
+        return max((Nc - 3) * (Nc - 2) // 2 for Nc, _ in pairs)
+    return max((Nc - 3) * (Nc - 2) // 2 + Nc + 2 * q - 2 for Nc, q in pairs)
+
+
+def _too_small(ctx, claim_id):
+    """Nothing to decide at this n (the objects of the Appendix need Nc >= 3): the claim is skipped."""
+    raise NotApplicable(f"the Appendix's objects need Nc >= 3 (det E: Nc >= 4), and n = {ctx.n}")
+
+
+def _nc_q_pairs(ctx):
+    return [(Nc, q) for Nc, qs in _sizes(ctx) for q in qs]
+
+
+@check("A.24")
+def check_a24(ctx: Context) -> Claim:
+    """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
+    if ctx.n < (4 if "A.24" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.24")
+    n = ctx.n
+    results = {"s-index": True, "row-index": True}
+    cex = None
+    for Nc in range(3, n + 1):
+        for vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.24", n, Nc, small=True) + _constraint_samples(ctx, "A.24", n, Nc):
+            for reading in results:
+                Cb, Eb, _, _ = ap.partition(D, Nc, Nc, reading)
+                ok = Cb is not None and all(Cb[r] * lam[0] + sum(Eb[r][c] * lam[c + 1] for c in range(Nc - 3)) == 0
+                                             for r in range(Nc - 3))
+                for k in range(Nc, n + 1):
+                    _, _, b, Rk = ap.partition(D, Nc, k, reading)
+                    good = b is not None and s[k - 1] == b * lam[0] + sum(Rk[c] * lam[c + 1] for c in range(Nc - 3))
+                    if not good and reading == "row-index" and cex is None:
+                        cex = {"Nc": Nc, "k": k, "v": [_q(x) for x in vs], "w": [_q(x) for x in ws], "s_k": _q(s[k - 1]),
+                               "row_index_reading": None if b is None else _q(b * lam[0] + sum(Rk[c] * lam[c + 1] for c in range(Nc - 3)))}
+                    ok &= good
+                results[reading] &= ok
+    shapes_ok = all(len(ap.E_matrix([[0] * (Nc - 2)] * (n - 2), Nc)) == Nc - 3 for Nc in range(3, n + 1))
+    ok = results["s-index"] and shapes_ok
+    return Claim(
+        id="A.24", ref=REF + "(A.24)",
+        statement="(0_{1,Nc-3}, s_Nc, ..., s_n)^T = [C E; bbar_{Nc,1} R_Nc; ...; bbar_{n,1} R_n] lambda on s_1 = ... = s_{Nc-1} = 0",
+        reading="'s-index': the subscript k of bbar_{k,1}, R_k names s_k (row k-2 of (A.22)) -- holds; "
+                "'row-index': k is the row index of (A.22) (the row giving s_{k+2}) -- tried",
+        status=_verdict(ok),
+        method=f"exact points of the constraint set (v random integers, w = alpha v + beta K(v), K a polynomial kernel "
+               f"vector): s from the group product versus the blocks of D at v; {POINTS} points in [-9, 9] and {POINTS} "
+               f"in [-2^31, 2^31] per Nc; "
+               f"decided in the ring by (A.23), which gives s = D lambda identically",
+        sizes={"n": n, "Nc": list(range(3, n + 1)), "k": f"Nc..{n}"},
+        evidence={"summary": f"s-index reading holds: {results['s-index']}; row-index reading holds: {results['row-index']}"
+                             + (f" (counterexample Nc={cex['Nc']}, k={cex['k']}: s_k = {cex['s_k']}, row-index reading gives {cex['row_index_reading']})" if cex else ""),
+                  "readings": results, "row_index_counterexample": cex,
+                  "blocks": "C: (Nc-3) x 1, E: (Nc-3) x (Nc-3), R_k: 1 x (Nc-3); rows of [C E] give s_3..s_{Nc-1}"},
+    )
+
+
+@check("A.25")
+def check_a25(ctx: Context) -> Claim:
+    """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
+    if ctx.n < (4 if "A.25" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.25")
+    n = ctx.n
+    ok = True
+    pairs = _nc_q_pairs(ctx)
+    for Nc, qs in _sizes(ctx):
+        for vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.25", n, Nc):
+            Cb, Eb, _, _ = ap.partition(D, Nc, Nc)
+            y = _solve(Eb, Cb)
+            for q in qs:
+                _, _, b, Rk = ap.partition(D, Nc, Nc + q)
+                ok &= s[Nc + q - 1] == (b - sum(Rk[c] * y[c] for c in range(Nc - 3))) * lam[0]
+    d = max(_constraint_degree(Nc, q) for Nc, q in pairs)
+    return Claim(
+        id="A.25", ref=REF + "(A.25)",
+        statement="s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1, q = 0..n-Nc",
+        reading="Schur complement of E in F, on s_1 = ... = s_{Nc-1} = 0, det E != 0; s-index reading of (A.24)",
+        status=_verdict(ok),
+        method=f"exact points of the constraint set, s from the group product; {_sz(d)}",
+        sizes={"n": n, "Nc_q": pairs},
+        evidence={"summary": f"Schur complement formula equals s_(Nc+q) at every constraint point: {ok}", "points_per_Nc": POINTS},
+    )
+
+
+def _solve(E, c):
+    from liealg.polyring import solve_fraction
+
+    return solve_fraction(E, c) if E else []
+
+
+@check("A.26")
+def check_a26(ctx: Context) -> Claim:
+    """F_{Nc+q} = [[C, E], [bbar_{Nc+q,1}, R_{Nc+q}]]."""
+    if ctx.n < (4 if "A.26" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.26")
+    n = ctx.n
+    ok = True
+    for Nc, qs in _sizes(ctx):
+        Dfake = [[(i, j) for j in range(Nc - 2)] for i in range(n - 2)]
+        for q in qs:
+            F = ap.F_matrix(Dfake, Nc, q)
+            Cb, Eb, b, Rk = ap.partition(Dfake, Nc, Nc + q)
+            ok &= len(F) == Nc - 2 and all(len(r) == Nc - 2 for r in F)
+            ok &= F == [[Cb[r]] + Eb[r] for r in range(Nc - 3)] + [[b] + Rk]
+    return Claim(
+        id="A.26", ref=REF + "(A.26)",
+        statement="F_{Nc+q} = [C E; bbar_{Nc+q,1} R_{Nc+q}]",
+        reading="a definition: the (Nc-2) x (Nc-2) matrix of the rows of D giving s_3..s_{Nc-1} and s_{Nc+q}",
+        status=_verdict(ok),
+        method="block structure of the engine's F (liealg.appendix.F_matrix) against the partition (A.24)",
+        sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
+        evidence={"summary": f"F is square of size Nc-2 with the blocks of (A.24): {ok}"},
+    )
+
+
+@check("A.27")
+def check_a27(ctx: Context) -> Claim:
+    """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
+    if ctx.n < (4 if "A.27" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.27")
+    n = ctx.n
+    ok, ok_nosign, routes, schur = True, True, True, True
+    ring_pairs = []
+    for Nc, qs in _sizes(ctx):
+        samples = _constraint_samples(ctx, "A.27", n, Nc)
+        for q in qs:
+            for vb, vs, ws, s, lam, D in samples:
+                dF = det_fraction(ap.F_matrix(D, Nc, q))
+                dE = det_fraction(ap.E_matrix(D, Nc)) if Nc > 3 else Fraction(1)
+                ok &= s[Nc + q - 1] * (-1) ** (Nc - 3) * dE == dF * lam[0]
+                ok_nosign &= s[Nc + q - 1] * dE == dF * lam[0]
+            if Nc <= RING_LIMIT:
+                routes &= _det(n, Nc, "F", q)[1] and _det(n, Nc, "E")[1]
+                C, _, _, _, D, _ = _derived(n, Nc)
+                schur &= ap.schur_numerator(D, Nc, q, C.one) == _det(n, Nc, "F", q)[0] * (-1) ** (Nc - 3)
+                ring_pairs.append((Nc, q))
+    d = max(_constraint_degree(Nc, q) for Nc, q in _nc_q_pairs(ctx))
+    return Claim(
+        id="A.27", ref=REF + "(A.27)",
+        statement="s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1",
+        reading="on s_1 = ... = s_{Nc-1} = 0 with det E != 0; the sign (-1)^{Nc-3} moves column C of F past E",
+        status=_verdict(ok and routes and schur),
+        method=f"exact points of the constraint set, s from the group product, determinants of the derived rational "
+               f"matrices; {_sz(d)}; in QQ[v] for (Nc, q) = {ring_pairs}: det E bbar - R adj(E) C (cofactors) = "
+               f"(-1)^(Nc-3) det F, det F and det E each by two routes (Bareiss in sympy, Berkowitz in flint)",
+        sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
+        evidence={"summary": f"(A.27) holds at every constraint point: {ok}; Schur identity in the ring: {schur}; "
+                             f"determinant routes agree: {routes}; "
+                             f"without the sign (-1)^(Nc-3) it would hold: {ok_nosign}",
+                  "routes_agree": routes, "schur_identity_ring": schur, "without_sign": ok_nosign},
+    )
+
+
+# --------------------------------------------------------------------------- (A.28)-(A.33)
+
+def _det_at(D, Nc, q):
+    return det_fraction(ap.F_matrix(D, Nc, q))
+
+
+@check("A.28")
+def check_a28(ctx: Context) -> Claim:
+    """F = L U; U_ii as printed."""
+    if ctx.n < (4 if "A.28" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.28")
+    n = ctx.n
+
+    def compare(mins, Up):
+        acc, good = None, True
+        for m, u in zip(mins, Up):
+            acc = u if acc is None else acc * u
+            good &= m == acc
+        return good and len(mins) == len(Up)
+
+    rng = ctx.rng("A.28")
+    ok, rn, pn = True, [], []
+    for Nc, qs in _sizes(ctx):
+        ctx.progress(f"A.28: Nc = {Nc}")
+        for q in qs:
+            if Nc <= RING_LIMIT:
+                C, _, _, _, D, _ = _derived(n, Nc)
+                ok &= compare(ap.leading_minors(ap.F_matrix(D, Nc, q)), ap.U_printed(Nc, q, C))
+                rn.append((Nc, q))
+            else:
+                for _ in range(POINTS):
+                    vb = _rand(rng, Nc - 1)
+                    D = ap.D_at(n, vb)
+                    F = ap.F_matrix(D, Nc, q)
+                    mins = [det_fraction([r[:k] for r in F[:k]]) for k in range(1, Nc - 1)]
+                    ok &= compare(mins, ap.U_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))))
+                pn.append((Nc, q))
+    return Claim(
+        id="A.28", ref=REF + "(A.28)",
+        statement="F = L U, L unit lower triangular; U_ii = (-1)^{i+1}/(i+1)! (sum_{j=i+1}^{Nc-1} v_j) prod_{j=1}^{i-1} sum_{r=j}^{i} v_r "
+                  "(i <= Nc-3), U_{Nc-2,Nc-2} = (-1)^{Nc-1}/(Nc-1)! v_{Nc-1} prod_{j=1}^{Nc-3} (sum_{r=j}^{Nc-2} v_r) P_{Nc,q}",
+        reading="U_ii = Delta_i/Delta_{i-1} (leading principal minors of F); checked as Delta_i = U_11 ... U_ii; P as printed (A.29)",
+        status=_verdict(ok),
+        method=(f"leading principal minors by fraction-free elimination (Bareiss) over QQ[v] for (Nc, q) = {rn}" if rn else "")
+               + (f"; exact at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
+        sizes={"n": n, "Nc_q": rn + pn},
+        evidence={"summary": f"every leading principal minor of F equals the product of the printed U_ii: {ok}"},
+    )
+
+
+@check("A.29")
+def check_a29(ctx: Context) -> Claim:
+    """P_{Nc,q} as the multinomial sum; P_{Nc,0} = 1."""
+    if ctx.n < (4 if "A.29" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.29")
+    n = ctx.n
+    rng = ctx.rng("A.29")
+    ok, rn, pn, p0 = True, [], [], True
+    for Nc, qs in _sizes(ctx):
+        for q in qs:
+            if Nc <= RING_LIMIT:
+                C, _, _, _, D, _ = _derived(n, Nc)
+                dq, d0 = _det(n, Nc, "F", q)[0], _det(n, Nc, "F", 0)[0]
+                quo, rem = dq.div(d0)
+                ok &= not rem and quo == ap.P_printed(Nc, q, C)
+                rn.append((Nc, q))
+            else:
+                for _ in range(POINTS):
+                    vb = _rand(rng, Nc - 1)
+                    D = ap.D_at(n, vb)
+                    ok &= _det_at(D, Nc, q) == ap.P_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))) * _det_at(D, Nc, 0)
+                pn.append((Nc, q))
+    for Nc in _nc_list(ctx, extend=True):
+        p0 &= ap.P_printed(Nc, 0, control_ring(Nc)) == 1
+    return Claim(
+        id="A.29", ref=REF + "(A.29)",
+        statement="P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! sum_{|I|=q} C(Nc+q-2, I_1) C(Nc+q-3-I_1, I_2) ... C(q+1-I_1-..-I_{Nc-3}, I_{Nc-2}) v^I; P_{Nc,0} = 1",
+        reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; v_{Nc-1}^{I_{Nc-1}} has none. "
+                "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)",
+        status=_verdict(ok and p0),
+        method=(f"exact division det F_(Nc+q) / det F_Nc in QQ[v] compared with the printed sum for (Nc, q) = {rn}" if rn else "")
+               + (f"; det F_(Nc+q) = P det F_Nc exactly at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
+        sizes={"n": n, "Nc_q": rn + pn},
+        evidence={"summary": f"printed P equals det F_(Nc+q)/det F_Nc: {ok}; P_(Nc,0) = 1: {p0}"},
+    )
+
+
+@check("P-closed-form")
+def check_p_closed(ctx: Context) -> Claim:
+    """P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})."""
+    if ctx.n < (4 if "P-closed-form" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "P-closed-form")
+    n = ctx.n
+    ok_printed = True
+    pairs = []
+    for Nc in _nc_list(ctx, extend=True):
+        C = control_ring(Nc)
+        for q in range(0, max(n - Nc, 1) + 1):
+            ok_printed &= ap.P_printed(Nc, q, C) == ap.P_closed_form_poly(Nc, q, C)
+            pairs.append((Nc, q))
+    # against the derived P (through A.29's derivation) for the ring sizes
+    ok_derived = True
+    for Nc, qs in _sizes(ctx):
+        if Nc <= RING_LIMIT:
+            C = _derived(n, Nc)[0]
+            for q in qs:
+                quo, rem = _det(n, Nc, "F", q)[0].div(_det(n, Nc, "F", 0)[0])
+                ok_derived &= not rem and quo == ap.P_closed_form_poly(Nc, q, C)
+    ok = ok_printed and ok_derived
+    return Claim(
+        id="P-closed-form", ref=REF + "(A.29), beyond the paper",
+        statement="(not in the paper) P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1}), h_q the complete homogeneous symmetric polynomial",
+        reading="S_m = v_1 + ... + v_m. Why: on s_1 = ... = s_{Nc-1} = 0, s_k = (-1)^k/(k-1)! mu(x^{k-1}) with "
+                "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
+                "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})",
+        status=_verdict(ok),
+        method="identity in QQ[v] (sympy ring) with the printed multinomial sum for all (Nc, q) listed, and with "
+               f"det F_(Nc+q)/det F_Nc for Nc <= {RING_LIMIT}",
+        sizes={"n": n, "Nc_q": pairs},
+        evidence={"summary": f"closed form equals printed (A.29): {ok_printed}; equals derived ratio: {ok_derived}",
+                  "formula": "P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1,...,S_{Nc-1})"},
+    )
+
+
+def _det_route_check(ctx, claim_id, which, printed):
+    n = ctx.n
+    rng = ctx.rng(claim_id)
+    ok, routes, rn, pn = True, True, [], []
+    for Nc, qs in _sizes(ctx, extend=(which == "E")):
+        if which == "E" and Nc == 3:
+            continue
+        nn = n if Nc <= n else Nc
+        for q in (qs if which == "F" else [0]):
+            ctx.progress(f"{claim_id}: Nc = {Nc}, q = {q}")
+            if Nc <= RING_LIMIT:
+                d, agree = _det(nn, Nc, which, q)
+                routes &= agree
+                ok &= d == printed(Nc, q, _derived(nn, Nc)[0])
+                rn.append((Nc, q))
+            else:
+                for _ in range(POINTS):
+                    vb = _rand(rng, Nc - 1)
+                    D = ap.D_at(nn, vb)
+                    M = ap.F_matrix(D, Nc, q) if which == "F" else ap.E_matrix(D, Nc)
+                    d = det_fraction(M)
+                    routes &= d == berkowitz_det(M, Fraction(0), Fraction(1))
+                    ok &= d == printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb))))
+                pn.append((Nc, q))
+    return ok, routes, rn, pn
+
+
+@check("A.30")
+def check_a30(ctx: Context) -> Claim:
+    """det F_{Nc+q} as printed."""
+    if ctx.n < (4 if "A.30" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.30")
+    ok, routes, rn, pn = _det_route_check(ctx, "A.30", "F", lambda Nc, q, C: ap.det_F_printed(Nc, q, C))
+    n = ctx.n
+    return Claim(
+        id="A.30", ref=REF + "(A.30)",
+        statement="det F_{Nc+q} = (-1)^{Nc(Nc-1)/2-1} v_{Nc-1} / prod_{i=1}^{Nc-1} i! * prod_{i=2}^{Nc-2} [prod_{j=1}^{Nc-i} sum_{r=j}^{j+i-1} v_r] P_{Nc,q}",
+        reading="P as printed (A.29)",
+        status=_verdict(ok and routes),
+        method=(f"det F expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for (Nc, q) = {rn}" if rn else "")
+               + (f"; exact at {POINTS} random points for (Nc, q) = {pn}, det by Gaussian elimination and by Berkowitz "
+                  f"over Fractions ({_sz(_det_degree(pn))})" if pn else ""),
+        sizes={"n": n, "Nc_q": rn + pn},
+        evidence={"summary": f"printed det F equals the derived determinant: {ok}; two routes agree: {routes}", "routes_agree": routes},
+    )
+
+
+@check("A.31")
+def check_a31(ctx: Context) -> Claim:
+    """det E as printed."""
+    if ctx.n < (4 if "A.31" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.31")
+    ok, routes, rn, pn = _det_route_check(ctx, "A.31", "E", lambda Nc, q, C: ap.det_E_printed(Nc, C))
+    n = ctx.n
+    return Claim(
+        id="A.31", ref=REF + "(A.31)",
+        statement="det E = (-1)^{Nc(Nc-1)/2+1} / prod_{i=1}^{Nc-2} i! * prod_{i=2}^{Nc-3} [prod_{j=2}^{Nc-1-i} sum_{r=j}^{j+i-1} v_r] "
+                  "* sum_{i=0}^{Nc-3} [prod_{j=1}^{i} S_j prod_{j=1}^{Nc-3-i} (-T_j)]",
+        reading="T_j = v_{Nc-1} + ... + v_{Nc-j}; E does not depend on n (rows s_3..s_{Nc-1}); Nc = 3 (empty E, det 1) left out",
+        status=_verdict(ok and routes),
+        method=(f"det E expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for Nc = {[a for a, _ in rn]}" if rn else "")
+               + (f"; exact at {POINTS} random points for Nc = {[a for a, _ in pn]}, det by Gaussian elimination and by "
+                  f"Berkowitz over Fractions ({_sz(_det_degree(pn, 'E'))})" if pn else ""),
+        sizes={"n": n, "Nc": [a for a, _ in rn + pn]},
+        evidence={"summary": f"printed det E equals the derived determinant: {ok}; two routes agree: {routes}", "routes_agree": routes},
+    )
+
+
+def _factor_flint(p, C):
+    import flint
+
+    ctx = flint.fmpq_mpoly_ctx.get(tuple(str(g) for g in C.ring.gens), "lex")
+    const, facs = to_flint(p, ctx).factor()
+    return const, sorted((str(f), e) for f, e in facs)
+
+
+def _expected_factors(C, polys):
+    import flint
+
+    ctx = flint.fmpq_mpoly_ctx.get(tuple(str(g) for g in C.ring.gens), "lex")
+    out = {}
+    for p in polys:
+        c, facs = to_flint(p, ctx).factor()
+        for f, e in facs:
+            out[str(f)] = out.get(str(f), 0) + e
+    return sorted(out.items())
+
+
+@check("detE-factored")
+def check_dete_factored(ctx: Context) -> Claim:
+    """det E factors into interior sums of successive controls and the irreducible sum Q of (A.31)."""
+    if ctx.n < (4 if "detE-factored" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "detE-factored")
+    n = ctx.n
+    ok, info = True, {}
+    ncs = [Nc for Nc in _nc_list(ctx, extend=True) if 4 <= Nc <= RING_LIMIT]
+    for Nc in ncs:
+        nn = max(n, Nc)
+        C = _derived(nn, Nc)[0]
+        d = _det(nn, Nc, "E")[0]
+        _, got = _factor_flint(d, C)
+        interior = [C.run(j, j + i - 1) for i in range(2, Nc - 2) for j in range(2, Nc - i)]
+        Q = ap.Q_sum(Nc, C)
+        want = _expected_factors(C, interior + [Q])
+        q_irreducible = len(_factor_flint(Q, C)[1]) == 1 and _factor_flint(Q, C)[1][0][1] == 1
+        ok &= got == want and q_irreducible
+        info[str(Nc)] = {"factors": len(got), "Q_irreducible": q_irreducible}
+    # where det E's factor Q vanishes (E singular), is the top direction still reachable (Nc = n)?
+    q_zero = {}
+    for Nc in (4, 5):
+        C = control_ring(Nc)
+        Qp = ap.Q_sum(Nc, C)
+        var = next((j for j in range(Nc - 1) if Qp.degree(C.v[j]) == 1), None)
+        rng = ctx.rng(f"detE-factored:{Nc}")
+        for _ in range(20):
+            vb = [Fraction(rng.randint(-9, 9)) for _ in range(Nc - 1)]
+            pt = {C.v[j]: vb[j] for j in range(Nc - 1) if j != var}
+            pt[C.v[Nc - 1]] = Fraction(0)
+            # Q is a1 v_var + a0 with v_Nc not involved: solve for v_var
+            a1 = ap_eval(Qp.diff(C.v[var]), pt)
+            if a1 == 0:
+                continue
+            a0 = ap_eval(Qp, {**pt, C.v[var]: Fraction(0)})
+            vb[var] = -a0 / a1
+            Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
+            if ap.Q_sum(Nc, Cp) != 0 or any(Cp.run(a, b) == 0 for a, b in ap.genericity_factors(Nc)):
+                continue
+            q_zero[str(Nc)] = {"v": [_q(x) for x in Cp.v], "det_E": _q(det_fraction(ap.E_matrix(ap.D_at(Nc, vb), Nc))),
+                               "top_direction_reachable": ap.top_direction_reachable(vb, Nc)}
+            break
+    ok_q = all(d["top_direction_reachable"] and d["det_E"] == "0" for d in q_zero.values()) and len(q_zero) == 2
+    return Claim(
+        id="detE-factored", ref=REF + "(A.31), beyond the paper",
+        statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of (A.31), irreducible",
+        reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
+                "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!",
+        status=_verdict(ok),
+        method="complete factorisation over QQ of the derived det E (python-flint fmpq_mpoly.factor) compared with the predicted factors",
+        sizes={"n": n, "Nc": ncs},
+        evidence={"summary": f"det E factors as predicted, Q irreducible: {ok} (Nc = {ncs}); at rational points with Q = 0 "
+                             f"(Nc = n = 4, 5) E is singular yet the top direction s_n is reachable: {ok_q} -- det E != 0 is "
+                             "a condition of the proof's elimination, not of the problem",
+                  "per_Nc": info, "Q_zero_points": q_zero},
+    )
+
+
+@check("detF-factored")
+def check_detf_factored(ctx: Context) -> Claim:
+    """det F_{Nc} factors into v_{Nc-1} and the sums of 2..Nc-2 successive controls; what they mean for Step 4."""
+    if ctx.n < (4 if "detF-factored" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "detF-factored")
+    n = ctx.n
+    ok, info = True, {}
+    ncs = [Nc for Nc in range(3, n + 1) if Nc <= RING_LIMIT]
+    for Nc in ncs:
+        C = _derived(n, Nc)[0]
+        _, got = _factor_flint(_det(n, Nc, "F", 0)[0], C)
+        want = _expected_factors(C, [C.v[Nc - 2]] + [C.run(a, b) for a, b in ap.genericity_factors(Nc)])
+        ok &= got == want
+        info[str(Nc)] = len(got)
+    # Step 4 (Nc = n): which v make the top direction (0, ..., 0, s_n != 0) reachable?
+    rng = ctx.rng("detF-factored")
+    Nc = n
+    step4 = {"on_factor_zero_set": {}, "other_sets": {}}
+    step4_ok = True
+    if Nc >= 4:
+        for a, b in ap.genericity_factors(Nc):
+            vb = _generic_vbar(rng, Nc)
+            vb[b - 1] = -sum(vb[a - 1:b - 1])  # make v_a + ... + v_b = 0
+            r = ap.top_direction_reachable(vb, n)
+            step4["on_factor_zero_set"][f"v{a}+..+v{b}"] = r
+            step4_ok &= not r
+        vb = _generic_vbar(rng, Nc)
+        for name, idx in (("v_1 = 0", 0), (f"v_{Nc - 1} = 0", Nc - 2)):
+            w = list(vb)
+            w[idx] = Fraction(0)
+            step4["other_sets"][name] = ap.top_direction_reachable(w, n)
+        w = list(vb)
+        w[-1] = -sum(w[:-1])  # S_{Nc-1} = 0, i.e. v_Nc = 0
+        step4["other_sets"][f"v_{Nc} = 0"] = ap.top_direction_reachable(w, n)
+        step4["other_sets"]["generic"] = ap.top_direction_reachable(vb, n)
+        step4_ok &= all(step4["other_sets"].values())
+    return Claim(
+        id="detF-factored", ref=REF + "(A.30) and Step 4, beyond the paper",
+        statement="(not in the paper) det F_{Nc+q} = c_F v_{Nc-1} prod_{0<=a<b<=Nc-1, 2<=b-a<=Nc-2} (S_b - S_a) P_{Nc,q}; "
+                  "Step 4: the top direction is reached 'provided v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive v_i is null'",
+        reading="S_b - S_a = v_{a+1} + ... + v_b: all sums of 2..Nc-2 successive controls among v_1..v_{Nc-1} (the pairs of "
+                "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
+                "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!",
+        status=_verdict(ok and step4_ok),
+        method="complete factorisation over QQ of the derived det F_Nc (flint) for Nc = %s; Step 4 by exact rank tests "
+               "(is the row of s_n outside the span of the rows of s_2..s_{n-1}?) at random integer controls on each factor's "
+               "zero set and on v_1 = 0, v_{Nc-1} = 0, v_Nc = 0, for Nc = n" % ncs,
+        sizes={"n": n, "Nc": ncs, "step4_Nc": n},
+        evidence={"summary": f"det F factors as predicted: {ok}; Step 4 (Nc = n = {n}): unreachable at a random point of each "
+                             f"factor's zero set, reachable at random points with v_1 = 0, v_(Nc-1) = 0, v_Nc = 0 (Q = 0: claim "
+                             f"detE-factored): {step4_ok}; the paper's condition "
+                             "is neither necessary nor sufficient (claim A.32-numerator)",
+                  "factor_counts": info, "step4": step4,
+                  "correct_condition": "for Nc = n the direction s_n is reachable with given v (v_Nc = -S_{Nc-1}) iff no sum of 2..Nc-2 "
+                                       "successive controls among v_1..v_{Nc-1} vanishes (checked at points, not proved)"},
+    )
+
+
+@check("A.32")
+def check_a32(ctx: Context) -> Claim:
+    """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
+    if ctx.n < (4 if "A.32" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.32")
+    n = ctx.n
+    res = {"sums": True, "products": True}
+    cex = None
+    ring_ok, ring_pairs = True, []
+    for Nc, qs in _sizes(ctx):
+        samples = _constraint_samples(ctx, "A.32", n, Nc, small=True) + _constraint_samples(ctx, "A.32", n, Nc)
+        for q in qs:
+            for vb, vs, ws, s, lam, D in samples:
+                Cp = ControlPoint(Nc, tuple(vs), lam=tuple(lam))
+                for reading in res:
+                    num, den = ap.s_A32_printed(Nc, q, Cp, reading)
+                    good = s[Nc + q - 1] * den == num
+                    if not good and reading == "products" and cex is None:
+                        cex = {"Nc": Nc, "q": q, "v": [_q(x) for x in vs], "w": [_q(x) for x in ws],
+                               "s": _q(s[Nc + q - 1]), "products_reading": _q(num / den)}
+                    res[reading] &= good
+            if Nc <= RING_LIMIT:
+                C = _derived(n, Nc)[0]
+                num, den = ap.s_A32_printed(Nc, q, C, "sums")
+                dF, dE = _det(n, Nc, "F", q)[0], _det(n, Nc, "E")[0]
+                ring_ok &= dF * C.lam[0] * den == num * dE * (-1) ** (Nc - 3)
+                ring_pairs.append((Nc, q))
+    d = max(_constraint_degree(Nc, q) for Nc, q in _nc_q_pairs(ctx))
+    ok = res["sums"] and ring_ok
+    return Claim(
+        id="A.32", ref=REF + "(A.32)",
+        statement="s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod_{i=2}^{Nc-2} (S_i T_i) P_{Nc,q} lambda_1 / ((Nc-1)! sum_{i=0}^{Nc-3} [prod_{j<=i} S_j prod_{j<=Nc-3-i} (-T_j)])",
+        reading="'sums': T_i = sum_{j=1}^{i} v_{Nc-j} -- holds; 'products': prod_{j=1}^{i} v_{Nc-j} in place of T_i -- tried",
+        status=_verdict(ok),
+        method=f"exact points of the constraint set, s from the group product ({_sz(d)}, plus {POINTS} points in [-9, 9]); and in QQ[v, lambda] "
+               f"det F lambda_1 * den = (-1)^(Nc-3) det E * num for (Nc, q) = {ring_pairs}",
+        sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
+        evidence={"summary": f"'sums' reading holds: {res['sums']} (ring: {ring_ok}); 'products' reading holds: {res['products']}"
+                             + (f" (counterexample Nc={cex['Nc']}, q={cex['q']}: s = {cex['s']}, products reading gives {cex['products_reading']})" if cex else ""),
+                  "readings": res, "products_counterexample": cex},
+    )
+
+
+def _paper_condition(Cp, Nc):
+    """Step 4 as printed: v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive v_i (i <= Nc-1) is 0."""
+    sums = [Cp.run(a, b) for a in range(1, Nc) for b in range(a, Nc) if b - a + 1 < Nc - 2]
+    return Cp.v[Nc - 2] != 0 and all(x != 0 for x in sums)
+
+
+def _numerator_factors(Nc, C):
+    return [C.v[Nc - 2]] + [C.S(i) for i in range(2, Nc - 1)] + [C.T(i) for i in range(2, Nc - 1)]
+
+
+@check("A.32-numerator")
+def check_a32_numerator(ctx: Context) -> Claim:
+    """Step 4: the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null."""
+    if ctx.n < (4 if "A.32-numerator" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.32-numerator")
+    n = ctx.n
+    rng = ctx.rng("A.32-numerator")
+    ncs = list(range(4, n + 1))
+    exact_ok, cex, necessity = True, None, None
+    for Nc in ncs:
+        C = control_ring(Nc)
+        num, _ = ap.s_A32_printed(Nc, 0, C, "sums")
+        num = num.diff(C.lam[0]) * (-1) ** (Nc - 1)
+        prod = C.one
+        for f in _numerator_factors(Nc, C):
+            prod *= f
+        exact_ok &= num == prod  # the numerator is exactly this product (P_{Nc,0} = 1)
+    # a counterexample to sufficiency: the paper's condition holds, the numerator is 0 (S_{Nc-2} = 0)
+    Nc = n
+    for _ in range(200):
+        vb = [Fraction(rng.randint(-9, 9)) for _ in range(Nc - 1)]
+        vb[Nc - 3] = -sum(vb[:Nc - 3])  # S_{Nc-2} = 0
+        Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
+        if _paper_condition(Cp, Nc):
+            num = 1
+            for f in _numerator_factors(Nc, Cp):
+                num *= f
+            cex = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "numerator": _q(num),
+                   "top_direction_reachable": ap.top_direction_reachable(vb, n)}
+            break
+    # not necessary either: v_1 = 0 violates the paper's condition, the numerator is not 0 and s_n is reachable
+    for _ in range(200):
+        vb = [Fraction(rng.randint(-9, 9)) for _ in range(Nc - 1)]
+        vb[0] = Fraction(0)
+        Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
+        num = 1
+        for f in _numerator_factors(Nc, Cp):
+            num *= f
+        if num != 0 and (Nc < 4 or ap.Q_sum(Nc, Cp) != 0):
+            necessity = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "numerator": _q(num),
+                         "top_direction_reachable": ap.top_direction_reachable(vb, n)}
+            break
+    fails_as_printed = cex is not None and Fraction(cex["numerator"]) == 0 and not cex["top_direction_reachable"]
+    corrected = exact_ok and fails_as_printed
+    if n < 4:  # Nc = 3: the numerator is v_2 and the condition reads v_2 != 0: nothing to correct
+        C = control_ring(3)
+        num, _ = ap.s_A32_printed(3, 0, C, "sums")
+        ok3 = num == C.v[1] * C.lam[0]
+        return Claim(id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
+                     statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null",
+                     reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3),
+                     method="identity in QQ[v, lambda]", sizes={"n": n, "Nc": [3]},
+                     evidence={"summary": f"for Nc = 3 the numerator is v_2 lambda_1: {ok3} (the interesting cases need n >= 4)"})
+    return Claim(
+        id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
+        statement="for Nc = p+1 = n, s = e^X(0), X in g \\ g_{p-1}, has solutions provided the numerator in (A.32) is not null, "
+                  "that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive controls v_i is null",
+        reading="'successive controls' among v_1..v_{Nc-1}; the numerator is v_{Nc-1} prod_{i=2}^{Nc-2} S_i T_i (P_{Nc,0} = 1), "
+                "reading 'sums' of (A.32)",
+        status="corrected" if corrected else ("fails" if not exact_ok else "unresolved"),
+        correction="numerator != 0 iff v_{Nc-1} != 0 and S_i = v_1+...+v_i != 0 and T_i = v_{Nc-1}+...+v_{Nc-i} != 0 for "
+                   "2 <= i <= Nc-2 (sums of up to Nc-2 successive controls that start at v_1 or end at v_{Nc-1}); the top "
+                   "direction itself is reachable with given v iff no sum of 2..Nc-2 successive controls among v_1..v_{Nc-1} "
+                   "vanishes (claim detF-factored, exact rank tests at points)",
+        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ncs}; counterexamples with small "
+               "integer controls, decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
+        sizes={"n": n, "Nc": ncs, "counterexample_Nc": n},
+        evidence={"summary": (f"the paper's condition holds at v = {cex['v']} but S_(Nc-2) = 0 makes the numerator 0 and s_n "
+                              f"unreachable ({not cex['top_direction_reachable']})" if cex else "no counterexample found")
+                             + (f"; the condition is also stronger than needed (not claimed by the paper): v_1 = 0 at v = {necessity['v']} "
+                                f"breaks it yet s_n is reachable ({necessity['top_direction_reachable']})" if necessity else ""),
+                  "numerator_is_product": exact_ok, "sufficiency_counterexample": cex, "necessity_counterexample": necessity},
+    )
+
+
+@check("A.33")
+def check_a33(ctx: Context) -> Claim:
+    """s_{Nc+q} = s_{Nc} P_{Nc,q} for q = 1..n-Nc."""
+    if ctx.n < (4 if "A.33" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.33")
+    n = ctx.n
+    ok, ring_ok, ring_pairs, pairs = True, True, [], []
+    for Nc, qs in _sizes(ctx, extend=True):
+        nn = max(n, Nc + max(qs))
+        qs = [q for q in qs if q >= 1]
+        if not qs:
+            continue
+        for vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.33", nn, Nc):
+            Cp = ControlPoint(Nc, tuple(vs))
+            for q in qs:
+                ok &= s[Nc + q - 1] == s[Nc - 1] * ap.P_printed(Nc, q, Cp)
+        for q in qs:
+            pairs.append((Nc, q))
+            if Nc <= RING_LIMIT and nn == n:
+                C = _derived(n, Nc)[0]
+                ring_ok &= _det(n, Nc, "F", q)[0] == _det(n, Nc, "F", 0)[0] * ap.P_printed(Nc, q, C)
+                ring_pairs.append((Nc, q))
+    d = max([_constraint_degree(Nc, q) for Nc, q in pairs] or [0])
+    # the consequence: for Nc <= n-1 the row of s_n is in the span of the rows of s_2..s_{n-1} at every v
+    rng = ctx.rng("A.33:consequence")
+    hence = {}
+    for Nc in range(3, n):
+        hence[str(Nc)] = not any(ap.top_direction_reachable(_generic_vbar(rng, Nc), n) for _ in range(POINTS))
+    hence_ok = all(hence.values())
+    return Claim(
+        id="A.33", ref=REF + "(A.33)",
+        statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0",
+        reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)",
+        status=_verdict(ok and ring_ok and hence_ok),
+        method=f"exact points of the constraint set (s from the group product; {_sz(d)}); in QQ[v] "
+               f"det F_(Nc+q) = P det F_Nc for (Nc, q) = {ring_pairs}, which with (A.27) gives (A.33)",
+        sizes={"n": n, "Nc_q": pairs},
+        evidence={"summary": f"s_(Nc+q) = s_Nc P_(Nc,q) at every constraint point: {ok}; det F_(Nc+q) = P det F_Nc: {ring_ok}; "
+                             f"hence for Nc = 3..n-1 the direction s_n is unreachable at {POINTS} random v each (exact rank): {hence_ok}",
+                  "consequence_unreachable": hence},
+    )
