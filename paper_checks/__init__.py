@@ -14,6 +14,8 @@ from .claim import REGISTRY, STATUSES, Claim, Context, NotApplicable, Timer, che
 SECTIONS = (
     "paper_checks.section2",
     "paper_checks.appendix",
+    "paper_checks.proposition1",
+    "paper_checks.remark3",
 )
 
 for _name in SECTIONS:

@@ -1,0 +1,205 @@
+"""Proposition 1 (Section III) and Remark 1: the control horizon ``Nc = p + 1 = n``.
+
+Two claims, both decided for the ``n`` of the run, for every ``Nc`` they speak about:
+
+- ``P1-necessary``: with ``Nc <= n - 1`` the endpoint map ``s`` (10) is not onto.  Certificate for
+  each ``Nc``: the hardest target ``e_n`` is unreachable, because the reduced Groebner basis of
+  ``(s_1, ..., s_{n-1}, s_n - 1)`` is ``{1}`` (Buchberger, recomputed by F5B), and because the
+  explicit identity ``s_n = sum_{k<n} c_k s_k`` in ``Q[v, w]`` expands to zero (a Nullstellensatz
+  certificate whose cofactors come from the general argument).
+- ``P1-sufficient``: with ``Nc = n`` the map is onto.  Certificate: exact ``v`` with ``sum v = 0``
+  and ``sum v = 1`` where ``w -> (s_2..s_n)`` has rank ``n - 1`` (a nonzero maximal minor), plus
+  the dilation ``v -> l v``; and an exact control sequence reaching ``e_n``, replayed with the
+  group law.
+
+By left invariance (A.16)-(A.17) the endpoint from any ``x0`` is ``x0 . s``, so surjectivity from
+the identity is surjectivity from every start (Problem 1's "arbitrary initial and final
+configurations").
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+
+from liealg.group import endpoint
+from liealg.reachability import (
+    RANK_EXPLANATION,
+    estimate_seconds,
+    generating_function_holds,
+    hardest_target,
+    horizon_row,
+    moment_identity_holds,
+    w_matrix,
+    exact_rank,
+)
+
+from .claim import Claim, Context, check
+
+STATEMENT = (
+    "Proposition 1: Solving Problem 1 for any (2,n) chained system (6) generically requires a control "
+    "horizon Nc = p + 1 = n.  Remark 1: it is a sufficient and necessary condition on Nc."
+)
+
+_ROWS: dict = {}
+
+
+def _rows(ctx: Context, ncs) -> dict:
+    ctx.require(estimate_seconds(ctx.n, max(ncs)), f"Proposition 1 certificates for n = {ctx.n}")
+    out = {}
+    for nc in ncs:
+        key = (ctx.n, nc, ctx.seed)
+        if key not in _ROWS:
+            ctx.progress(f"certificate n = {ctx.n}, Nc = {nc}")
+            _ROWS[key] = horizon_row(ctx.n, nc, ctx.rng(f"P1:{nc}"))
+        out[nc] = _ROWS[key]
+    return out
+
+
+def _degenerate_families(n: int, nc: int, rng) -> dict:
+    """Replay the cases the Appendix's derivation divides by, at exact random points.
+
+    For ``v`` in each family (with ``sum v = 0``), the row of ``s_n`` in ``A(v)`` must lie in the
+    row span of ``s_2..s_{n-1}``: then ``s_2 = ... = s_{n-1} = 0`` forces ``s_n = 0``.  This is
+    implied by the Groebner certificate; it is shown here case by case for the reader.
+    """
+    if nc < 2:
+        return {}
+    families = {}
+
+    def point(kind):
+        head = [Fraction(rng.randint(-9, 9) or 1, rng.randint(1, 4)) for _ in range(nc - 1)]
+        if kind == "v_{Nc-1} = 0":
+            head[nc - 2] = Fraction(0)
+        elif kind == "S_i = 0 for some 1 <= i <= Nc-1" and nc >= 3:
+            i = rng.randrange(1, nc - 1)
+            head[i] = -sum(head[:i])
+        elif kind == "a zero move v_j = 0" :
+            head[rng.randrange(0, nc - 1)] = Fraction(0)
+        elif kind == "two equal partial sums S_i = S_j" and nc >= 3:
+            i = rng.randrange(1, nc - 1)
+            head[i] = -head[i - 1]
+        return head + [-sum(head)]
+
+    for kind in ("v_{Nc-1} = 0", "S_i = 0 for some 1 <= i <= Nc-1", "a zero move v_j = 0", "two equal partial sums S_i = S_j"):
+        vs = point(kind)
+        A = w_matrix(vs, n)
+        lower = exact_rank(A[:-1])
+        full = exact_rank(A)
+        families[kind] = {"v": [str(x) for x in vs], "s_n row in span of s_2..s_{n-1} rows": full == lower}
+    return families
+
+
+@check("P1-necessary")
+def check_p1_necessary(ctx: Context) -> Claim:
+    """Nc <= n-1 => s not surjective."""
+    n = ctx.n
+    ncs = list(range(1, n))
+    rows = _rows(ctx, ncs) if ncs else {}
+    per_nc = {}
+    onto = []
+    undecided = []
+    for nc, row in rows.items():
+        cert = row.certificate
+        entry = {"jacobian_rank": row.jacobian_rank, "hardest_reachable": row.hardest_reachable,
+                 "surjective": row.surjective, "kind": cert["kind"]}
+        if cert["kind"] == "groebner+nullstellensatz":
+            entry["groebner_basis"] = cert["groebner_basis"]
+            entry["groebner_basis_f5b"] = cert.get("groebner_basis_f5b")
+            entry["nullstellensatz_expanded_to_zero"] = cert["nullstellensatz"].get("expanded_to_zero")
+            entry["nullstellensatz_cofactors"] = cert["nullstellensatz"].get("cofactors")
+            entry["degenerate_families"] = _degenerate_families(n, nc, ctx.rng(f"P1-degenerate:{nc}"))
+        elif row.witness is not None:
+            entry["witness"] = row.witness
+            entry["certificate"] = cert
+        per_nc[str(nc)] = entry
+        if row.surjective is True:
+            onto.append(nc)
+        elif row.surjective is None or (
+            cert["kind"] == "groebner+nullstellensatz" and cert["nullstellensatz"].get("expanded_to_zero") is not True
+        ):
+            undecided.append(nc)
+    general = {
+        "moment_form (s_k = -1/(k-1)! sum_j w_j Delta_j[(X-x)^(k-1)])": all(moment_identity_holds(n, nc) for nc in ncs),
+        "group law in generating-function form": generating_function_holds(n),
+    }
+    if onto:
+        status = "fails"
+        summary = (f"n = {n}: Nc = {onto} < n already reaches every target (exact witness); "
+                   "the claim holds only for n >= 3")
+    elif undecided or not ncs:
+        status = "unresolved"
+        summary = f"n = {n}: undecided for Nc = {undecided}"
+    else:
+        status = "holds"
+        summary = (f"n = {n}: for every Nc = 1..{n - 1}, GB(s_1..s_{n-1}, s_n - 1) = {{1}} (Buchberger and F5B) and "
+                   f"s_n = sum c_k s_k expands to 0: e_n is unreachable, degenerate controls included")
+    return Claim(
+        id="P1-necessary",
+        ref="Proposition 1 and Remark 1 (necessity); Appendix (A.33)",
+        statement=STATEMENT,
+        reading="necessity: for every Nc <= n-1 = p the endpoint map s of Nc held moves (Te = 1) is not onto; "
+        "shown by the hardest target e_n = (0,...,0,1) having no preimage in C^(2 Nc)",
+        status=status,
+        method="exact Groebner bases over QQ (sympy buchberger, recomputed by f5b) after the linear eliminations "
+        "from s_1, s_2; an explicit Nullstellensatz identity expanded in Q[v, w]; generic Jacobian rank at an "
+        "exact point; surjectivity witnesses searched first",
+        sizes={"n": n, "Nc": ncs},
+        evidence={
+            "summary": summary,
+            "per_nc": per_nc,
+            "degenerate_cases": "covered without case split: the Groebner basis {1} says the complex variety "
+            "{s_1 = ... = s_{n-1} = 0, s_n = 1} is empty, so every control sequence (v_{Nc-1} = 0, vanishing or "
+            "equal partial sums, zero moves) is excluded; the Nullstellensatz identity is a polynomial identity "
+            "valid at every point; per_nc[..]['degenerate_families'] replays one exact point of each family",
+            "general_argument_checks": general,
+            "rank_note": RANK_EXPLANATION,
+            "not_covered": f"other n than {n} (run with --n); Nc >= n is P1-sufficient",
+        },
+    )
+
+
+@check("P1-sufficient")
+def check_p1_sufficient(ctx: Context) -> Claim:
+    """Nc = n => s surjective."""
+    n = ctx.n
+    rows = _rows(ctx, [n, n + 1])
+    row = rows[n]
+    extra = rows[n + 1]
+    wit = row.witness
+    replayed = False
+    if wit is not None:
+        vs = [Fraction(x) for x in wit["v"]]
+        ws = [Fraction(x) for x in wit["w"]]
+        replayed = endpoint(vs, ws, n=n) == hardest_target(n)
+    if row.surjective is True and replayed:
+        status = "holds"
+        cert = row.certificate
+        summary = (f"n = {n}, Nc = n: A(v) has rank n-1 at v0 = {cert['sum0']['v']} (sum 0, minor {cert['sum0']['minor']['det']}) "
+                   f"and v1 = {cert['sum1']['v']} (sum 1, minor {cert['sum1']['minor']['det']}); with the dilation, s is onto; "
+                   f"e_n reached exactly by v = {wit['v']}, w = {wit['w']}")
+    elif row.surjective is False:
+        status = "fails"
+        summary = f"n = {n}: Nc = n does not reach e_n (Groebner basis {{1}})"
+    else:
+        status = "unresolved"
+        summary = f"n = {n}: no surjectivity certificate found for Nc = n"
+    return Claim(
+        id="P1-sufficient",
+        ref="Proposition 1 and Remark 1 (sufficiency); Appendix, step 4",
+        statement=STATEMENT,
+        reading="sufficiency: with Nc = n = p + 1 held moves (Te = 1) the endpoint map s is onto R^n (so, by left "
+        "invariance, every initial configuration is steered to every final one)",
+        status=status,
+        method="s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, Fraction "
+        "arithmetic) at witnesses v with sum 0 and sum 1, homogeneity of s_k in v checked on the polynomials "
+        "(dilation covers every s_1); e_n witness replayed with the group law (A.16)",
+        sizes={"n": n, "Nc": [n, n + 1]},
+        evidence={
+            "summary": summary,
+            "certificate": row.certificate,
+            "witness": wit,
+            "jacobian_rank": row.jacobian_rank,
+            "nc_plus_one": {"surjective": extra.surjective, "witness": extra.witness},
+            "rank_note": RANK_EXPLANATION,
+            "not_covered": f"other n than {n} (run with --n); the general argument (docs) covers every n",
+        },
+    )
