@@ -30,7 +30,7 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.rings import ring
 
 from .fields import DriftlessSystem
-from .fracs import DenominatorBasis, Frac
+from .fracs import DenominatorBasis, Frac, poly_diff as _poly_diff
 from .rational_chart import RationalChart, rational_chart
 
 __all__ = [
@@ -93,18 +93,6 @@ class Filtration:
 
 
 # --- exact helpers on the chart's fraction field --------------------------------------------
-
-
-def _poly_diff(p, k):
-    # direct on the terms: PolyElement.diff looks the generator up by equality, which is slow
-    out = {}
-    for monom, coeff in p.terms():
-        e = monom[k]
-        if e:
-            m = list(monom)
-            m[k] = e - 1
-            out[tuple(m)] = coeff * e
-    return p.ring.from_dict(out) if out else p.ring.zero
 
 
 def _diff(K, f, k):

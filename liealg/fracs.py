@@ -12,10 +12,14 @@ from __future__ import annotations
 
 from sympy import QQ
 
-__all__ = ["DenominatorBasis", "Frac"]
+__all__ = ["DenominatorBasis", "Frac", "poly_diff"]
 
 
-def _poly_diff(p, k):
+def poly_diff(p, k):
+    """``dp/dz_k`` of a sympy ring element, directly on its terms.
+
+    ``PolyElement.diff`` looks the generator up by equality, which dominates brackets' cost.
+    """
     out = {}
     for monom, coeff in p.terms():
         e = monom[k]
@@ -43,7 +47,7 @@ class DenominatorBasis:
             if g == f:
                 return i
         self.factors.append(f)
-        self.derivs.append([_poly_diff(f, k) for k in range(self.ring.ngens)])
+        self.derivs.append([poly_diff(f, k) for k in range(self.ring.ngens)])
         return len(self.factors) - 1
 
     def power(self, i, e):
@@ -115,7 +119,7 @@ class Frac:
             return self
         basis = self.basis
         active = [i for i, e in self.exps.items() if basis.derivs[i][k]]
-        dnum = _poly_diff(self.num, k)
+        dnum = poly_diff(self.num, k)
         if not active:
             return Frac(basis, dnum, self.exps)
         prod_all = basis.ring.one

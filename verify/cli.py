@@ -96,7 +96,7 @@ def _run_claims(args: argparse.Namespace) -> int:
     total = time.perf_counter() - start
 
     rows = [(c.id, c.ref, c.status, c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s") for c in claims]
-    print(table(("id", "reference", "verdict", "method", "sizes", "time"), rows))
+    print(table(("id", "reference", "verdict", "method", "sizes", "time"), rows, max_width=(22, 36, 10, 48, 36, 9)))
     if args.verbose:
         print()
         for c in claims:

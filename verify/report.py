@@ -18,14 +18,16 @@ def format_sizes(sizes: dict) -> str:
     return " ".join(parts)
 
 
-def table(headers: Sequence[str], rows: Iterable[Sequence], max_width: int = 60) -> str:
-    """A left-aligned text table; cells longer than ``max_width`` are cut with an ellipsis."""
+def table(headers: Sequence[str], rows: Iterable[Sequence], max_width: int | Sequence[int] = 60) -> str:
+    """A left-aligned text table; cells longer than ``max_width`` (one per column, or one for all)
+    are cut with an ellipsis (``--json`` and ``-v`` give the full text)."""
     cells = [[str(h) for h in headers]]
+    limits = [max_width] * len(headers) if isinstance(max_width, int) else list(max_width)
     for row in rows:
         out = []
-        for value in row:
+        for value, limit in zip(row, limits):
             text = str(value)
-            out.append(text if len(text) <= max_width else text[: max_width - 1] + "…")
+            out.append(text if len(text) <= limit else text[: limit - 1] + "…")
         cells.append(out)
     widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
     lines = []
