@@ -16,6 +16,7 @@ SECTIONS = (
     "paper_checks.appendix",
     "paper_checks.proposition1",
     "paper_checks.remark3",
+    "paper_checks.simulations",
 )
 
 for _name in SECTIONS:

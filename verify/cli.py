@@ -16,6 +16,7 @@ from .errors import UsageError
 #: Subcommand name -> module with ``add_arguments(parser)`` and ``run(args) -> int``.
 SUBCOMMANDS = {
     "growth": "verify.growth",
+    "nmpc": "verify.nmpc",
     "horizon": "verify.horizon",
 }
 

@@ -1,0 +1,986 @@
+"""NMPC of a (2,n) chained system on its exact discrete model (Sections IV-V, Fig. 1, eqs. (1)-(2), (11)-(14)).
+
+The model.  A control ``(v, w)`` held for a time ``t`` moves the chained system (6) from ``x`` to
+``x . e^{t(X1 v + X2 w)}(0)`` (left invariance for the group law (A.16)), that is, with 0-based
+indices (``x[0]`` is the paper's ``x_1``)::
+
+    x_0(t) = x_0 + v t,   x_k(t) = sum_{m=0}^{k-1} (v t)^m / m! x_{k-m} + v^{k-1} w t^k / k!  (k >= 1)
+
+a polynomial of degree ``k`` in ``t``.  The prediction (11)-(12) is therefore exact: no ODE
+solver is in the loop, and the Jacobian of the predicted states with respect to the moves is
+analytic (forward sensitivities through the lower-triangular flow matrices ``exp(A v t)``).
+:mod:`liealg.group` is the exact reference; the tests compare this vectorised float version with
+it in exact Fractions.
+
+Index convention (the printed (1)-(2) is off by one, see the transcription).  At time ``k`` the
+plan has ``Nc`` free moves ``u(k), ..., u(k+Nc-1)``; the moves ``u(k+Nc), ..., u(k+Np-1)`` are
+held equal to the last free move ``u(k+Nc-1)`` (the paper's "constant and equal to the last
+move"; ``tail="zero"`` sets them to zero instead, for the study of Section "why it stalls").  The
+cost (1), (13), (14) is
+
+    J = sum_{j=1}^{Np} e_j^T Q(j) e_j,   e_j = y_d(k+j|k) - y_m(k+j|k),   Q(j) = alpha^{j-1} Q(1),
+
+with no terminal term ``F``.  Internal Model Control (Fig. 1): ``y_d = y_ref - eps``,
+``eps(k) = y_p(k) - y_m(k)``.
+
+The solver.  ``J`` is a sum of squares, so the moves are found by a projected Levenberg-Marquardt
+method with the analytic Jacobian and the box bounds on ``(v, w)``.  When bounds on the states are
+given and the Levenberg-Marquardt plan violates them on the prediction (checked at the samples and
+at ``substeps`` points inside every interval), the plan is re-solved by SLSQP with analytic
+gradients of the cost and of the state constraints (imposed at the same points).  A feasible local
+minimiser of the relaxed problem is a local minimiser of the constrained one, so the first stage
+loses nothing.  Every solve returns a :class:`SolveReport`; a failed solve is reported, never hidden.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+__all__ = [
+    "NMPCSettings",
+    "SolveReport",
+    "ClosedLoop",
+    "paper_settings",
+    "PAPER_X0",
+    "flow_float",
+    "predict",
+    "predict_with_jacobian",
+    "expand_moves",
+    "cost",
+    "solve",
+    "simulate",
+    "interval_max_abs",
+    "stationary_zero_plan",
+    "zero_plan_gradient",
+    "homogeneous_norm",
+]
+
+
+# --------------------------------------------------------------------------------------------
+# Settings
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class NMPCSettings:
+    """Settings of the NMPC of Section IV (defaults: the (2,5) simulations of Section V).
+
+    Examples
+    --------
+    >>> s = NMPCSettings(u_max=(2.0, 2.0), x_max=4.0)
+    >>> s.Np, s.Nc, s.alpha, s.weights()[:3].tolist()
+    (10, 5, 5.0, [1.0, 5.0, 25.0])
+    """
+
+    n: int = 5
+    """Dimension of the (2,n) chained system (the paper simulates n = 5)."""
+    Te: float = 1.0
+    """Sampling period ``T_e`` in seconds; each move is held for ``T_e`` (12)."""
+    Np: int = 10
+    """Prediction horizon ``N_p`` (number of predicted samples in the cost)."""
+    Nc: int = 5
+    """Control horizon ``N_c``: number of free moves, ``1 <= Nc <= Np``."""
+    alpha: float = 5.0
+    """Growth of the weights (14): ``Q(j) = alpha Q(j-1)``, ``alpha >= 1``."""
+    q1: tuple | None = None
+    """Diagonal of ``Q(1)`` (length n); ``None`` is the identity, as in Section V."""
+    u_max: tuple | None = None
+    """Bounds ``(v_max, w_max)``: ``|v| <= v_max``, ``|w| <= w_max``; ``None``: no bound."""
+    x_max: float | tuple | None = None
+    """Bound on the states over the prediction, ``|x_i(t)| <= x_max[i]`` (a number for all i);
+    ``None``: no state bound.  Imposed at the samples and at ``substeps`` points inside each
+    interval; the closed-loop trajectory is then checked exactly between samples
+    (:func:`interval_max_abs`)."""
+    substeps: int = 4
+    """Points per interval (the sample included) where state bounds are imposed in the solver."""
+    tail: str = "hold"
+    """Moves after the ``Nc`` free ones: ``"hold"`` (the paper: equal to the last free move) or
+    ``"zero"``."""
+    max_iter: int = 300
+    """Iteration limit of each solve (Levenberg-Marquardt or SLSQP)."""
+    tol: float = 1e-10
+    """Relative tolerance on the cost decrease / projected gradient / step of a solve."""
+    multistart: int = 8
+    """Random initial plans tried (besides the zero plan) at the first step of a closed loop."""
+    seed: int = 0
+    """Seed of the multistart plans."""
+
+    def __post_init__(self) -> None:
+        if self.n < 2:
+            raise ValueError(f"a (2,n) chained system needs n >= 2, got n = {self.n}")
+        if not self.Te > 0:
+            raise ValueError(f"the sampling period Te must be positive, got {self.Te}")
+        if self.Nc < 1:
+            raise ValueError(f"the control horizon Nc must be >= 1, got {self.Nc}")
+        if self.Nc > self.Np:
+            raise ValueError(f"the control horizon Nc = {self.Nc} exceeds the prediction horizon Np = {self.Np}")
+        if not self.alpha >= 1:
+            raise ValueError(f"alpha must be >= 1 (eq. (14)), got {self.alpha}")
+        if self.q1 is not None and (len(self.q1) != self.n or min(self.q1) <= 0):
+            raise ValueError(f"q1 must be {self.n} positive numbers, got {self.q1}")
+        if self.u_max is not None and (len(self.u_max) != 2 or min(self.u_max) <= 0):
+            raise ValueError(f"u_max must be two positive bounds (v_max, w_max), got {self.u_max}")
+        if self.x_max is not None:
+            xm = self.x_max_vector()
+            if len(xm) != self.n or xm.min() <= 0:
+                raise ValueError(f"x_max must be positive (one number or {self.n}), got {self.x_max}")
+        if self.tail not in ("hold", "zero"):
+            raise ValueError(f"tail must be 'hold' or 'zero', got {self.tail!r}")
+        if self.substeps < 1:
+            raise ValueError(f"substeps must be >= 1, got {self.substeps}")
+
+    def weights(self) -> np.ndarray:
+        """``alpha^{j-1}``, ``j = 1..Np`` (eq. (14))."""
+        return float(self.alpha) ** np.arange(self.Np)
+
+    def q1_vector(self) -> np.ndarray:
+        """Diagonal of ``Q(1)``."""
+        return np.ones(self.n) if self.q1 is None else np.asarray(self.q1, dtype=float)
+
+    def x_max_vector(self) -> np.ndarray | None:
+        """State bounds as a vector of length n (or ``None``)."""
+        if self.x_max is None:
+            return None
+        xm = np.asarray(self.x_max, dtype=float)
+        return np.full(self.n, float(xm)) if xm.ndim == 0 else xm
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of the decision vector ``(v_1, w_1, ..., v_Nc, w_Nc)``."""
+        if self.u_max is None:
+            ub = np.full(2 * self.Nc, np.inf)
+        else:
+            ub = np.tile(np.asarray(self.u_max, dtype=float), self.Nc)
+        return -ub, ub
+
+
+#: Initial states of Section V: simulations 1-3 and simulation 4.
+PAPER_X0 = {1: (0.0, 0.0, 0.0, 0.0, 1.0), 2: (0.0, 0.0, 0.0, 0.0, 1.0), 3: (0.0, 0.0, 0.0, 0.0, 1.0),
+            4: (0.2, -0.6, 0.25, -0.3, 0.5)}
+
+
+def paper_settings(sim: int, **changes) -> NMPCSettings:
+    """Settings of simulation ``sim`` (1..4) of Section V, with optional changes.
+
+    1: no constraints; 2: ``|v|, |w| <= 2``; 3 and 4: also ``|x_i| <= 4``.  ``Te = 1``,
+    ``Np = 10``, ``Nc = 5``, ``alpha = 5``, ``Q(1) = I``, n = 5.
+
+    Examples
+    --------
+    >>> paper_settings(3).x_max, paper_settings(2).u_max
+    (4.0, (2.0, 2.0))
+    """
+    if sim not in (1, 2, 3, 4):
+        raise ValueError(f"the paper has simulations 1..4, got {sim}")
+    base = dict(n=5, Te=1.0, Np=10, Nc=5, alpha=5.0)
+    if sim >= 2:
+        base["u_max"] = (2.0, 2.0)
+    if sim >= 3:
+        base["x_max"] = 4.0
+    base.update(changes)
+    return NMPCSettings(**base)
+
+
+# --------------------------------------------------------------------------------------------
+# The exact discrete model, vectorised, with forward sensitivities
+# --------------------------------------------------------------------------------------------
+class _Model:
+    """Precomputed constants of the flow on R^n for one sampling period (and its sub-steps)."""
+
+    _cache: dict = {}
+
+    def __new__(cls, n: int):
+        if n in cls._cache:
+            return cls._cache[n]
+        self = super().__new__(cls)
+        self.n = n
+        k = np.arange(n)
+        self.k = k
+        # A^m as a stack: (A^m)_{i, i-m} = 1 for i - m >= 1 (0-based), i.e. rows >= m+1.
+        apow = np.zeros((n, n, n))
+        for m in range(n):
+            for i in range(n):
+                if i - m >= 1 or (m == 0):
+                    apow[m, i, i - m] = 1.0
+        self.apow = apow
+        self.inv_fact = np.array([1.0 / math.factorial(m) for m in range(n)])
+        # exponents for b_k = v^{k-1} w t^k / k!  (k >= 2); entries 0, 1 handled apart
+        self.e_v = np.maximum(k - 1, 0).astype(float)
+        self.e_dv = np.maximum(k - 2, 0).astype(float)
+        cls._cache[n] = self
+        return self
+
+    def flow_matrix(self, tau: float) -> np.ndarray:
+        """``exp(A tau)``: lower triangular, ``(i, i-m)`` entry ``tau^m/m!`` for ``i-m >= 1``."""
+        c = (tau ** np.arange(self.n)) * self.inv_fact
+        return np.tensordot(c, self.apow, axes=1)
+
+    def step(self, x: np.ndarray, v: float, w: float, t: float):
+        """State after holding (v, w) for t, and its derivatives: (x+, Phi, dx+/dv, dx+/dw)."""
+        n = self.n
+        tau = v * t
+        phi = self.flow_matrix(tau)
+        px = phi @ x
+        tk = (t ** self.k) * self.inv_fact  # t^k/k!
+        vk = v ** self.e_v
+        b = w * vk * tk
+        b[0] = tau
+        b[1] = w * t
+        # db/dv = (k-1) v^{k-2} w t^k/k! for k >= 2
+        dbv = (self.k - 1) * (v ** self.e_dv) * w * tk
+        dbv[0] = t
+        dbv[1] = 0.0
+        dbw = vk * tk
+        dbw[0] = 0.0
+        dbw[1] = t
+        # d(phi x)/dv = t A phi x ; (A y)_i = y_{i-1} for i >= 2
+        dv = dbv
+        if n > 2:
+            dv[2:] += t * px[1:-1]
+        return px + b, phi, dv, dbw
+
+
+def flow_float(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.ndarray:
+    """State after holding ``(v, w)`` for ``Te`` from ``x`` (float version of :func:`liealg.group.flow`).
+
+    Examples
+    --------
+    >>> flow_float([0, 0, 0, 0, 1], 1.0, 2.0).tolist()
+    [1.0, 2.0, 1.0, 0.3333333333333333, 1.0833333333333333]
+    """
+    x = np.asarray(x, dtype=float)
+    return _Model(len(x)).step(x, float(v), float(w), float(Te))[0]
+
+
+def expand_moves(u: np.ndarray, Np: int, tail: str = "hold") -> np.ndarray:
+    """The ``Np`` moves of the prediction from the ``Nc`` free ones (shape ``(Nc, 2)`` -> ``(Np, 2)``)."""
+    u = np.asarray(u, dtype=float).reshape(-1, 2)
+    if len(u) >= Np:
+        return u[:Np]
+    fill = u[-1] if tail == "hold" else np.zeros(2)
+    return np.vstack([u, np.tile(fill, (Np - len(u), 1))])
+
+
+def _move_index(j: int, Nc: int, tail: str) -> int | None:
+    if j < Nc:
+        return j
+    return Nc - 1 if tail == "hold" else None
+
+
+class _Layout:
+    """Index arrays of one prediction shape (n, Np, Nc, tail, offsets), cached.
+
+    A target is a time ``i Te + t`` inside interval ``i`` (offset ``0 < t <= Te``); the state there
+    is ``x0 . g_0 ... g_{i-1} . g_i(t)`` with ``g_r = e^{Te Y_r}(0)``.  Since ``x . y = exp(A y_1) x + y``,
+
+        x(i, t) = sum_{i' <= i} exp(A tau_{i'}) src_{i'} + b_i(t),   tau_{i'} = E_i + v_i t - E_{i'},
+
+    with ``src_0 = x0``, ``src_{r+1} = b_r = g_r``, ``E`` the first coordinate at the samples.  The
+    derivative with respect to the move of interval ``r < i`` is ``exp(A tau_{r+1}) d_r`` (``d_r`` the
+    derivative of ``x_r . g_r`` alone), and with respect to the move of interval ``i`` it is
+    ``d_i(t)``.  Everything is one contraction over the powers ``tau^m/m!``.
+    """
+
+    _cache: dict = {}
+
+    def __new__(cls, n: int, Np: int, Nc: int, tail: str, offsets: tuple):
+        key = (n, Np, Nc, tail, offsets)
+        hit = cls._cache.get(key)
+        if hit is not None:
+            return hit
+        self = super().__new__(cls)
+        M = len(offsets)
+        self.n, self.Np, self.Nc, self.M = n, Np, Nc, M
+        self.t = np.asarray(offsets, dtype=float)
+        idx = np.array([(_move_index(j, Nc, tail) if _move_index(j, Nc, tail) is not None else -1)
+                        for j in range(Np)])
+        self.idx = idx
+        self.live = (idx >= 0).astype(float)
+        self.idx0 = np.maximum(idx, 0)
+        sel = np.zeros((Np + 1, Nc))          # source i' = r + 1 -> column of move r
+        for r, col in enumerate(idx):
+            if col >= 0:
+                sel[r + 1, col] = 1.0
+        self.sel = sel
+        self.sel_own = sel[1:]                # interval i -> its column
+        npow = max(n - 1, 1)
+        self.mpow = np.arange(npow, dtype=float)[:, None, None]
+        self.minv = np.array([1.0 / math.factorial(m) for m in range(npow)])[:, None, None]
+        # gather index: D[k, m] = src[k - m] if k - m >= 1, or k = m = 0; else the zero row n
+        gi = np.full((n, npow), n)
+        for k in range(n):
+            for m in range(npow):
+                if (k == 0 and m == 0) or (k >= 1 and k - m >= 1):
+                    gi[k, m] = k - m
+        self.gather = gi
+        q_interval = np.repeat(np.arange(Np), M)
+        self.q_interval = q_interval
+        self.q_t = np.tile(self.t, Np)
+        self.mask = (np.arange(Np + 1)[None, :] <= q_interval[:, None]).astype(float)  # (Q, Np+1)
+        self.kpow = np.arange(n, dtype=float)
+        self.kinv = np.array([1.0 / math.factorial(k) for k in range(n)])
+        self.kdiv = np.maximum(np.arange(n, dtype=float), 1.0)
+        self.kdiv_inv = 1.0 / self.kdiv
+        self.npow = npow
+        self.inv_k = 1.0 / np.maximum(np.arange(max(n, npow) + 1, dtype=float), 1.0)
+        self.gather_t = np.ascontiguousarray(gi.T)            # (m, n)
+        self.mask3 = self.mask[:, :, None]                    # (Q, Np+1, 1)
+        self.sel_q = self.sel_own[q_interval]                 # (Q, Nc)
+        self.maskT3 = np.ascontiguousarray(self.mask.T)[:, :, None]   # (Np+1, Q, 1)
+        self.selT = np.ascontiguousarray(sel.T)               # (Nc, Np+1)
+        self.live3 = self.live[:, None, None]
+        self.col_q = np.maximum(idx, 0)[q_interval]           # column of each target's own move
+        self.arange_q = np.arange(len(q_interval))
+        self.live_q3 = self.live[q_interval][:, None, None]
+        cls._cache[key] = self
+        return self
+
+
+def _powers_last(z: np.ndarray, count: int, inv: np.ndarray) -> np.ndarray:
+    """``z^m / m!`` for ``m = 0..count-1`` along a new last axis."""
+    out = np.empty(z.shape + (count,))
+    out[..., 0] = 1.0
+    if count > 1:
+        out[..., 1] = z
+        for m in range(2, count):
+            np.multiply(out[..., m - 1], z * inv[m], out=out[..., m])
+    return out
+
+
+def _evaluate(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
+    """States at the targets (interval i, offset t), shape (Np*M, n), and the Jacobian (Np*M, n, 2Nc)."""
+    n, T, Np = s.n, s.Te, s.Np
+    u = np.asarray(u, dtype=float).reshape(-1, 2)
+    nc = len(u)
+    L = _Layout(n, Np, nc, s.tail, offsets)
+    x0 = np.asarray(x0, dtype=float)
+    V = u[L.idx0, 0] * L.live
+    W = u[L.idx0, 1] * L.live
+    VT = V * T
+    E = np.empty(Np + 1)
+    E[0] = 0.0
+    np.cumsum(VT, out=E[1:])
+    inv = L.inv_k
+    kdi = L.kdiv_inv
+    Q = len(L.q_interval)
+    # full increments b_r = g_r: (vT, wT, v w T^2/2, ..., v^{k-1} w T^k / k!); src rows = sources
+    C = _powers_last(VT, n, inv)                                        # (Np, n): (vT)^k/k!
+    src = np.zeros((Np + 1, n + 1))
+    src[0, :n] = x0
+    src[1:, 0] = VT
+    src[1:, 1:n] = (W * T)[:, None] * (C[:, :-1] * kdi[1:])
+    # targets q = (interval i, offset t)
+    qi = L.q_interval
+    Vq = V[qi]
+    Wq = W[qi]
+    tq = L.q_t
+    Vt = Vq * tq
+    tauT = (E[qi] + Vt)[None, :] - E[:, None]                           # (Np+1, Q)
+    P = _powers_last(tauT, L.npow, inv)                                 # (Np+1, Q, m)
+    P *= L.maskT3
+    Ct = _powers_last(Vt, n, inv)                                       # (Q, n)
+    bt = np.empty((Q, n))
+    bt[:, 0] = Vt
+    bt[:, 1:] = (Wq * tq)[:, None] * (Ct[:, :-1] * kdi[1:])
+    D = src[:, L.gather_t]                                              # (Np+1, m, n)
+    X = np.matmul(P, D).sum(axis=0) + bt
+    if not jac:
+        return X, None
+    if L.t[-1] == T:
+        Xs = X.reshape(Np, L.M, n)[:, -1, :]
+    else:
+        Xs = _evaluate(x0, u, s, (T,), False)[0]
+    # local derivatives over a full period (sources r+1 = move r)
+    # d/dv: k=0: T; k>=2: T (x_{r+1,k-1} - b_{r,k-1}) + w T^2 C[k-2]/k ; d/dw: k=1: T; k>=2: T C[k-1]/k
+    dsrc = np.zeros((Np + 1, n + 1, 2))
+    dsrc[1:, 0, 0] = T
+    dsrc[1:, 1, 1] = T
+    if n > 2:
+        kk = kdi[2:]
+        dsrc[1:, 2:n, 0] = T * (Xs[:, 1:n - 1] - src[1:, 1:n - 1]) + (W * T * T)[:, None] * (C[:, :n - 2] * kk)
+        dsrc[1:, 2:n, 1] = T * (C[:, 1:n - 1] * kk)
+    dsrc[1:] *= L.live3
+    Dd = dsrc[:, L.gather_t, :].reshape(Np + 1, L.npow, 2 * n)          # (Np+1, m, n*2)
+    Y = np.matmul(P, Dd)                                                # (Np+1, Q, n*2)
+    S = (L.selT @ Y.reshape(Np + 1, -1)).reshape(nc, Q, n, 2)           # sum over the intervals of a column
+    # own move of the target's interval, at offset t: x_i . g_i(t)
+    own = np.zeros((Q, n, 2))
+    own[:, 0, 0] = tq
+    own[:, 1, 1] = tq
+    if n > 2:
+        kk = kdi[2:]
+        own[:, 2:, 0] = tq[:, None] * (X[:, 1:n - 1] - bt[:, 1:n - 1]) + (Wq * tq * tq)[:, None] * (Ct[:, :n - 2] * kk)
+        own[:, 2:, 1] = tq[:, None] * (Ct[:, 1:n - 1] * kk)
+    own *= L.live_q3
+    S[L.col_q, L.arange_q] += own
+    return X, S.transpose(1, 2, 0, 3).reshape(Q, n, 2 * nc)
+
+
+def predict(x0: Sequence[float], u, s: NMPCSettings) -> np.ndarray:
+    """Predicted states ``x(k+1..k+Np | k)`` (shape ``(Np, n)``) of the plan ``u`` (``Nc`` moves).
+
+    Examples
+    --------
+    >>> predict([0, 0, 0, 0, 1], [[1.0, 2.0]], NMPCSettings(Np=1, Nc=1)).tolist()
+    [[1.0, 2.0, 1.0, 0.3333333333333333, 1.0833333333333333]]
+    """
+    return _evaluate(x0, u, s, (float(s.Te),), False)[0]
+
+
+def predict_with_jacobian(x0: Sequence[float], u, s: NMPCSettings, substeps: int = 1):
+    """Predicted states and their analytic Jacobian with respect to the decision vector.
+
+    Returns ``X`` of shape ``(Np*substeps, n)`` (states at ``t = (j + m/substeps) Te``,
+    ``j = 0..Np-1``, ``m = 1..substeps``, in time order) and ``S`` of shape
+    ``(Np*substeps, n, 2 Nc)``; the decision vector is ``(v_1, w_1, ..., v_Nc, w_Nc)``.  With
+    ``substeps = 1`` these are the samples ``x(k+1..k+Np | k)`` of (11).
+    """
+    offsets = tuple(float(s.Te) * m / substeps for m in range(1, substeps + 1))
+    return _evaluate(x0, u, s, offsets, True)
+
+
+def cost(x0, u, y_d, s: NMPCSettings) -> float:
+    """The cost (1), (13), (14): ``sum_j alpha^{j-1} (y_d - x_j)^T Q(1) (y_d - x_j)``.
+
+    Examples
+    --------
+    The zero plan from ``e_5`` towards the origin costs ``sum_{j<10} 5^j``:
+
+    >>> cost([0, 0, 0, 0, 1], [[0, 0]] * 5, [0] * 5, NMPCSettings()) == sum(5**j for j in range(10))
+    True
+    """
+    X = predict(x0, u, s)
+    e = X - np.asarray(y_d, dtype=float)
+    return float(np.sum(s.weights()[:, None] * s.q1_vector()[None, :] * e * e))
+
+
+# --------------------------------------------------------------------------------------------
+# Why zero plans stall: the gradient of J at u = 0
+# --------------------------------------------------------------------------------------------
+def zero_plan_gradient(x: Sequence[float], y_d: Sequence[float], s: NMPCSettings) -> np.ndarray:
+    """Gradient of ``J`` at the zero plan (analytic Jacobian; exact up to rounding)."""
+    u0 = np.zeros((s.Nc, 2))
+    X, S = predict_with_jacobian(x, u0, s)
+    r = (X - np.asarray(y_d, dtype=float)) * (s.weights()[:, None] * s.q1_vector()[None, :])
+    return 2.0 * np.einsum("jk,jkl->l", r, S)
+
+
+def stationary_zero_plan(x: Sequence[float], y_d: Sequence[float] | None = None) -> bool:
+    """Is the zero plan a stationary point of ``J`` (``Q(1) = I``)?
+
+    At ``u = 0`` every predicted state is ``x``, ``dx_j/dv_i = X1(x)`` and ``dx_j/dw_i = e_2``, so
+    the gradient vanishes iff ``X1(x).(x - y_d) = 0`` and ``x_2 = y_{d,2}``.  For the target
+    ``y_d = 0``: ``x_2 = 0`` and ``x_1 + x_2 x_3 + ... + x_{n-1} x_n = 0`` -- every error along
+    ``e_3, ..., e_n`` alone, for instance, whatever ``alpha``, ``Np`` and ``Nc``.
+
+    Examples
+    --------
+    >>> stationary_zero_plan([0, 0, 0, 0, 1]), stationary_zero_plan([0, 0, 0, 1, 1])
+    (True, False)
+    """
+    x = np.asarray(x, dtype=float)
+    e = x - (np.zeros_like(x) if y_d is None else np.asarray(y_d, dtype=float))
+    x1 = np.concatenate([[1.0, 0.0], x[1:-1]])
+    return bool(abs(x1 @ e) < 1e-14 and abs(e[1]) < 1e-14)
+
+
+# --------------------------------------------------------------------------------------------
+# The solver
+# --------------------------------------------------------------------------------------------
+@dataclass
+class SolveReport:
+    """What one NMPC optimisation returned."""
+
+    u: np.ndarray
+    """The plan: ``Nc`` moves, shape ``(Nc, 2)``."""
+    cost: float
+    """Its cost ``J`` (1) with the weights (14) (not normalised)."""
+    status: str
+    """``"converged"``, ``"max_iter"``, ``"infeasible"`` or the SLSQP message."""
+    success: bool
+    """False when the solver did not meet its tolerance or a constraint is violated."""
+    iterations: int
+    """Iterations (summed over the stages and the starts)."""
+    nfev: int
+    """Evaluations of the prediction (with or without Jacobian)."""
+    njev: int
+    """Evaluations of the analytic Jacobian."""
+    seconds: float
+    """Wall time of the solve."""
+    method: str
+    """``"lm"`` or ``"lm+slsqp"`` (and ``"multistart(K)"`` at a first step)."""
+    flops: int = 0
+    """Model of the floating-point work (Jacobians, normal equations, solves): machine-independent."""
+    violation: float = 0.0
+    """Largest state-bound violation of the plan at the constraint points."""
+
+
+def _residual_scale(s: NMPCSettings) -> np.ndarray:
+    """sqrt of the weights, normalised so that the last weight is 1 (shape (Np, n))."""
+    w = s.weights() / s.weights()[-1]
+    return np.sqrt(w[:, None] * s.q1_vector()[None, :])
+
+
+class _Problem:
+    """The least-squares problem of one NMPC step, counting its evaluations."""
+
+    def __init__(self, x0, y_d, s: NMPCSettings):
+        self.x0 = np.asarray(x0, dtype=float)
+        self.y_d = np.asarray(y_d, dtype=float)
+        self.s = s
+        self.scale = _residual_scale(s)
+        self.nfev = 0
+        self.njev = 0
+        self.flops = 0
+        self.nvar = 2 * s.Nc
+        self.unscale = float(s.weights()[-1])
+
+    def residual_jac(self, z):
+        self.nfev += 1
+        self.njev += 1
+        s = self.s
+        X, S = predict_with_jacobian(self.x0, z, s)
+        r = ((X - self.y_d) * self.scale).ravel()
+        J = (S * self.scale[:, :, None]).reshape(-1, self.nvar)
+        # flops: per step phi@sens (n^2 * nvar) + the step itself (~4 n^2)
+        self.flops += s.Np * (2 * s.n * s.n * self.nvar + 4 * s.n * s.n)
+        return r, J
+
+    def cost_of(self, z) -> float:
+        X = predict(self.x0, z, self.s)
+        return float(np.sum(((X - self.y_d) * self.scale) ** 2)) * self.unscale
+
+    def state_constraints(self, z):
+        """Values ``x_max - |x|`` as two-sided rows (>= 0 feasible) at the constraint points, and Jacobian."""
+        s = self.s
+        self.nfev += 1
+        self.njev += 1
+        X, S = predict_with_jacobian(self.x0, z, s, substeps=s.substeps)
+        xm = s.x_max_vector()
+        c = np.concatenate([(xm - X).ravel(), (xm + X).ravel()])
+        Sf = S.reshape(-1, self.nvar)
+        dc = np.vstack([-Sf, Sf])
+        self.flops += s.Np * s.substeps * (2 * s.n * s.n * self.nvar + 4 * s.n * s.n)
+        return c, dc
+
+
+def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
+    """Projected Levenberg-Marquardt on the box ``lb <= z <= ub`` (Nielsen's damping update).
+
+    Variables at a bound whose gradient pushes outwards are frozen; the step of the others is
+    clipped to the box.  Stops on a projected-gradient cosine <= 1e-8, a relative decrease of the
+    cost <= ``tol``, a relative step <= ``tol``, or ``max_iter`` (then ``status = "max_iter"``).
+    """
+    z = np.clip(z0, lb, ub)
+    r, J = prob.residual_jac(z)
+    f = r @ r
+    nv = len(z)
+    mu = None
+    nu = 2.0
+    status = "max_iter"
+    it = 0
+    for it in range(1, max_iter + 1):
+        g = J.T @ r
+        H = J.T @ J
+        prob.flops += len(r) * nv * (nv + 1)
+        at_lb = (z <= lb) & (g > 0)
+        at_ub = (z >= ub) & (g < 0)
+        free = ~(at_lb | at_ub)
+        pg = np.where(free, g, 0.0)
+        colnorm = np.sqrt(np.diag(H))
+        cosine = np.max(np.abs(pg) / np.maximum(colnorm * math.sqrt(f), 1e-300))
+        if cosine <= 1e-8 or f <= 1e-30:
+            status = "converged"
+            break
+        if mu is None:
+            mu = 1e-9 * max(np.max(np.diag(H)), 1e-12)
+        Hf = H[np.ix_(free, free)]
+        d = np.diag(Hf)
+        A = Hf + mu * np.diag(np.maximum(d, 1e-12 * max(d.max(), 1e-300)))
+        try:
+            step_f = -np.linalg.solve(A, pg[free])
+        except np.linalg.LinAlgError:
+            mu *= nu
+            nu *= 2
+            continue
+        prob.flops += nv ** 3 // 3 + 2 * nv * nv
+        step = np.zeros(nv)
+        step[free] = step_f
+        z_try = np.clip(z + step, lb, ub)
+        dz = z_try - z
+        if np.linalg.norm(dz) <= tol * (np.linalg.norm(z) + tol):
+            status = "converged"
+            break
+        r_t, J_t = prob.residual_jac(z_try)
+        f_t = r_t @ r_t
+        lin = r + J @ dz
+        pred = f - lin @ lin
+        rho = (f - f_t) / pred if pred > 0 else -1.0
+        if rho > 0:
+            small = (f - f_t) <= tol * f
+            z, r, J, f = z_try, r_t, J_t, f_t
+            mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
+            nu = 2.0
+            if small:
+                status = "converged"
+                break
+        else:
+            mu *= nu
+            nu *= 2.0
+    return z, f, status, it
+
+
+def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
+    """SLSQP with the analytic gradient of the cost and of the state constraints.
+
+    Only the constraint rows that are near active at the start (``|x| >= 3 x_max / 4``) are passed
+    to SLSQP; if the result violates another row, that row is added and SLSQP restarts from the
+    result (at most 4 rounds).  The returned plan is checked on every row by the caller.
+    """
+    from scipy.optimize import minimize
+
+    cache = {}
+
+    def fg(z):
+        key = z.tobytes()
+        if key not in cache:
+            r, J = prob.residual_jac(z)
+            cache.clear()
+            cache[key] = (r @ r, 2.0 * (J.T @ r))
+        return cache[key]
+
+    ccache = {}
+
+    def cons(z):
+        key = z.tobytes()
+        if key not in ccache:
+            ccache.clear()
+            ccache[key] = prob.state_constraints(z)
+        return ccache[key]
+
+    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lb, ub)]
+    z = np.clip(z0, lb, ub)
+    c0, _ = cons(z)
+    xm2 = np.concatenate([np.tile(prob.s.x_max_vector(), len(c0) // (2 * prob.s.n))] * 2)
+    rows = np.flatnonzero(c0 <= 0.25 * xm2)       # |x| >= 0.75 x_max on that side
+    nit = 0
+    res = None
+    for _ in range(4):
+        sel = rows.copy()
+        res = minimize(lambda q: fg(q)[0], z, jac=lambda q: fg(q)[1], method="SLSQP", bounds=bounds,
+                       constraints=[{"type": "ineq", "fun": lambda q: cons(q)[0][sel],
+                                     "jac": lambda q: cons(q)[1][sel]}],
+                       options={"maxiter": max_iter, "ftol": max(tol, 1e-14)})
+        nit += int(res.nit)
+        z = np.clip(res.x, lb, ub)
+        c, _ = cons(z)
+        bad = np.setdiff1d(np.flatnonzero(c < -1e-9), rows)
+        if bad.size == 0:
+            break
+        rows = np.union1d(rows, np.flatnonzero(c <= 0.25 * xm2))
+    return z, res, nit
+
+
+def _violation(prob: _Problem, z) -> float:
+    if prob.s.x_max is None:
+        return 0.0
+    c, _ = prob.state_constraints(z)
+    return float(max(0.0, -c.min()))
+
+
+def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None) -> SolveReport:
+    """One NMPC optimisation (2): the plan of ``Nc`` moves minimising (1) from the model state ``x0``.
+
+    Parameters
+    ----------
+    x0 : sequence of n floats
+        Model state ``y_m(k)`` the prediction starts from.
+    y_d : sequence of n floats
+        Desired output ``y_d = y_ref - eps`` (constant over the prediction, Section IV-1).
+    s : NMPCSettings
+    guess : array (Nc, 2), optional
+        Initial plan (e.g. the shifted last plan); default zero.
+    starts : list of arrays (Nc, 2), optional
+        Further initial plans (multistart); the lowest final cost wins (feasible first).
+
+    Examples
+    --------
+    From ``x = (1, 0, 0, 0, 0)`` with one predicted step, a move back along ``x_1`` is the plan:
+
+    >>> rep = solve([1, 0, 0, 0, 0], [0] * 5, NMPCSettings(Np=1, Nc=1))
+    >>> rep.status, round(float(rep.u[0, 0]), 6), rep.cost < 1e-12
+    ('converged', -1.0, True)
+    """
+    t0 = time.perf_counter()
+    prob = _Problem(x0, y_d, s)
+    lb, ub = s.bounds()
+    candidates = [np.zeros(2 * s.Nc) if guess is None else np.asarray(guess, dtype=float).ravel()]
+    for extra in starts or []:
+        candidates.append(np.asarray(extra, dtype=float).ravel())
+    best = None
+    iters = 0
+    method = "lm"
+    explore = s.max_iter if len(candidates) == 1 else min(s.max_iter, 15)
+    if s.x_max is not None:
+        explore = min(explore, 60)  # a long LM run is wasted when its plan violates the state bounds
+    for z0 in candidates:
+        z, f, status, it = _lm(prob, z0, lb, ub, explore, s.tol)
+        iters += it
+        viol = _violation(prob, z)
+        stage = "lm"
+        if viol > 1e-9 and len(candidates) == 1:
+            stage = "lm+slsqp"
+            z2, res, it2 = _slsqp(prob, z, lb, ub, s.max_iter, s.tol)
+            iters += it2
+            v2 = _violation(prob, z2)
+            status = "converged" if res.success else f"slsqp: {res.message}"
+            z, viol = z2, v2
+            if v2 > 1e-6:
+                status = "infeasible" if res.success else status
+        c = prob.cost_of(z)
+        key = (viol > 1e-6, c)
+        if best is None or key < best[0]:
+            best = (key, z, status, viol, stage)
+    (_, c), z, status, viol, stage = best
+    if len(candidates) > 1:
+        # multistart: each start explores (15 LM iterations, bounds on u only); the lowest
+        # cost is then refined (LM, then SLSQP if it violates the state bounds)
+        z, f, status, it = _lm(prob, z, lb, ub, 3 * s.max_iter, s.tol)
+        iters += it
+        viol = _violation(prob, z)
+        if viol > 1e-9:
+            stage = "lm+slsqp"
+            z, res, it2 = _slsqp(prob, z, lb, ub, s.max_iter, s.tol)
+            iters += it2
+            viol = _violation(prob, z)
+            status = "converged" if res.success else f"slsqp: {res.message}"
+            if viol > 1e-6 and res.success:
+                status = "infeasible"
+        c = prob.cost_of(z)
+    method = stage if len(candidates) == 1 else f"{stage}, multistart({len(candidates)})"
+    return SolveReport(u=z.reshape(s.Nc, 2), cost=c, status=status,
+                       success=(status == "converged" and viol <= 1e-6), iterations=iters,
+                       nfev=prob.nfev, njev=prob.njev, seconds=time.perf_counter() - t0,
+                       method=method, flops=prob.flops, violation=viol)
+
+
+# --------------------------------------------------------------------------------------------
+# Exact extrema between samples
+# --------------------------------------------------------------------------------------------
+def interval_max_abs(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.ndarray:
+    """``max_{0<=t<=Te} |x_k(t)|`` for each k along a held control (exact up to rounding).
+
+    ``x_k(t)`` is a polynomial of degree ``k`` in ``t`` (see the module docstring); its maximum
+    modulus on ``[0, Te]`` is attained at an end or at a real root of its derivative, found by
+    :func:`numpy.roots` (degree <= n - 2).
+
+    Examples
+    --------
+    >>> interval_max_abs([0, 1, 0], 2.0, -2.0).tolist()   # x_3(t) = 2t - 2t^2 peaks at t = 1/2
+    [2.0, 1.0, 0.5]
+    """
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    out = np.empty(n)
+    for k in range(n):
+        # coefficients of x_k(t), increasing degree
+        if k == 0:
+            c = np.array([x[0], v])
+        else:
+            c = np.zeros(k + 1)
+            for m in range(k):
+                c[m] = v ** m / math.factorial(m) * x[k - m]
+            c[k] += v ** (k - 1) * w / math.factorial(k)
+        p = np.polynomial.Polynomial(c)
+        pts = [0.0, Te]
+        d = p.deriv().coef
+        # drop negligible leading coefficients (a tiny one would put roots near infinity)
+        big = np.max(np.abs(d)) if d.size else 0.0
+        while d.size > 1 and abs(d[-1]) <= 1e-14 * big:
+            d = d[:-1]
+        if d.size > 1 and big > 0:
+            for root in np.polynomial.polynomial.polyroots(d):
+                if abs(root.imag) < 1e-9 * max(1.0, abs(root)) and 0.0 < root.real < Te:
+                    pts.append(root.real)
+        out[k] = max(abs(p(t)) for t in pts)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Closed loop with the IMC structure of Fig. 1
+# --------------------------------------------------------------------------------------------
+@dataclass
+class ClosedLoop:
+    """A closed-loop run of the NMPC (process, model, plans, solve reports)."""
+
+    settings: NMPCSettings
+    """The settings used."""
+    x: np.ndarray
+    """Process states ``x_p(0..steps)``, shape ``(steps+1, n)``."""
+    y: np.ndarray
+    """Process outputs ``y_p(0..steps)`` (state plus output disturbance)."""
+    u: np.ndarray
+    """Applied moves, shape ``(steps, 2)``."""
+    reports: list = field(default_factory=list)
+    """One :class:`SolveReport` per step."""
+    y_ref: np.ndarray | None = None
+    """The reference (constant)."""
+
+    def residual(self, k: int) -> float:
+        """``||y_p(k) - y_ref||_2`` after ``k`` steps (``k <= steps``)."""
+        return float(np.linalg.norm(self.y[k] - self.y_ref))
+
+    def failures(self) -> list:
+        """Steps whose solve did not succeed, with status and message."""
+        return [{"step": i, "status": r.status, "cost": r.cost, "violation": r.violation}
+                for i, r in enumerate(self.reports) if not r.success]
+
+    def between_samples_max_abs(self) -> np.ndarray:
+        """Exact (root-based) ``max |x_k(t)|`` of the process over the whole run, per component."""
+        m = np.abs(self.x[0]).copy()
+        for i, (v, w) in enumerate(self.u):
+            m = np.maximum(m, interval_max_abs(self.x[i], v, w, self.settings.Te))
+        return m
+
+    def max_violation(self) -> float:
+        """Largest violation of the bounds on ``(v, w)`` and on the states (between samples too)."""
+        s = self.settings
+        viol = 0.0
+        if s.u_max is not None:
+            viol = max(viol, float(np.max(np.abs(self.u) - np.asarray(s.u_max))))
+        if s.x_max is not None:
+            viol = max(viol, float(np.max(self.between_samples_max_abs() - s.x_max_vector())))
+        return max(viol, 0.0)
+
+
+def _random_starts(s: NMPCSettings, count: int, seed: int) -> list:
+    rng = np.random.default_rng(seed)
+    lim = np.array(s.u_max, dtype=float) if s.u_max is not None else np.array([1.5, 1.5])
+    return [rng.uniform(-1, 1, size=(s.Nc, 2)) * lim for _ in range(count)]
+
+
+def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
+             process: Callable | None = None, output_disturbance=None, imc: str = "parallel",
+             warm: str = "shift", guess=None, multistart: int | None = None,
+             finish: float | None = None) -> ClosedLoop:
+    """Closed loop of Fig. 1 for ``steps`` sampling periods.
+
+    Parameters
+    ----------
+    s : NMPCSettings
+    x0 : initial process state (the model starts there too).
+    steps : number of sampling periods.
+    y_ref : constant reference (default: the origin, as in Section V).
+    process : callable ``(x, v, w, Te) -> x_next``, optional
+        The process; default the exact model (then ``eps = 0`` up to the disturbance).
+    output_disturbance : array (n,) or callable ``k -> array``, optional
+        Added to the process state to make the measured output ``y_p``.
+    imc : ``"parallel"`` (Fig. 1: the model runs in parallel from ``x0``, ``eps = y_p - y_m``),
+        ``"reset"`` (the model is re-initialised with ``y_p`` each step, ``eps`` is the one-step
+        prediction error) or ``"off"`` (parallel model, ``eps`` ignored: no IMC correction).
+    warm : ``"shift"`` (the last plan shifted by one, last move repeated) or ``"zero"``.
+    guess : initial plan of the first step (default zero plus ``multistart`` random plans).
+    multistart : random plans tried at the first step (default ``s.multistart``).
+    finish : float, optional
+        The fix of the residual floor (a terminal ingredient, dual mode): once the error
+        ``||y_p - y_ref||`` is below ``finish`` (and ``Nc >= n``), the exact n-move steering of
+        :func:`liealg.steering.steer_float` from the model state to ``y_d`` is applied open loop
+        (moves of size ``homogeneous_norm(error)``), then the NMPC resumes.  ``None``: the paper's
+        NMPC alone.
+    """
+    n = s.n
+    x0 = np.asarray(x0, dtype=float)
+    if len(x0) != n:
+        raise ValueError(f"x0 has {len(x0)} components, the system has n = {n}")
+    y_ref = np.zeros(n) if y_ref is None else np.asarray(y_ref, dtype=float)
+    if process is None:
+        process = flow_float
+    if imc not in ("parallel", "reset", "off"):
+        raise ValueError(f"imc must be 'parallel', 'reset' or 'off', got {imc!r}")
+
+    def dist(k):
+        if output_disturbance is None:
+            return np.zeros(n)
+        return np.asarray(output_disturbance(k) if callable(output_disturbance) else output_disturbance, dtype=float)
+
+    xs = [x0]
+    ys = [x0 + dist(0)]
+    xm = x0.copy()
+    us = []
+    reports = []
+    plan = guess
+    ms = s.multistart if multistart is None else multistart
+    prev_pred = None
+    queue: list = []
+    for k in range(steps):
+        y_p = ys[-1]
+        if imc == "reset":
+            eps = y_p - prev_pred if prev_pred is not None else np.zeros(n)
+            start = y_p
+        else:
+            eps = y_p - xm if imc == "parallel" else np.zeros(n)
+            start = xm
+        y_d = y_ref - eps
+        starts = _random_starts(s, ms, s.seed) if (k == 0 and ms) else None
+        if queue:
+            rep = queue.pop(0)
+        elif finish is not None and s.Nc >= n and 0 < np.linalg.norm(y_p - y_ref) < finish:
+            queue = _steering_reports(start, y_d, s)
+            rep = queue.pop(0)
+        else:
+            rep = solve(start, y_d, s, guess=plan, starts=starts)
+        reports.append(rep)
+        v, w = rep.u[0]
+        us.append((v, w))
+        xs.append(np.asarray(process(xs[-1], v, w, s.Te), dtype=float))
+        ys.append(xs[-1] + dist(k + 1))
+        xm = flow_float(start if imc == "reset" else xm, v, w, s.Te)
+        prev_pred = xm
+        if warm == "shift":
+            plan = np.vstack([rep.u[1:], rep.u[-1:]]) if s.Nc > 1 else rep.u.copy()
+        else:
+            plan = None
+    return ClosedLoop(settings=s, x=np.array(xs), y=np.array(ys), u=np.array(us), reports=reports, y_ref=y_ref)
+
+
+def homogeneous_norm(e: Sequence[float]) -> float:
+    """``max_k |e_k|^{1/r_k}`` with the dilation weights ``r = (1, 1, 2, ..., n-1)`` of (6).
+
+    The chained system is homogeneous: ``Delta_d(x) = (d x_1, d x_2, d^2 x_3, ..., d^{n-1} x_n)``
+    maps trajectories of the controls ``u`` to trajectories of ``d u`` (same times).  An error of
+    size ``eps`` along ``x_k`` needs moves of size ``eps^{1/r_k}``, which is why a quadratic cost
+    stalls (the excursion costs ``~eps^{2/r_k}``, the gain is ``~eps^2``).
+
+    Examples
+    --------
+    >>> homogeneous_norm([0, 0, 0, 0, 1e-8])
+    0.01
+    """
+    e = np.abs(np.asarray(e, dtype=float))
+    r = np.maximum(np.arange(len(e)), 1).astype(float)
+    return float(np.max(e ** (1.0 / r)))
+
+
+
+def _steering_reports(start, y_d, s: NMPCSettings) -> list:
+    """The n exact steering moves from ``start`` to ``y_d`` as n one-move reports (dual mode)."""
+    from .group import group_inverse, group_product
+    from .steering import steer_float
+
+    t0 = time.perf_counter()
+    e = np.array(group_product(group_inverse([float(c) for c in y_d]), [float(c) for c in start]))
+    # steer the dilated error Delta_{1/a}(e) (unit size) to the identity, then scale the moves by a
+    # (homogeneity; left invariance makes steering e to 0 the same as start to y_d)
+    a = homogeneous_norm(e)
+    r = np.maximum(np.arange(s.n), 1).astype(float)
+    v, w = steer_float(e / a ** r, np.zeros(s.n), nc=s.n)
+    v, w = v * a / s.Te, w * a / s.Te
+    seconds = (time.perf_counter() - t0) / s.n
+    out = []
+    for i in range(s.n):
+        plan = np.zeros((s.Nc, 2))
+        plan[: s.n - i] = np.column_stack([v[i:], w[i:]])
+        out.append(SolveReport(u=plan, cost=float("nan"), status="converged", success=True, iterations=0,
+                               nfev=0, njev=0, seconds=seconds, method="steering (terminal mode)"))
+    return out

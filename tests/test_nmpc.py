@@ -1,0 +1,253 @@
+"""Tests of the NMPC of Sections IV-V (liealg.nmpc, verify nmpc)."""
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from liealg import group
+from liealg.nmpc import (
+    PAPER_X0,
+    NMPCSettings,
+    cost,
+    expand_moves,
+    flow_float,
+    homogeneous_norm,
+    interval_max_abs,
+    paper_settings,
+    predict,
+    predict_with_jacobian,
+    simulate,
+    solve,
+    stationary_zero_plan,
+    zero_plan_gradient,
+)
+
+small = st.fractions(min_value=-2, max_value=2, max_denominator=50)
+
+
+def _exact_states(x0, u, s: NMPCSettings, substeps: int = 1):
+    """Exact (Fraction) states of the prediction at every sub-step, via liealg.group."""
+    moves = expand_moves(np.zeros((s.Nc, 2)), s.Np, s.tail)  # shape only
+    idx = [min(j, s.Nc - 1) if (j < s.Nc or s.tail == "hold") else None for j in range(len(moves))]
+    x = list(x0)
+    out = []
+    for i in idx:
+        v, w = (u[i][0], u[i][1]) if i is not None else (Fraction(0), Fraction(0))
+        for m in range(1, substeps + 1):
+            out.append(group.flow(x, v, w, Fraction(m, substeps) * Fraction(s.Te)))
+        x = out[-1]
+    return out
+
+
+# -- the exact discrete model -------------------------------------------------------------------
+@given(st.lists(small, min_size=5, max_size=5), small, small, st.sampled_from([Fraction(1), Fraction(1, 3)]))
+def test_flow_float_matches_exact_group_flow(x, v, w, t):
+    exact = group.flow(x, v, w, t)
+    approx = flow_float([float(c) for c in x], float(v), float(w), float(t))
+    assert np.allclose(approx, [float(c) for c in exact], rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=25)
+@given(st.lists(small, min_size=5, max_size=5), st.lists(st.tuples(small, small), min_size=3, max_size=3),
+       st.sampled_from(["hold", "zero"]), st.sampled_from([1, 3]))
+def test_eq11_prediction_matches_exact_group_law(x0, u, tail, substeps):
+    s = NMPCSettings(n=5, Np=6, Nc=3, tail=tail)
+    exact = np.array([[float(c) for c in row] for row in _exact_states(x0, u, s, substeps)])
+    X, _ = predict_with_jacobian([float(c) for c in x0], np.array(u, dtype=float), s, substeps=substeps)
+    assert np.allclose(X, exact, rtol=1e-11, atol=1e-11)
+    if substeps == 1:
+        assert np.allclose(predict([float(c) for c in x0], np.array(u, dtype=float), s), exact, rtol=1e-11, atol=1e-11)
+
+
+@pytest.mark.parametrize("n,Np,Nc,tail", [(5, 6, 3, "hold"), (4, 5, 5, "hold"), (5, 4, 2, "zero"), (3, 3, 1, "hold")])
+def test_analytic_jacobian_matches_exact_polynomial_derivative(n, Np, Nc, tail):
+    """The Jacobian is checked against the exact derivative of the group-law polynomials (sympy ring over QQ)."""
+    from sympy import QQ
+    from sympy.polys.rings import ring
+
+    names = [f"{c}{i}" for i in range(Nc) for c in "vw"]
+    R, *gens = ring(",".join(names), QQ)
+    rng = np.random.default_rng(7)
+    x0 = [Fraction(int(a), 7) for a in rng.integers(-7, 8, size=n)]
+    s = NMPCSettings(n=n, Np=Np, Nc=Nc, tail=tail)
+    u_sym = [(gens[2 * i], gens[2 * i + 1]) for i in range(Nc)]
+    states = _exact_states([R(c) for c in x0], u_sym, s)
+    point = [Fraction(int(a), 5) for a in rng.integers(-6, 7, size=2 * Nc)]
+    X, S = predict_with_jacobian([float(c) for c in x0], np.array(point, dtype=float).reshape(Nc, 2), s)
+    for j, row in enumerate(states):
+        for k, poly in enumerate(row):
+            poly = R(poly)
+            assert float(poly(*point)) == pytest.approx(X[j, k], rel=1e-11, abs=1e-11)
+            for l, g in enumerate(gens):
+                exact = poly.diff(g)(*point) if poly.diff(g) != 0 else 0
+                assert float(exact) == pytest.approx(S[j, k, l], rel=1e-10, abs=1e-10)
+
+
+def test_substep_jacobian_matches_central_differences():
+    s = paper_settings(3)
+    rng = np.random.default_rng(1)
+    x0, z = rng.normal(size=5), rng.normal(size=10)
+    _, S = predict_with_jacobian(x0, z.reshape(5, 2), s, substeps=4)
+    h = 1e-6
+    fd = np.stack([(predict_with_jacobian(x0, (z + h * e).reshape(5, 2), s, 4)[0]
+                    - predict_with_jacobian(x0, (z - h * e).reshape(5, 2), s, 4)[0]) / (2 * h) for e in np.eye(10)], axis=2)
+    assert np.abs(fd - S).max() < 1e-6 * max(1.0, np.abs(S).max())
+
+
+def test_eq13_14_cost_has_weights_alpha_power():
+    s = NMPCSettings(alpha=3.0, q1=(1, 2, 3, 4, 5))
+    rng = np.random.default_rng(2)
+    x0, u = rng.normal(size=5), rng.normal(size=(5, 2))
+    X = predict(x0, u, s)
+    expected = sum(3.0 ** j * np.dot(np.array([1, 2, 3, 4, 5]) * X[j], X[j]) for j in range(10))
+    assert cost(x0, u, np.zeros(5), s) == pytest.approx(expected, rel=1e-12)
+
+
+def test_moves_after_nc_are_held_at_the_last_free_move():
+    u = np.array([[1.0, 2.0], [3.0, 4.0]])
+    assert expand_moves(u, 4).tolist() == [[1, 2], [3, 4], [3, 4], [3, 4]]
+    assert expand_moves(u, 4, "zero").tolist() == [[1, 2], [3, 4], [0, 0], [0, 0]]
+
+
+# -- constraints between samples -----------------------------------------------------------------
+@given(st.lists(st.floats(-2, 2), min_size=5, max_size=5), st.floats(-2, 2), st.floats(-2, 2))
+def test_interval_max_abs_matches_dense_sampling(x, v, w):
+    exact = interval_max_abs(x, v, w, 1.0)
+    dense = np.max(np.abs([flow_float(x, v, w, t) for t in np.linspace(0, 1, 801)]), axis=0)
+    assert np.all(exact >= dense - 1e-12)
+    assert np.all(exact <= dense + 1e-4)  # the dense grid misses at most O(h^2) of a smooth peak
+
+
+# -- settings and bad input ----------------------------------------------------------------------
+@pytest.mark.parametrize("changes,message", [({"Nc": 11}, "exceeds"), ({"Nc": 0}, ">= 1"), ({"alpha": 0.5}, "alpha"),
+                                             ({"q1": (1, 1)}, "q1"), ({"u_max": (2.0, -1.0)}, "u_max")])
+def test_settings_reject_bad_values(changes, message):
+    with pytest.raises(ValueError, match=message):
+        NMPCSettings(**changes)
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["--sim", "1", "--nc", "11"], "exceeds"),
+    (["--sim", "1", "--nc", "0"], ">= 1"),
+    (["--sim", "1", "--x0", "0,0,1"], "--x0 has 3"),
+    (["--sim", "3", "--x0", "0,0,0,0,5"], "infeasible"),
+    (["--sim", "1", "--alpha", "0.5"], "alpha"),
+    (["--sim", "7"], "invalid choice"),
+])
+def test_cli_bad_input_is_one_line_and_exit_2(argv, fragment, capsys):
+    from verify.cli import main
+
+    assert main(["nmpc", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and fragment in err
+
+
+def test_cli_json_has_the_documented_keys(tmp_path, capsys):
+    from verify.cli import main
+
+    out = tmp_path / "run.json"
+    assert main(["nmpc", "--sim", "2", "--steps", "12", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    for key in ("sim", "n", "np", "nc", "x", "u", "residual", "max_abs_u", "max_abs_x", "max_violation", "solve_ms", "failures"):
+        assert key in data
+    assert len(data["x"]) == 13 and len(data["u"]) == 12 and set(data["residual"]) == {"10"}
+    assert data["max_abs_u"] <= 2.0 + 1e-12
+
+
+# -- the solver ----------------------------------------------------------------------------------
+def test_lm_reaches_scipy_least_squares_cost_with_bounds():
+    from scipy.optimize import least_squares
+
+    from liealg.nmpc import _Problem
+
+    s = paper_settings(2)
+    x0 = np.array([0.3, -0.2, 0.1, 0.05, -0.02])
+    start = np.full((5, 2), 0.3)
+    rep = solve(x0, np.zeros(5), s, guess=start)
+    prob = _Problem(x0, np.zeros(5), s)
+    lb, ub = s.bounds()
+    ref = least_squares(lambda z: prob.residual_jac(z)[0], start.ravel(), jac=lambda z: prob.residual_jac(z)[1],
+                        bounds=(lb, ub), method="trf", xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    ref_cost = prob.cost_of(ref.x)
+    assert rep.success and rep.status == "converged"
+    assert rep.cost <= ref_cost * (1 + 1e-6) + 1e-9
+    assert np.all(np.abs(rep.u) <= 2.0)
+
+
+def test_zero_plan_is_stationary_for_errors_along_high_brackets():
+    s = NMPCSettings()
+    for d in range(5):
+        x = np.zeros(5)
+        x[d] = 0.01
+        g = zero_plan_gradient(x, np.zeros(5), s)
+        assert (np.abs(g).max() < 1e-12) == (d >= 2) == stationary_zero_plan(x)
+    assert not stationary_zero_plan([0, 0, 0, 1, 1])
+
+
+def test_solve_reports_status_iterations_and_time():
+    rep = solve(PAPER_X0[1], np.zeros(5), paper_settings(1), guess=np.full((5, 2), 0.5))
+    assert rep.iterations > 0 and rep.njev > 0 and rep.seconds > 0 and rep.status in ("converged", "max_iter")
+    assert rep.success == (rep.status == "converged")
+
+
+# -- closed loops --------------------------------------------------------------------------------
+def test_s1_reaches_the_origin_with_nc5_but_not_with_nc2():
+    cl5 = simulate(paper_settings(1, multistart=4), PAPER_X0[1], 20)
+    cl2 = simulate(paper_settings(1, Nc=2, multistart=4), PAPER_X0[1], 20)
+    assert cl5.residual(20) < 1e-4
+    assert cl2.residual(20) > 1e-2
+
+
+def test_s3_state_constraints_hold_between_samples():
+    cl = simulate(paper_settings(3, multistart=4), PAPER_X0[3], 12)
+    assert cl.max_violation() <= 1e-9
+    assert np.abs(cl.u).max() <= 2.0 + 1e-12
+    dense = max(np.abs(flow_float(cl.x[k], *cl.u[k], t)).max() for k in range(12) for t in np.linspace(0, 1, 41))
+    assert dense <= 4.0 + 1e-9
+    assert cl.residual(12) < 1e-3
+
+
+def test_imc_correction_removes_an_output_disturbance_offset():
+    d = np.array([0.1, -0.1, 0.05, 0.0, 0.08])
+    s = paper_settings(1, multistart=4)
+    x0 = np.array([0.2, 0.1, 0.0, 0.0, 0.1])
+    with_imc = simulate(s, x0, 25, output_disturbance=d)
+    without = simulate(s, x0, 25, output_disturbance=d, imc="off")
+    assert with_imc.residual(25) < 1e-3  # the measured output reaches the reference
+    assert without.residual(25) > 0.5 * np.linalg.norm(d)  # the model does, the process output keeps the offset
+
+
+def test_imc_reset_and_parallel_agree_for_a_perfect_model():
+    s = paper_settings(1, multistart=2)
+    a = simulate(s, PAPER_X0[4], 8, imc="parallel")
+    b = simulate(s, PAPER_X0[4], 8, imc="reset")
+    assert np.allclose(a.x, b.x, atol=1e-9)
+
+
+def test_residual_floor_is_removed_by_the_steering_terminal_mode():
+    x0 = np.array([0, 0, 0, 0, 1e-2])
+    plain = simulate(paper_settings(1, multistart=4), x0, 20)
+    fixed = simulate(paper_settings(1, multistart=4), x0, 20, finish=0.1)
+    assert plain.residual(20) > 1e-9      # the stall of claim IV.6
+    assert fixed.residual(20) < 1e-13
+
+
+def test_homogeneous_norm_scales_with_the_dilation():
+    x = np.array([0.3, -0.1, 0.2, 0.05, -0.4])
+    d = 0.1
+    dil = x * d ** np.array([1, 1, 2, 3, 4])
+    assert homogeneous_norm(dil) == pytest.approx(d * homogeneous_norm(x))
+
+
+def test_paper_checks_simulations_claims_are_computed():
+    import paper_checks
+    from paper_checks.claim import Context
+
+    claim = paper_checks.run_check("S1", Context(n=3))
+    assert claim.status == "holds" and claim.sizes["n"] == 5 and claim.sizes["n_asked"] == 3
+    json.dumps(claim.to_json())
