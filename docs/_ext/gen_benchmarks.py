@@ -1,0 +1,89 @@
+"""The benchmarks page: the measurements recorded by hand, with the machine they ran on.
+
+Benchmarks are not run during the build (they take minutes and measure the machine).  Each is
+recorded by ``python docs/_measurements/record.py benchmarks/bench_xxx.py [ARGS]``, which stores
+the command, date, machine, wall time, the script's printed tables and its JSON output (when the
+script has ``--json``) in ``docs/_measurements/bench_xxx.json``.  This page renders every such
+file: the JSON rows as a table when there are any, and the printed output verbatim (the scripts
+print medians and ratios side by side).  A recording made with other code (by content hash of the script and ``liealg``) is flagged.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from engine_pages import DOCS, ROOT
+from render import code_block, escape, heading, list_table
+
+MEASUREMENTS = DOCS / "_measurements"
+
+
+def files() -> list[Path]:
+    return sorted(MEASUREMENTS.glob("bench_*.json"))
+
+
+def _cell(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, (dict, list)):
+        return escape(json.dumps(value, default=str))
+    return escape(str(value)) if value is not None else "—"
+
+
+def _rows_table(data) -> str:
+    rows = data.get("rows") if isinstance(data, dict) else data
+    if not isinstance(rows, list) or not rows:
+        return ""
+    if isinstance(rows[0], dict):
+        columns = list(dict.fromkeys(k for r in rows for k in r))
+        body = [[_cell(r.get(c)) for c in columns] for r in rows]
+    elif isinstance(data, dict) and data.get("columns"):
+        columns, body = data["columns"], [[_cell(v) for v in r] for r in rows]
+    else:
+        return ""
+    return list_table([escape(str(c)) for c in columns], body)
+
+
+def _stale(record: dict, script: Path) -> str:
+    """A note when the benchmark script or the engine changed since the recording (by content hash)."""
+    digest = hashlib.sha256()
+    for path in [script, *sorted((ROOT / "liealg").rglob("*.py"))]:
+        if not path.exists():
+            return ".. note::\n\n   The benchmark script of this recording no longer exists.\n"
+        digest.update(str(path.relative_to(ROOT)).encode())
+        digest.update(path.read_bytes())
+    if record.get("code_sha256") == digest.hexdigest():
+        return ""
+    return (".. note::\n\n   The benchmark script or the engine (``liealg``) has changed since this recording; "
+            "the numbers are those of the code as it was then. Re-record to refresh them.\n")
+
+
+def render(config, context):
+    found = files()
+    if not found:
+        raise RuntimeError("no recorded benchmark in docs/_measurements/bench_*.json: record one with "
+                           "python docs/_measurements/record.py benchmarks/bench_xxx.py, or leave the page "
+                           "out of engine_pages_toc")
+    out = []
+    for path in found:
+        record = json.loads(path.read_text(encoding="utf-8"))
+        script = ROOT / "benchmarks" / f"{path.stem}.py"
+        out.append(heading(escape((record.get("title") or path.stem).rstrip(".")), "-"))
+        m = record.get("machine") or {}
+        out.append(f":Command: ``{record.get('command', '')}``")
+        out.append(f":Recorded: {escape(record.get('date', '?'))}, {record.get('seconds', '?')} s wall time")
+        out.append(f":Machine: {escape(m.get('cpu', '?'))}, {m.get('cores', '?')} cores, "
+                   f"Python {escape(m.get('python', '?'))}, {escape(m.get('system', ''))}"
+                   + (f", load {m['load_1min_at_start']:.2f} at start" if m.get("load_1min_at_start") is not None else ""))
+        out.append("")
+        stale = _stale(record, script)
+        if stale:
+            out.append(stale)
+        table = _rows_table(record.get("data"))
+        if table:
+            out.append(table)
+        if record.get("stdout", "").strip():
+            out.append("What the script printed:\n")
+            out.append(code_block(record["stdout"]))
+    return {"benchmarks.rst": "\n".join(out)}

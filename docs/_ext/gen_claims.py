@@ -1,0 +1,181 @@
+"""The claims page: every registered check, run at build time for each n of ``engine_pages_claims_n``.
+
+The runs are ``python -m verify --n N --json FILE`` (the public JSON interface); the page shows the
+verdict, method, sizes and evidence of each claim, for each n, and offers the JSON for download.
+"""
+from __future__ import annotations
+
+import json
+from datetime import datetime, timezone
+
+from engine_pages import Run
+from render import (code_block, escape, heading, json_block, label, list_table, literal, slug,
+                    statement_text, text_with_math, verdict)
+
+STATUSES = ("holds", "corrected", "fails", "unresolved")
+
+
+def claims_run(n: int) -> Run:
+    """The run that checks every claim for n (shared with the other pages)."""
+    return Run(("--n", str(n), "--json", "{json}", "-q"), ok=(0, 1), timeout=900)
+
+
+def runs(config):
+    return [claims_run(n) for n in config.engine_pages_claims_n]
+
+
+def claims_by_n(config, context) -> dict[int, dict]:
+    """``{n: JSON of the claims run}`` in the order of ``engine_pages_claims_n``."""
+    out = {}
+    for n in config.engine_pages_claims_n:
+        data = context["results"][claims_run(n)].json
+        if not data or not data.get("claims"):
+            raise RuntimeError(f"the claims run for n = {n} returned no claim")
+        out[n] = data
+    return out
+
+
+def counts_line(data: dict) -> str:
+    counts = {s: sum(c["status"] == s for c in data["claims"]) for s in STATUSES}
+    parts = ", ".join(f"{counts[s]} {verdict(s)}" for s in STATUSES)
+    return (f"**n = {data['n']}** (seed {data['seed']}): {len(data['claims'])} claims: {parts}; "
+            f"{data['seconds']:.1f} s")
+
+
+def format_sizes(sizes: dict) -> str:
+    parts = []
+    for key, value in sizes.items():
+        if isinstance(value, list) and value and all(isinstance(v, int) for v in value) \
+                and value == list(range(value[0], value[0] + len(value))) and len(value) > 2:
+            value = f"{value[0]}..{value[-1]}"
+        elif isinstance(value, list):
+            value = ", ".join(str(v) for v in value)
+        parts.append(f"{key} = {value}")
+    return escape("; ".join(parts)) if parts else ""
+
+
+def value_cell(value) -> str:
+    """A short evidence value inline, a long one as a JSON block."""
+    if isinstance(value, (int, float, bool)) or value is None:
+        return f"``{json.dumps(value)}``"
+    if isinstance(value, str) and len(value) <= 160 and "\n" not in value:
+        return text_with_math(value) if "$" in value else literal(value) if len(value) < 60 else escape(value)
+    if isinstance(value, str):
+        return code_block(value)
+    short = json.dumps(value, default=str)
+    if len(short) <= 100:
+        return literal(short)
+    return json_block(value, max_lines=30)
+
+
+def evidence_rst(claim: dict) -> str:
+    ev = dict(claim.get("evidence") or {})
+    ev.pop("summary", None)
+    tb = ev.pop("traceback", None)
+    out = []
+    if ev:
+        rows = [(literal(k), value_cell(v)) for k, v in ev.items()]
+        out.append(list_table(("evidence", "value"), rows, widths=(18, 82), classes="evidence"))
+    if tb:
+        out.append(".. rubric:: Traceback\n\n" + code_block(tb, "pytb"))
+    return "\n".join(out)
+
+
+def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: str = "claim") -> str:
+    """One claim's record for each n; ``level`` is the heading underline, ``prefix`` the label's."""
+    first = next(iter(per_n.values()))
+    out = [label(f"{prefix}-{cid}"), heading(f"{cid} — {first['ref']}" if first.get("ref") else cid, level)]
+    fields = [("As printed", statement_text(first.get("statement", ""))),
+              ("Reading checked", statement_text(first.get("reading", "")))]
+    for key, name in (("correction", "Holds instead"), ("method", "Method")):
+        groups: dict[str, list[int]] = {}
+        for n, c in per_n.items():
+            if c.get(key):
+                groups.setdefault(c[key], []).append(n)
+        for text, ns in groups.items():
+            suffix = "" if len(groups) == 1 else f" (n = {', '.join(map(str, ns))})"
+            fields.append((name + suffix, statement_text(text) if key == "correction" else text_with_math(text)))
+    for name, body in fields:
+        if body:
+            out.append(f":{name}: {body}")
+    out.append("")
+    rows = []
+    for n, claim in per_n.items():
+        rows.append((str(n), verdict(claim["status"]), format_sizes(claim.get("sizes") or {}),
+                     f"{claim.get('seconds', 0):.2f} s",
+                     text_with_math(claim.get("evidence", {}).get("summary", ""))))
+    out.append(list_table(("n", "verdict", "sizes covered", "time", "evidence (summary)"), rows,
+                          widths=(5, 11, 22, 9, 53), classes="claim-runs"))
+    groups: list[tuple[list[int], str]] = []  # runs with the same evidence are shown once
+    for n, claim in per_n.items():
+        body = evidence_rst(claim)
+        if not body:
+            continue
+        for ns, seen in groups:
+            if seen == body:
+                ns.append(n)
+                break
+        else:
+            groups.append(([n], body))
+    for ns, body in groups:
+        out.append(f".. rubric:: Evidence for n = {' and '.join(map(str, ns))}\n")
+        out.append(body)
+    return "\n".join(out) + "\n"
+
+
+def verdicts_by_n(per: dict[int, dict]) -> str:
+    """``corrected (n = 5, 7)``, or one badge per verdict when they differ between the runs."""
+    by_status: dict[str, list[int]] = {}
+    for n, c in per.items():
+        by_status.setdefault(c["status"], []).append(n)
+    return "; ".join(f"{verdict(st)} (n = {', '.join(map(str, ns))})" for st, ns in by_status.items())
+
+
+def summary(data: dict[int, dict]) -> str:
+    """The front page's *at a glance*: verdict counts per n and the claims that are not ``holds``."""
+    out = ["\n".join(f"* {counts_line(d)}" for d in data.values()) + "\n"]
+    flagged: dict[str, dict[int, dict]] = {}
+    for n, d in data.items():
+        for c in d["claims"]:
+            if c["status"] != "holds":
+                flagged.setdefault(c["id"], {})[n] = c
+    if flagged:
+        rows = []
+        for cid, per in flagged.items():
+            first = next(iter(per.values()))
+            statuses = verdicts_by_n(per)
+            rows.append((f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", statuses,
+                         text_with_math(first.get("evidence", {}).get("summary", ""))))
+        out.append(list_table(("claim", "verdict", "evidence (summary)"), rows, widths=(14, 26, 60)))
+    return "\n".join(out)
+
+
+def render(config, context):
+    data = claims_by_n(config, context)
+    ids: list[str] = []
+    for d in data.values():
+        for c in d["claims"]:
+            if c["id"] not in ids:
+                ids.append(c["id"])
+    machine = context["machine"]
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    out = [f"Generated {stamp} by running every registered check on {escape(machine['cpu'])} "
+           f"({machine['cores']} cores, Python {machine['python']}). Downloads: "
+           + ", ".join(f":download:`n = {n} </_generated/claims-n{n}.json>`" for n in data) + ".\n"]
+    out.append("\n".join(f"* {counts_line(d)}" for d in data.values()) + "\n")
+    out.append(heading("Overview", "-"))
+    rows = []
+    for cid in ids:
+        per = {n: next((c for c in d["claims"] if c["id"] == cid), None) for n, d in data.items()}
+        some = next(c for c in per.values() if c)
+        rows.append([f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", escape(some.get("ref", ""))]
+                    + [verdict(c["status"]) if c else "not run" for c in per.values()])
+    out.append(list_table(["claim", "where in the paper"] + [f"n = {n}" for n in data], rows,
+                          widths=[14, 50] + [12] * len(data)))
+    for cid in ids:
+        per = {n: c for n, d in data.items() for c in d["claims"] if c["id"] == cid}
+        out.append(claim_section(cid, per))
+    files = {"claims.rst": "\n".join(out), "summary.rst": summary(data)}
+    for n, d in data.items():
+        files[f"claims-n{n}.json"] = json.dumps(d, indent=2) + "\n"
+    return files

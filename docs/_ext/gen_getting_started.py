@@ -1,0 +1,72 @@
+"""Getting started: the README's set-up commands and the real output of each command shown.
+
+The commands are the ones a reader types; their output is produced by running them during the
+build.  The tools listed are those registered in ``verify.cli.SUBCOMMANDS`` at build time.
+"""
+from __future__ import annotations
+
+import re
+
+from engine_pages import ROOT, Run
+from gen_claims import claims_run
+from render import code_block, escape, heading
+
+#: An example invocation of each tool (arguments after ``python -m verify``), when it is registered.
+EXAMPLES = {
+    "growth": ("growth", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1"),
+    "horizon": ("horizon", "--n", "4"),
+    "nmpc": ("nmpc", "--sim", "1", "--steps", "15"),
+}
+
+
+def subcommands() -> dict[str, str]:
+    from verify.cli import SUBCOMMANDS
+
+    return dict(SUBCOMMANDS)
+
+
+def runs(config):
+    out = [Run(("--help",)), claims_run(5)]
+    for name in subcommands():
+        out.append(Run((name, "--help")))
+        if name in EXAMPLES:
+            out.append(Run(EXAMPLES[name], ok=(0, 1), timeout=300))
+    return out
+
+
+def quick_start() -> str:
+    """The code block under README.md's ``## Quick start`` heading (the set-up commands)."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    match = re.search(r"^## Quick start.*?^```[a-z]*\n(.*?)^```", readme, re.S | re.M)
+    if not match:
+        raise RuntimeError("README.md has no code block under '## Quick start'")
+    return match.group(1)
+
+
+def render(config, context):
+    results = context["results"]
+    out = {}
+    out["quickstart.rst"] = code_block(quick_start(), "bash")
+    help_run = results[Run(("--help",))]
+    main = results[claims_run(5)]
+    out["verify-help.rst"] = code_block("$ python -m verify --help\n" + help_run.stdout, "text")
+    out["verify-n5.rst"] = (code_block("$ python -m verify --n 5\n" + main.stdout, "text")
+                            + f"\n(Run during this build; exit status {main.returncode}.)\n")
+    tools = []
+    for name in subcommands():
+        tools.append(heading(f"python -m verify {name}", "~"))
+        from importlib import import_module
+
+        from verify.cli import SUBCOMMANDS
+
+        doc = (import_module(SUBCOMMANDS[name]).__doc__ or "").strip()
+        if doc:
+            tools.append(escape(doc.split("\n\n")[0]) + "\n")
+        tools.append(code_block(f"$ python -m verify {name} --help\n" + results[Run((name, '--help'))].stdout))
+        if name in EXAMPLES:
+            run = next(r for r in results if r.argv == EXAMPLES[name])
+            res = results[run]
+            tools.append("Example (run during this build):\n")
+            tools.append(code_block(f"$ {run.shown()}\n" + res.stdout))
+    out["tools.rst"] = "\n".join(tools)
+    return out

@@ -1,0 +1,177 @@
+"""The NMPC page: the four simulations of Section V, the horizon sweep and the NMPC claims.
+
+Runs ``python -m verify nmpc --sim K --plot FIG --json FILE`` for K = 1..4 (figures like the
+paper's Fig. 2).  The sweep over the control horizon, the residual floor and the claims ``S1`` …
+``S4``, ``S1-short``, ``R4``, ``IV.6`` come from the evidence of the claims run at n = 5 (the
+same closed loops the verdicts were decided on).
+"""
+from __future__ import annotations
+
+import shutil
+
+from engine_pages import Run
+from gen_claims import claim_section, claims_by_n, claims_run
+from render import escape, heading, list_table, text_with_math, verdict
+
+SIMS = (1, 2, 3, 4)
+NMPC_CLAIMS = ("S1", "S2", "S3", "S4", "S1-short", "R4", "IV.6")
+
+
+def sim_run(k: int) -> Run:
+    return Run(("nmpc", "--sim", str(k), "--plot", "{plot}", "--json", "{json}"), ok=(0,), timeout=600)
+
+
+def runs(config):
+    return [sim_run(k) for k in SIMS] + [claims_run(5)]
+
+
+def _num(x, digits=3) -> str:
+    if x is None:
+        return "—"
+    if isinstance(x, (int, float)):
+        return f"{x:.{digits}g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.2e}"
+    return escape(str(x))
+
+
+def _median(values):
+    values = sorted(v for v in values if v is not None)
+    if not values:
+        return None
+    mid = len(values) // 2
+    return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2
+
+
+def _claims5(config, context) -> dict:
+    data = claims_by_n(config, context)
+    if 5 not in data:
+        raise RuntimeError("the NMPC page needs the claims run at n = 5 (engine_pages_claims_n)")
+    return {c["id"]: c for c in data[5]["claims"]}
+
+
+def _need(claims: dict, cid: str) -> dict:
+    if cid not in claims:
+        raise RuntimeError(f"claim {cid} is not registered: the NMPC page cannot show it")
+    return claims[cid]
+
+
+def render(config, context):
+    results = context["results"]
+    figures = context["figures"]
+    figures.mkdir(parents=True, exist_ok=True)
+    claims = _claims5(config, context)
+    out = [heading("The four simulations", "-")]
+    out.append("Each row is one run of ``python -m verify nmpc --sim K`` (the paper's settings, 40 steps "
+               "unless the tool's default says otherwise); :math:`\\|x\\|` is the Euclidean norm of the "
+               "state, the target being the origin.\n")
+    rows = []
+    for k in SIMS:
+        res = results[sim_run(k)]
+        data = res.json
+        if not data or "x" not in data:
+            raise RuntimeError(f"nmpc --sim {k} returned no trajectory")
+        shutil.copyfile(res.plot, figures / f"nmpc-sim{k}.png")
+        resid = data.get("residual") or {}
+        fails = data.get("failures")
+        rows.append((str(k), str(data.get("nc")), str(data.get("np")),
+                     *(_num(resid.get(s)) for s in ("10", "20", "40")),
+                     _num(data.get("max_abs_u")), _num(data.get("max_abs_x")), _num(data.get("max_violation")),
+                     _num(_median(data.get("solve_ms") or [])),
+                     str(len(fails)) if isinstance(fails, list) else escape(str(fails))))
+    out.append(list_table(("sim", "Nc", "Np", "‖x‖ after 10", "after 20", "after 40", escape("max |u|"),
+                           escape("max |x|"), "max violation", "median solve (ms)", "failed solves"), rows,
+                          classes="numbers"))
+    for k in SIMS:
+        res = results[sim_run(k)]
+        out.append(heading(f"Simulation {k}", "~"))
+        out.append(f"``{escape(res.run.shown())}``\n")
+        out.append(f".. figure:: /_generated/fig/nmpc-sim{k}.png\n   :width: 90%\n   :alt: simulation {k}\n\n"
+                   f"   States and controls of simulation {k} against time, drawn during this build.\n")
+    # --- against the paper's figure ------------------------------------------------------------
+    out.append(heading("Against the paper's Fig. 2", "-"))
+    out.append("The paper's panels span 0–10 s; the vertical axis range of each panel (its tick labels, "
+               "recorded in the claims' evidence as ``fig2_axis_ranges_paper``) bounds what the paper's "
+               "states and controls did. Beside them, the range of this controller's samples over the "
+               "same 10 s (states at the sampling instants, controls as applied).\n")
+    rows = []
+    for k in SIMS:
+        data = results[sim_run(k)].json
+        ax = _need(claims, f"S{k}")["evidence"].get("fig2_axis_ranges_paper")
+        if not ax:
+            raise RuntimeError(f"claim S{k} has no fig2_axis_ranges_paper in its evidence")
+        xs, us = data["x"][:11], data["u"][:10]
+        xlo, xhi = min(min(r) for r in xs), max(max(r) for r in xs)
+        ulo, uhi = min(min(r) for r in us), max(max(r) for r in us)
+        inside_x = ax["states"][0] <= xlo and xhi <= ax["states"][1]
+        inside_u = ax["controls"][0] <= ulo and uhi <= ax["controls"][1]
+        rows.append((str(k), f"[{ax['states'][0]}, {ax['states'][1]}]", f"[{_num(xlo)}, {_num(xhi)}]",
+                     "yes" if inside_x else "**no**", f"[{ax['controls'][0]}, {ax['controls'][1]}]",
+                     f"[{_num(ulo)}, {_num(uhi)}]", "yes" if inside_u else "**no**"))
+    out.append(list_table(("sim", "paper: states axis", "here: states", "within", "paper: controls axis",
+                           "here: controls", "within"), rows))
+    # --- the horizon sweep ---------------------------------------------------------------------
+    out.append(heading("The horizon sweep", "-"))
+    out.append("The residual :math:`\\|x(k)\\|` after 10, 20 and 40 steps for each control horizon, from "
+               "the closed loops the claims :ref:`S1 … S4 <nmpc-claim-s1>` were decided on (the paper: "
+               "*with* :math:`N_c < 5` *the final position is not reached*).\n")
+    tables = {k: _need(claims, f"S{k}")["evidence"].get("table") or {} for k in SIMS}
+    if not all(tables.values()):
+        raise RuntimeError("the claims S1..S4 carry no sweep table")
+    ncs = list(next(iter(tables.values())))
+    for pair in ((1, 2), (3, 4)):
+        rows = []
+        for nc in ncs:
+            cells = [f"**{nc}**"]
+            for k in pair:
+                resid = (tables[k].get(nc) or {}).get("residual") or {}
+                cells += [_num(resid.get(c)) for c in ("10", "20", "40")]
+            rows.append(cells)
+        headers = ["Nc"] + [f"S{k}: k = {c}" for k in pair for c in ("10", "20", "40")]
+        out.append(list_table(headers, rows, title=f"‖x(k)‖, simulations {pair[0]} and {pair[1]}",
+                              classes="numbers"))
+    rows = []
+    for nc in ncs:
+        cells = [f"**{nc}**"]
+        for k in SIMS:
+            row = tables[k].get(nc) or {}
+            cells.append(f"{row.get('failures', '—')} / {_num(row.get('max_violation'))} / "
+                         f"{_num(row.get('median_solve_ms'))}")
+        rows.append(cells)
+    out.append(list_table(["Nc"] + [f"S{k}" for k in SIMS], rows,
+                          title="failed solves / largest constraint violation / median solve time (ms)",
+                          classes="numbers"))
+    # --- the residual floor ----------------------------------------------------------------------
+    floor = _need(claims, "IV.6")
+    ev = floor["evidence"]
+    out.append(heading("Why it stalls: the residual floor", "-"))
+    out.append(f"From the record of claim :ref:`IV.6 <nmpc-claim-iv-6>` ({escape(floor['ref'])}): "
+               f"verdict {verdict(floor['status'])}.\n")
+    out.append(f":Statement: {text_with_math(floor.get('statement', ''))}")
+    out.append(f":Reading checked: {text_with_math(floor.get('reading', ''))}")
+    if floor.get("correction"):
+        out.append(f":Finding: {text_with_math(floor['correction'])}")
+    out.append("")
+    by_dir = ev.get("floor_by_direction") or {}
+    if by_dir:
+        fixed = ev.get("fixed_by_direction") or {}
+        stat = ev.get("zero_plan_stationary_at_1e-2_e_k") or {}
+        rows = [(escape(d), _num(v), _num(fixed.get(d)), {True: "yes", False: "no"}.get(stat.get(d), "—"))
+                for d, v in by_dir.items()]
+        out.append(list_table(("direction of the initial error", "final ‖x‖ (NMPC)",
+                               "final ‖x‖ (with the steering terminal mode)", "zero plan stationary"), rows,
+                              title="the floor against the direction of the error", classes="numbers"))
+    for key, name in (("floor_by_alpha_x5", "α"), ("floor_by_nc_x5", "Nc")):
+        values = ev.get(key) or {}
+        if values:
+            out.append(list_table([name] + [escape(str(a)) for a in values],
+                                  [["final ‖x‖"] + [_num(v) for v in values.values()]],
+                                  title=f"the floor against {name} (error along x5)", classes="numbers"))
+    fixed_s1, fixed_s3 = ev.get("fixed_S1_residual") or {}, ev.get("fixed_S3_residual") or {}
+    if fixed_s1:
+        rows = [(escape(k), _num(v), _num(fixed_s3.get(k))) for k, v in fixed_s1.items()]
+        out.append(list_table(("step k", "S1 ‖x(k)‖", "S3 ‖x(k)‖"), rows,
+                              title="simulations 1 and 3 with the steering terminal mode", classes="numbers"))
+    # --- the claims ----------------------------------------------------------------------------
+    out.append(heading("The claims of Section IV–V", "-"))
+    for cid in NMPC_CLAIMS:
+        out.append(claim_section(cid, {5: _need(claims, cid)}, "~", "nmpc-claim"))
+    return {"nmpc.rst": "\n".join(out)}

@@ -1,0 +1,98 @@
+"""Sphinx configuration of the chained-nmpc documentation.
+
+Every number, formula, table and figure the engine can compute is produced at build time by the
+``engine_pages`` extension (``docs/_ext/engine_pages.py``): it runs the checks and the tools of the
+package, writes reStructuredText and figures into ``docs/_generated/`` and the hand-written pages
+include them.  Build with::
+
+    sphinx-build -W -b html docs docs/_build/html
+
+Environment: ``DOCS_NO_CACHE=1`` reruns every engine run, ``DOCS_JOBS`` sets how many run at a
+time (default 2), ``DOCS_PAGES=a,b`` builds only those pages, ``DOCS_MATHJAX_PATH`` loads MathJax
+from a local file (offline reading).
+"""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+# The package is importable from the checkout (as for ``python -m verify``) even when it is not
+# installed; the extensions live in docs/_ext.
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(DOCS / "_ext"))
+
+project = "chained-nmpc"
+author = "the chained-nmpc authors"
+copyright = "2026, the chained-nmpc authors"
+release = "0.1.0"
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "numpydoc",
+    "engine_pages",
+]
+
+# --- the pages --------------------------------------------------------------------------------
+#: The pages of the site, in the order of the table of contents.  A page whose engine piece has
+#: not landed is left out of this tuple (and so out of the build) rather than shown with
+#: placeholder text; its generator fails loudly when the page is listed and the piece is missing.
+engine_pages_toc = (
+    "getting-started",
+    "claims",
+    "errata",
+    "formulas",
+    "reachability",
+    "nmpc",
+    "benchmarks",
+    "api",
+)
+if os.environ.get("DOCS_PAGES"):  # a quicker partial build while writing: DOCS_PAGES=claims,api
+    engine_pages_toc = tuple(p.strip() for p in os.environ["DOCS_PAGES"].split(",") if p.strip())
+#: Every hand-written page that exists in docs/ (those not in the tuple above are excluded).
+_all_pages = {p.stem for p in DOCS.glob("*.rst")} - {"index"}
+exclude_patterns = ["_build", "_generated", "_measurements", "Thumbs.db", ".DS_Store"] + [
+    f"{page}.rst" for page in sorted(_all_pages - set(engine_pages_toc))
+]
+#: Sizes of the claims runs shown on the claims page: n = 5 and a larger n.
+engine_pages_claims_n = (5, 7)
+#: Dimensions of the horizon table on the reachability page.
+engine_pages_horizon_n = (3, 4, 5, 6)
+#: Parallel engine runs during the build (the machine has 2 cores).
+engine_pages_jobs = int(os.environ.get("DOCS_JOBS", "2"))
+
+root_doc = "index"
+templates_path: list[str] = []
+nitpicky = False
+
+# --- autodoc + numpydoc ---------------------------------------------------------------------
+autodoc_member_order = "bysource"
+autodoc_typehints = "none"  # numpydoc's Parameters sections carry the types
+autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+
+# --- math ------------------------------------------------------------------------------------
+# MathJax from its CDN by default; DOCS_MATHJAX_PATH points at a local copy for offline viewing.
+if os.environ.get("DOCS_MATHJAX_PATH"):
+    mathjax_path = os.environ["DOCS_MATHJAX_PATH"]
+
+# --- HTML ------------------------------------------------------------------------------------
+html_theme = "furo"
+html_title = "chained-nmpc"
+html_static_path = ["_static"]
+html_css_files = ["engine.css"]
+html_theme_options = {
+    "navigation_with_keys": True,
+}
+
+# Verdict badges used by the generated pages (``:v-holds:`holds```, ...).
+rst_prolog = "\n".join(
+    f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
+    for status in ("holds", "corrected", "fails", "unresolved")
+)

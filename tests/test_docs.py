@@ -1,0 +1,151 @@
+"""The documentation's executable examples, and its generators on hand-made claim records.
+
+* Every ``>>>`` example in the pages ``docs/*.rst`` runs as a doctest (pytest collects one test per
+  page), so the code shown to readers is the code that works.
+* The formatting helpers of ``docs/_ext/render.py`` run their own doctests.
+* The errata and claims generators turn a claims JSON into pages: checked on a record made here,
+  so a wrong field or a dropped counterexample is caught without running the engine.
+"""
+from __future__ import annotations
+
+import doctest
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+#: The pages that show ``>>>`` examples.
+PAGES = [p for p in sorted(DOCS.glob("*.rst")) if doctest.DocTestParser().get_examples(p.read_text(encoding="utf-8"))]
+FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+
+
+def _load(name: str):
+    """Import a module of docs/_ext by file path (docs/_ext is not a package).
+
+    The generators import their siblings by name, as Sphinx does with docs/_ext on its path, so
+    each is registered in ``sys.modules`` under that name.
+    """
+    if name in sys.modules and getattr(sys.modules[name], "__file__", "").startswith(str(DOCS)):
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, DOCS / "_ext" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
+def test_docs_page_examples_run(page):
+    text = page.read_text(encoding="utf-8")
+    parser = doctest.DocTestParser()
+    test = parser.get_doctest(text, {}, page.name, str(page), 0)
+    runner = doctest.DocTestRunner(optionflags=FLAGS)
+    runner.run(test)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, f"{result.failed} of {result.attempted} examples of {page.name} failed"
+
+
+def test_docs_have_executable_examples():
+    """The getting-started page shows running code: at least one example must exist."""
+    text = (DOCS / "getting-started.rst").read_text(encoding="utf-8")
+    assert len(doctest.DocTestParser().get_examples(text)) >= 3
+
+
+def test_render_helpers_doctests():
+    render = _load("render")
+    failed, attempted = doctest.testmod(render, optionflags=FLAGS)
+    assert attempted > 0 and failed == 0
+
+
+def test_aligned_sum_breaks_long_sums_one_group_per_line():
+    import sympy
+
+    render = _load("render")
+    xs = sympy.symbols("x0:40")
+    lines = render.sum_lines(sum(x**3 for x in xs), width=40)
+    text = render.aligned_sum("s", sum(x**3 for x in xs), width=40)
+    assert text.startswith(r"\begin{aligned}") and text.endswith(r"\end{aligned}")
+    assert all(line in text for line in lines)
+    body = lines
+    assert len(body) > 5
+    assert all(render.visual_len(line) <= 40 + 12 for line in body)
+    # every term is shown exactly once
+    assert sum(line.count("^{3}") for line in body) == 40
+
+
+def test_text_with_math_turns_dollars_into_math_roles():
+    render = _load("render")
+    out = render.text_with_math(r"$b_{i,j} = 0$ for all $i$")
+    assert out == r":math:`b_{i,j} = 0` for all :math:`i`"
+
+
+def test_escape_keeps_a_summary_from_starting_a_list_or_field():
+    """``(8) maps ...`` would be an enumerated list, ``:name: x`` a field: both are escaped."""
+    from docutils.core import publish_doctree
+
+    render = _load("render")
+    for text in ("(8) maps (7) onto (9)", "3. three", "- minus", ":key: value", "* star"):
+        tree = publish_doctree(render.escape(text), settings_overrides={"report_level": 5})
+        assert tree.children[0].tagname == "paragraph", text
+        assert tree.astext() == text
+
+
+def _fake_context(claims_n5):
+    pytest.importorskip("sphinx")
+    for name in ("render", "engine_pages", "gen_claims", "gen_errata"):
+        _load(name)
+    engine_pages, gen_claims = sys.modules["engine_pages"], sys.modules["gen_claims"]
+    run = gen_claims.claims_run(5)
+    result = engine_pages.Result(run, 0, "", "", 0.1, json={"n": 5, "seed": 0, "claims": claims_n5, "seconds": 1.0})
+
+    class Config:
+        engine_pages_claims_n = (5,)
+
+    return Config, {"results": {run: result}, "machine": engine_pages.machine()}
+
+
+def _claim(cid, status, correction=None, evidence=None):
+    return {"id": cid, "ref": f"Appendix, eq. ({cid})", "statement": f"$x_{{{cid}}} = 1$", "reading": "as printed",
+            "status": status, "correction": correction, "method": "exact", "sizes": {"n": 5, "Nc": [3, 4, 5]},
+            "evidence": {"summary": "one line", **(evidence or {})}, "seconds": 0.5}
+
+
+def test_errata_page_shows_printed_formula_beside_correction_and_counterexample():
+    claims = [_claim("A.20", "holds"), _claim("A.22", "corrected", correction="$x = 2$",
+                                                   evidence={"counterexample": {"v": ["1/2", "3"]}}),
+              _claim("A.30", "fails", evidence={"witness": [1, 2]})]
+    config, context = _fake_context(claims)
+    page = sys.modules["gen_errata"].render(config, context)["errata.rst"]
+    assert "A.20" not in page.replace("A.20)", "")  # a claim that holds is no erratum
+    assert ":math:`x = 2`" in page and ":math:`x_{A.22} = 1`" in page
+    assert '"1/2"' in page and "A.30" in page and "no formula that holds was found" in page
+
+
+def test_claims_page_lists_every_claim_with_verdict_and_sizes():
+    claims = [_claim("A.20", "holds"), _claim("A.22", "unresolved", evidence={"traceback": "Traceback ...boom"})]
+    config, context = _fake_context(claims)
+    files = sys.modules["gen_claims"].render(config, context)
+    page = files["claims.rst"]
+    assert ":v-holds:`holds`" in page and ":v-unresolved:`unresolved`" in page
+    assert "Nc = 3..5" in page and "boom" in page
+    assert '"id": "A.22"' in files["claims-n5.json"]
+
+
+def test_benchmarks_page_flags_a_recording_made_with_other_code():
+    """record.py and the benchmarks page hash the same files: a fresh recording is not flagged, an old one is."""
+    pytest.importorskip("sphinx")
+    for name in ("render", "engine_pages", "gen_benchmarks"):
+        _load(name)
+    gen = sys.modules["gen_benchmarks"]
+    spec = importlib.util.spec_from_file_location("record_measurements", DOCS / "_measurements" / "record.py")
+    record = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(record)
+    script = "benchmarks/bench_growth.py"
+    path = DOCS.parent / script
+    if not path.exists():
+        pytest.skip("no benchmark script to hash")
+    fresh = {"code_sha256": record.code_sha256(script)}
+    assert gen._stale(fresh, path) == ""
+    assert "has changed since this recording" in gen._stale({"code_sha256": "0" * 64}, path)
