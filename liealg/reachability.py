@@ -36,6 +36,7 @@ from sympy import QQ
 from sympy.polys.rings import ring
 
 from .group import endpoint
+from .polyring import det_fraction as _det
 
 __all__ = [
     "to_fraction",
@@ -138,26 +139,6 @@ def exact_rank(matrix: Sequence[Sequence]) -> int:
     """
     rows = [[to_fraction(x) for x in r] for r in matrix]
     return len(_row_echelon(rows)[1])
-
-
-def _det(square: list[list[Fraction]]) -> Fraction:
-    """Determinant by fraction Gaussian elimination."""
-    m = [list(r) for r in square]
-    size = len(m)
-    det = Fraction(1)
-    for c in range(size):
-        p = next((i for i in range(c, size) if m[i][c] != 0), None)
-        if p is None:
-            return Fraction(0)
-        if p != c:
-            m[c], m[p] = m[p], m[c]
-            det = -det
-        det *= m[c][c]
-        for i in range(c + 1, size):
-            if m[i][c] != 0:
-                f = m[i][c] / m[c][c]
-                m[i] = [a - f * b for a, b in zip(m[i], m[c])]
-    return det
 
 
 def nonzero_maximal_minor(matrix: Sequence[Sequence]) -> tuple[list[int], Fraction] | None:
