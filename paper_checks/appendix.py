@@ -299,7 +299,7 @@ def _method(ring_ncs, pts_ncs, what, d):
 @check("A.19")
 def check_a19(ctx: Context) -> Claim:
     """s = [[1^T, 0], [0, 1^T], [0, B]] nu."""
-    if ctx.n < (4 if "A.19" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.19")
     n = ctx.n
 
@@ -332,7 +332,7 @@ def check_a19(ctx: Context) -> Claim:
 @check("A.20")
 def check_a20(ctx: Context) -> Claim:
     """b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_r (sum_{q>j} v_q)^{i-r} v_j^r/((i-r)!(r+1)!)."""
-    if ctx.n < (4 if "A.20" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.20")
     n = ctx.n
 
@@ -359,7 +359,7 @@ def check_a20(ctx: Context) -> Claim:
 @check("A.21")
 def check_a21(ctx: Context) -> Claim:
     """If s_1 = s_2 = 0: (s_3, ..., s_n) = Bbar(nu) wbar."""
-    if ctx.n < (4 if "A.21" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.21")
     n = ctx.n
 
@@ -395,7 +395,7 @@ def check_a21(ctx: Context) -> Claim:
 @check("A.22")
 def check_a22(ctx: Context) -> Claim:
     """bbar_{i,j} = (-1)^{i+1}/(i+1)! [S_{Nc-1}^i - sum_q C(i+1,q) v_j^{i-q} S_{j-1}^q]."""
-    if ctx.n < (4 if "A.22" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.22")
     n = ctx.n
     res = {}
@@ -437,7 +437,7 @@ def check_a22(ctx: Context) -> Claim:
 @check("A.22-sum")
 def check_a22_sum(ctx: Context) -> Claim:
     """sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i."""
-    if ctx.n < (4 if "A.22-sum" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.22-sum")
     n = ctx.n
     ncs = _nc_list(ctx, extend=True)
@@ -478,7 +478,7 @@ def check_a22_sum(ctx: Context) -> Claim:
 @check("A.23")
 def check_a23(ctx: Context) -> Claim:
     """(s_3..s_n) = D lambda, D the first Nc-2 columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}."""
-    if ctx.n < (4 if "A.23" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.23")
     n = ctx.n
 
@@ -558,7 +558,7 @@ def _nc_q_pairs(ctx):
 @check("A.24")
 def check_a24(ctx: Context) -> Claim:
     """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
-    if ctx.n < (4 if "A.24" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.24")
     n = ctx.n
     results = {"s-index": True, "row-index": True}
@@ -600,7 +600,7 @@ def check_a24(ctx: Context) -> Claim:
 @check("A.25")
 def check_a25(ctx: Context) -> Claim:
     """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
-    if ctx.n < (4 if "A.25" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.25")
     n = ctx.n
     ok = True
@@ -633,7 +633,7 @@ def _solve(E, c):
 @check("A.26")
 def check_a26(ctx: Context) -> Claim:
     """F_{Nc+q} = [[C, E], [bbar_{Nc+q,1}, R_{Nc+q}]]."""
-    if ctx.n < (4 if "A.26" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.26")
     n = ctx.n
     ok = True
@@ -658,7 +658,7 @@ def check_a26(ctx: Context) -> Claim:
 @check("A.27")
 def check_a27(ctx: Context) -> Claim:
     """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
-    if ctx.n < (4 if "A.27" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.27")
     n = ctx.n
     ok, ok_nosign, routes, schur = True, True, True, True
@@ -702,7 +702,7 @@ def _det_at(D, Nc, q):
 @check("A.28")
 def check_a28(ctx: Context) -> Claim:
     """F = L U; U_ii as printed."""
-    if ctx.n < (4 if "A.28" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.28")
     n = ctx.n
 
@@ -746,7 +746,7 @@ def check_a28(ctx: Context) -> Claim:
 @check("A.29")
 def check_a29(ctx: Context) -> Claim:
     """P_{Nc,q} as the multinomial sum; P_{Nc,0} = 1."""
-    if ctx.n < (4 if "A.29" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.29")
     n = ctx.n
     rng = ctx.rng("A.29")
@@ -783,7 +783,7 @@ def check_a29(ctx: Context) -> Claim:
 @check("P-closed-form")
 def check_p_closed(ctx: Context) -> Claim:
     """P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})."""
-    if ctx.n < (4 if "P-closed-form" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "P-closed-form")
     n = ctx.n
     ok_printed = True
@@ -847,7 +847,7 @@ def _det_route_check(ctx, claim_id, which, printed):
 @check("A.30")
 def check_a30(ctx: Context) -> Claim:
     """det F_{Nc+q} as printed."""
-    if ctx.n < (4 if "A.30" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.30")
     ok, routes, rn, pn = _det_route_check(ctx, "A.30", "F", lambda Nc, q, C: ap.det_F_printed(Nc, q, C))
     n = ctx.n
@@ -867,7 +867,7 @@ def check_a30(ctx: Context) -> Claim:
 @check("A.31")
 def check_a31(ctx: Context) -> Claim:
     """det E as printed."""
-    if ctx.n < (4 if "A.31" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.31")
     ok, routes, rn, pn = _det_route_check(ctx, "A.31", "E", lambda Nc, q, C: ap.det_E_printed(Nc, C))
     n = ctx.n
@@ -908,7 +908,7 @@ def _expected_factors(C, polys):
 @check("detE-factored")
 def check_dete_factored(ctx: Context) -> Claim:
     """det E factors into interior sums of successive controls and the irreducible sum Q of (A.31)."""
-    if ctx.n < (4 if "detE-factored" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "detE-factored")
     n = ctx.n
     ok, info = True, {}
@@ -966,7 +966,7 @@ def check_dete_factored(ctx: Context) -> Claim:
 @check("detF-factored")
 def check_detf_factored(ctx: Context) -> Claim:
     """det F_{Nc} factors into v_{Nc-1} and the sums of 2..Nc-2 successive controls; what they mean for Step 4."""
-    if ctx.n < (4 if "detF-factored" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "detF-factored")
     n = ctx.n
     ok, info = True, {}
@@ -1024,7 +1024,7 @@ def check_detf_factored(ctx: Context) -> Claim:
 @check("A.32")
 def check_a32(ctx: Context) -> Claim:
     """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
-    if ctx.n < (4 if "A.32" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.32")
     n = ctx.n
     res = {"sums": True, "products": True}
@@ -1077,7 +1077,7 @@ def _numerator_factors(Nc, C):
 @check("A.32-numerator")
 def check_a32_numerator(ctx: Context) -> Claim:
     """Step 4: the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null."""
-    if ctx.n < (4 if "A.32-numerator" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.32-numerator")
     n = ctx.n
     rng = ctx.rng("A.32-numerator")
@@ -1152,7 +1152,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
 @check("A.33")
 def check_a33(ctx: Context) -> Claim:
     """s_{Nc+q} = s_{Nc} P_{Nc,q} for q = 1..n-Nc."""
-    if ctx.n < (4 if "A.33" in ("A.31", "detE-factored") else 3) and not (ctx.nc_max and ctx.nc_max >= 4):
+    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.33")
     n = ctx.n
     ok, ring_ok, ring_pairs, pairs = True, True, [], []
