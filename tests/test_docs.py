@@ -83,7 +83,7 @@ def test_text_with_math_turns_dollars_into_math_roles():
 
 def test_escape_keeps_a_summary_from_starting_a_list_or_field():
     """``(8) maps ...`` would be an enumerated list, ``:name: x`` a field: both are escaped."""
-    from docutils.core import publish_doctree
+    publish_doctree = pytest.importorskip("docutils.core", reason="docutils comes with the docs extra").publish_doctree
 
     render = _load("render")
     for text in ("(8) maps (7) onto (9)", "3. three", "- minus", ":key: value", "* star"):
