@@ -1,6 +1,11 @@
 """Speed of one NMPC solve, side by side, on the four simulations of Section V (Remark 4).
 
-Run by hand: ``python benchmarks/bench_nmpc.py [--problems K] [--repeat R] [--baseline-problems B]``.
+Run by hand: ``python benchmarks/bench_nmpc.py [--problems K] [--repeat R] [--baseline-problems B] [--sims 1,2,3,4]
+[--skip sqp] [--before FILE]``.
+
+``--before FILE`` adds a column for an earlier version of the solver, e.g. the one of the last
+commit: ``git show HEAD:liealg/nmpc.py > /tmp/nmpc_before.py`` then ``--before /tmp/nmpc_before.py``
+(the file is imported as a module of its own; it imports nothing else from the package).
 
 # ---- the problems ---------------------------------------------------------------------------
 Each simulation is run once in closed loop with this controller; the NMPC problems of steps
@@ -11,6 +16,7 @@ against the same constraints (samples and 4 points per interval).
 
 # ---- the solvers ----------------------------------------------------------------------------
 - this controller: liealg.nmpc.solve (projected LM, analytic Jacobian; SLSQP when state bounds bind);
+- before (optional): the ``solve`` of the file given with ``--before``, same problems, same warm starts;
 - CasADi + IPOPT on the same exact discrete model (SX expressions of the group-law flow), exact Hessian;
 - CasADi sqpmethod (qrqp) with the exact Hessian, CasADi's fastest configuration for this size;
 - paper-like baseline: scipy BFGS (L-BFGS-B with bounds, SLSQP with state bounds) with finite-difference
@@ -24,6 +30,7 @@ from __future__ import annotations
 # ---- imports ----------------------------------------------------------------------------------
 import argparse
 import statistics
+import sys
 import time
 
 import numpy as np
@@ -56,11 +63,27 @@ def violation(s, x0, u) -> float:
 
 
 # ---- this controller ----------------------------------------------------------------------------
-def ours(problem):
+def ours(problem, solver=solve):
     s, x0, yd, warm = problem
     t = time.perf_counter()
-    rep = solve(x0, yd, s, guess=warm)
+    rep = solver(x0, yd, s, guess=warm)
     return time.perf_counter() - t, rep.u
+
+
+def load_before(path: str):
+    """``solve`` of an earlier copy of liealg/nmpc.py, imported from ``path`` as a separate module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("nmpc_before", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["nmpc_before"] = mod          # dataclasses look their module up there
+    spec.loader.exec_module(mod)
+
+    def run(x0, yd, s, guess=None):
+        fields = {k: getattr(s, k) for k in s.__dataclass_fields__}
+        return mod.solve(x0, yd, mod.NMPCSettings(**fields), guess=guess)
+
+    return run
 
 
 # ---- CasADi -------------------------------------------------------------------------------------
@@ -194,6 +217,10 @@ def main() -> None:
     ap.add_argument("--problems", type=int, default=12, help="recorded NMPC problems per simulation (default 12)")
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats per problem, the minimum is kept (default 3)")
     ap.add_argument("--baseline-problems", type=int, default=2, help="problems per simulation for the slow baseline")
+    ap.add_argument("--sims", default="1,2,3,4", help="simulations to run, comma-separated (default 1,2,3,4)")
+    ap.add_argument("--skip", default="", help="solvers to leave out, comma-separated (e.g. sqp: CasADi's sqpmethod "
+                    "can take tens of seconds on a simulation-3 problem)")
+    ap.add_argument("--before", default=None, help="a copy of an earlier liealg/nmpc.py to time side by side")
     args = ap.parse_args()
     try:
         import casadi  # noqa: F401
@@ -203,25 +230,27 @@ def main() -> None:
     import scipy.optimize  # noqa: F401  (import time is not solve time)
 
     solvers = [("this", ours)]
+    if args.before:
+        before = load_before(args.before)
+        solvers.append(("before", lambda p: ours(p, before)))
     if have_casadi:
         solvers += [("ipopt", lambda p: casadi_solve(p, "ipopt")), ("sqp", lambda p: casadi_solve(p, "sqp"))]
-    header = (f"{'sim':>3} {'K':>3} | {'this ms':>8} | {'IPOPT ms':>9} {'ratio':>6} | {'sqp ms':>8} {'ratio':>6} | "
-              f"{'BFGS-FD ms':>10} {'ratio':>7} | cost IPOPT/this, sqp/this, BFGS/this (median) | max viol")
-    print(header)
-    print("-" * len(header))
-    for sim in (1, 2, 3, 4):
+    skip = {k for k in args.skip.split(",") if k}
+    solvers = [(name, fn) for name, fn in solvers if name == "this" or name not in skip]
+    names = [name for name, _ in solvers]
+    print(f"median ms per solve (best of {args.repeat} repeats per problem), [spread: min-max over the repeats of the "
+          f"median over the problems], ratio = solver / this; cost X/this: median and min over the problems")
+    for sim in [int(k) for k in args.sims.split(",")]:
         problems = record_problems(sim, args.problems)
-        times = {name: [] for name, _ in solvers}
-        costs = {name: [] for name, _ in solvers}
-        viol = {name: 0.0 for name, _ in solvers}
-        for prob in problems:
+        times = {name: np.empty((len(problems), args.repeat)) for name in names}
+        costs = {name: [] for name in names}
+        viol = {name: 0.0 for name in names}
+        for i, prob in enumerate(problems):
             s, x0, yd, _ = prob
             for name, fn in solvers:
-                best = None
-                for _ in range(args.repeat):
+                for rep in range(args.repeat):
                     dt, u = fn(prob)
-                    best = dt if best is None else min(best, dt)
-                times[name].append(best)
+                    times[name][i, rep] = dt
                 costs[name].append(cost(x0, u, yd, s))
                 viol[name] = max(viol[name], violation(s, x0, u))
         btimes, bratio = [], []
@@ -232,22 +261,22 @@ def main() -> None:
             bratio.append(cost(x0, u, yd, s) / max(cost(x0, solve(x0, yd, s, guess=prob[3]).u, yd, s), 1e-300))
         loop = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 40)
         loop_med = 1e3 * statistics.median(r.seconds for r in loop.reports)
-        med = {k: 1e3 * statistics.median(v) for k, v in times.items()}
+        med = {k: 1e3 * float(np.median(v.min(axis=1))) for k, v in times.items()}
+        spread = {k: (1e3 * float(np.median(v, axis=0).min()), 1e3 * float(np.median(v, axis=0).max()))
+                  for k, v in times.items()}
         this = med["this"]
-
-        def rel(name):
+        print(f"sim {sim} ({len(problems)} problems)")
+        for name in names:
             r = [c / max(o, 1e-300) for c, o in zip(costs[name], costs["this"])]
-            return statistics.median(r)
-
-        ip = f"{med['ipopt']:9.2f} {med['ipopt'] / this:6.1f}" if have_casadi else f"{'n/a':>9} {'':>6}"
-        sq = f"{med['sqp']:8.2f} {med['sqp'] / this:6.1f}" if have_casadi else f"{'n/a':>8} {'':>6}"
-        bm = 1e3 * statistics.median(btimes)
-        crel = (f"{rel('ipopt'):.4f}, {rel('sqp'):.4f}, " if have_casadi else "n/a, n/a, ") + f"{statistics.median(bratio):.4f}"
-        vv = ", ".join(f"{k} {v:.1e}" for k, v in viol.items())
-        print(f"{sim:>3} {len(problems):>3} | {this:8.3f} | {ip} | {sq} | {bm:10.1f} {bm / this:7.0f} | {crel:>44} | {vv}"
-              f" | this, all 40 closed-loop steps: median {loop_med:.2f} ms")
-    print("\nms: median over the problems of the best of --repeat solves; ratio: that solver's median / this "
-          "controller's; cost X/this: median ratio of final costs (< 1: X found a lower cost).")
+            lo, hi = spread[name]
+            print(f"  {name:>7}: {med[name]:8.3f} ms [{lo:7.3f}-{hi:7.3f}]  ratio {med[name] / this:6.2f}  "
+                  f"cost/this median {statistics.median(r):.6f} min {min(r):.6f}  max viol {viol[name]:.1e}")
+        bm = 1e3 * statistics.median(btimes) if btimes else float("nan")
+        print(f"  BFGS-FD: {bm:8.1f} ms ({len(btimes)} problem(s))  ratio {bm / this:6.0f}  cost/this median "
+              f"{statistics.median(bratio) if bratio else float('nan'):.4f}")
+        print(f"  this, all 40 closed-loop steps (first-step multistart included): median {loop_med:.3f} ms")
+    if not have_casadi:
+        print("CasADi not installed (pip install casadi): no IPOPT / sqpmethod columns")
 
 
 if __name__ == "__main__":

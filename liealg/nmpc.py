@@ -24,7 +24,10 @@ with no terminal term ``F``.  Internal Model Control (Fig. 1): ``y_d = y_ref - e
 ``eps(k) = y_p(k) - y_m(k)``.
 
 The solver.  ``J`` is a sum of squares, so the moves are found by a projected Levenberg-Marquardt
-method with the analytic Jacobian and the box bounds on ``(v, w)``.  When bounds on the states are
+method with the analytic Jacobian and the box bounds on ``(v, w)``: the damped Gauss-Newton normal
+equations (2Nc x 2Nc) are solved by Cholesky (LAPACK ``dposv``), and the samples with their
+Jacobian are two matrix products per evaluation (:class:`_SampleLayout`), no loop over the horizon
+(the layout keeps work buffers: one evaluation at a time per process, not thread-safe).  When bounds on the states are
 given and the Levenberg-Marquardt plan violates them on the prediction (checked at the samples and
 at ``substeps`` points inside every interval), the plan is re-solved by SLSQP with analytic
 gradients of the cost and of the state constraints (imposed at the same points).  A feasible local
@@ -417,6 +420,145 @@ def _evaluate(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     return X, S.transpose(1, 2, 0, 3).reshape(Q, n, 2 * nc)
 
 
+class _SampleLayout:
+    """Constants of the sample-only prediction (targets ``x(k+1..k+Np|k)``), cached per shape.
+
+    With ``a_r = v_r Te`` and ``E_s = a_0 + ... + a_{s-1}`` the first coordinate gained after ``s``
+    moves, and the sources ``src_0 = x0``, ``src_{r+1} = b_r = g_r`` (the increment of move ``r``),
+    the samples are ``x_j = sum_{s <= j} exp(A (E_j - E_s)) src_s`` (``j = 1..Np``): one matrix
+    product ``X^T = D P`` of the shifted sources ``D[k, (m, s)] = src_s[k - m]`` with the powers
+    ``P[(m, s), j] = (E_j - E_s)^m / m!`` (zero for ``s > j``).  The Jacobian is a second product
+    ``S^T = Z P``, ``Z[(c, k), (m, s)] = d_{s-1}[k - m]`` when interval ``s - 1`` uses move ``c``
+    (``d_r`` the derivative of ``x_r . g_r`` in its own move; the flow matrices of the later
+    moves carry it to the samples).  ``(E_j - E_s)/m`` for all ``m`` is one product of a constant
+    matrix with the decision vector; the powers are two in-place products.
+    """
+
+    _cache: dict = {}
+
+    def __new__(cls, n: int, Np: int, Nc: int, tail: str, Te: float):
+        key = (n, Np, Nc, tail, Te)
+        hit = cls._cache.get(key)
+        if hit is not None:
+            return hit
+        self = super().__new__(cls)
+        self.n, self.Np, self.Nc, self.T = n, Np, Nc, float(Te)
+        T = self.T
+        idx = np.array([(-1 if _move_index(j, Nc, tail) is None else _move_index(j, Nc, tail)) for j in range(Np)])
+        npow = max(n - 1, 1)
+        self.npow = npow
+        # (a_r, c_r) = (v, w) of interval r times T, as one matrix on z
+        sel = np.zeros((2, Np, 2 * Nc))
+        for r, col in enumerate(idx):
+            if col >= 0:
+                sel[0, r, 2 * col] = T
+                sel[1, r, 2 * col + 1] = T
+        self.msel = sel.reshape(2 * Np, 2 * Nc)
+        # tau[m-1, s, j] = (E_j - E_s) / m for s < j (s = 0..Np, j = 1..Np), as a matrix on z
+        nb = max(npow - 1, 1)
+        mt = np.zeros((nb, Np + 1, Np, Np))
+        for j in range(1, Np + 1):
+            for s_ in range(j):
+                mt[:, s_, j - 1, s_:j] = 1.0
+        mt *= (1.0 / np.arange(1, nb + 1))[:, None, None, None]
+        self.mtau = mt.reshape(-1, Np) @ sel[0]
+        self.P = np.zeros((npow, Np + 1, Np))
+        self.P[0] = (np.arange(Np + 1)[:, None] <= np.arange(1, Np + 1)[None, :])   # m = 0: s <= j
+        self.Pflat = self.P.reshape(npow * (Np + 1), Np)
+        self.Ptail = self.P[1:].reshape(-1) if npow > 1 else None
+        # powers of a: a^e (e = 0..n-1); b_k = c a^{k-1}/k! (k >= 1); d/dv, d/dw of b_k (k >= 2)
+        self.e = np.arange(n, dtype=float)[:, None]
+        fact = np.array([float(math.factorial(k)) for k in range(n)])
+        kk = np.arange(2, n, dtype=float)
+        self.cb = (1.0 / fact[1:])[:, None]                                   # k = 1..n-1 on a^{k-1}
+        self.cv = (T / (fact[:max(n - 2, 0)] * kk))[:, None]                 # T/((k-2)! k) on a^{k-2}
+        self.cw = (T / (fact[1:max(n - 1, 1)] * kk))[:, None]                # T/((k-1)! k) on a^{k-1}
+        # gather D[k, (m, s)] = src[k - m, s] (valid k - m >= 1, or k = m = 0) from src (n+1, Np+1)
+        # whose last row stays zero
+        g = np.empty((n, npow, Np + 1), dtype=np.intp)
+        for k in range(n):
+            for m in range(npow):
+                ok = (k == 0 and m == 0) or (k >= 1 and k - m >= 1)
+                g[k, m, :] = (k - m if ok else n) * (Np + 1) + np.arange(Np + 1)
+        self.gather = g.reshape(n, npow * (Np + 1))
+        # scatter of the local derivatives dd (2, n, Np+1) into Z (2Nc, n, m*s), zero elsewhere
+        zi, di = [], []
+        nz = npow * (Np + 1)
+        for m in range(npow):
+            for s_ in range(1, Np + 1):
+                col = idx[s_ - 1]
+                if col < 0:
+                    continue
+                for k in range(n):
+                    if not ((k == 0 and m == 0) or (k >= 1 and k - m >= 1)):
+                        continue
+                    for d in range(2):
+                        zi.append(((2 * col + d) * n + k) * nz + m * (Np + 1) + s_)
+                        di.append((d * n + k - m) * (Np + 1) + s_)
+        self.zi, self.di = np.array(zi, dtype=np.intp), np.array(di, dtype=np.intp)
+        self.zsize = 2 * Nc * n * nz
+        self.src = np.zeros((n + 1, Np + 1))
+        self.apow = np.ones((n, Np))
+        self.dd = np.zeros((2, n, Np + 1))
+        self.dd[0, 0, 1:] = T
+        if n > 1:
+            self.dd[1, 1, 1:] = T
+        cls._cache[key] = self
+        return self
+
+
+def _samples_t(x0: np.ndarray, z: np.ndarray, L: _SampleLayout, jac: bool = True):
+    """Transposed samples ``X^T`` (n, Np) and Jacobian ``S^T`` (2Nc, n, Np) of the plan ``z``: two products."""
+    n, Np = L.n, L.Np
+    ac = L.msel @ z
+    a = ac[:Np]
+    c = ac[Np:]
+    if L.Ptail is not None:
+        P = L.P
+        np.dot(L.mtau, z, out=L.Ptail)                   # P[m] = (E_j - E_s)/m, m >= 1
+        for m in range(2, L.npow):
+            P[m] *= P[m - 1]                             # (E_j - E_s)^m / m!
+    apow = L.apow                                        # (n, Np): a^e
+    if n > 1:
+        apow[1] = a
+        for e in range(2, n):
+            np.multiply(apow[e - 1], a, out=apow[e])
+    src = L.src
+    src[:n, 0] = x0
+    src[0, 1:] = a
+    if n > 1:
+        np.multiply(apow[:n - 1] * L.cb, c, out=src[1:n, 1:])   # b_k = c a^{k-1}/k!
+    XT = src.ravel()[L.gather] @ L.Pflat
+    if not jac:
+        return XT, None
+    dd = L.dd
+    if n > 2:
+        # d/dv x_{r+1,k} = T (x_{r+1,k-1} - b_{r,k-1}) + c T a^{k-2}/((k-2)! k);  d/dw = T a^{k-1}/((k-1)! k)
+        dv = dd[0, 2:, 1:]
+        np.subtract(XT[1:n - 1], src[1:n - 1, 1:], out=dv)
+        if L.T != 1.0:
+            dv *= L.T
+        dv += (apow[:n - 2] * L.cv) * c
+        np.multiply(apow[1:n - 1], L.cw, out=dd[1, 2:, 1:])
+    Z = np.zeros(L.zsize)
+    Z[L.zi] = dd.ravel()[L.di]
+    ST = Z.reshape(-1, L.Pflat.shape[0]) @ L.Pflat
+    return XT, ST.reshape(2 * L.Nc, n, Np)
+
+
+def _samples(x0: np.ndarray, z: np.ndarray, s: NMPCSettings, jac: bool = True, L=None):
+    """Samples ``X`` (Np, n) of the plan ``z`` and, if ``jac``, the Jacobian (Np, n, 2Nc): two matrix products.
+
+    Same values as :func:`predict_with_jacobian` with ``substeps = 1`` (tested against it and
+    against the exact group law), with about 20 array operations and no loop over the horizon;
+    this is what the solver evaluates (in the transposed layout of :func:`_samples_t`).
+    """
+    if L is None:
+        L = _SampleLayout(s.n, s.Np, len(z) // 2, s.tail, s.Te)
+    XT, ST = _samples_t(np.asarray(x0, dtype=float), np.asarray(z, dtype=float).ravel(), L, jac)
+    return XT.T, (None if ST is None else ST.transpose(2, 1, 0))
+
+
 def predict(x0: Sequence[float], u, s: NMPCSettings) -> np.ndarray:
     """Predicted states ``x(k+1..k+Np | k)`` (shape ``(Np, n)``) of the plan ``u`` (``Nc`` moves).
 
@@ -522,6 +664,9 @@ def _residual_scale(s: NMPCSettings) -> np.ndarray:
     return np.sqrt(w[:, None] * s.q1_vector()[None, :])
 
 
+_SCALES: dict = {}
+
+
 class _Problem:
     """The least-squares problem of one NMPC step, counting its evaluations."""
 
@@ -529,27 +674,45 @@ class _Problem:
         self.x0 = np.asarray(x0, dtype=float)
         self.y_d = np.asarray(y_d, dtype=float)
         self.s = s
-        self.scale = _residual_scale(s)
+        hit = _SCALES.get(s)
+        if hit is None:
+            sc = _residual_scale(s)
+            npow = max(s.n - 1, 1)
+            nv = 2 * s.Nc
+            # flops of one evaluation: the two products D P and Z P, and the scaling
+            ev = 2 * s.Np * npow * (s.Np + 1) * s.n * (1 + nv) + 2 * s.Np * s.n * nv
+            hit = _SCALES[s] = (sc, float(s.weights()[-1]), _SampleLayout(s.n, s.Np, s.Nc, s.tail, s.Te),
+                                np.ascontiguousarray(sc.T), ev, s.bounds(),
+                                s.u_max is not None)
+        self.scale, self.unscale, self._layout, self._scaleT, self._eval_flops, self.bounds, self.boxed = hit
         self.nfev = 0
         self.njev = 0
         self.flops = 0
         self.nvar = 2 * s.Nc
-        self.unscale = float(s.weights()[-1])
+        self._last = None
+        self._ydT = self.y_d[:, None]
 
     def residual_jac(self, z):
+        """Scaled residuals ``r`` (n*Np, ordered (k, j)) and their Jacobian ``J`` (n*Np, 2Nc).
+
+        ``r^T r = J_cost / alpha^{Np-1}``; ``J`` is returned as the transpose of a C-ordered
+        (2Nc, n*Np) array (``J.T @ r`` and ``J.T @ J`` are the products the solver needs).
+        """
         self.nfev += 1
         self.njev += 1
-        s = self.s
-        X, S = predict_with_jacobian(self.x0, z, s)
-        r = ((X - self.y_d) * self.scale).ravel()
-        J = (S * self.scale[:, :, None]).reshape(-1, self.nvar)
-        # flops: per step phi@sens (n^2 * nvar) + the step itself (~4 n^2)
-        self.flops += s.Np * (2 * s.n * s.n * self.nvar + 4 * s.n * s.n)
-        return r, J
+        XT, ST = _samples_t(self.x0, z, self._layout)
+        XT -= self._ydT
+        XT *= self._scaleT
+        ST *= self._scaleT
+        self.flops += self._eval_flops
+        return XT.ravel(), ST.reshape(self.nvar, -1).T
 
     def cost_of(self, z) -> float:
-        X = predict(self.x0, z, self.s)
-        return float(np.sum(((X - self.y_d) * self.scale) ** 2)) * self.unscale
+        last = self._last
+        if last is not None and (last[0] is z or np.array_equal(last[0], z)):
+            return last[1] * self.unscale
+        XT, _ = _samples_t(self.x0, np.asarray(z, dtype=float), self._layout, False)
+        return float(np.sum(((XT - self._ydT) * self._scaleT) ** 2)) * self.unscale
 
     def state_constraints(self, z):
         """Values ``x_max - |x|`` as two-sided rows (>= 0 feasible) at the constraint points, and Jacobian."""
@@ -564,58 +727,99 @@ class _Problem:
         self.flops += s.Np * s.substeps * (2 * s.n * s.n * self.nvar + 4 * s.n * s.n)
         return c, dc
 
+    def violation(self, z) -> float:
+        """Largest violation of the state bounds at the constraint points (0 without state bounds)."""
+        s = self.s
+        if s.x_max is None:
+            return 0.0
+        self.nfev += 1
+        offsets = tuple(float(s.Te) * m / s.substeps for m in range(1, s.substeps + 1))
+        X, _ = _evaluate(self.x0, z, s, offsets, False)
+        return float(max(0.0, np.max(np.abs(X) - s.x_max_vector())))
+
+
+_DPOSV = None
+
 
 def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
     """Projected Levenberg-Marquardt on the box ``lb <= z <= ub`` (Nielsen's damping update).
 
-    Variables at a bound whose gradient pushes outwards are frozen; the step of the others is
-    clipped to the box.  Stops on a projected-gradient cosine <= 1e-8, a relative decrease of the
-    cost <= ``tol``, a relative step <= ``tol``, or ``max_iter`` (then ``status = "max_iter"``).
+    Each iteration solves the damped Gauss-Newton normal equations
+    ``(J^T J + mu diag(J^T J)) dz = -J^T r`` (2Nc x 2Nc) by a Cholesky factorisation (LAPACK
+    ``dposv``; a matrix that is not positive definite raises ``mu``).  Variables at a bound whose
+    gradient pushes outwards are frozen; the step of the others is clipped to the box.  Stops
+    ("converged") on a projected-gradient cosine <= 1e-8, on a relative cost decrease <= ``tol``
+    of an accepted step, on a relative step <= ``tol``, or -- without evaluating the step -- when
+    the Gauss-Newton model predicts a relative decrease <= ``tol`` for an (almost) undamped, unclipped step
+    (``mu <= 1e-6`` relative to ``diag(J^T J)``: the model's own measure of stationarity); else
+    ``max_iter`` (then ``status = "max_iter"``).  Returns ``(z, f, status, iterations)`` with
+    ``f = r^T r`` at ``z``.
     """
-    z = np.clip(z0, lb, ub)
+    global _DPOSV
+    if _DPOSV is None:
+        from scipy.linalg.lapack import dposv as _DPOSV
+    dposv = _DPOSV
+    if lb is prob.bounds[0] and ub is prob.bounds[1]:
+        boxed = prob.boxed
+    else:
+        boxed = bool(np.isfinite(lb).any() or np.isfinite(ub).any())
+    z = np.clip(z0, lb, ub) if boxed else np.array(z0, dtype=float)
     r, J = prob.residual_jac(z)
-    f = r @ r
+    f = float(r @ r)
     nv = len(z)
     mu = None
     nu = 2.0
     status = "max_iter"
     it = 0
+    diag = slice(None, None, nv + 1)
+    fl_iter = len(r) * nv * (nv + 1) + nv ** 3 // 3 + 2 * nv * nv
     for it in range(1, max_iter + 1):
-        g = J.T @ r
-        H = J.T @ J
-        prob.flops += len(r) * nv * (nv + 1)
-        at_lb = (z <= lb) & (g > 0)
-        at_ub = (z >= ub) & (g < 0)
-        free = ~(at_lb | at_ub)
-        pg = np.where(free, g, 0.0)
-        colnorm = np.sqrt(np.diag(H))
-        cosine = np.max(np.abs(pg) / np.maximum(colnorm * math.sqrt(f), 1e-300))
-        if cosine <= 1e-8 or f <= 1e-30:
+        Jt = J.T
+        g = Jt @ r
+        H = Jt @ J
+        prob.flops += fl_iter
+        if boxed:
+            free = ~(((z <= lb) & (g > 0)) | ((z >= ub) & (g < 0)))
+            pg = g * free
+        else:
+            free = None
+            pg = g
+        d = H.diagonal()
+        # cosine of the projected gradient with each column of J: |pg_i| / (||J_i|| ||r||) <= 1e-8
+        if float((pg * pg / (d + 1e-300)).max()) <= 1e-16 * f or f <= 1e-30:
             status = "converged"
             break
+        dmax = max(float(d.max()), 1e-12)
         if mu is None:
-            mu = 1e-9 * max(np.max(np.diag(H)), 1e-12)
-        Hf = H[np.ix_(free, free)]
-        d = np.diag(Hf)
-        A = Hf + mu * np.diag(np.maximum(d, 1e-12 * max(d.max(), 1e-300)))
-        try:
-            step_f = -np.linalg.solve(A, pg[free])
-        except np.linalg.LinAlgError:
+            mu = 1e-9 * dmax
+        A = H.copy()
+        A.flat[diag] += mu * np.maximum(d, 1e-12 * dmax)
+        rhs = -pg
+        if free is not None and not free.all():
+            A[~free, :] = 0.0
+            A[:, ~free] = 0.0
+            A[~free, ~free] = 1.0
+        _, step, info = dposv(A, rhs)
+        if info != 0 or not math.isfinite(float(step.sum())):
             mu *= nu
-            nu *= 2
+            nu *= 2.0
             continue
-        prob.flops += nv ** 3 // 3 + 2 * nv * nv
-        step = np.zeros(nv)
-        step[free] = step_f
-        z_try = np.clip(z + step, lb, ub)
+        z_try = z + step
+        clipped = False
+        if boxed:
+            z_c = np.clip(z_try, lb, ub)
+            clipped = not np.array_equal(z_c, z_try)
+            z_try = z_c
         dz = z_try - z
-        if np.linalg.norm(dz) <= tol * (np.linalg.norm(z) + tol):
+        if math.sqrt(float(dz @ dz)) <= tol * (math.sqrt(float(z @ z)) + tol):
+            status = "converged"
+            break
+        pred = -(2.0 * float(g @ dz) + float(dz @ (H @ dz)))   # f - ||r + J dz||^2
+        if not clipped and 0.0 <= pred <= tol * f and mu <= 1e-6 * dmax:
             status = "converged"
             break
         r_t, J_t = prob.residual_jac(z_try)
-        f_t = r_t @ r_t
-        lin = r + J @ dz
-        pred = f - lin @ lin
+        f_t = float(r_t @ r_t)
         rho = (f - f_t) / pred if pred > 0 else -1.0
         if rho > 0:
             small = (f - f_t) <= tol * f
@@ -628,6 +832,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
         else:
             mu *= nu
             nu *= 2.0
+    prob._last = (z, f)
     return z, f, status, it
 
 
@@ -683,10 +888,7 @@ def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_i
 
 
 def _violation(prob: _Problem, z) -> float:
-    if prob.s.x_max is None:
-        return 0.0
-    c, _ = prob.state_constraints(z)
-    return float(max(0.0, -c.min()))
+    return prob.violation(z)
 
 
 def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None) -> SolveReport:
@@ -714,7 +916,7 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
     """
     t0 = time.perf_counter()
     prob = _Problem(x0, y_d, s)
-    lb, ub = s.bounds()
+    lb, ub = prob.bounds
     candidates = [np.zeros(2 * s.Nc) if guess is None else np.asarray(guess, dtype=float).ravel()]
     for extra in starts or []:
         candidates.append(np.asarray(extra, dtype=float).ravel())

@@ -251,3 +251,110 @@ def test_paper_checks_simulations_claims_are_computed():
     claim = paper_checks.run_check("S1", Context(n=3))
     assert claim.status == "holds" and claim.sizes["n"] == 5 and claim.sizes["n_asked"] == 3
     json.dumps(claim.to_json())
+
+
+# -- the fast solver internals (two-product samples, Cholesky Gauss-Newton) ----------------------
+@settings(max_examples=25)
+@given(st.lists(small, min_size=5, max_size=5), st.lists(st.tuples(small, small), min_size=3, max_size=3),
+       st.sampled_from(["hold", "zero"]), st.sampled_from([Fraction(1), Fraction(1, 2)]))
+def test_eq11_two_product_samples_match_exact_group_law(x0, u, tail, te):
+    """The solver's evaluation (_samples) against the exact group law (Fractions) and predict_with_jacobian."""
+    from liealg.nmpc import _samples
+
+    s = NMPCSettings(n=5, Np=6, Nc=3, tail=tail, Te=float(te))
+    moves = [min(j, 2) if (j < 3 or tail == "hold") else None for j in range(6)]
+    x = list(x0)
+    exact = []
+    for i in moves:
+        v, w = u[i] if i is not None else (Fraction(0), Fraction(0))
+        x = group.flow(x, v, w, te)
+        exact.append([float(c) for c in x])
+    z = np.array(u, dtype=float).ravel()
+    X, S = _samples(np.array([float(c) for c in x0]), z, s)
+    assert np.allclose(X, exact, rtol=1e-11, atol=1e-11)
+    X2, S2 = predict_with_jacobian([float(c) for c in x0], z.reshape(3, 2), s)
+    assert np.allclose(X, X2, rtol=1e-12, atol=1e-12) and np.allclose(S, S2, rtol=1e-11, atol=1e-11)
+
+
+@pytest.mark.parametrize("n,Np,Nc,tail", [(2, 3, 2, "hold"), (3, 4, 1, "hold"), (4, 5, 5, "hold"), (6, 8, 3, "zero")])
+def test_two_product_jacobian_matches_exact_polynomial_derivative(n, Np, Nc, tail):
+    """The solver's Jacobian against the exact derivative of the group-law polynomials (sympy ring over QQ)."""
+    from sympy import QQ
+    from sympy.polys.rings import ring
+
+    from liealg.nmpc import _samples
+
+    names = [f"{c}{i}" for i in range(Nc) for c in "vw"]
+    R, *gens = ring(",".join(names), QQ)
+    rng = np.random.default_rng(11)
+    x0 = [Fraction(int(a), 7) for a in rng.integers(-7, 8, size=n)]
+    s = NMPCSettings(n=n, Np=Np, Nc=Nc, tail=tail)
+    states = _exact_states([R(c) for c in x0], [(gens[2 * i], gens[2 * i + 1]) for i in range(Nc)], s)
+    point = [Fraction(int(a), 5) for a in rng.integers(-6, 7, size=2 * Nc)]
+    X, S = _samples(np.array([float(c) for c in x0]), np.array(point, dtype=float), s)
+    for j, row in enumerate(states):
+        for k, poly in enumerate(row):
+            poly = R(poly)
+            assert float(poly(*point)) == pytest.approx(X[j, k], rel=1e-11, abs=1e-11)
+            for l, g in enumerate(gens):
+                exact = poly.diff(g)(*point) if poly.diff(g) != 0 else 0
+                assert float(exact) == pytest.approx(S[j, k, l], rel=1e-10, abs=1e-10)
+
+
+@pytest.mark.parametrize("sim", [1, 2])
+def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
+    """Closed-loop problems with their warm starts: each successful LM solve reaches the cost of scipy's
+    least_squares (trf, tight tolerances) from the same start; the reported cost is the recomputed one."""
+    from scipy.optimize import least_squares
+
+    from liealg.nmpc import _Problem
+
+    s = paper_settings(sim)
+    cl = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 7)
+    solved = 0
+    for k in range(1, 7):
+        warm = np.vstack([cl.reports[k - 1].u[1:], cl.reports[k - 1].u[-1:]])
+        rep = solve(cl.x[k], np.zeros(5), s, guess=warm)
+        prob = _Problem(cl.x[k], np.zeros(5), s)
+        lb, ub = s.bounds()
+        ref = least_squares(lambda z: prob.residual_jac(z)[0], warm.ravel(), jac=lambda z: prob.residual_jac(z)[1],
+                            bounds=(lb, ub), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=3000)
+        assert rep.status in ("converged", "max_iter") and rep.success == (rep.status == "converged")
+        assert rep.cost == pytest.approx(cost(cl.x[k], rep.u, np.zeros(5), s), rel=1e-12)
+        assert np.all(np.abs(rep.u) <= (np.inf if s.u_max is None else 2.0))
+        if rep.success:
+            solved += 1
+            assert rep.cost <= prob.cost_of(ref.x) * (1 + 1e-6) + 1e-15
+    assert solved >= 4
+
+
+def test_residual_jacobian_is_consistent_with_the_cost():
+    """r^T r is the cost over alpha^(Np-1), and J is the derivative of r (central differences)."""
+    from liealg.nmpc import _Problem
+
+    s = paper_settings(1, q1=(1, 2, 3, 4, 5))
+    rng = np.random.default_rng(5)
+    x0, z, yd = rng.normal(size=5), rng.normal(size=10), rng.normal(size=5)
+    prob = _Problem(x0, yd, s)
+    r, J = prob.residual_jac(z)
+    assert float(r @ r) * s.alpha ** (s.Np - 1) == pytest.approx(cost(x0, z.reshape(5, 2), yd, s), rel=1e-12)
+    h = 1e-6
+    fd = np.column_stack([(prob.residual_jac(z + h * e)[0] - prob.residual_jac(z - h * e)[0]) / (2 * h)
+                          for e in np.eye(10)])
+    assert np.abs(fd - J).max() < 1e-6 * max(1.0, np.abs(J).max())
+
+
+def test_early_exit_loses_at_most_the_stated_relative_tolerance():
+    """The solve that stops on the Gauss-Newton predicted decrease is within tol of a long tight run."""
+    from liealg.nmpc import _lm, _Problem
+
+    s = paper_settings(1)
+    cl = simulate(paper_settings(1, multistart=4), PAPER_X0[1], 6)
+    for k in range(1, 6):
+        warm = np.vstack([cl.reports[k - 1].u[1:], cl.reports[k - 1].u[-1:]])
+        rep = solve(cl.x[k], np.zeros(5), s, guess=warm)
+        prob = _Problem(cl.x[k], np.zeros(5), s)
+        lb, ub = s.bounds()
+        _, f_tight, _, _ = _lm(prob, warm.ravel(), lb, ub, 2000, 1e-15)
+        assert rep.success
+        assert rep.cost <= f_tight * prob.unscale * (1 + 1e-6) + 1e-15
