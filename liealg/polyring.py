@@ -33,6 +33,7 @@ __all__ = [
     "det_fraction",
     "solve_fraction",
     "nullspace_fraction",
+    "row_echelon_fraction",
     "evaluate",
     "rank_fraction",
 ]
@@ -329,26 +330,35 @@ def solve_fraction(M: Sequence[Sequence[Fraction]], b: Sequence[Fraction]) -> li
     return [A[i][m] / A[i][i] for i in range(m)]
 
 
-def nullspace_fraction(M: Sequence[Sequence[Fraction]], ncols: int) -> list:
-    """A basis of the right null space of a rational matrix (reduced row echelon form)."""
-    A = [[Fraction(x) for x in row] for row in M]
-    pivots = []
+def row_echelon_fraction(rows: Sequence[Sequence[Fraction]]) -> tuple[list[list[Fraction]], list[int]]:
+    """Reduced row echelon form (Gauss-Jordan) and the pivot columns."""
+    m = [[Fraction(x) for x in r] for r in rows]
+    pivots: list[int] = []
+    if not m:
+        return m, pivots
+    ncols = len(m[0])
     r = 0
     for c in range(ncols):
-        piv = next((i for i in range(r, len(A)) if A[i][c] != 0), None)
-        if piv is None:
+        p = next((i for i in range(r, len(m)) if m[i][c] != 0), None)
+        if p is None:
             continue
-        A[r], A[piv] = A[piv], A[r]
-        p = A[r][c]
-        A[r] = [x / p for x in A[r]]
-        for i in range(len(A)):
-            if i != r and A[i][c] != 0:
-                f = A[i][c]
-                A[i] = [a - f * b for a, b in zip(A[i], A[r])]
+        m[r], m[p] = m[p], m[r]
+        inv = 1 / m[r][c]
+        m[r] = [x * inv for x in m[r]]
+        for i in range(len(m)):
+            if i != r and m[i][c] != 0:
+                f = m[i][c]
+                m[i] = [a - f * b for a, b in zip(m[i], m[r])]
         pivots.append(c)
         r += 1
-        if r == len(A):
+        if r == len(m):
             break
+    return m, pivots
+
+
+def nullspace_fraction(M: Sequence[Sequence[Fraction]], ncols: int) -> list:
+    """A basis of the right null space of a rational matrix (reduced row echelon form)."""
+    A, pivots = row_echelon_fraction(M)
     free = [c for c in range(ncols) if c not in pivots]
     basis = []
     for f in free:
@@ -369,21 +379,4 @@ def rank_fraction(M: Sequence[Sequence[Fraction]]) -> int:
     >>> rank_fraction([[Q(1), Q(2)], [Q(2), Q(4)]])
     1
     """
-    A = [[Fraction(x) for x in row] for row in M]
-    if not A:
-        return 0
-    ncols = len(A[0])
-    r = 0
-    for c in range(ncols):
-        piv = next((i for i in range(r, len(A)) if A[i][c] != 0), None)
-        if piv is None:
-            continue
-        A[r], A[piv] = A[piv], A[r]
-        for i in range(r + 1, len(A)):
-            if A[i][c] != 0:
-                f = A[i][c] / A[r][c]
-                A[i] = [a - f * b for a, b in zip(A[i], A[r])]
-        r += 1
-        if r == len(A):
-            break
-    return r
+    return len(row_echelon_fraction(M)[1])

@@ -37,6 +37,7 @@ from sympy.polys.rings import ring
 
 from .group import endpoint
 from .polyring import det_fraction as _det
+from .polyring import row_echelon_fraction as _row_echelon
 
 __all__ = [
     "to_fraction",
@@ -101,32 +102,6 @@ def to_fraction(value) -> Fraction:
         return Fraction(int(value.numerator), int(value.denominator))
     except AttributeError:
         raise TypeError(f"cannot read {value!r} as an exact rational") from None
-
-
-def _row_echelon(rows: list[list[Fraction]]) -> tuple[list[list[Fraction]], list[int]]:
-    """Reduced row echelon form (Gauss-Jordan) and the pivot columns."""
-    m = [list(r) for r in rows]
-    pivots: list[int] = []
-    if not m:
-        return m, pivots
-    ncols = len(m[0])
-    r = 0
-    for c in range(ncols):
-        p = next((i for i in range(r, len(m)) if m[i][c] != 0), None)
-        if p is None:
-            continue
-        m[r], m[p] = m[p], m[r]
-        inv = 1 / m[r][c]
-        m[r] = [x * inv for x in m[r]]
-        for i in range(len(m)):
-            if i != r and m[i][c] != 0:
-                f = m[i][c]
-                m[i] = [a - f * b for a, b in zip(m[i], m[r])]
-        pivots.append(c)
-        r += 1
-        if r == len(m):
-            break
-    return m, pivots
 
 
 def exact_rank(matrix: Sequence[Sequence]) -> int:
