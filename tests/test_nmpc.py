@@ -325,7 +325,7 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
         if rep.success:
             solved += 1
             assert rep.cost <= prob.cost_of(ref.x) * (1 + 1e-6) + 1e-15
-    assert solved >= 4
+    assert solved == 6      # the exact box subproblem: no bounded solve stalls at max_iter
 
 
 def test_residual_jacobian_is_consistent_with_the_cost():
@@ -358,3 +358,52 @@ def test_early_exit_loses_at_most_the_stated_relative_tolerance():
         _, f_tight, _, _ = _lm(prob, warm.ravel(), lb, ub, 2000, 1e-15)
         assert rep.success
         assert rep.cost <= f_tight * prob.unscale * (1 + 1e-6) + 1e-15
+
+
+# -- the box-constrained subproblem of the bounded Levenberg-Marquardt ----------------------------
+def _box_qp_by_faces(A, g, lo, hi):
+    """The minimiser of g.p + p.A.p/2 on the box, by trying every face (3^n): the reference."""
+    import itertools
+
+    n = len(g)
+    best = None
+    for face in itertools.product((-1, 0, 1), repeat=n):
+        p = np.array([lo[i] if c < 0 else (hi[i] if c > 0 else 0.0) for i, c in enumerate(face)])
+        free = np.array([c == 0 for c in face])
+        if free.any():
+            held = ~free
+            p[free] = np.linalg.solve(A[np.ix_(free, free)], -(g[free] + A[np.ix_(free, held)] @ p[held]))
+        if np.all(p >= lo - 1e-12) and np.all(p <= hi + 1e-12):
+            val = float(g @ p + 0.5 * p @ A @ p)
+            if best is None or val < best[0]:
+                best = (val, p)
+    return best
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 5), st.integers(0, 2 ** 32 - 1))
+def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
+    from liealg.nmpc import _box_qp, _dposv
+
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(n + 2, n))
+    A = M.T @ M + 1e-3 * np.eye(n)
+    g = rng.normal(size=n) * rng.choice([0.1, 1.0, 10.0])
+    lo = -rng.uniform(0, 1, size=n) * (rng.uniform(size=n) > 0.2)     # some bounds are active at 0
+    hi = rng.uniform(0, 1, size=n) * (rng.uniform(size=n) > 0.2)
+    at_lo = (lo == 0) & (g > 0)
+    at_hi = (hi == 0) & (g < 0)
+    p, info = _box_qp(A, g, lo, hi, at_lo, at_hi, _dposv())
+    assert info == 0
+    assert np.all(p >= lo) and np.all(p <= hi)
+    val, ref = _box_qp_by_faces(A, g, lo, hi)
+    assert float(g @ p + 0.5 * p @ A @ p) <= val + 1e-10 * (1 + abs(val))
+    assert np.allclose(p, ref, atol=1e-7)
+
+
+@pytest.mark.parametrize("sim", [2, 3, 4])
+def test_s2_s4_closed_loops_have_no_failed_solve(sim):
+    """With bounds on (v, w) every closed-loop solve of simulations 2-4 converges (none stops at max_iter)."""
+    cl = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 25)
+    assert cl.failures() == []
+    assert all(r.status == "converged" for r in cl.reports)
