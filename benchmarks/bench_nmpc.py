@@ -1,7 +1,7 @@
 """Speed of one NMPC solve, side by side, on the four simulations of Section V (Remark 4).
 
 Run by hand: ``python benchmarks/bench_nmpc.py [--problems K] [--repeat R] [--baseline-problems B] [--sims 1,2,3,4]
-[--skip sqp] [--before FILE]``.
+[--skip sqp,sqp-tight] [--sqp-sims 1,2] [--before FILE] [--json FILE]``.
 
 ``--before FILE`` adds a column for an earlier version of the solver, e.g. the one of the last
 commit: ``git show HEAD:liealg/nmpc.py > /tmp/nmpc_before.py`` then ``--before /tmp/nmpc_before.py``
@@ -14,11 +14,26 @@ Each simulation is run once in closed loop with this controller; the NMPC proble
 warm starts, and its final plan is scored with the same exact cost (liealg.nmpc.cost) and checked
 against the same constraints (samples and 4 points per interval).
 
+# ---- the timing ----------------------------------------------------------------------------
+Each problem is timed two ways: "warm", the best of R back-to-back repeats of the same solve
+(timeit style), and "interleaved", the best of R rounds in which every solver solves it once in
+turn (the order rotates from round to round).  On this machine a numpy-based solve is up to 2x slower when other code ran just before
+(even a 0.3 ms pure-Python loop), a compiled one much less: the two columns bracket what a
+control loop sees.
+
 # ---- the solvers ----------------------------------------------------------------------------
 - this controller: liealg.nmpc.solve (projected LM, analytic Jacobian; SLSQP when state bounds bind);
 - before (optional): the ``solve`` of the file given with ``--before``, same problems, same warm starts;
-- CasADi + IPOPT on the same exact discrete model (SX expressions of the group-law flow), exact Hessian;
-- CasADi sqpmethod (qrqp) with the exact Hessian, CasADi's fastest configuration for this size;
+- CasADi + IPOPT on the same exact discrete model (SX expressions of the group-law flow), exact Hessian,
+  at tolerance 1e-10 ("ipopt") and 1e-14 ("ipopt-tight");
+- CasADi sqpmethod (qrqp) with the exact Hessian, CasADi's fastest configuration for this size, at
+  tolerance 1e-10 ("sqp") and 1e-14 ("sqp-tight").  CasADi's tolerances are absolute (KKT error):
+  at 1e-10 both stop at 0 iterations on nearly converged warm starts whose cost is still up to 1e-5
+  (relative) above the minimum; the tight rows reach this controller's cost (its tolerance is
+  1e-10 relative) and are the comparison at equal cost.  Every row says on how many problems its
+  final cost is worse / better than this controller's (relative 1e-8).  sqpmethod runs on
+  simulations 1 and 2 by default (``--sqp-sims``): with the state bounds of simulations 3-4 its
+  QP iterations take tens of seconds per solve;
 - paper-like baseline: scipy BFGS (L-BFGS-B with bounds, SLSQP with state bounds) with finite-difference
   gradients on the *continuous* model integrated by solve_ivp (RK45, rtol 1e-8), which is what
   Remark 4's "2 s per optimisation" corresponds to; only B problems per simulation (it is slow).
@@ -89,6 +104,13 @@ def load_before(path: str):
 # ---- CasADi -------------------------------------------------------------------------------------
 _CASADI = {}
 
+#: CasADi's tolerance per configuration.  At 1e-10 (absolute, on the KKT error) IPOPT and
+#: sqpmethod stop at 0 iterations on nearly converged warm starts whose cost is still up to 1e-5
+#: (relative) above the minimum; at 1e-14 they reach this controller's cost (relative tol 1e-10)
+#: or lower.  Both are timed: the "-tight" rows are the comparison at equal cost ("ipopt-tight"
+#: also keeps the bounds exact: bound_relax_factor 0).
+TOLERANCES = {"ipopt": 1e-10, "ipopt-tight": 1e-14, "sqp": 1e-10, "sqp-tight": 1e-14}
+
 
 def casadi_solver(s, kind: str):
     """An nlpsol for the exact discrete problem with parameters (x0, y_d), built once per settings."""
@@ -136,13 +158,18 @@ def casadi_solver(s, kind: str):
     nlp = {"x": z, "p": p, "f": J}
     if g:
         nlp["g"] = ca.vertcat(*g)
-    if kind == "ipopt":
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-10,
+    tol = TOLERANCES[kind]
+    if kind.startswith("ipopt"):
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": tol,
                 "ipopt.max_iter": 500}
+        if kind == "ipopt-tight":
+            # IPOPT relaxes every bound by 1e-8 (relative) by default and then reports costs below the
+            # true minimum at a 2e-8 violation; the tight configuration solves the same problem exactly
+            opts["ipopt.bound_relax_factor"] = 0.0
         solver = ca.nlpsol("ipopt_nmpc", "ipopt", nlp, opts)
     else:
         opts = {"qpsol": "qrqp", "hessian_approximation": "exact", "print_time": False, "print_header": False,
-                "print_iteration": False, "print_status": False, "max_iter": 50, "tol_du": 1e-10, "tol_pr": 1e-10,
+                "print_iteration": False, "print_status": False, "max_iter": 50, "tol_du": tol, "tol_pr": tol,
                 "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
                                   "error_on_fail": False}, "error_on_fail": False}
         solver = ca.nlpsol("sqp_nmpc", "sqpmethod", nlp, opts)
@@ -212,15 +239,29 @@ def baseline(problem):
 
 
 # ---- the table ----------------------------------------------------------------------------------
+#: A solver's final cost is "worse" than this controller's when above it by more than this (relative).
+COST_RTOL = 1e-8
+
+
+def compare_costs(costs: list, ours: list) -> dict:
+    """Worse / better counts (relative COST_RTOL) and the largest cost ratio against this controller."""
+    ratio = [c / max(o, 1e-300) for c, o in zip(costs, ours)]
+    return {"worse": sum(r > 1 + COST_RTOL for r in ratio), "better": sum(r < 1 - COST_RTOL for r in ratio),
+            "max_cost_ratio": max(ratio), "min_cost_ratio": min(ratio)}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", type=int, default=12, help="recorded NMPC problems per simulation (default 12)")
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats per problem, the minimum is kept (default 3)")
     ap.add_argument("--baseline-problems", type=int, default=2, help="problems per simulation for the slow baseline")
     ap.add_argument("--sims", default="1,2,3,4", help="simulations to run, comma-separated (default 1,2,3,4)")
-    ap.add_argument("--skip", default="", help="solvers to leave out, comma-separated (e.g. sqp: CasADi's sqpmethod "
-                    "can take tens of seconds on a simulation-3 problem)")
+    ap.add_argument("--skip", default="", help="solvers to leave out, comma-separated (e.g. sqp,sqp-tight: CasADi's "
+                    "sqpmethod can take tens of seconds on a simulation-3 problem)")
+    ap.add_argument("--sqp-sims", default="1,2", help="simulations on which CasADi's sqpmethod rows run (default 1,2: "
+                    "on simulation 3 a trial run took 35-50 s per solve and diverged)")
     ap.add_argument("--before", default=None, help="a copy of an earlier liealg/nmpc.py to time side by side")
+    ap.add_argument("--json", default=None, help="write the rows of the table to this file")
     args = ap.parse_args()
     try:
         import casadi  # noqa: F401
@@ -228,55 +269,88 @@ def main() -> None:
     except ImportError:
         have_casadi = False
     import scipy.optimize  # noqa: F401  (import time is not solve time)
+    import scipy.linalg.lapack  # noqa: F401
 
     solvers = [("this", ours)]
     if args.before:
         before = load_before(args.before)
         solvers.append(("before", lambda p: ours(p, before)))
     if have_casadi:
-        solvers += [("ipopt", lambda p: casadi_solve(p, "ipopt")), ("sqp", lambda p: casadi_solve(p, "sqp"))]
+        solvers += [(kind, lambda p, kind=kind: casadi_solve(p, kind)) for kind in TOLERANCES]
     skip = {k for k in args.skip.split(",") if k}
     solvers = [(name, fn) for name, fn in solvers if name == "this" or name not in skip]
     names = [name for name, _ in solvers]
-    print(f"median ms per solve (best of {args.repeat} repeats per problem), [spread: min-max over the repeats of the "
-          f"median over the problems], ratio = solver / this; cost X/this: median and min over the problems")
+    print(f"median over the problems of the ms per solve, each problem timed two ways: warm = best of "
+          f"{args.repeat} back-to-back repeats of that solve (timeit style); interleaved = best of {args.repeat} "
+          f"rounds in which every solver solves the problem once in turn (each solve follows other code, as in a "
+          f"control loop); ratio = solver / this in each way;\n"
+          f"cost against this: worse / better = problems where the final cost is above / below this "
+          f"controller's by more than {COST_RTOL:g} (relative), and the range of cost / this cost - 1")
+    rows = []
+    all_solvers, all_names = solvers, names
+    sqp_sims = {int(k) for k in args.sqp_sims.split(",") if k}
     for sim in [int(k) for k in args.sims.split(",")]:
+        solvers = [(nm, fn) for nm, fn in all_solvers if sim in sqp_sims or not nm.startswith("sqp")]
+        names = [nm for nm, _ in solvers]
+        if len(names) < len(all_names):
+            print(f"sim {sim}: sqpmethod rows not run (--sqp-sims {args.sqp_sims})")
         problems = record_problems(sim, args.problems)
+        warm = {name: np.empty((len(problems), args.repeat)) for name in names}
         times = {name: np.empty((len(problems), args.repeat)) for name in names}
-        costs = {name: [] for name in names}
+        costs = {name: [0.0] * len(problems) for name in names}
         viol = {name: 0.0 for name in names}
         for i, prob in enumerate(problems):
             s, x0, yd, _ = prob
             for name, fn in solvers:
                 for rep in range(args.repeat):
                     dt, u = fn(prob)
-                    times[name][i, rep] = dt
-                costs[name].append(cost(x0, u, yd, s))
+                    warm[name][i, rep] = dt
+                costs[name][i] = cost(x0, u, yd, s)
                 viol[name] = max(viol[name], violation(s, x0, u))
-        btimes, bratio = [], []
+        for rep in range(args.repeat):
+            order = solvers[rep % len(solvers):] + solvers[:rep % len(solvers)]   # each solver leads in turn
+            for i, prob in enumerate(problems):
+                for name, fn in order:
+                    times[name][i, rep] = fn(prob)[0]
+        btimes, bcosts, bours = [], [], []
         for prob in problems[: args.baseline_problems]:
             s, x0, yd, _ = prob
             dt, u = baseline(prob)
             btimes.append(dt)
-            bratio.append(cost(x0, u, yd, s) / max(cost(x0, solve(x0, yd, s, guess=prob[3]).u, yd, s), 1e-300))
+            bcosts.append(cost(x0, u, yd, s))
+            bours.append(cost(x0, solve(x0, yd, s, guess=prob[3]).u, yd, s))
         loop = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 40)
         loop_med = 1e3 * statistics.median(r.seconds for r in loop.reports)
         med = {k: 1e3 * float(np.median(v.min(axis=1))) for k, v in times.items()}
-        spread = {k: (1e3 * float(np.median(v, axis=0).min()), 1e3 * float(np.median(v, axis=0).max()))
-                  for k, v in times.items()}
-        this = med["this"]
-        print(f"sim {sim} ({len(problems)} problems)")
+        wmed = {k: 1e3 * float(np.median(v.min(axis=1))) for k, v in warm.items()}
+        this, wthis = med["this"], wmed["this"]
+        print(f"sim {sim} ({len(problems)} problems)       warm ms  ratio | interleaved ms  ratio | cost against this")
         for name in names:
-            r = [c / max(o, 1e-300) for c, o in zip(costs[name], costs["this"])]
-            lo, hi = spread[name]
-            print(f"  {name:>7}: {med[name]:8.3f} ms [{lo:7.3f}-{hi:7.3f}]  ratio {med[name] / this:6.2f}  "
-                  f"cost/this median {statistics.median(r):.6f} min {min(r):.6f}  max viol {viol[name]:.1e}")
-        bm = 1e3 * statistics.median(btimes) if btimes else float("nan")
-        print(f"  BFGS-FD: {bm:8.1f} ms ({len(btimes)} problem(s))  ratio {bm / this:6.0f}  cost/this median "
-              f"{statistics.median(bratio) if bratio else float('nan'):.4f}")
+            cmp = compare_costs(costs[name], costs["this"])
+            print(f"  {name:>11}: {wmed[name]:9.3f} {wmed[name] / wthis:6.2f} | {med[name]:14.3f} {med[name] / this:6.2f} | "
+                  f"worse {cmp['worse']:2d} better {cmp['better']:2d}  relative {cmp['min_cost_ratio'] - 1:+.1e} .. "
+                  f"{cmp['max_cost_ratio'] - 1:+.1e}  max viol {viol[name]:.1e}")
+            rows.append({"sim": sim, "solver": name, "problems": len(problems), "warm_ms": wmed[name],
+                         "warm_ratio": wmed[name] / wthis, "interleaved_ms": med[name],
+                         "interleaved_ratio": med[name] / this, **cmp, "max_violation": viol[name]})
+        if btimes:
+            bm = 1e3 * statistics.median(btimes)
+            cmp = compare_costs(bcosts, bours)
+            print(f"      BFGS-FD: {bm:9.1f} {bm / wthis:6.0f} | (timed once, {len(btimes)} problem(s))     | "
+                  f"worse {cmp['worse']:2d} better {cmp['better']:2d}  relative {cmp['min_cost_ratio'] - 1:+.1e} .. "
+                  f"{cmp['max_cost_ratio'] - 1:+.1e}")
+            rows.append({"sim": sim, "solver": "BFGS-FD", "problems": len(btimes), "warm_ms": bm,
+                         "warm_ratio": bm / wthis, "interleaved_ms": None, "interleaved_ratio": None, **cmp,
+                         "max_violation": None})
         print(f"  this, all 40 closed-loop steps (first-step multistart included): median {loop_med:.3f} ms")
     if not have_casadi:
-        print("CasADi not installed (pip install casadi): no IPOPT / sqpmethod columns")
+        print("CasADi not installed (pip install casadi): no IPOPT / sqpmethod rows")
+    if args.json:
+        import json
+
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump({"columns": list(rows[0]) if rows else [], "rows": rows, "cost_rtol": COST_RTOL,
+                       "tolerances": TOLERANCES}, fh, indent=1)
 
 
 if __name__ == "__main__":

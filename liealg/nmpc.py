@@ -23,11 +23,14 @@ cost (1), (13), (14) is
 with no terminal term ``F``.  Internal Model Control (Fig. 1): ``y_d = y_ref - eps``,
 ``eps(k) = y_p(k) - y_m(k)``.
 
-The solver.  ``J`` is a sum of squares, so the moves are found by a projected Levenberg-Marquardt
-method with the analytic Jacobian and the box bounds on ``(v, w)``: the damped Gauss-Newton normal
-equations (2Nc x 2Nc) are solved by Cholesky (LAPACK ``dposv``), and the samples with their
-Jacobian are two matrix products per evaluation (:class:`_SampleLayout`), no loop over the horizon
-(the layout keeps work buffers: one evaluation at a time per process, not thread-safe).  When bounds on the states are
+The solver.  ``J`` is a sum of squares, so the moves are found by a Levenberg-Marquardt method with
+the analytic Jacobian and the box bounds on ``(v, w)``: each step minimises the damped Gauss-Newton
+model (2Nc x 2Nc normal equations, Cholesky by LAPACK ``dposv``), exactly on the box when there
+are bounds (a small active-set method, :func:`_box_qp`; clipping a free step instead stalls for
+hundreds of iterations when bounds bind).  The samples with their Jacobian are two matrix products
+per evaluation, and ``J^T J``, ``J^T r``, ``r^T r`` one Gram product (:class:`_SampleLayout`,
+:meth:`_Problem.gram`), no loop over the horizon (the layout keeps work buffers: one evaluation at
+a time per process, not thread-safe).  When bounds on the states are
 given and the Levenberg-Marquardt plan violates them on the prediction (checked at the samples and
 at ``substeps`` points inside every interval), the plan is re-solved by SLSQP with analytic
 gradients of the cost and of the state constraints (imposed at the same points).  A feasible local
@@ -815,45 +818,63 @@ def _box_qp(A: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo:
     the working set ``at_lo``/``at_hi`` (variables held at a bound), solve for the minimiser on the
     face, step towards it until a bound blocks (then hold that variable), and when the face's
     minimiser is reached release the held variable whose multiplier has the wrong sign, until the
-    KKT conditions hold.  A strictly convex QP: finite, usually one or two rounds.  Returns
-    ``(p, info)``, ``info != 0`` when a Cholesky factorisation failed.
+    KKT conditions hold.  A strictly convex QP: finite, usually one round.  Returns ``(p, info)``,
+    ``info != 0`` when a Cholesky factorisation failed.
     """
     nv = len(g)
     p = np.zeros(nv)
     held_lo, held_hi = at_lo.copy(), at_hi.copy()
+    held = held_lo | held_hi
     for _ in range(4 * nv + 4):
-        held = held_lo | held_hi
-        free = ~held
-        if not held.any():
-            _, pf, info = dposv(A, -g)
+        some_held = bool(held.any())
+        if some_held:
+            fi = np.flatnonzero(~held)
+            hj = np.flatnonzero(held)
+            if fi.size:
+                _, pf, info = dposv(A[np.ix_(fi, fi)], -(g[fi] + A[np.ix_(fi, hj)] @ p[hj]))
+                if info != 0:
+                    return p, info
+            else:
+                pf = np.zeros(0)
+            cur, lo_f, hi_f = p[fi], lo[fi], hi[fi]
         else:
-            fi = np.flatnonzero(free)
-            hi_ = np.flatnonzero(held)
-            rhs = -(g[fi] + A[np.ix_(fi, hi_)] @ p[hi_])
-            _, pf, info = dposv(A[np.ix_(fi, fi)], rhs) if fi.size else (None, np.zeros(0), 0)
-        if info != 0:
-            return p, info
-        cur = p[free]
-        d = pf - cur
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(d > 0, (hi[free] - cur) / d, np.where(d < 0, (lo[free] - cur) / d, np.inf))
-        j = int(np.argmin(t)) if t.size else 0
-        if t.size and t[j] < 1.0:
-            alpha = max(float(t[j]), 0.0)
-            p[free] = cur + alpha * d
-            k = np.flatnonzero(free)[j]
+            _, pf, info = dposv(A, -g)
+            if info != 0:
+                return p, info
+            cur, lo_f, hi_f = p, lo, hi
+        if pf.size and float(np.maximum(lo_f - pf, pf - hi_f).max()) > 0.0:
+            # a bound blocks the way to the face's minimiser: go as far as it, hold it
+            d = pf - cur
+            t = np.full(d.size, np.inf)
+            up, down = d > 0, d < 0
+            t[up] = (hi_f[up] - cur[up]) / d[up]
+            t[down] = (lo_f[down] - cur[down]) / d[down]
+            j = int(np.argmin(t))
+            alpha = min(max(float(t[j]), 0.0), 1.0)
+            new = cur + alpha * d
+            k = int(fi[j]) if some_held else j
+            if some_held:
+                p[fi] = new
+            else:
+                p = new
             if d[j] > 0:
                 p[k], held_hi[k] = hi[k], True
             else:
                 p[k], held_lo[k] = lo[k], True
+            held[k] = True
             continue
-        p[free] = pf
-        q = A @ p + g                               # multipliers of the held bounds: q >= 0 at lo, <= 0 at hi
-        wrong = np.where(held_lo, -q, 0.0) + np.where(held_hi, q, 0.0)
-        k = int(np.argmax(wrong))
-        if wrong[k] <= 1e-14 * (abs(float(q[k])) + float(np.abs(g).max()) + 1e-300):
+        if some_held:
+            p[fi] = pf
+        else:
+            return pf, 0
+        # multipliers of the held bounds: q >= 0 at a lower bound, q <= 0 at an upper one
+        q = A[hj] @ p + g[hj]
+        wrong = np.where(held_lo[hj], -q, q)
+        j = int(np.argmax(wrong))
+        if wrong[j] <= 1e-14 * (abs(float(q[j])) + float(np.abs(g).max()) + 1e-300):
             return p, 0
-        held_lo[k] = held_hi[k] = False
+        k = int(hj[j])
+        held_lo[k] = held_hi[k] = held[k] = False
     return p, 0
 
 
@@ -914,7 +935,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
         A += H
         if boxed:
             dz, info = _box_qp(A, g, lb - z, ub - z, at_lo, at_hi, dposv)
-            z_try = np.clip(z + dz, lb, ub)
+            z_try = np.minimum(np.maximum(z + dz, lb), ub)            # rounding only: dz is in the box
             dz = z_try - z
             ss = float(dz @ dz)
             pred = -(2.0 * float(g @ dz) + float(dz @ (H @ dz)))     # f - ||r + J dz||^2
@@ -938,7 +959,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
         f_t = float(G_t[0, 0])
         rho = (f - f_t) / pred if pred > 0 else -1.0
         if rho > 0:
-            small = (f - f_t) <= tol * f
+            small = (f - f_t) <= tol * f and mu <= 1e-6 * dmax     # not a heavily damped step
             z, G, fresh = z_try, G_t, True
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu = 2.0

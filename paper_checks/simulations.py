@@ -78,8 +78,9 @@ def _sizes(ctx: Context) -> dict:
     return {"n": N, "n_asked": ctx.n, "Np": 10, "Nc": list(NC_TABLE), "steps": STEPS}
 
 
-_METHOD = ("closed loop of the NMPC (liealg.nmpc.simulate) on the exact discrete model: projected "
-           "Levenberg-Marquardt with analytic Jacobian, SLSQP with analytic gradients where state bounds "
+_METHOD = ("closed loop of the NMPC (liealg.nmpc.simulate) on the exact discrete model: "
+           "Levenberg-Marquardt with analytic Jacobian (steps exact on the box of the bounds on v, w), "
+           "SLSQP with analytic gradients where state bounds "
            f"bind; first step {MULTISTART} seeded random starts + zero plan; residual ||x(k)||_2")
 
 
