@@ -21,7 +21,6 @@ import hashlib
 import importlib
 import json
 import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -141,17 +140,13 @@ def execute(run: Run, code: str, use_cache: bool = True) -> Result:
 
 
 def machine() -> dict:
-    """The machine the build ran on (for the pages that show measured times)."""
-    cpu = platform.processor() or platform.machine()
+    """The machine the build ran on (for the pages that show measured times): as a benchmark recording has it."""
+    sys.path.insert(0, str(DOCS / "_measurements"))
     try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "system": f"{platform.system()} {platform.release()}"}
+        from record import machine as recorded_machine
+    finally:
+        sys.path.pop(0)
+    return recorded_machine()
 
 
 def write_if_changed(path: Path, text: str | bytes) -> None:

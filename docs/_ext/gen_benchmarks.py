@@ -9,8 +9,8 @@ print medians and ratios side by side).  A recording made with other code (by co
 """
 from __future__ import annotations
 
-import hashlib
 import json
+import sys
 from pathlib import Path
 
 from engine_pages import DOCS, ROOT
@@ -47,13 +47,14 @@ def _rows_table(data) -> str:
 
 def _stale(record: dict, script: Path) -> str:
     """A note when the benchmark script or the engine changed since the recording (by content hash)."""
-    digest = hashlib.sha256()
-    for path in [script, *sorted((ROOT / "liealg").rglob("*.py"))]:
-        if not path.exists():
-            return ".. note::\n\n   The benchmark script of this recording no longer exists.\n"
-        digest.update(str(path.relative_to(ROOT)).encode())
-        digest.update(path.read_bytes())
-    if record.get("code_sha256") == digest.hexdigest():
+    if not script.exists():
+        return ".. note::\n\n   The benchmark script of this recording no longer exists.\n"
+    sys.path.insert(0, str(MEASUREMENTS))
+    try:
+        from record import code_sha256       # the same hash the recording stored
+    finally:
+        sys.path.pop(0)
+    if record.get("code_sha256") == code_sha256(str(script.relative_to(ROOT))):
         return ""
     return (".. note::\n\n   The benchmark script or the engine (``liealg``) has changed since this recording; "
             "the numbers are those of the code as it was then. Re-record to refresh them.\n")
