@@ -8,7 +8,7 @@ from __future__ import annotations
 import importlib
 import traceback
 
-from .claim import REGISTRY, STATUSES, Claim, Context, NotApplicable, Timer, check
+from .claim import REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Timer, apply_strength_rule, check
 
 #: The modules holding checks, in the order of the paper.
 SECTIONS = (
@@ -22,11 +22,15 @@ SECTIONS = (
 for _name in SECTIONS:
     importlib.import_module(_name)
 
-__all__ = ["Claim", "Context", "NotApplicable", "STATUSES", "REGISTRY", "check", "run_check", "run_all"]
+__all__ = ["Claim", "Context", "NotApplicable", "STATUSES", "STRENGTHS", "REGISTRY", "check", "run_check", "run_all"]
 
 
 def run_check(claim_id: str, ctx: Context) -> Claim:
-    """Run one registered check; an exception becomes an ``unresolved`` verdict with the error."""
+    """Run one registered check; an exception becomes an ``unresolved`` verdict with the error.
+
+    The strength rule (:func:`~paper_checks.claim.apply_strength_rule`) is applied to every verdict:
+    a claim over a continuum decided on numerical evidence alone is reported ``unresolved``.
+    """
     func = REGISTRY[claim_id]
     with Timer() as timer:
         try:
@@ -47,7 +51,7 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
                 },
             )
     claim.seconds = round(timer.seconds, 4)
-    return claim
+    return apply_strength_rule(claim)
 
 
 def run_all(ctx: Context, only: list[str] | None = None, on_start=None, skipped: list | None = None) -> list[Claim]:

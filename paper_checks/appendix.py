@@ -113,6 +113,36 @@ def _sz(d: int, k: int = POINTS) -> str:
     return f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= ({d}/{_N_VALUES})^{k}"
 
 
+def _strength(all_ok: bool, used_points) -> str:
+    """``probabilistic`` when a "holds" rests on random points (Schwartz-Zippel), else ``exact``.
+
+    A failure is exact either way: a nonzero value at an exact point is a certain counterexample.
+    """
+    return "probabilistic" if all_ok and used_points else "exact"
+
+
+def _random_points(check_func):
+    """Decorator: a ``probabilistic`` verdict's evidence gets its points, seed and Schwartz-Zippel bound."""
+    import functools
+    import re
+
+    @functools.wraps(check_func)
+    def wrapped(ctx: Context) -> Claim:
+        claim = check_func(ctx)
+        if claim.strength == "probabilistic":
+            bounds = re.findall(r"Schwartz-Zippel: .*?\)\^\d+", claim.method)
+            claim.evidence["random_points"] = {
+                "seed": ctx.seed,
+                "streams": f"random.Random('{ctx.seed}:{claim.id}...') (one stream per claim and size)",
+                "points_per_size": POINTS,
+                "coordinates": f"integers uniform in [-{BOUND}, {BOUND}] (small readable points in [-9, 9] where stated)",
+                "schwartz_zippel": bounds or "see method",
+            }
+        return claim
+
+    return wrapped
+
+
 def _verdict(all_ok: bool, corrected: bool = False) -> str:
     if not all_ok:
         return "fails"
@@ -161,6 +191,7 @@ def check_a16(ctx: Context) -> Claim:
         statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
         reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1",
         status=_verdict(ok),
+        strength="exact",
         method="identities in QQ[x, y, z, v, w, t] (sympy ring): associativity, identity 0, inverse "
                "-exp(-A x_1) x, and x . exp_point(v, w, t) = flow of (6) integrated term by term",
         sizes={"n": n},
@@ -200,6 +231,7 @@ def check_a16_left(ctx: Context) -> Claim:
         statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) = sigma tau",
         reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16)",
         status=_verdict(ok),
+        strength="exact",
         method="Jacobian of tau -> sigma . tau in QQ[sigma, tau] applied to X(tau), compared with X(sigma . tau)",
         sizes={"n": n},
         evidence={"summary": f"X1 left-invariant: {results['X1']}, X2 left-invariant: {results['X2']} "
@@ -208,6 +240,7 @@ def check_a16_left(ctx: Context) -> Claim:
 
 
 @check("A.17")
+@_random_points
 def check_a17(ctx: Context) -> Claim:
     """s(nu) = x0 e^{Y1}(0) ... e^{YNc}(0); with x0 = 0 WLOG, s = x(1) ... x(Nc)."""
     n = ctx.n
@@ -240,8 +273,10 @@ def check_a17(ctx: Context) -> Claim:
         statement="s(nu) = x0 e^{Y_1}(0) e^{Y_2}(0) ... e^{Y_Nc}(0); x0 = 0 without loss of generality: s = x(1) x(2) ... x(Nc)",
         reading="product left to right with the law (A.16); x(j) = e^{Y_j}(0); the general x0 is the left translate x0 . s_0",
         status=_verdict(ok),
+        strength=_strength(ok, True),
         method=f"composition of the ODE flows of (6) (integrated term by term) versus the group product: identity in "
-               f"QQ[x0, v, w] for Nc = {ring_ncs}, exact at {pts} random integer points for Nc = 1..{n}",
+               f"QQ[x0, v, w] for Nc = {ring_ncs}, exact at {pts} random integer points for Nc = 1..{n} "
+               f"({_sz(n)}: each coordinate has degree <= n in (x0, v, w))",
         sizes={"n": n, "Nc_ring": ring_ncs, "Nc_points": list(range(1, n + 1))},
         evidence={"summary": f"flows compose to x0 . x(1) ... x(Nc) and s_x0 = x0 . s_0: {ok}", "points": pts},
     )
@@ -260,6 +295,7 @@ def check_a18(ctx: Context) -> Claim:
         statement="x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)",
         reading="component k >= 3 is v_j^{k-2} w_j/(k-1)! (T_e = 1)",
         status=_verdict(ok),
+        strength="exact",
         method="flow of (6) from 0 integrated term by term in QQ[v, w], compared with the printed vector",
         sizes={"n": n},
         evidence={"summary": f"printed x(j) equals the exact flow from 0: {ok}"},
@@ -297,6 +333,7 @@ def _method(ring_ncs, pts_ncs, what, d):
 
 
 @check("A.19")
+@_random_points
 def check_a19(ctx: Context) -> Claim:
     """s = [[1^T, 0], [0, 1^T], [0, B]] nu."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -323,6 +360,7 @@ def check_a19(ctx: Context) -> Claim:
         reading="nu = (v_1..v_Nc, w_1..w_Nc) stacked (not interleaved): s_1 = sum v, s_2 = sum w, (s_3..s_n) = B(v) w "
                 "with B independent of w (the interleaved reading is the same map with permuted columns)",
         status=_verdict(ok),
+        strength=_strength(ok, pn),
         method=_method(rn, pn, "s_1, s_2, linearity in w and B = ds/dw", n),
         sizes={"n": n, "Nc": rn + pn},
         evidence={"summary": f"first rows sum v and w, s_3..s_n = B(v) w: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
@@ -330,6 +368,7 @@ def check_a19(ctx: Context) -> Claim:
 
 
 @check("A.20")
+@_random_points
 def check_a20(ctx: Context) -> Claim:
     """b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_r (sum_{q>j} v_q)^{i-r} v_j^r/((i-r)!(r+1)!)."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -350,6 +389,7 @@ def check_a20(ctx: Context) -> Claim:
         statement="b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_{r=0}^{i} (sum_{q=j+1}^{Nc} v_q)^{i-r} v_j^r / ((i-r)!(r+1)!), j <= Nc-1",
         reading="row i = 1..n-2 gives s_{i+2}; equivalently b_{i,j} = ((tau_j+v_j)^{i+1} - tau_j^{i+1})/((i+1)! v_j), tau_j = sum_{q>j} v_q",
         status=_verdict(ok),
+        strength=_strength(ok, pn),
         method=_method(rn, pn, "B derived from the group product (coefficients of w) versus printed B", n - 2),
         sizes={"n": n, "Nc": rn + pn},
         evidence={"summary": f"printed B equals the derived B: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
@@ -357,6 +397,7 @@ def check_a20(ctx: Context) -> Claim:
 
 
 @check("A.21")
+@_random_points
 def check_a21(ctx: Context) -> Claim:
     """If s_1 = s_2 = 0: (s_3, ..., s_n) = Bbar(nu) wbar."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -386,6 +427,7 @@ def check_a21(ctx: Context) -> Claim:
         statement="if s_1 = s_2 = 0, (s_3, ..., s_n)(nu) = Bbar(nu) wbar, wbar = (w_1..w_{Nc-1})",
         reading="s_1 = s_2 = 0 solved as v_Nc = -S_{Nc-1}, w_Nc = -(w_1+...+w_{Nc-1}); Bbar_{.,j} = (B_{.,j} - B_{.,Nc}) there",
         status=_verdict(ok),
+        strength=_strength(ok, pn),
         method=_method(rn, pn, "elimination by substitution in the endpoint polynomials; linearity in wbar", n),
         sizes={"n": n, "Nc": rn + pn},
         evidence={"summary": f"after the elimination s_1 = s_2 = 0 and s_3..s_n = Bbar wbar: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
@@ -393,6 +435,7 @@ def check_a21(ctx: Context) -> Claim:
 
 
 @check("A.22")
+@_random_points
 def check_a22(ctx: Context) -> Claim:
     """bbar_{i,j} = (-1)^{i+1}/(i+1)! [S_{Nc-1}^i - sum_q C(i+1,q) v_j^{i-q} S_{j-1}^q]."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -426,6 +469,7 @@ def check_a22(ctx: Context) -> Claim:
         statement="bbar_{i,j} = (-1)^{i+1}/(i+1)! [ S_{Nc-1}^i -/+ sum_{q=0}^{i} C(i+1,q) v_j^{i-q} S_{j-1}^q ], i <= n-2, j <= Nc-1",
         reading="both signs between the terms tried; row i gives s_{i+2}",
         status=_verdict(ok_minus),
+        strength=_strength(ok_minus, pn),
         method=_method(rn, pn, "Bbar derived (elimination in the endpoint polynomials) versus printed, each sign", n - 2),
         sizes={"n": n, "Nc": rn + pn},
         evidence={"summary": f"minus reading holds: {ok_minus}; plus reading holds: {ok_plus}"
@@ -435,6 +479,7 @@ def check_a22(ctx: Context) -> Claim:
 
 
 @check("A.22-sum")
+@_random_points
 def check_a22_sum(ctx: Context) -> Claim:
     """sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -467,6 +512,7 @@ def check_a22_sum(ctx: Context) -> Claim:
         statement="sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i",
         reading="bbar as printed in (A.22), minus reading, rows i = 1..max(n, Nc+1)-2",
         status=_verdict(ok),
+        strength=_strength(ok, pts_ncs),
         method=f"identity in QQ[v] (sympy ring) for Nc = {ring_ncs}, where for Nc <= n also the derived residual of the "
                f"lambda change is 0" + (f"; printed and derived Bbar exact at {POINTS} random points for Nc = {pts_ncs} "
                                         f"({_sz(max(n, max(pts_ncs) + 1) - 1)})" if pts_ncs else ""),
@@ -476,6 +522,7 @@ def check_a22_sum(ctx: Context) -> Claim:
 
 
 @check("A.23")
+@_random_points
 def check_a23(ctx: Context) -> Claim:
     """(s_3..s_n) = D lambda, D the first Nc-2 columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -500,6 +547,7 @@ def check_a23(ctx: Context) -> Claim:
         statement="(s_3, ..., s_n) = D(nu) lambda, D the Nc-2 first columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}",
         reading="substitution w_j = lambda_j + v_j w_{Nc-1}/v_{Nc-1} (j <= Nc-2) in the eliminated endpoint map",
         status=_verdict(ok),
+        strength=_strength(ok, pn),
         method=_method(rn, pn, "the substitution done in the ring on v_{Nc-1} s (w_{Nc-1} must drop out)", n),
         sizes={"n": n, "Nc": rn + pn},
         evidence={"summary": f"w_(Nc-1) drops out and the lambda coefficients are the first Nc-2 columns of Bbar: {ok}"},
@@ -556,6 +604,7 @@ def _nc_q_pairs(ctx):
 
 
 @check("A.24")
+@_random_points
 def check_a24(ctx: Context) -> Claim:
     """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -585,9 +634,10 @@ def check_a24(ctx: Context) -> Claim:
         reading="'s-index': the subscript k of bbar_{k,1}, R_k names s_k (row k-2 of (A.22)) -- holds; "
                 "'row-index': k is the row index of (A.22) (the row giving s_{k+2}) -- tried",
         status=_verdict(ok),
+        strength=_strength(ok, True),
         method=f"exact points of the constraint set (v random integers, w = alpha v + beta K(v), K a polynomial kernel "
                f"vector): s from the group product versus the blocks of D at v; {POINTS} points in [-9, 9] and {POINTS} "
-               f"in [-2^31, 2^31] per Nc; "
+               f"in [-2^31, 2^31] per Nc ({_sz(max(_constraint_degree(Nc, n - Nc) for Nc in range(3, n + 1)))}); "
                f"decided in the ring by (A.23), which gives s = D lambda identically",
         sizes={"n": n, "Nc": list(range(3, n + 1)), "k": f"Nc..{n}"},
         evidence={"summary": f"s-index reading holds: {results['s-index']}; row-index reading holds: {results['row-index']}"
@@ -598,6 +648,7 @@ def check_a24(ctx: Context) -> Claim:
 
 
 @check("A.25")
+@_random_points
 def check_a25(ctx: Context) -> Claim:
     """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -618,6 +669,7 @@ def check_a25(ctx: Context) -> Claim:
         statement="s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1, q = 0..n-Nc",
         reading="Schur complement of E in F, on s_1 = ... = s_{Nc-1} = 0, det E != 0; s-index reading of (A.24)",
         status=_verdict(ok),
+        strength=_strength(ok, True),
         method=f"exact points of the constraint set, s from the group product; {_sz(d)}",
         sizes={"n": n, "Nc_q": pairs},
         evidence={"summary": f"Schur complement formula equals s_(Nc+q) at every constraint point: {ok}", "points_per_Nc": POINTS},
@@ -649,6 +701,7 @@ def check_a26(ctx: Context) -> Claim:
         statement="F_{Nc+q} = [C E; bbar_{Nc+q,1} R_{Nc+q}]",
         reading="a definition: the (Nc-2) x (Nc-2) matrix of the rows of D giving s_3..s_{Nc-1} and s_{Nc+q}",
         status=_verdict(ok),
+        strength="exact",
         method="block structure of the engine's F (liealg.appendix.F_matrix) against the partition (A.24)",
         sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
         evidence={"summary": f"F is square of size Nc-2 with the blocks of (A.24): {ok}"},
@@ -656,6 +709,7 @@ def check_a26(ctx: Context) -> Claim:
 
 
 @check("A.27")
+@_random_points
 def check_a27(ctx: Context) -> Claim:
     """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -682,6 +736,7 @@ def check_a27(ctx: Context) -> Claim:
         statement="s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1",
         reading="on s_1 = ... = s_{Nc-1} = 0 with det E != 0; the sign (-1)^{Nc-3} moves column C of F past E",
         status=_verdict(ok and routes and schur),
+        strength=_strength(ok and routes and schur, True),
         method=f"exact points of the constraint set, s from the group product, determinants of the derived rational "
                f"matrices; {_sz(d)}; in QQ[v] for (Nc, q) = {ring_pairs}: det E bbar - R adj(E) C (cofactors) = "
                f"(-1)^(Nc-3) det F, det F and det E each by two routes (Bareiss in sympy, Berkowitz in flint)",
@@ -700,6 +755,7 @@ def _det_at(D, Nc, q):
 
 
 @check("A.28")
+@_random_points
 def check_a28(ctx: Context) -> Claim:
     """F = L U; U_ii as printed."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -736,6 +792,7 @@ def check_a28(ctx: Context) -> Claim:
                   "(i <= Nc-3), U_{Nc-2,Nc-2} = (-1)^{Nc-1}/(Nc-1)! v_{Nc-1} prod_{j=1}^{Nc-3} (sum_{r=j}^{Nc-2} v_r) P_{Nc,q}",
         reading="U_ii = Delta_i/Delta_{i-1} (leading principal minors of F); checked as Delta_i = U_11 ... U_ii; P as printed (A.29)",
         status=_verdict(ok),
+        strength=_strength(ok, pn),
         method=(f"leading principal minors by fraction-free elimination (Bareiss) over QQ[v] for (Nc, q) = {rn}" if rn else "")
                + (f"; exact at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
         sizes={"n": n, "Nc_q": rn + pn},
@@ -744,6 +801,7 @@ def check_a28(ctx: Context) -> Claim:
 
 
 @check("A.29")
+@_random_points
 def check_a29(ctx: Context) -> Claim:
     """P_{Nc,q} as the multinomial sum; P_{Nc,0} = 1."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -773,6 +831,7 @@ def check_a29(ctx: Context) -> Claim:
         reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; v_{Nc-1}^{I_{Nc-1}} has none. "
                 "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)",
         status=_verdict(ok and p0),
+        strength=_strength(ok and p0, pn),
         method=(f"exact division det F_(Nc+q) / det F_Nc in QQ[v] compared with the printed sum for (Nc, q) = {rn}" if rn else "")
                + (f"; det F_(Nc+q) = P det F_Nc exactly at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
         sizes={"n": n, "Nc_q": rn + pn},
@@ -809,6 +868,7 @@ def check_p_closed(ctx: Context) -> Claim:
                 "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
                 "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})",
         status=_verdict(ok),
+        strength="exact",
         method="identity in QQ[v] (sympy ring) with the printed multinomial sum for all (Nc, q) listed, and with "
                f"det F_(Nc+q)/det F_Nc for Nc <= {RING_LIMIT}",
         sizes={"n": n, "Nc_q": pairs},
@@ -845,6 +905,7 @@ def _det_route_check(ctx, claim_id, which, printed):
 
 
 @check("A.30")
+@_random_points
 def check_a30(ctx: Context) -> Claim:
     """det F_{Nc+q} as printed."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -856,6 +917,7 @@ def check_a30(ctx: Context) -> Claim:
         statement="det F_{Nc+q} = (-1)^{Nc(Nc-1)/2-1} v_{Nc-1} / prod_{i=1}^{Nc-1} i! * prod_{i=2}^{Nc-2} [prod_{j=1}^{Nc-i} sum_{r=j}^{j+i-1} v_r] P_{Nc,q}",
         reading="P as printed (A.29)",
         status=_verdict(ok and routes),
+        strength=_strength(ok and routes, pn),
         method=(f"det F expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for (Nc, q) = {rn}" if rn else "")
                + (f"; exact at {POINTS} random points for (Nc, q) = {pn}, det by Gaussian elimination and by Berkowitz "
                   f"over Fractions ({_sz(_det_degree(pn))})" if pn else ""),
@@ -865,6 +927,7 @@ def check_a30(ctx: Context) -> Claim:
 
 
 @check("A.31")
+@_random_points
 def check_a31(ctx: Context) -> Claim:
     """det E as printed."""
     if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -877,6 +940,7 @@ def check_a31(ctx: Context) -> Claim:
                   "* sum_{i=0}^{Nc-3} [prod_{j=1}^{i} S_j prod_{j=1}^{Nc-3-i} (-T_j)]",
         reading="T_j = v_{Nc-1} + ... + v_{Nc-j}; E does not depend on n (rows s_3..s_{Nc-1}); Nc = 3 (empty E, det 1) left out",
         status=_verdict(ok and routes),
+        strength=_strength(ok and routes, pn),
         method=(f"det E expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for Nc = {[a for a, _ in rn]}" if rn else "")
                + (f"; exact at {POINTS} random points for Nc = {[a for a, _ in pn]}, det by Gaussian elimination and by "
                   f"Berkowitz over Fractions ({_sz(_det_degree(pn, 'E'))})" if pn else ""),
@@ -954,6 +1018,7 @@ def check_dete_factored(ctx: Context) -> Claim:
         reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
                 "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!",
         status=_verdict(ok),
+        strength="exact",
         method="complete factorisation over QQ of the derived det E (python-flint fmpq_mpoly.factor) compared with the predicted factors",
         sizes={"n": n, "Nc": ncs},
         evidence={"summary": f"det E factors as predicted, Q irreducible: {ok} (Nc = {ncs}); at rational points with Q = 0 "
@@ -964,6 +1029,7 @@ def check_dete_factored(ctx: Context) -> Claim:
 
 
 @check("detF-factored")
+@_random_points
 def check_detf_factored(ctx: Context) -> Claim:
     """det F_{Nc} factors into v_{Nc-1} and the sums of 2..Nc-2 successive controls; what they mean for Step 4."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1007,6 +1073,7 @@ def check_detf_factored(ctx: Context) -> Claim:
                 "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
                 "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!",
         status=_verdict(ok and step4_ok),
+        strength=_strength(ok and step4_ok, True),
         method="complete factorisation over QQ of the derived det F_Nc (flint) for Nc = %s; Step 4 by exact rank tests "
                "(is the row of s_n outside the span of the rows of s_2..s_{n-1}?) at random integer controls on each factor's "
                "zero set and on v_1 = 0, v_{Nc-1} = 0, v_Nc = 0, for Nc = n" % ncs,
@@ -1022,6 +1089,7 @@ def check_detf_factored(ctx: Context) -> Claim:
 
 
 @check("A.32")
+@_random_points
 def check_a32(ctx: Context) -> Claim:
     """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1055,6 +1123,7 @@ def check_a32(ctx: Context) -> Claim:
         statement="s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod_{i=2}^{Nc-2} (S_i T_i) P_{Nc,q} lambda_1 / ((Nc-1)! sum_{i=0}^{Nc-3} [prod_{j<=i} S_j prod_{j<=Nc-3-i} (-T_j)])",
         reading="'sums': T_i = sum_{j=1}^{i} v_{Nc-j} -- holds; 'products': prod_{j=1}^{i} v_{Nc-j} in place of T_i -- tried",
         status=_verdict(ok),
+        strength=_strength(ok, True),
         method=f"exact points of the constraint set, s from the group product ({_sz(d)}, plus {POINTS} points in [-9, 9]); and in QQ[v, lambda] "
                f"det F lambda_1 * den = (-1)^(Nc-3) det E * num for (Nc, q) = {ring_pairs}",
         sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
@@ -1124,7 +1193,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
         ok3 = num == C.v[1] * C.lam[0]
         return Claim(id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
                      statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null",
-                     reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3),
+                     reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3), strength="exact",
                      method="identity in QQ[v, lambda]", sizes={"n": n, "Nc": [3]},
                      evidence={"summary": f"for Nc = 3 the numerator is v_2 lambda_1: {ok3} (the interesting cases need n >= 4)"})
     return Claim(
@@ -1134,6 +1203,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
         reading="'successive controls' among v_1..v_{Nc-1}; the numerator is v_{Nc-1} prod_{i=2}^{Nc-2} S_i T_i (P_{Nc,0} = 1), "
                 "reading 'sums' of (A.32)",
         status="corrected" if corrected else ("fails" if not exact_ok else "unresolved"),
+        strength="exact",
         correction="numerator != 0 iff v_{Nc-1} != 0 and S_i = v_1+...+v_i != 0 and T_i = v_{Nc-1}+...+v_{Nc-i} != 0 for "
                    "2 <= i <= Nc-2 (sums of up to Nc-2 successive controls that start at v_1 or end at v_{Nc-1}); the top "
                    "direction itself is reachable with given v iff no sum of 2..Nc-2 successive controls among v_1..v_{Nc-1} "
@@ -1150,6 +1220,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
 
 
 @check("A.33")
+@_random_points
 def check_a33(ctx: Context) -> Claim:
     """s_{Nc+q} = s_{Nc} P_{Nc,q} for q = 1..n-Nc."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1183,6 +1254,7 @@ def check_a33(ctx: Context) -> Claim:
         statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0",
         reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)",
         status=_verdict(ok and ring_ok and hence_ok),
+        strength=_strength(ok and ring_ok and hence_ok, True),
         method=f"exact points of the constraint set (s from the group product; {_sz(d)}); in QQ[v] "
                f"det F_(Nc+q) = P det F_Nc for (Nc, q) = {ring_pairs}, which with (A.27) gives (A.33)",
         sizes={"n": n, "Nc_q": pairs},

@@ -11,10 +11,34 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
-__all__ = ["STATUSES", "Claim", "Context", "TooLarge", "NotApplicable", "check", "Timer"]
+__all__ = ["STATUSES", "STRENGTHS", "RIGOROUS", "SCOPES", "Claim", "Context", "TooLarge", "NotApplicable",
+           "check", "Timer", "apply_strength_rule"]
 
 #: The four verdicts, in the order the summary line lists them.
 STATUSES = ("holds", "corrected", "fails", "unresolved")
+
+#: How sure a verdict is, strongest first.
+#:
+#: ``proof``
+#:     an argument valid for every size, whose steps the engine re-checks;
+#: ``exact``
+#:     exact computation (rational or polynomial arithmetic), for the sizes in ``sizes``;
+#: ``probabilistic``
+#:     exact arithmetic at random points; the evidence gives the points, the seed and the
+#:     Schwartz-Zippel bound on a false verdict;
+#: ``validated``
+#:     ball or interval arithmetic with rigorous error bounds (python-flint's arb);
+#: ``numerical``
+#:     floating point (or mpmath) without rigorous bounds: searches, simulations.
+STRENGTHS = ("proof", "exact", "probabilistic", "validated", "numerical")
+
+#: The strengths on which a claim about a continuum may be decided.
+RIGOROUS = frozenset(STRENGTHS[:4])
+
+#: What a claim quantifies over: ``continuum`` ("every", "only", "requires", "impossible", ...:
+#: decided only on a rigorous strength), or ``instance`` (one given computation, such as a
+#: simulation from given data, which may be decided on ``numerical`` strength).
+SCOPES = ("continuum", "instance")
 
 
 @dataclass
@@ -34,6 +58,10 @@ class Claim:
     """The reading of the printed text that was checked (the transcription notes ambiguities)."""
     status: str = "unresolved"
     """One of :data:`STATUSES`."""
+    strength: str | None = None
+    """How sure the verdict is, one of :data:`STRENGTHS` (``None`` only for a check that crashed)."""
+    scope: str = "continuum"
+    """What the claim quantifies over, one of :data:`SCOPES`; see :func:`apply_strength_rule`."""
     correction: str | None = None
     """For ``corrected``: the formula that holds, checked the same way."""
     method: str = ""
@@ -48,9 +76,46 @@ class Claim:
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
             raise ValueError(f"unknown status {self.status!r}; expected one of {STATUSES}")
+        if self.strength is not None and self.strength not in STRENGTHS:
+            raise ValueError(f"unknown strength {self.strength!r}; expected one of {STRENGTHS}")
+        if self.scope not in SCOPES:
+            raise ValueError(f"unknown scope {self.scope!r}; expected one of {SCOPES}")
 
     def to_json(self) -> dict:
         return asdict(self)
+
+
+def apply_strength_rule(claim: Claim) -> Claim:
+    """Enforce the strength rule on a claim, in place, and return it.
+
+    A decided verdict (``holds``, ``corrected``, ``fails``) needs a strength.  A claim whose
+    :attr:`~Claim.scope` is ``continuum`` may be decided only on a strength in :data:`RIGOROUS`;
+    decided on ``numerical`` evidence alone it becomes ``unresolved``, and its evidence keeps the
+    verdict the numerics suggested (``numerical_verdict``) and why it was not given
+    (``strength_rule``).  A claim about one given computation (``scope = "instance"``) may be
+    decided on ``numerical`` strength.
+
+    Examples
+    --------
+    >>> c = Claim("X", "", "every x", "", status="holds", strength="numerical", evidence={"summary": "s"})
+    >>> apply_strength_rule(c).status, c.evidence["numerical_verdict"]
+    ('unresolved', 'holds')
+    """
+    if claim.status == "unresolved":
+        return claim
+    if claim.strength is None:
+        claim.evidence["strength_rule"] = f"the check decided {claim.status!r} without saying how sure it is"
+    elif claim.scope == "continuum" and claim.strength not in RIGOROUS:
+        claim.evidence["strength_rule"] = (
+            f"the check decided {claim.status!r} on {claim.strength} evidence alone; a claim over a continuum needs "
+            f"one of {', '.join(s for s in STRENGTHS if s in RIGOROUS)}")
+    else:
+        return claim
+    claim.evidence["numerical_verdict"] = claim.status
+    claim.evidence["summary"] = (f"undecided by the strength rule ({claim.evidence['strength_rule']}); "
+                                 f"the check suggested {claim.status!r}: " + str(claim.evidence.get("summary", "")))
+    claim.status = "unresolved"
+    return claim
 
 
 @dataclass

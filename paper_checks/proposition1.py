@@ -139,6 +139,7 @@ def check_p1_necessary(ctx: Context) -> Claim:
         reading="necessity: for every Nc <= n-1 = p the endpoint map s of Nc held moves (Te = 1) is not onto; "
         "shown by the hardest target e_n = (0,...,0,1) having no preimage in C^(2 Nc)",
         status=status,
+        strength="exact",
         method="exact Groebner bases over QQ (sympy buchberger, recomputed by f5b) after the linear eliminations "
         "from s_1, s_2; an explicit Nullstellensatz identity expanded in Q[v, w]; generic Jacobian rank at an "
         "exact point; surjectivity witnesses searched first",
@@ -189,6 +190,7 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         reading="sufficiency: with Nc = n = p + 1 held moves (Te = 1) the endpoint map s is onto R^n (so, by left "
         "invariance, every initial configuration is steered to every final one)",
         status=status,
+        strength="exact",
         method="s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, Fraction "
         "arithmetic) at witnesses v with sum 0 and sum 1, homogeneity of s_k in v checked on the polynomials "
         "(dilation covers every s_1); e_n witness replayed with the group law (A.16)",

@@ -195,6 +195,7 @@ def check_r3_lateral(ctx: Context) -> Claim:
         "'every such sequence has max_t |θ(t)| >= π/2'; chained form: three held (v, w) moves of (9) cannot reach "
         "(0, 0, 0, d) (the chained image of the lateral target)",
         status=status,
+        strength="numerical",
         method="double-precision fsolve on (u1_1, u1_2) from seeded random (u2_1, u2_2, guess), u1_3 from the linear "
         "heading equation; mpmath findroot polish and recomputed residual; exact max|θ| (extremes where φ = 0); "
         "scan of the family xc = θ = φ = 0 (brentq); chained: Groebner basis over QQ and a symbolic kernel identity",
@@ -265,6 +266,7 @@ def check_r3_rotation(ctx: Context) -> Claim:
         reading="(a) chained form (9): three held (v, w) moves from 0 to (0, 0, tan Δθ, 0); (b) natural coordinates (7), "
         "l = 1: three held (u1, u2) moves from (0,0,0,0) to (0, 0, Δθ, 0) for Δθ = π/4, π/2, π",
         status=status,
+        strength="numerical",
         method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1) (S_1 + S_2 = 0 makes s_4 vanish on "
         "s_1 = s_2 = 0), replayed with the group law; (b) double-precision search from seeded random starts, mpmath "
         "findroot polish at 30 digits with recomputed residual for Δθ = π/4",

@@ -34,6 +34,7 @@ def check_d2(ctx: Context) -> Claim:
         statement="The degree of nonholonomy of system (6) is p = n - 1.",
         reading="growth vector (dim g_1, ..., dim g_p) = (2, 3, ..., n) at every point, hence p = n - 1",
         status="holds" if holds else "fails",
+        strength="exact",
         method="exact: rank over QQ(x) of the brackets (generic); at every point, an R-basis of the whole Lie algebra "
                "(closed) with a nonzero constant minor per length; Taylor jets at a random rational point",
         sizes={"n": n},
@@ -93,6 +94,7 @@ def check_e1(ctx: Context) -> Claim:
                 "w = u2/(l cos^3(theta) cos^2(phi)) + 3 tan^2(phi) sin(theta) u1/(l^2 cos^4(theta)); "
                 "singular set = where x, the feedback or their inverses are undefined, theta, phi in (-pi, pi]",
         status=status,
+        strength="exact",
         method="exact: dx/dt along (7) minus X1(x) v + X2 w, as rational functions of the half-angle tangents "
                "(cancel decides); denominators of x, (v, w), 1/det(dx/dz), 1/det(d(v,w)/du) factored and solved",
         sizes={"n": 4, "l": "symbolic > 0"},

@@ -113,7 +113,7 @@ def _sim_claim(ctx: Context, sim: int, statement: str, extra=None) -> Claim:
         if more.get("partly"):
             evidence["summary"] += "; partly: " + more["partly"]
     return Claim(id=f"S{sim}", ref=f"Section V, simulation {sim}, Fig. 2({'abcd'[sim-1]}),({'efgh'[sim-1]})",
-                 statement=statement, reading=_reading(sim), status="holds" if ok else "fails",
+                 statement=statement, reading=_reading(sim), status="holds" if ok else "fails", strength="numerical", scope="instance",
                  method=_METHOD, sizes=_sizes(ctx), evidence=evidence)
 
 
@@ -186,7 +186,8 @@ def check_s1_short(ctx: Context) -> Claim:
         statement="With Nc < 5, the final position is not reached.",
         reading=(f"simulation 1 (and, as evidence, 2-4) with Nc in {short}: not reached := ||x(40)|| > {REACHED:g}; "
                  f"holds if no Nc < 5 reaches it in simulation 1."),
-        status=status, correction=correction, method=_METHOD, sizes=_sizes(ctx),
+        status=status, correction=correction, strength="numerical", scope="instance",
+        method=_METHOD, sizes=_sizes(ctx),
         evidence={"summary": (f"S1 residual after 10, 20, 40 steps: {rows}. "
                               + (f"Nc = {reached[1]} reach {REACHED:g} (the claim fails for them); "
                                  if reached[1] else "") + f"Nc = {far[1]} stay above 1e-2"),
@@ -269,7 +270,7 @@ def check_r4(ctx: Context) -> Claim:
                  f"that with Nc = 5; 'about 3' := ratio in [{R4_LOW}, {R4_HIGH}]; decided on machine-independent "
                  f"counts (function evaluations of a paper-like BFGS with finite differences; flop model of this "
                  f"controller), times reported beside them."),
-        status=status, correction=correction,
+        status=status, correction=correction, strength="numerical", scope="instance",
         method="scipy BFGS (2-point finite differences, gtol 1e-6) on the exact discrete model, and this controller's "
                "counted Jacobians/flops, same warm starts (the shifted plan; first plan from the controller)",
         sizes={"n": N, "n_asked": ctx.n, "Np": 10, "Nc": [5, 10], "steps": R4_STEPS},
@@ -350,7 +351,7 @@ def check_iv6(ctx: Context) -> Claim:
         reading=(f"with Q(j) = alpha^(j-1) I and Nc = 5 = n the closed loop reaches the target exactly (residual -> 0), "
                  f"tested from errors {FLOOR_EPS:g} e_k (k = 1..5) over {FLOOR_STEPS} steps, alpha in {list(FLOOR_ALPHAS)}, "
                  f"Nc in {list(FLOOR_NCS)} (error along x5); stall := final residual > 1e-9."),
-        status=status, correction=correction,
+        status=status, correction=correction, strength="numerical", scope="instance",
         method="closed loops of liealg.nmpc.simulate (simulation 1 settings, no constraints); the fix is "
                "simulate(..., finish=r): exact n-move steering (liealg.steering.steer_float, moves scaled by the "
                "homogeneous norm) once ||e|| < r",

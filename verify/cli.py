@@ -67,7 +67,7 @@ def _run_claims(args: argparse.Namespace) -> int:
     import paper_checks
     from paper_checks.claim import REGISTRY, STATUSES, Context
 
-    from .report import format_sizes, table, write_json
+    from .report import format_sizes, table, verdict_summary, write_json
 
     if args.list:
         for claim_id in REGISTRY:
@@ -96,8 +96,10 @@ def _run_claims(args: argparse.Namespace) -> int:
     claims = paper_checks.run_all(ctx, only=only, on_start=on_start, skipped=skipped)
     total = time.perf_counter() - start
 
-    rows = [(c.id, c.ref, c.status, c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s") for c in claims]
-    print(table(("id", "reference", "verdict", "method", "sizes", "time"), rows, max_width=(22, 36, 10, 48, 36, 9)))
+    rows = [(c.id, c.ref, c.status, c.strength or "-", c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s")
+            for c in claims]
+    print(table(("id", "reference", "verdict", "strength", "method", "sizes", "time"), rows,
+                max_width=(22, 32, 10, 13, 44, 32, 9)))
     if args.verbose:
         print()
         for c in claims:
@@ -105,7 +107,7 @@ def _run_claims(args: argparse.Namespace) -> int:
             if c.correction:
                 print(f"    holds instead: {c.correction}")
     counts = {s: sum(c.status == s for c in claims) for s in STATUSES}
-    summary = ", ".join(f"{counts[s]} {s}" for s in STATUSES)
+    summary = verdict_summary(claims)
     print(f"\n{len(claims)} claims for n = {args.n} (seed {args.seed}): {summary}; {total:.1f} s")
     for c in claims:
         if c.status in ("fails", "corrected", "unresolved"):

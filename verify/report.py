@@ -18,6 +18,25 @@ def format_sizes(sizes: dict) -> str:
     return " ".join(parts)
 
 
+def verdict_summary(claims) -> str:
+    """``"33 holds (12 exact, 15 probabilistic, 6 numerical), 3 corrected (3 exact), 0 fails, 1 unresolved"``.
+
+    Each verdict is followed by the strengths it rests on (strongest first); a claim with no
+    strength (a crashed check) counts as ``none``.
+    """
+    from paper_checks.claim import STATUSES, STRENGTHS
+
+    parts = []
+    for status in STATUSES:
+        group = [c for c in claims if c.status == status]
+        text = f"{len(group)} {status}"
+        if group and status != "unresolved":
+            by = [(s, sum(c.strength == s for c in group)) for s in STRENGTHS + (None,)]
+            text += " (" + ", ".join(f"{k} {s or 'none'}" for s, k in by if k) + ")"
+        parts.append(text)
+    return ", ".join(parts)
+
+
 def table(headers: Sequence[str], rows: Iterable[Sequence], max_width: int | Sequence[int] = 60) -> str:
     """A left-aligned text table; cells longer than ``max_width`` (one per column, or one for all)
     are cut with an ellipsis (``--json`` and ``-v`` give the full text)."""
