@@ -9,7 +9,7 @@ include them.  Build with::
 
 Environment: ``DOCS_NO_CACHE=1`` reruns every engine run, ``DOCS_JOBS`` sets how many run at a
 time (default 2), ``DOCS_PAGES=a,b`` builds only those pages, ``DOCS_MATHJAX_PATH`` loads MathJax
-from a local file (offline reading).
+from another file (by default it is served from the built site).
 """
 from __future__ import annotations
 
@@ -78,9 +78,16 @@ numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
 # --- math ------------------------------------------------------------------------------------
-# MathJax from its CDN by default; DOCS_MATHJAX_PATH points at a local copy for offline viewing.
-if os.environ.get("DOCS_MATHJAX_PATH"):
-    mathjax_path = os.environ["DOCS_MATHJAX_PATH"]
+# MathJax 3 is served from the built site (the ``sphinx-mathjax-offline`` package of the docs
+# extra copies it into ``_static/mathjax``): nothing is fetched from a CDN.
+# DOCS_MATHJAX_PATH overrides it with another copy.
+extensions.append("sphinx-mathjax-offline")
+
+
+def setup(app):
+    # runs after the extensions, so that it overrides the offline package's path
+    if os.environ.get("DOCS_MATHJAX_PATH"):
+        app.config.mathjax_path = os.environ["DOCS_MATHJAX_PATH"]
 
 # --- HTML ------------------------------------------------------------------------------------
 html_theme = "furo"
@@ -93,6 +100,8 @@ html_theme_options = {
 
 # Verdict badges used by the generated pages (``:v-holds:`holds```, ...).
 rst_prolog = "\n".join(
-    f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
-    for status in ("holds", "corrected", "fails", "unresolved")
+    [f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
+     for status in ("holds", "corrected", "fails", "unresolved")]
+    + [f".. role:: s-{strength}\n   :class: strength strength-{strength}\n"
+       for strength in ("proof", "exact", "probabilistic", "validated", "numerical")]
 )

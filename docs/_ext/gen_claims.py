@@ -9,10 +9,22 @@ import json
 from datetime import datetime, timezone
 
 from engine_pages import Run
-from render import (code_block, escape, heading, json_block, label, list_table, literal, slug,
+from render import (code_block, escape, folded, heading, json_block, label, list_table, literal, slug,
                     statement_text, text_with_math, verdict)
 
 STATUSES = ("holds", "corrected", "fails", "unresolved")
+STRENGTHS = ("proof", "exact", "probabilistic", "validated", "numerical")
+
+#: What each strength means (the legend of the claims page; the same words as paper_checks.claim).
+STRENGTH_MEANING = {
+    "proof": "an argument valid for every size, whose steps the engine re-checks",
+    "exact": "exact computation (rational or polynomial arithmetic) for the sizes listed",
+    "probabilistic": "exact arithmetic at random points; the evidence gives the points, the seed and the "
+                     "Schwartz–Zippel bound on a false verdict",
+    "validated": "ball or interval arithmetic with rigorous error bounds",
+    "numerical": "floating point without rigorous bounds (searches, simulations); a claim about a continuum "
+                 "is never decided on this strength alone",
+}
 
 
 def claims_run(n: int) -> Run:
@@ -36,10 +48,32 @@ def claims_by_n(config, context) -> dict[int, dict]:
 
 
 def counts_line(data: dict) -> str:
-    counts = {s: sum(c["status"] == s for c in data["claims"]) for s in STATUSES}
-    parts = ", ".join(f"{counts[s]} {verdict(s)}" for s in STATUSES)
-    return (f"**n = {data['n']}** (seed {data['seed']}): {len(data['claims'])} claims: {parts}; "
+    """``n = 5 (seed 0): 37 claims: 31 holds (20 exact, 7 probabilistic, 4 numerical), ...``."""
+    parts = []
+    for status in STATUSES:
+        group = [c for c in data["claims"] if c["status"] == status]
+        text = f"{len(group)} {verdict(status)}"
+        by = [(st, sum(c.get("strength") == st for c in group)) for st in STRENGTHS]
+        if group and status != "unresolved":
+            text += " (" + ", ".join(f"{k} {st}" for st, k in by if k) + ")"
+        parts.append(text)
+    return (f"**n = {data['n']}** (seed {data['seed']}): {len(data['claims'])} claims: {', '.join(parts)}; "
             f"{data['seconds']:.1f} s")
+
+
+def legend() -> str:
+    """The strengths, one line each."""
+    rows = [(verdict("holds", st).split(" ", 1)[1], escape(STRENGTH_MEANING[st])) for st in STRENGTHS]
+    return list_table(("strength", "what it means"), rows, widths=(18, 82), classes="legend")
+
+
+def one_size(per_n: dict[int, dict]) -> bool:
+    """Whether every run checked the same sizes (a claim that always runs at n = 5, say)."""
+    def key(c):
+        sizes = {k: v for k, v in (c.get("sizes") or {}).items() if k != "n_asked"}
+        return json.dumps(sizes, sort_keys=True, default=str), c["status"], c.get("strength")
+    return len(per_n) > 1 and len({key(c) for c in per_n.values()}) == 1 and all(
+        "n_asked" in (c.get("sizes") or {}) for c in per_n.values())
 
 
 def format_sizes(sizes: dict) -> str:
@@ -95,17 +129,30 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
         for text, ns in groups.items():
             suffix = "" if len(groups) == 1 else f" (n = {', '.join(map(str, ns))})"
             fields.append((name + suffix, statement_text(text) if key == "correction" else text_with_math(text)))
+    scope = first.get("scope")
+    if scope:
+        fields.append(("Quantifies over", "one given computation: it may be decided on numerical evidence"
+                       if scope == "instance" else "a continuum: it is decided only on a proof, exact, "
+                       "probabilistic or validated check, never on numerics alone"))
     for name, body in fields:
         if body:
             out.append(f":{name}: {body}")
     out.append("")
+    fixed = one_size(per_n)
+    if fixed:
+        n0 = next(iter(per_n))
+        per_n = {n0: per_n[n0]}
+        out.append(f"This claim is about one given size, so every run checks the same thing "
+                   f"(sizes: {format_sizes({k: v for k, v in (per_n[n0].get('sizes') or {}).items() if k != 'n_asked'})}); "
+                   f"it is shown once.\n")
     rows = []
     for n, claim in per_n.items():
-        rows.append((str(n), verdict(claim["status"]), format_sizes(claim.get("sizes") or {}),
+        rows.append((str(n) if not fixed else "any", verdict(claim["status"], claim.get("strength")),
+                     format_sizes({k: v for k, v in (claim.get("sizes") or {}).items() if k != "n_asked"}),
                      f"{claim.get('seconds', 0):.2f} s",
                      text_with_math(claim.get("evidence", {}).get("summary", ""))))
-    out.append(list_table(("n", "verdict", "sizes covered", "time", "evidence (summary)"), rows,
-                          widths=(5, 11, 22, 9, 53), classes="claim-runs"))
+    out.append(list_table(("run --n", "verdict", "sizes covered", "time", "evidence (summary)"), rows,
+                          widths=(6, 14, 20, 8, 52), classes="claim-runs"))
     groups: list[tuple[list[int], str]] = []  # runs with the same evidence are shown once
     for n, claim in per_n.items():
         body = evidence_rst(claim)
@@ -118,17 +165,20 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
         else:
             groups.append(([n], body))
     for ns, body in groups:
-        out.append(f".. rubric:: Evidence for n = {' and '.join(map(str, ns))}\n")
-        out.append(body)
+        which = "" if fixed else f" of the run for n = {' and '.join(map(str, ns))}"
+        out.append(folded(f"Evidence{which} (click to open; the full record is in the JSON download)", body))
     return "\n".join(out) + "\n"
 
 
 def verdicts_by_n(per: dict[int, dict]) -> str:
     """``corrected (n = 5, 7)``, or one badge per verdict when they differ between the runs."""
-    by_status: dict[str, list[int]] = {}
+    if one_size(per):
+        c = next(iter(per.values()))
+        return f"{verdict(c['status'], c.get('strength'))} (one size)"
+    by_status: dict[tuple, list[int]] = {}
     for n, c in per.items():
-        by_status.setdefault(c["status"], []).append(n)
-    return "; ".join(f"{verdict(st)} (n = {', '.join(map(str, ns))})" for st, ns in by_status.items())
+        by_status.setdefault((c["status"], c.get("strength")), []).append(n)
+    return "; ".join(f"{verdict(*st)} (n = {', '.join(map(str, ns))})" for st, ns in by_status.items())
 
 
 def summary(data: dict[int, dict]) -> str:
@@ -146,7 +196,7 @@ def summary(data: dict[int, dict]) -> str:
             statuses = verdicts_by_n(per)
             rows.append((f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", statuses,
                          text_with_math(first.get("evidence", {}).get("summary", ""))))
-        out.append(list_table(("claim", "verdict", "evidence (summary)"), rows, widths=(14, 26, 60)))
+        out.append(list_table(("claim", "verdict", "evidence (summary)"), rows, widths=(14, 30, 56)))
     return "\n".join(out)
 
 
@@ -163,15 +213,21 @@ def render(config, context):
            f"({machine['cores']} cores, Python {machine['python']}). Downloads: "
            + ", ".join(f":download:`n = {n} </_generated/claims-n{n}.json>`" for n in data) + ".\n"]
     out.append("\n".join(f"* {counts_line(d)}" for d in data.values()) + "\n")
+    out.append("Each verdict carries its strength, how sure it is:\n")
+    out.append(legend())
     out.append(heading("Overview", "-"))
     rows = []
     for cid in ids:
         per = {n: next((c for c in d["claims"] if c["id"] == cid), None) for n, d in data.items()}
         some = next(c for c in per.values() if c)
-        rows.append([f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", escape(some.get("ref", ""))]
-                    + [verdict(c["status"]) if c else "not run" for c in per.values()])
+        done = {n: c for n, c in per.items() if c}
+        if one_size(done) and len(done) == len(per):
+            cells = [verdict(some["status"], some.get("strength")) + " (one size)"] + ["same run"] * (len(per) - 1)
+        else:
+            cells = [verdict(c["status"], c.get("strength")) if c else "not run" for c in per.values()]
+        rows.append([f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", escape(some.get("ref", ""))] + cells)
     out.append(list_table(["claim", "where in the paper"] + [f"n = {n}" for n in data], rows,
-                          widths=[14, 50] + [12] * len(data)))
+                          widths=[14, 40] + [23] * len(data)))
     for cid in ids:
         per = {n: c for n, d in data.items() for c in d["claims"] if c["id"] == cid}
         out.append(claim_section(cid, per))

@@ -20,6 +20,7 @@ __all__ = [
     "code_block",
     "indent",
     "verdict",
+    "folded",
     "math_block",
     "latex_terms",
     "aligned_sum",
@@ -181,9 +182,23 @@ def json_block(value, max_lines: int = 40) -> str:
     return code_block("\n".join(lines), "text")
 
 
-def verdict(status: str) -> str:
-    """A coloured verdict badge (the roles are declared in ``rst_prolog``)."""
-    return f":v-{status}:`{status}`"
+def verdict(status: str, strength: str | None = None) -> str:
+    """A coloured verdict badge, with the strength of the verdict beside it when given.
+
+    The roles are declared in ``rst_prolog``.
+
+    >>> verdict("holds", "exact")
+    ':v-holds:`holds` :s-exact:`exact`'
+    """
+    badge = f":v-{status}:`{status}`"
+    return f"{badge} :s-{strength}:`{strength}`" if strength else badge
+
+
+def folded(summary: str, body: str) -> str:
+    """``body`` (reStructuredText) inside a collapsible HTML ``<details>`` block titled ``summary``."""
+    title = summary.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return (f".. raw:: html\n\n   <details class=\"folded\"><summary>{title}</summary>\n\n"
+            f"{body.rstrip()}\n\n.. raw:: html\n\n   </details>\n")
 
 
 def math_block(latex: str, name: str = "") -> str:
