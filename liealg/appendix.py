@@ -16,7 +16,7 @@ Conventions.  Matrices are lists of rows of ring elements (:mod:`liealg.polyring
 (0-based) of ``B``, ``Bbar`` and ``D`` is the paper's row ``i = r + 1`` and gives ``s_{i+2}``;
 column ``c`` (0-based) is the paper's column ``j = c + 1``.  ``S_m = v_1 + ... + v_m``.
 
-Derived formulas beyond the paper (item 6 of issue 3), proved per size by the checks in
+Derived formulas beyond the paper, proved per size by the checks in
 :mod:`paper_checks.appendix`:
 
 - ``P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})`` (:func:`P_closed_form`), with
@@ -51,7 +51,6 @@ __all__ = [
     "F_matrix",
     "E_matrix",
     "leading_minors",
-    "U_derived",
     "U_printed",
     "P_printed",
     "P_closed_form_poly",
@@ -250,16 +249,6 @@ def E_matrix(D: Sequence, Nc: int) -> list:
 def leading_minors(M: Sequence) -> list:
     """Leading principal minors of ``M`` by fraction-free elimination (see :func:`liealg.polyring.bareiss`)."""
     return bareiss(M)
-
-
-def U_derived(M: Sequence) -> list:
-    """Diagonal of ``U`` in ``M = L U`` (``L`` unit lower triangular) as pairs ``(numerator, denominator)``.
-
-    ``U_{k,k} = Delta_k / Delta_{k-1}`` with ``Delta_k`` the leading principal minors.
-    """
-    minors = bareiss(M)
-    one = minors[0].ring.one
-    return [(minors[k], minors[k - 1] if k else one) for k in range(len(minors))]
 
 
 # --------------------------------------------------------------------------- printed formulas

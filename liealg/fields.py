@@ -91,5 +91,10 @@ def lie_derivative(f: sp.Expr, X: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.
 
 
 def is_zero_field(X: sp.Matrix) -> bool:
-    """Whether every component simplifies to zero (exact for rational and trigonometric entries)."""
+    """Whether every component simplifies to zero (sympy's ``simplify`` after ``expand_trig``).
+
+    ``True`` is certain (each entry was rewritten to 0); ``False`` means only that ``simplify``
+    found no zero, which it can miss for complicated entries.  The exact zero test of the engine
+    is the rational-chart one (:mod:`liealg.rational_chart`, :mod:`liealg.filtration`).
+    """
     return all(sp.simplify(sp.expand_trig(e)) == 0 for e in sp.Matrix(X))

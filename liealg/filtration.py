@@ -29,6 +29,7 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 from sympy.polys.rings import ring
 
+from . import qq
 from .fields import DriftlessSystem
 from .fracs import DenominatorBasis, Frac, poly_diff as _poly_diff
 from .rational_chart import RationalChart, rational_chart
@@ -198,9 +199,7 @@ def _denominators(vectors):
 
 
 def _rank_qq(rows):
-    if not rows:
-        return 0
-    return DomainMatrix([list(r) for r in rows], (len(rows), len(rows[0])), QQ).rank()
+    return qq.rank(rows)
 
 
 class _GenericSpan:
@@ -241,13 +240,18 @@ class _GenericSpan:
 
 
 class _RealSpan:
-    """Fields independent over R (constant coefficients), tested by exact signatures at random points."""
+    """Fields independent over R (constant coefficients), tested by exact signatures at random points.
+
+    The signature of a field is its values at a few random exact points; fields that are
+    R-dependent have dependent signatures.  A dependence of the signatures is confirmed exactly:
+    the combination (solved over QQ by :mod:`liealg.qq`) must give the field identically.
+    """
 
     def __init__(self, K, n, rng, generators=(), points=8):
         self.K, self.n = K, n
         gen = _random_points(K, rng, _denominators(generators))
         self.points = [next(gen) for _ in range(points)]
-        self.vectors, self.rows, self.pivots, self.combos = [], [], [], []
+        self.vectors, self.signatures = [], []
 
     def _signature(self, vector):
         sig = []
@@ -265,35 +269,20 @@ class _RealSpan:
         sig = self._signature(vector)
         if sig is None:
             raise RuntimeError("a bracket has a pole where the generators have none")
-        # reduce against the echelon rows, tracking the combination of kept vectors
-        combo = [QQ(0)] * len(self.vectors)
-        row = list(sig)
-        for r, piv, cmb in zip(self.rows, self.pivots, self.combos):
-            if row[piv]:
-                factor = row[piv] / r[piv]
-                row = [a - factor * b for a, b in zip(row, r)]
-                combo = [a + factor * b for a, b in zip(combo, cmb)]
-        if any(row):
-            self._keep(vector, row, combo)
+        if qq.rank(self.signatures + [sig]) > len(self.signatures):
+            self.vectors.append(vector)
+            self.signatures.append(sig)
             return True
-        # vector ≈ Σ combo_i vectors_i at the points: verify the identity exactly
+        # sig = sum_i c_i signature_i: solve on independent columns, then verify the identity exactly
+        _, cols = qq.rref(self.signatures)
+        combo = qq.solve([[row[c] for row in self.signatures] for c in cols], [sig[c] for c in cols])
         residual = list(vector)
         for c, v in zip(combo, self.vectors):
             if c:
-                residual = [a - self.K.convert(c) * b for a, b in zip(residual, v)]
+                residual = [a - self.K.convert(QQ(c.numerator, c.denominator)) * b for a, b in zip(residual, v)]
         if any(residual):
             raise RuntimeError("random signature points were degenerate; increase the number of points")
         return False
-
-    def _keep(self, vector, row, combo):
-        piv = next(i for i, a in enumerate(row) if a)
-        self.vectors.append(vector)
-        self.combos = [c + [QQ(0)] for c in self.combos]
-        # row = vector - Σ combo_i v_i (in signatures): its combination over kept vectors
-        self.rows.append(row)
-        self.pivots.append(piv)
-        self.combos.append([-c for c in combo] + [QQ(1)])
-        # combos[k] expresses echelon row k in the kept vectors' signatures
 
 
 def _redundant(i, y_word):
@@ -451,32 +440,32 @@ def _jet_key_vector(jet, order):
 
 
 class _SparseEchelon:
-    """Exact incremental row echelon form of sparse rational vectors (dicts)."""
+    """Exact incremental rank of sparse rational vectors (dicts ``key -> coefficient``).
+
+    The keys met so far are the columns; each candidate is tested by one exact rank
+    (:func:`liealg.qq.rank`) of the kept vectors and the candidate.
+    """
 
     def __init__(self):
-        self.rows = []  # (pivot key, row dict)
-
-    def reduce(self, vec):
-        vec = dict(vec)
-        for piv, row in self.rows:
-            c = vec.get(piv)
-            if c:
-                f = c / row[piv]
-                for k, v in row.items():
-                    nv = vec.get(k, QQ(0)) - f * v
-                    if nv:
-                        vec[k] = nv
-                    else:
-                        vec.pop(k, None)
-        return vec
+        self.rows = []  # kept vectors (dicts)
+        self.columns = {}  # key -> column index
 
     def add(self, vec) -> bool:
-        red = self.reduce(vec)
-        if not red:
+        vec = {k: v for k, v in vec.items() if v}
+        if not vec:
             return False
-        piv = min(red)
-        self.rows.append((piv, red))
-        return True
+        for k in vec:
+            self.columns.setdefault(k, len(self.columns))
+        dense = []
+        for row in self.rows + [vec]:
+            line = [0] * len(self.columns)
+            for k, v in row.items():
+                line[self.columns[k]] = v
+            dense.append(line)
+        if qq.rank(dense) > len(self.rows):
+            self.rows.append(vec)
+            return True
+        return False
 
 
 def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | None = None, seed: int = 0) -> Filtration:
@@ -680,9 +669,9 @@ def growth_everywhere(system: DriftlessSystem, seed: int = 0):
     for k in range(1, max(lengths) + 1):
         M = sp.Matrix.hstack(*[v for v, L in zip(basis, lengths) if L <= k])
         # pivot rows at a random exact point pick a candidate minor; it must be a nonzero constant
-        _, pivots = M.subs(point).T.rref()
-        rows = list(pivots)
-        _, cols = M.subs(point).rref()  # independent columns at the point
+        at = [[sp.Rational(e) for e in M.subs(point).row(i)] for i in range(M.rows)]
+        _, rows = qq.rref([list(r) for r in zip(*at)])
+        _, cols = qq.rref(at)  # independent columns at the point
         minor = sp.simplify(M.extract(rows, list(cols)).det())
         if minor.free_symbols or minor == 0:
             return None, f"no constant minor certifies rank {len(rows)} at length {k}"

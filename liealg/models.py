@@ -36,7 +36,19 @@ def car(l=1) -> DriftlessSystem:
     """Car-like vehicle in natural coordinates ``z = (xc, yc, θ, φ)``, eq. (7).
 
     ``Z1 = (cos θ, sin θ, tan φ / l, 0)`` (linear velocity ``u1``), ``Z2 = (0, 0, 0, 1)``
-    (steering velocity ``u2``); ``l`` is the wheelbase (a number or a positive symbol).
+    (steering velocity ``u2``); ``l`` is the wheelbase.  The filtration engine needs a rational
+    ``l`` (it works over QQ and refuses a symbolic one, naming it); a positive symbol is fine for
+    exact symbolic work such as claim E1's check of (8).
+
+    Parameters
+    ----------
+    l : int, Fraction or sympy expression, optional
+        The wheelbase (default 1).
+
+    Returns
+    -------
+    DriftlessSystem
+        Coordinates ``(xc, yc, theta, phi)``, fields ``(Z1, Z2)``.
     """
     xc, yc, th, ph = sp.symbols("xc yc theta phi", real=True)
     Z1 = sp.Matrix([sp.cos(th), sp.sin(th), sp.tan(ph) / l, 0])

@@ -8,9 +8,9 @@ lists of rows.  Determinants come by two independent exact routes:
 - :func:`berkowitz_det_flint` -- Berkowitz's division-free algorithm on python-flint
   ``fmpq_mpoly`` (another library, another algorithm).
 
-At a point the same matrices are rational matrices (:func:`det_fraction`, Gaussian elimination over
-:class:`fractions.Fraction`), which the checks use for Schwartz-Zippel decisions when full
-expansion is too large.
+At a point the same matrices are rational matrices (:func:`det_fraction`, by :mod:`liealg.qq` on
+FLINT's ``fmpq_mat``; :func:`berkowitz_det` over Fractions is the independent second route), which
+the checks use for Schwartz-Zippel decisions when full expansion is too large.
 """
 from __future__ import annotations
 
@@ -20,6 +20,8 @@ from typing import Sequence
 
 from sympy import QQ
 from sympy.polys.rings import PolyElement, PolyRing, ring
+
+from . import qq
 
 __all__ = [
     "Controls",
@@ -32,7 +34,6 @@ __all__ = [
     "to_flint",
     "det_fraction",
     "solve_fraction",
-    "nullspace_fraction",
     "row_echelon_fraction",
     "evaluate",
     "rank_fraction",
@@ -286,7 +287,7 @@ def evaluate(p, point: dict):
 
 
 def det_fraction(M: Sequence[Sequence[Fraction]]) -> Fraction:
-    """Determinant of a rational matrix by Gaussian elimination with pivoting.
+    """Determinant of a rational matrix (:func:`liealg.qq.det`, FLINT's ``fmpq_mat``).
 
     Examples
     --------
@@ -294,84 +295,21 @@ def det_fraction(M: Sequence[Sequence[Fraction]]) -> Fraction:
     >>> det_fraction([[Q(1), Q(2)], [Q(3), Q(4)]])
     Fraction(-2, 1)
     """
-    A = [[Fraction(x) for x in row] for row in M]
-    m = len(A)
-    det = Fraction(1)
-    for k in range(m):
-        piv = next((i for i in range(k, m) if A[i][k] != 0), None)
-        if piv is None:
-            return Fraction(0)
-        if piv != k:
-            A[k], A[piv] = A[piv], A[k]
-            det = -det
-        det *= A[k][k]
-        for i in range(k + 1, m):
-            f = A[i][k] / A[k][k]
-            if f:
-                for j in range(k, m):
-                    A[i][j] -= f * A[k][j]
-    return det
+    return qq.det(M)
 
 
 def solve_fraction(M: Sequence[Sequence[Fraction]], b: Sequence[Fraction]) -> list:
-    """Solve the square rational system ``M x = b`` exactly (raises if singular)."""
-    m = len(M)
-    A = [[Fraction(x) for x in row] + [Fraction(bi)] for row, bi in zip(M, b)]
-    for k in range(m):
-        piv = next((i for i in range(k, m) if A[i][k] != 0), None)
-        if piv is None:
-            raise ZeroDivisionError("singular system")
-        A[k], A[piv] = A[piv], A[k]
-        for i in range(m):
-            if i != k and A[i][k] != 0:
-                f = A[i][k] / A[k][k]
-                for j in range(k, m + 1):
-                    A[i][j] -= f * A[k][j]
-    return [A[i][m] / A[i][i] for i in range(m)]
+    """Solve the square rational system ``M x = b`` exactly (raises ``ZeroDivisionError`` if singular)."""
+    return qq.solve(M, b)
 
 
 def row_echelon_fraction(rows: Sequence[Sequence[Fraction]]) -> tuple[list[list[Fraction]], list[int]]:
-    """Reduced row echelon form (Gauss-Jordan) and the pivot columns."""
-    m = [[Fraction(x) for x in r] for r in rows]
-    pivots: list[int] = []
-    if not m:
-        return m, pivots
-    ncols = len(m[0])
-    r = 0
-    for c in range(ncols):
-        p = next((i for i in range(r, len(m)) if m[i][c] != 0), None)
-        if p is None:
-            continue
-        m[r], m[p] = m[p], m[r]
-        inv = 1 / m[r][c]
-        m[r] = [x * inv for x in m[r]]
-        for i in range(len(m)):
-            if i != r and m[i][c] != 0:
-                f = m[i][c]
-                m[i] = [a - f * b for a, b in zip(m[i], m[r])]
-        pivots.append(c)
-        r += 1
-        if r == len(m):
-            break
-    return m, pivots
-
-
-def nullspace_fraction(M: Sequence[Sequence[Fraction]], ncols: int) -> list:
-    """A basis of the right null space of a rational matrix (reduced row echelon form)."""
-    A, pivots = row_echelon_fraction(M)
-    free = [c for c in range(ncols) if c not in pivots]
-    basis = []
-    for f in free:
-        x = [Fraction(0)] * ncols
-        x[f] = Fraction(1)
-        for i, c in enumerate(pivots):
-            x[c] = -A[i][f]
-        basis.append(x)
-    return basis
+    """Reduced row echelon form and the pivot columns (:func:`liealg.qq.rref`)."""
+    return qq.rref(rows)
 
 
 def rank_fraction(M: Sequence[Sequence[Fraction]]) -> int:
-    """Rank of a rational matrix (exact Gaussian elimination).
+    """Rank of a rational matrix (:func:`liealg.qq.rank`).
 
     Examples
     --------
@@ -379,4 +317,4 @@ def rank_fraction(M: Sequence[Sequence[Fraction]]) -> int:
     >>> rank_fraction([[Q(1), Q(2)], [Q(2), Q(4)]])
     1
     """
-    return len(row_echelon_fraction(M)[1])
+    return qq.rank(M)

@@ -106,8 +106,9 @@ def rational_chart(system: DriftlessSystem, near: Mapping | None = None) -> Rati
     Raises
     ------
     NotRational
-        If an angle also appears outside trigonometric functions, a trigonometric argument is not
-        an integer combination of angles, or a coefficient is irrational.
+        If a field contains a symbol that is not a coordinate (a parameter such as a symbolic
+        wheelbase), an angle also appears outside trigonometric functions, a trigonometric argument
+        is not an integer combination of angles, or a coefficient is irrational.
 
     Examples
     --------
@@ -119,6 +120,11 @@ def rational_chart(system: DriftlessSystem, near: Mapping | None = None) -> Rati
     ['(1 - t_theta**2)/(t_theta**2 + 1)', '2*t_theta/(t_theta**2 + 1)', '0']
     """
     near = near or {}
+    params = sorted({str(s) for f in system.fields for e in f for s in sp.sympify(e).free_symbols} - {str(c) for c in system.coords})
+    if params:
+        raise NotRational(
+            f"the fields contain the parameter(s) {', '.join(params)}, which are not coordinates; symbolic "
+            f"parameters are not supported: give each a rational value (e.g. {params[0]} = 1)")
     angles = angle_coordinates(system)
     symbols, bases, replace = [], {}, {}
     for c in system.coords:

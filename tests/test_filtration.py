@@ -93,7 +93,7 @@ def test_rank_condition_fails_for_an_integrable_distribution():
 
 
 def test_rank_drops_at_a_singular_point_of_a_rational_field():
-    # Z2 = (0, 1, x): the bracket [Z1, Z2] = (0, 0, 1) everywhere; at x = 0 g_1 still has rank 2
+    # Z2 = (0, 1, x^2): the bracket [Z1, Z2] = (0, 0, 2x) spans the third direction except on x = 0
     x, y, z = sp.symbols("x y z")
     s = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x ** 2])))
     assert generic_filtration(s).growth == (2, 3)
