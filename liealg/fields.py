@@ -18,6 +18,15 @@ __all__ = ["DriftlessSystem", "jacobian", "bracket", "lie_derivative", "is_zero_
 class DriftlessSystem:
     """A driftless control system ``z' = sum_i u_i Z_i(z)``, eq. (3).
 
+    Parameters
+    ----------
+    coords : tuple of sympy.Symbol
+        The coordinates ``z = (z_1, ..., z_n)``.
+    fields : tuple of sympy.Matrix
+        The vector fields ``Z_1, ..., Z_m``, each an ``n x 1`` column in ``coords``.
+    name : str, optional
+        A name for reports.
+
     Examples
     --------
     >>> import sympy as sp
@@ -65,12 +74,37 @@ class DriftlessSystem:
 
 
 def jacobian(X: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.Matrix:
-    """``DX``: the ``n x n`` Jacobian matrix ``dX_i/dz_j``."""
+    """``DX``: the ``n x n`` Jacobian matrix ``dX_i/dz_j``.
+
+    Parameters
+    ----------
+    X : sympy.Matrix
+        A vector field (``n x 1`` column).
+    coords : sequence of sympy.Symbol
+        The ``n`` coordinates.
+
+    Returns
+    -------
+    sympy.Matrix
+        The ``n x n`` matrix of partial derivatives.
+    """
     return sp.Matrix(X).jacobian(sp.Matrix(list(coords)))
 
 
 def bracket(X: sp.Matrix, Y: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.Matrix:
     """Lie bracket ``[X, Y] = DY X - DX Y``.
+
+    Parameters
+    ----------
+    X, Y : sympy.Matrix
+        Vector fields (``n x 1`` columns) in ``coords``.
+    coords : sequence of sympy.Symbol
+        The coordinates.
+
+    Returns
+    -------
+    sympy.Matrix
+        ``[X, Y]``, an ``n x 1`` column (entries expanded, not simplified).
 
     Examples
     --------

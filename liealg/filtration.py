@@ -49,7 +49,25 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Filtration:
-    """Dimensions of ``g_1 ⊂ g_2 ⊂ ...``, generically or at a point."""
+    """Dimensions of ``g_1 ⊂ g_2 ⊂ ...``, generically or at a point.
+
+    Parameters
+    ----------
+    dims : tuple of int
+        ``(dim g_1, dim g_2, ...)``, generic or at the point.
+    n : int
+        The dimension of the state space.
+    point : dict or None
+        The point (``None``: generic).
+    stopped : str
+        Why the computation stopped (``"full"``, ``"stationary"``, ``"generic"``, ``"max_length"``).
+    brackets : tuple of str, optional
+        The words of the brackets kept, in order.
+    method : str, optional
+        How the dimensions were computed.
+    notes : tuple of str, optional
+        Remarks (e.g. random values given to coordinates left out of the point).
+    """
 
     dims: tuple
     """``dim g_k`` for ``k = 1, 2, ...`` up to where the computation ended."""
@@ -300,11 +318,17 @@ def generic_filtration(system: DriftlessSystem, max_length: int | None = None, s
     Parameters
     ----------
     system : DriftlessSystem
+        The driftless system (its fields in its coordinates).
     max_length : int, optional
         Longest bracket to try (default: ``n``, enough for any regular system since the
         dimension grows at every step until it stops).
     seed : int
         Seed of the exact random point used for the lower bounds.
+
+    Returns
+    -------
+    Filtration
+        The generic dimensions, with the kept brackets.
 
     Examples
     --------
@@ -478,6 +502,22 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
     Coordinates left out of ``point`` take a random rational value if a field depends on them
     (reported in ``notes``) and any value otherwise.
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The driftless system (its fields in its coordinates).
+    point : mapping
+        Coordinate -> exact value (rational, or a multiple of pi/2 for an angle).
+    max_length : int, optional
+        Longest bracket to try (default ``3 n``).
+    seed : int
+        Seed of the random values of coordinates left out of ``point``.
+
+    Returns
+    -------
+    Filtration
+        The dimensions at the point.
+
     Examples
     --------
     >>> import sympy as sp
@@ -612,6 +652,18 @@ def lie_algebra_span(system: DriftlessSystem, max_length: int | None = None, see
 def growth_vector(system: DriftlessSystem, point: Mapping | None = None) -> tuple:
     """Growth vector, generic or at ``point``.
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The driftless system (its fields in its coordinates).
+    point : mapping, optional
+        Coordinate -> exact value; generic when omitted.
+
+    Returns
+    -------
+    tuple of int
+        The growth vector (the dimensions up to the first repeated one).
+
     Examples
     --------
     >>> from liealg.models import car
@@ -623,19 +675,58 @@ def growth_vector(system: DriftlessSystem, point: Mapping | None = None) -> tupl
 
 
 def degree_of_nonholonomy(system: DriftlessSystem, point: Mapping | None = None) -> int | None:
-    """Degree of nonholonomy ``p`` (Definition 1), or ``None`` if the rank condition fails."""
+    """Degree of nonholonomy ``p`` (Definition 1), or ``None`` if the rank condition fails.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The driftless system (its fields in its coordinates).
+    point : mapping, optional
+        Coordinate -> exact value; generic when omitted.
+
+    Returns
+    -------
+    int or None
+        ``p = min{i : g_i = g}``, or ``None`` when the filtration stops short of the full dimension.
+    """
     f = generic_filtration(system) if point is None else filtration_at(system, point)
     return f.degree
 
 
 def rank_condition(system: DriftlessSystem, point: Mapping | None = None) -> bool:
-    """Lie algebra rank condition (5), generically or at ``point``."""
+    """Lie algebra rank condition (5), generically or at ``point``.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The driftless system (its fields in its coordinates).
+    point : mapping, optional
+        Coordinate -> exact value; generic when omitted.
+
+    Returns
+    -------
+    bool
+        Whether the brackets span the whole tangent space.
+    """
     f = generic_filtration(system) if point is None else filtration_at(system, point)
     return f.larc
 
 
 def is_regular(system: DriftlessSystem, point: Mapping) -> bool:
-    """Whether ``point`` is regular: its growth vector equals the generic one."""
+    """Whether ``point`` is regular: its growth vector equals the generic one.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The driftless system (its fields in its coordinates).
+    point : mapping
+        Coordinate -> exact value.
+
+    Returns
+    -------
+    bool
+        Whether the growth vector at ``point`` equals the generic growth vector.
+    """
     return filtration_at(system, point).growth == generic_filtration(system).growth
 
 

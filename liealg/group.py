@@ -70,6 +70,16 @@ def exp_shift(tau, x: Sequence) -> list:
 def group_product(x: Sequence, y: Sequence) -> list:
     """Group law (A.16): ``x . y = exp(A y_1) x + y``.
 
+    Parameters
+    ----------
+    x, y : sequence of numbers
+        Two points of ``R^n`` (exact numbers stay exact).
+
+    Returns
+    -------
+    list
+        ``x . y``.
+
     Examples
     --------
     >>> from fractions import Fraction as Q
@@ -84,6 +94,16 @@ def group_product(x: Sequence, y: Sequence) -> list:
 
 def group_inverse(x: Sequence) -> list:
     """Inverse for (A.16): ``x^{-1} = -exp(-A x_1) x``.
+
+    Parameters
+    ----------
+    x : sequence of numbers
+        A point of ``R^n``.
+
+    Returns
+    -------
+    list
+        ``x^{-1}``, with ``x . x^{-1} = 0``.
 
     Examples
     --------
@@ -116,7 +136,22 @@ def exp_point(v, w, n: int, Te=1) -> list:
 
 
 def flow(x: Sequence, v, w, Te=1) -> list:
-    """State after holding ``(v, w)`` for ``Te`` from ``x`` (left invariance: ``x . e^Y(0)``)."""
+    """State after holding ``(v, w)`` for ``Te`` from ``x`` (left invariance: ``x . e^Y(0)``).
+
+    Parameters
+    ----------
+    x : sequence of numbers
+        The state before the move.
+    v, w : number
+        The held controls.
+    Te : number, optional
+        The duration of the move (default 1).
+
+    Returns
+    -------
+    list
+        The state after the move (exact for exact inputs).
+    """
     return group_product(x, exp_point(v, w, len(x), Te))
 
 
@@ -131,6 +166,13 @@ def trajectory(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | 
         Initial state (default: the identity ``0``); its length is ``n``.
     n : int, optional
         Dimension when ``x0`` is not given.
+    Te : number, optional
+        Duration of each move (default 1).
+
+    Returns
+    -------
+    list of list
+        ``Nc + 1`` states, the first ``x0``.
     """
     if len(vs) != len(ws):
         raise ValueError(f"{len(vs)} values of v but {len(ws)} of w")
@@ -146,6 +188,22 @@ def trajectory(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | 
 
 def endpoint(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | None = None, Te=1) -> list:
     """Endpoint map ``s`` of (10)/(A.17): ``x0 . e^{Y_1}(0) . ... . e^{Y_Nc}(0)``.
+
+    Parameters
+    ----------
+    vs, ws : sequences of equal length Nc
+        The controls ``v_1..v_Nc`` and ``w_1..w_Nc``.
+    x0 : sequence, optional
+        Initial state (default: the identity ``0``).
+    n : int, optional
+        Dimension when ``x0`` is not given.
+    Te : number, optional
+        Duration of each move (default 1).
+
+    Returns
+    -------
+    list
+        The final state ``s(nu)`` (exact for exact inputs).
 
     Examples
     --------

@@ -19,6 +19,16 @@ __all__ = ["chained", "car", "car_chained_coordinates", "car_chained_feedback", 
 def chained(n: int) -> DriftlessSystem:
     """The (2,n) chained system (6): ``X1 = (1, 0, x2, ..., x_{n-1})``, ``X2 = e_2``.
 
+    Parameters
+    ----------
+    n : int
+        The dimension, ``n >= 2``.
+
+    Returns
+    -------
+    DriftlessSystem
+        Coordinates ``(x1, ..., xn)``, fields ``(X1, X2)``.
+
     Examples
     --------
     >>> chained(4).fields[0].T
@@ -84,7 +94,13 @@ def chained_car() -> DriftlessSystem:
 
 
 def unicycle() -> DriftlessSystem:
-    """Unicycle ``(x, y, θ)``: ``Z1 = (cos θ, sin θ, 0)``, ``Z2 = (0, 0, 1)``."""
+    """Unicycle ``(x, y, θ)``: ``Z1 = (cos θ, sin θ, 0)``, ``Z2 = (0, 0, 1)``.
+
+    Returns
+    -------
+    DriftlessSystem
+        Coordinates ``(x, y, theta)``, fields ``(Z1, Z2)``.
+    """
     x, y, th = sp.symbols("x y theta", real=True)
     return DriftlessSystem((x, y, th), (sp.Matrix([sp.cos(th), sp.sin(th), 0]), sp.Matrix([0, 0, 1])), name="unicycle")
 
@@ -95,6 +111,16 @@ def trailers(N: int) -> DriftlessSystem:
     Coordinates ``(x, y, θ0, θ1, ..., θN)``; inputs ``u1 = v0`` (the unicycle's speed) and
     ``u2 = θ0'``.  Trailer ``i`` obeys ``θi' = v_{i-1} sin(θ_{i-1} - θi)`` and
     ``v_i = v_{i-1} cos(θ_{i-1} - θi)``.
+
+    Parameters
+    ----------
+    N : int
+        The number of trailers, ``N >= 0``.
+
+    Returns
+    -------
+    DriftlessSystem
+        Coordinates ``(x, y, theta0, ..., thetaN)``, fields ``(Z1, Z2)``.
     """
     if not isinstance(N, int) or N < 0:
         raise ValueError(f"the number of trailers must be an integer >= 0, got {N!r}")

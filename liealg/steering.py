@@ -66,7 +66,8 @@ def steer(start: Sequence, target: Sequence, nc: int | None = None, step=None) -
 
     Parameters
     ----------
-    start, target : sequences of exact rationals (int, Fraction, ``"p/q"``), same length ``n >= 2``
+    start, target : sequences of exact rationals (int, Fraction, ``"p/q"``)
+        States of the (2,n) chained system, same length ``n >= 2``.
     nc : int, optional
         Number of moves, default ``n`` (the horizon of Proposition 1).  ``nc >= n`` always works;
         ``nc = n - 1`` works only when the relative target has ``s_1 != 0``.
@@ -75,7 +76,8 @@ def steer(start: Sequence, target: Sequence, nc: int | None = None, step=None) -
 
     Returns
     -------
-    vs, ws : lists of ``nc`` Fractions with ``endpoint(vs, ws, x0=start) == target`` exactly.
+    vs, ws : list of Fraction
+        ``nc`` moves each, with ``endpoint(vs, ws, x0=start) == target`` exactly.
 
     Raises
     ------
@@ -116,6 +118,20 @@ def steer_float(start: Sequence[float], target: Sequence[float], nc: int | None 
 
     The same construction in double precision (least-norm ``w`` by ``numpy.linalg.lstsq``); its
     accuracy degrades with ``n`` like a Vandermonde system's.  For a reference, use :func:`steer`.
+
+    Parameters
+    ----------
+    start, target : sequence of float
+        States of the (2,n) chained system.
+    nc : int, optional
+        Number of moves (default ``n``; at least ``n``).
+    step : float, optional
+        The scale of the moves ``v`` (default: from the homogeneous norm of the relative target).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The moves ``v`` and ``w``, each of length ``nc``.
 
     Examples
     --------

@@ -1,0 +1,33 @@
+"""The curated API: ``import liealg`` gives the documented names and ``__version__`` (issue 12)."""
+import re
+from pathlib import Path
+
+import pytest
+
+import liealg
+
+numpydoc_validate = pytest.importorskip("numpydoc.validate", reason="numpydoc is in the docs extra")
+
+PUBLIC = [name for name in liealg.__all__ if not name.startswith("__")]
+#: numpydoc checks that every user-facing name must pass: every parameter documented (PR01) and
+#: described (PR07), a Returns section (RT01) with a description (RT03), no unknown parameter (PR02).
+REQUIRED = {"PR01", "PR02", "PR07", "RT01", "RT03", "GL08"}
+
+
+def test_version_is_the_one_pyproject_declares():
+    text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+    assert liealg.__version__ == re.search(r'^version = "([^"]+)"', text, re.M).group(1)
+
+
+def test_every_public_name_exists():
+    missing = [name for name in PUBLIC if not hasattr(liealg, name)]
+    assert not missing
+
+
+@pytest.mark.parametrize("name", PUBLIC)
+def test_public_name_has_numpydoc_parameters_and_returns(name):
+    obj = getattr(liealg, name)
+    result = numpydoc_validate.validate(f"{obj.__module__}.{obj.__qualname__}")
+    errors = [f"{code}: {msg}" for code, msg in result["errors"]
+              if code in REQUIRED and not (code in ("RT01", "RT03") and isinstance(obj, type))]
+    assert not errors, errors
