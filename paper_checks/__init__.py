@@ -8,6 +8,7 @@ from __future__ import annotations
 import importlib
 import traceback
 
+from .printed import printed_tex
 from .claim import REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Timer, apply_strength_rule, check
 
 #: The modules holding checks, in the order of the paper.
@@ -51,6 +52,8 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
                 },
             )
     claim.seconds = round(timer.seconds, 4)
+    if claim.statement_tex is None:
+        claim.statement_tex = printed_tex(claim_id)
     return apply_strength_rule(claim)
 
 

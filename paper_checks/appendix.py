@@ -1204,9 +1204,10 @@ def check_a32_numerator(ctx: Context) -> Claim:
                 "reading 'sums' of (A.32)",
         status="corrected" if corrected else ("fails" if not exact_ok else "unresolved"),
         strength="exact",
-        correction="numerator != 0 iff v_{Nc-1} != 0 and S_i = v_1+...+v_i != 0 and T_i = v_{Nc-1}+...+v_{Nc-i} != 0 for "
-                   "2 <= i <= Nc-2 (sums of up to Nc-2 successive controls that start at v_1 or end at v_{Nc-1}); the top "
-                   "direction itself is reachable with given v iff no sum of 2..Nc-2 successive controls among v_1..v_{Nc-1} "
+        correction="the numerator is not 0 iff $v_{N_c-1} \\ne 0$, $S_i = v_1 + \\dots + v_i \\ne 0$ and "
+                   "$T_i = v_{N_c-1} + \\dots + v_{N_c-i} \\ne 0$ for $2 \\le i \\le N_c - 2$ (sums of up to $N_c - 2$ "
+                   "successive controls that start at $v_1$ or end at $v_{N_c-1}$); the top direction itself is reachable "
+                   "with given $v$ iff no sum of $2, \\dots, N_c - 2$ successive controls among $v_1, \\dots, v_{N_c-1}$ "
                    "vanishes (claim detF-factored, exact rank tests at points)",
         method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ncs}; counterexamples with small "
                "integer controls, decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",

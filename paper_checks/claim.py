@@ -56,6 +56,8 @@ class Claim:
     """The claim as printed (formulas in plain text or LaTeX)."""
     reading: str
     """The reading of the printed text that was checked (the transcription notes ambiguities)."""
+    statement_tex: str | None = None
+    """The printed formula in LaTeX (:mod:`paper_checks.printed`), ``None`` for a claim in prose."""
     status: str = "unresolved"
     """One of :data:`STATUSES`."""
     strength: str | None = None

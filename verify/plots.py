@@ -6,9 +6,11 @@ FIG2_RANGES = {1: ((-2, 8), (-4, 6)), 2: ((-5, 20), (-2, 2)), 3: ((-4, 4), (-2, 
 
 
 def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_max: float = 10.0) -> None:
-    """Two panels (states, held controls) over ``[0, t_max]`` s, the paper's axis ranges when ``sim`` is given.
+    """Two panels (states, held controls) over ``[0, t_max]`` s, like the paper's Fig. 2.
 
     The states are drawn between samples too (each held move is evaluated at 20 points, exactly).
+    The bounds of the problem are dashed lines; with ``sim`` given, the paper's axis ranges of
+    Fig. 2 are dotted lines (they bound what the paper's curves did); the legend names both.
     """
     import matplotlib
 
@@ -30,37 +32,44 @@ def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_m
     ts = np.array(ts)
     xs = np.array(xs)
     keep = ts <= t_max + 1e-12
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
     for i in range(xs.shape[1]):
-        ax1.plot(ts[keep], xs[keep, i], label=f"x{i + 1}")
-    ax1.set_ylabel("states")
-    ax1.legend(loc="upper right", fontsize=8, ncol=5)
+        ax1.plot(ts[keep], xs[keep, i], label=f"$x_{i + 1}$")
     tu = np.arange(len(cl.u) + 1) * Te
     uu = np.vstack([cl.u, cl.u[-1:]])
     k = tu <= t_max + 1e-12
-    ax2.step(tu[k], uu[k, 0], where="post", label="v")
-    ax2.step(tu[k], uu[k, 1], where="post", label="w")
+    ax2.step(tu[k], uu[k, 0], where="post", label="$v$")
+    ax2.step(tu[k], uu[k, 1], where="post", label="$w$")
+    # the bounds of the problem (drawn where they bind the controller) and the paper's axis ranges
+    x_bound = float(cl.settings.x_max_vector().max()) if cl.settings.x_max is not None else None
+    u_bound = float(max(cl.settings.u_max)) if cl.settings.u_max is not None else None
+    x_range, u_range = FIG2_RANGES.get(sim, (None, None))
+    for ax, bound, name, paper in ((ax1, x_bound, "|x_i|", x_range), (ax2, u_bound, "|v|, |w|", u_range)):
+        if bound is not None:
+            for sgn in (-1, 1):
+                ax.axhline(sgn * bound, color="k", lw=0.9, ls="--", label=f"bound ${name} \\leq {bound:g}$" if sgn > 0 else None)
+        if paper is not None:
+            for j, edge in enumerate(paper):
+                ax.axhline(edge, color="0.45", lw=0.9, ls=":",
+                           label=f"paper's axis range [{paper[0]:g}, {paper[1]:g}]" if j == 0 else None)
+    # fit the axes to what is drawn: the data, the bounds and the paper's range, with a margin
+    for ax, values, extra in ((ax1, xs[keep], [x_bound, x_range]), (ax2, uu[k], [u_bound, u_range])):
+        lo, hi = float(np.min(values)), float(np.max(values))
+        for e in extra:
+            if e is None:
+                continue
+            edges = (-e, e) if isinstance(e, float) else e
+            lo, hi = min(lo, *edges), max(hi, *edges)
+        pad = 0.06 * (hi - lo or 1.0)
+        ax.set_ylim(lo - pad, hi + pad)
+    ax1.set_ylabel("states")
     ax2.set_ylabel("controls")
-    ax2.set_xlabel("Time (s)")
-    ax2.legend(loc="upper right", fontsize=8)
+    ax2.set_xlabel("time (s)")
     ax2.set_xlim(0, t_max)
-    if sim in FIG2_RANGES:
-        (xlo, xhi), (ulo, uhi) = FIG2_RANGES[sim]
-        lo, hi = xs[keep].min(), xs[keep].max()
-        ax1.set_ylim(min(xlo, lo * 1.05), max(xhi, hi * 1.05))
-        ax1.axhspan(xlo, xhi, color="0.92", zorder=0, label="_paper range")
-        ulo2, uhi2 = uu[k].min(), uu[k].max()
-        ax2.set_ylim(min(ulo, ulo2 * 1.05), max(uhi, uhi2 * 1.05))
-        ax2.axhspan(ulo, uhi, color="0.92", zorder=0)
-        ax1.set_title((title + "; " if title else "") + "grey band: the paper's axis range", fontsize=9)
-    elif title:
+    ax1.legend(loc="upper right", fontsize=7, ncol=3, framealpha=0.9)
+    ax2.legend(loc="upper right", fontsize=7, ncol=2, framealpha=0.9)
+    if title:
         ax1.set_title(title, fontsize=9)
-    if cl.settings.x_max is not None:
-        for sgn in (-1, 1):
-            ax1.axhline(sgn * float(cl.settings.x_max_vector().max()), color="k", lw=0.6, ls="--")
-    if cl.settings.u_max is not None:
-        for sgn in (-1, 1):
-            ax2.axhline(sgn * float(max(cl.settings.u_max)), color="k", lw=0.6, ls="--")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -31,6 +31,30 @@ def _cell(value) -> str:
     return escape(str(value)) if value is not None else "—"
 
 
+#: Unit suffixes of the JSON field names, shown as units in the column headings.
+_UNITS = (("_ms", "ms"), ("_us", "µs"), ("_s", "s"), ("_seconds", "s"), ("_per_s", "per s"))
+
+
+def column_name(key: str) -> str:
+    """``"warm_ms"`` -> ``"warm (ms)"``, ``"median_s"`` -> ``"median (s)"``, ``"nc"`` -> ``"Nc"``.
+
+    >>> column_name("before_ms"), column_name("loops_per_s"), column_name("nc")
+    ('before (ms)', 'loops (per s)', 'Nc')
+    """
+    special = {"nc": "Nc", "np": "Np", "n": "n", "q": "q"}
+    if key in special:
+        return special[key]
+    for suffix, unit in sorted(_UNITS, key=lambda su: -len(su[0])):
+        if key.endswith(suffix) and len(key) > len(suffix):
+            return f"{key[:-len(suffix)].replace('_', ' ')} ({unit})"
+    return key.replace("_", " ")
+
+
+def _title(text: str) -> str:
+    """A heading from a docstring's first line: inline literals lose their backticks."""
+    return escape(text.replace("``", "").replace("`", "").rstrip("."))
+
+
 def _rows_table(data) -> str:
     rows = data.get("rows") if isinstance(data, dict) else data
     if not isinstance(rows, list) or not rows:
@@ -42,7 +66,7 @@ def _rows_table(data) -> str:
         columns, body = data["columns"], [[_cell(v) for v in r] for r in rows]
     else:
         return ""
-    return list_table([escape(str(c)) for c in columns], body)
+    return list_table([escape(column_name(str(c))) for c in columns], body)
 
 
 def _stale(record: dict, script: Path) -> str:
@@ -70,7 +94,7 @@ def render(config, context):
     for path in found:
         record = json.loads(path.read_text(encoding="utf-8"))
         script = ROOT / "benchmarks" / f"{path.stem}.py"
-        out.append(heading(escape((record.get("title") or path.stem).rstrip(".")), "-"))
+        out.append(heading(_title(record.get("title") or path.stem), "-"))
         m = record.get("machine") or {}
         out.append(f":Command: ``{record.get('command', '')}``")
         out.append(f":Recorded: {escape(record.get('date', '?'))}, {record.get('seconds', '?')} s wall time")

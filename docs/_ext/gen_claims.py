@@ -61,6 +61,32 @@ def counts_line(data: dict) -> str:
             f"{data['seconds']:.1f} s")
 
 
+def printed_math(tex: str) -> str:
+    """The printed formula as a displayed formula, one line per top-level clause.
+
+    MathJax does not break lines, so the clauses the printed formula separates by ``\\qquad``,
+    ``;\\quad`` or ``,\\quad`` (outside braces) are set on lines of their own.
+    """
+    tex = " ".join(tex.split())
+    parts, depth, start, k = [], 0, 0, 0
+    seps = (r";\quad", r",\qquad", r"\qquad", r",\quad")
+    while k < len(tex):
+        ch = tex[k]
+        depth += {"{": 1, "}": -1}.get(ch, 0)
+        sep = next((x for x in seps if tex.startswith(x, k)), None) if depth == 0 else None
+        if sep and "\\begin" not in tex[start:k] + tex[k:k + 8]:
+            parts.append(tex[start:k] + ("," if sep.startswith(",") else ";" if sep.startswith(";") else ""))
+            k += len(sep)
+            start = k
+            continue
+        k += 1
+    parts.append(tex[start:])
+    body = r" \\ ".join(p.strip() for p in parts if p.strip())
+    if len(parts) > 1:
+        body = r"\begin{gathered}" + body + r"\end{gathered}"
+    return ".. math::\n\n   " + body + "\n"
+
+
 def legend() -> str:
     """The strengths, one line each."""
     rows = [(verdict("holds", st).split(" ", 1)[1], escape(STRENGTH_MEANING[st])) for st in STRENGTHS]
@@ -121,6 +147,8 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
     out = [label(f"{prefix}-{cid}"), heading(f"{cid} — {first['ref']}" if first.get("ref") else cid, level)]
     fields = [("As printed", statement_text(first.get("statement", ""))),
               ("Reading checked", statement_text(first.get("reading", "")))]
+    if first.get("statement_tex"):
+        fields.insert(1, ("Printed formula", printed_math(first["statement_tex"])))
     for key, name in (("correction", "Holds instead"), ("method", "Method")):
         groups: dict[str, list[int]] = {}
         for n, c in per_n.items():

@@ -5,7 +5,7 @@ counterexample all come from the claims' JSON (the same runs as the claims page)
 """
 from __future__ import annotations
 
-from gen_claims import claims_by_n, claims_run, format_sizes, verdicts_by_n
+from gen_claims import claims_by_n, claims_run, format_sizes, printed_math, verdicts_by_n
 from render import escape, heading, json_block, label, list_table, literal, slug, statement_text, text_with_math
 
 #: Evidence keys that carry a counterexample or a witness, shown first.
@@ -47,7 +47,10 @@ def render(config, context):
         out.append(label(f"erratum-{cid}"))
         out.append(heading(f"{cid} — {first.get('ref', '')}", "-"))
         corr = next((c.get("correction") for c in per.values() if c.get("correction")), None)
-        side = [("As printed", statement_text(first.get("statement", ""))),
+        printed = statement_text(first.get("statement", ""))
+        if first.get("statement_tex"):
+            printed = printed_math(first["statement_tex"]) + "\n\n" + printed
+        side = [("As printed", printed),
                 ("Holds instead", statement_text(corr) if corr else "no formula that holds was found (verdict *fails*)")]
         out.append(list_table(("version", "formula"), side, widths=(18, 82), classes="erratum"))
         if first.get("reading"):
