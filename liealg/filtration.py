@@ -74,7 +74,8 @@ class Filtration:
     n: int
     """Dimension of the state space."""
     point: dict | None
-    """``None`` for the generic filtration, else the (partial) point; unassigned coordinates are generic."""
+    """``None`` for the generic filtration, else the (partial) point as given, ``{coordinate: exact value}``
+    (sympy objects); unassigned coordinates are generic."""
     stopped: str
     """Why it ended: ``"full"``, ``"stationary"`` (generic ``g_{k+1} = g_k``), ``"generic bound"``
     (the point reached the generic dimension), ``"closed"`` (no new bracket over R), or ``"max_length"``."""
@@ -565,8 +566,7 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
             break
         R = min(max_length, R + max(2, R // 2))  # deepen: longer brackets may still add directions
     notes.insert(0, f"exact Taylor jets at the point, brackets up to length {R}")
-    shown = {str(k): str(v) for k, v in point.items()}
-    return Filtration(tuple(dims), n, shown, stopped, tuple(words), "exact: values of brackets on Taylor jets", tuple(notes))
+    return Filtration(tuple(dims), n, dict(point), stopped, tuple(words), "exact: values of brackets on Taylor jets", tuple(notes))
 
 
 def _jet_filtration(chart: RationalChart, z0: tuple, R: int, bound: int):

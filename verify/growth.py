@@ -42,7 +42,8 @@ def run(args) -> int:
         raise UsageError(str(exc)) from None
     seconds = time.perf_counter() - start
 
-    where = "generic point" if point is None else "point " + ", ".join(f"{k}={v}" for k, v in result.point.items())
+    shown = None if point is None else {str(k): str(v) for k, v in result.point.items()}
+    where = "generic point" if point is None else "point " + ", ".join(f"{k}={v}" for k, v in shown.items())
     print(f"system: {len(fields)} field(s) on ({', '.join(map(str, coords))}), at a {where}")
     for k, d in enumerate(result.dims, 1):
         print(f"  dim g_{k} = {d}")
@@ -63,7 +64,7 @@ def run(args) -> int:
             "growth": list(result.growth),
             "degree": result.degree,
             "larc": result.larc,
-            "point": "generic" if point is None else result.point,
+            "point": "generic" if point is None else shown,
             "dims": list(result.dims),
             "regular": regular,
             "generic_growth": list(generic.growth),
