@@ -609,6 +609,8 @@ def check_a24(ctx: Context) -> Claim:
     """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.24")
+    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
+        return _too_small(ctx, "A.24")
     n = ctx.n
     results = {"s-index": True, "row-index": True}
     cex = None
@@ -652,6 +654,8 @@ def check_a24(ctx: Context) -> Claim:
 def check_a25(ctx: Context) -> Claim:
     """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.25")
+    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
         return _too_small(ctx, "A.25")
     n = ctx.n
     ok = True
@@ -713,6 +717,8 @@ def check_a26(ctx: Context) -> Claim:
 def check_a27(ctx: Context) -> Claim:
     """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.27")
+    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
         return _too_small(ctx, "A.27")
     n = ctx.n
     ok, ok_nosign, routes, schur = True, True, True, True
@@ -910,6 +916,8 @@ def check_a30(ctx: Context) -> Claim:
     """det F_{Nc+q} as printed."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "A.30")
+    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
+        return _too_small(ctx, "A.30")
     ok, routes, rn, pn = _det_route_check(ctx, "A.30", "F", lambda Nc, q, C: ap.det_F_printed(Nc, q, C))
     n = ctx.n
     return Claim(
@@ -1093,6 +1101,8 @@ def check_detf_factored(ctx: Context) -> Claim:
 def check_a32(ctx: Context) -> Claim:
     """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
+        return _too_small(ctx, "A.32")
+    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
         return _too_small(ctx, "A.32")
     n = ctx.n
     res = {"sums": True, "products": True}

@@ -7,7 +7,9 @@ paper, not an error of the tool), 1 when a check errored or stayed ``unresolved`
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import sys
 import time
 
@@ -50,10 +52,16 @@ def _main_parser() -> argparse.ArgumentParser:
         f"Tools: {', '.join(SUBCOMMANDS)} (python -m verify TOOL --help).",
     )
     parser.add_argument("--n", type=positive_int(2, "--n"), default=5, help="dimension of the (2,n) chained system (default 5)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of every random point (default 0)")
-    parser.add_argument("--nc-max", type=positive_int(1, "--nc-max"), default=None,
+    from .budget import NC_LIMIT
+    from .numbers import SEED_LIMIT, integer, real
+
+    parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
+                        help="seed of every random point (default 0)")
+    parser.add_argument("--nc-max", type=integer("--nc-max", 1, NC_LIMIT), default=None,
                         help="largest control horizon for the identities that do not depend on n (default n)")
-    parser.add_argument("--budget", type=float, default=600.0, help="seconds one check may plan to take (default 600)")
+    parser.add_argument("--budget", type=real("--budget"), default=600.0,
+                        help="seconds the run may take: refused up front when estimated longer, and a check still "
+                             "running at the end of it is stopped (unresolved) (default 600)")
     parser.add_argument("--only", default=None, help="comma-separated claim ids to run")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the results as JSON (- for stdout)")
     parser.add_argument("--strict", action="store_true", help="also exit 1 when a claim fails")
@@ -79,8 +87,13 @@ def _run_claims(args: argparse.Namespace) -> int:
         unknown = [c for c in only if c not in REGISTRY]
         if unknown:
             raise UsageError(f"unknown claim id(s): {', '.join(unknown)} (see --list)")
-    if args.budget <= 0:
-        raise UsageError(f"--budget must be positive, got {args.budget}")
+    from .budget import check_budget, main_run_estimate, refuse_over
+
+    budget = check_budget(args.budget)
+    estimate, part = main_run_estimate(args.n, args.nc_max, only, budget)
+    sizes = f"--n {args.n}" + (f" --nc-max {args.nc_max}" if args.nc_max else "")
+    refuse_over(estimate, budget, f"python -m verify {sizes} (mostly {part})",
+                "a smaller --n" + (" or --nc-max" if args.nc_max else "") + ", or fewer claims with --only")
 
     def progress(message: str) -> None:
         if not args.quiet:
@@ -90,10 +103,10 @@ def _run_claims(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"[{index}/{total}] {claim_id}", file=sys.stderr, flush=True)
 
-    ctx = Context(n=args.n, seed=args.seed, nc_max=args.nc_max, progress=progress, budget=args.budget)
+    ctx = Context(n=args.n, seed=args.seed, nc_max=args.nc_max, progress=progress, budget=budget)
     start = time.perf_counter()
     skipped: list = []
-    claims = paper_checks.run_all(ctx, only=only, on_start=on_start, skipped=skipped)
+    claims = _run_within_budget(ctx, only, on_start, skipped, budget)
     total = time.perf_counter() - start
 
     rows = [(c.id, c.ref, c.status, c.strength or "-", c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s")
@@ -132,6 +145,59 @@ def _run_claims(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_within_budget(ctx, only, on_start, skipped: list, budget: float) -> list:
+    """:func:`paper_checks.run_all`, each check under a :class:`~verify.budget.Deadline` of what is left of
+    the budget: a check still running when it ends is stopped and reported ``unresolved``."""
+    import paper_checks
+    from paper_checks.claim import REGISTRY, Claim, NotApplicable
+
+    from .budget import BudgetExceeded, Deadline
+
+    ids = [cid for cid in REGISTRY if only is None or cid in only]
+    results = []
+    start = time.perf_counter()
+    for index, claim_id in enumerate(ids, 1):
+        on_start(index, len(ids), claim_id)
+        left = budget - (time.perf_counter() - start)
+        stop = Claim(id=claim_id, ref="", statement="", reading="", status="unresolved",
+                     method="not decided: the budget ran out",
+                     evidence={"summary": f"not started: the budget of {budget:g} s ran out (raise it with --budget)"})
+        if left <= 0:
+            results.append(stop)
+            continue
+        deadline = Deadline(left, f"{claim_id}", progress=None)
+        try:
+            with deadline:
+                results.append(paper_checks.run_check(claim_id, ctx))
+        except NotApplicable as exc:
+            skipped.append({"id": claim_id, "reason": str(exc)})
+        except BudgetExceeded:
+            stop.evidence["summary"] = f"error: BudgetExceeded: {deadline.message()}"
+            results.append(stop)
+    return results
+
+
+def _check_outputs(args) -> None:
+    """Every command's output paths, validated once, before any work."""
+    from .paths import check_output
+
+    if getattr(args, "json", None) is not None:
+        check_output(args.json, "--json", "json")
+    if getattr(args, "plot", None) is not None:
+        check_output(args.plot, "--plot", "plot")
+
+
+def _run(func, args) -> int:
+    """Run a command; with ``--json -`` only the JSON goes to stdout (the human output goes to stderr)."""
+    from . import report
+
+    _check_outputs(args)
+    if getattr(args, "json", None) != "-":
+        return func(args)
+    with report.json_stream(sys.stdout), contextlib.redirect_stdout(sys.stderr):
+        return func(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m verify``; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -141,13 +207,27 @@ def main(argv: list[str] | None = None) -> int:
             parser = _Parser(prog=f"python -m verify {argv[0]}", description=module.__doc__)
             module.add_arguments(parser)
             args = parser.parse_args(argv[1:])
-            return module.run(args)
+            return _run(module.run, args)
         if argv and not argv[0].startswith("-"):
             raise UsageError(f"unknown command {argv[0]!r}; the tools are: {', '.join(SUBCOMMANDS)}")
-        return _run_claims(_main_parser().parse_args(argv))
+        return _run(_run_claims, _main_parser().parse_args(argv))
     except UsageError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except (RecursionError, MemoryError) as exc:
+        print(f"error: the input is too large to handle ({type(exc).__name__})", file=sys.stderr)
+        return 2
+    except Exception as exc:  # never a traceback on the command line (VERIFY_DEBUG=1 shows it)
+        if os.environ.get("VERIFY_DEBUG"):
+            raise
+        from .budget import BudgetExceeded
+
+        if isinstance(exc, BudgetExceeded):
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(f"error: internal error, please report it: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}",
+              file=sys.stderr)
+        return 1

@@ -4,11 +4,19 @@ Example: ``python -m verify growth --vars x,y,theta --field "cos(theta),sin(thet
 """
 from __future__ import annotations
 
+import sys
 import time
 
+from .budget import BudgetExceeded, Deadline, check_budget
 from .errors import UsageError
+from .numbers import SEED_LIMIT, integer, real
 from .parsing import parse_field, parse_point, parse_vars
 from .report import write_json
+
+#: Most fields ``growth`` accepts (more than the dimension is allowed, but bounded).
+MAX_FIELDS = 40
+#: Longest bracket ``--max-length`` may ask for.
+MAX_LENGTH = 200
 
 
 def add_arguments(parser) -> None:
@@ -16,9 +24,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--field", action="append", required=True,
                         help="a vector field as comma-separated components (repeat for each field)")
     parser.add_argument("--at", default=None, help='a point, e.g. "theta=pi/2,x=0" (default: generic)')
-    parser.add_argument("--max-length", type=int, default=None, help="longest bracket to try at a point (default 3n)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the exact random points (default 0)")
+    parser.add_argument("--max-length", type=integer("--max-length", 1, MAX_LENGTH), default=None,
+                        help=f"longest bracket to try at a point (default 3n, at most {MAX_LENGTH})")
+    parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
+                        help="seed of the exact random points (default 0)")
+    parser.add_argument("--budget", type=real("--budget"), default=30.0,
+                        help="seconds the computation may take; stopped with a one-line error beyond (default 30)")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the result as JSON (- for stdout)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def run(args) -> int:
@@ -26,20 +39,35 @@ def run(args) -> int:
     from liealg.filtration import filtration_at, generic_filtration
     from liealg.rational_chart import NotRational
 
+    budget = check_budget(args.budget)
     coords = parse_vars(args.vars)
+    if len(args.field) > MAX_FIELDS:
+        raise UsageError(f"--field: {len(args.field)} fields, more than the limit of {MAX_FIELDS}")
     fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
     point = parse_point(args.at, coords) if args.at else None
-    if args.max_length is not None and args.max_length < 1:
-        raise UsageError(f"--max-length must be >= 1, got {args.max_length}")
     system = DriftlessSystem(coords, tuple(fields))
+
+    def progress(message: str) -> None:
+        if not args.quiet:
+            print(f"  … {message}", file=sys.stderr, flush=True)
+
     start = time.perf_counter()
+    deadline = Deadline(budget, "growth", progress=progress)
     try:
-        generic = generic_filtration(system, seed=args.seed)
-        result = generic if point is None else filtration_at(system, point, max_length=args.max_length, seed=args.seed)
+        with deadline:
+            generic = generic_filtration(system, seed=args.seed)
+            result = generic if point is None else filtration_at(system, point, max_length=args.max_length,
+                                                                 seed=args.seed)
+    except BudgetExceeded:
+        raise UsageError(deadline.message()) from None
     except NotRational as exc:
+        if deadline.expired:
+            raise UsageError(deadline.message()) from None
         raise UsageError(f"unsupported fields: {exc}") from None
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    except (ValueError, ZeroDivisionError, ArithmeticError, TypeError) as exc:
+        if deadline.expired:
+            raise UsageError(deadline.message()) from None
+        raise UsageError(f"cannot compute the filtration: {exc}".splitlines()[0]) from None
     seconds = time.perf_counter() - start
 
     where = "generic point" if point is None else "point " + ", ".join(f"{k}={v}" for k, v in result.point.items())

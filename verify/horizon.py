@@ -18,10 +18,14 @@ from .report import table, write_json
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--n", type=positive_int(2, "--n"), default=5, help="dimension of the (2,n) chained system (default 5)")
-    parser.add_argument("--nc-max", type=positive_int(1, "--nc-max"), default=None,
+    from .budget import NC_LIMIT
+    from .numbers import SEED_LIMIT, integer, real
+
+    parser.add_argument("--nc-max", type=integer("--nc-max", 1, NC_LIMIT), default=None,
                         help="largest control horizon of the table (default n+1)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random points (default 0)")
-    parser.add_argument("--budget", type=float, default=120.0,
+    parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
+                        help="seed of the random points (default 0)")
+    parser.add_argument("--budget", type=real("--budget"), default=120.0,
                         help="refuse a table estimated to take longer than this many seconds (default 120)")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the table as JSON (- for stdout)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
@@ -48,20 +52,18 @@ def _yes_no(value) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from liealg.reachability import RANK_EXPLANATION, estimate_seconds, horizon_table
+    from liealg.reachability import RANK_EXPLANATION, horizon_table
+
+    from .budget import BudgetExceeded, Deadline, check_budget, horizon_estimate, refuse_over
 
     n = args.n
     nc_max = n + 1 if args.nc_max is None else args.nc_max
-    if args.budget <= 0:
-        raise UsageError(f"--budget must be positive, got {args.budget}")
-    estimate = estimate_seconds(n, nc_max)
-    if estimate > args.budget:
-        cheap = max((m for m in range(1, nc_max + 1) if estimate_seconds(n, m) <= args.budget), default=None)
-        offer = f"; or --nc-max {cheap} (rows Nc = 1..{cheap} fit)" if cheap else ""
-        raise UsageError(
-            f"--n {n} with Nc up to {nc_max} is estimated at {estimate:.0f} s, over the budget of "
-            f"{args.budget:.0f} s: raise it with --budget {estimate * 1.5:.0f}{offer}"
-        )
+    budget = check_budget(args.budget)
+    estimate = horizon_estimate(n, nc_max)
+    if not estimate <= budget:
+        cheap = max((m for m in range(1, min(nc_max, 200) + 1) if horizon_estimate(n, m) <= budget), default=None)
+        offer = f" or --nc-max {cheap} (rows Nc = 1..{cheap} fit)" if cheap else " a smaller --n"
+        refuse_over(estimate, budget, f"horizon --n {n} with Nc up to {nc_max}", offer.strip())
 
     def progress(message: str) -> None:
         if not args.quiet:
@@ -70,7 +72,12 @@ def run(args: argparse.Namespace) -> int:
     import random
 
     start = time.perf_counter()
-    rows = horizon_table(n, nc_max, random.Random(f"{args.seed}:horizon:{n}"), progress=progress)
+    deadline = Deadline(budget, f"horizon --n {n}")
+    try:
+        with deadline:
+            rows = horizon_table(n, nc_max, random.Random(f"{args.seed}:horizon:{n}"), progress=progress)
+    except BudgetExceeded:
+        raise UsageError(deadline.message()) from None
     total = time.perf_counter() - start
 
     lines = []

@@ -19,23 +19,41 @@ def _floats(text: str) -> tuple:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
+#: Largest state dimension, horizons, steps and multistart count ``nmpc`` accepts (the budget may refuse less).
+N_LIMIT, NP_LIMIT, STEPS_LIMIT, MULTISTART_LIMIT = 30, 200, 10 ** 9, 64
+#: Largest weight alpha^(Np-1) of eq. (14): beyond it the cost overflows double precision.
+WEIGHT_LIMIT = 1e100
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from .cli import positive_int
+    from .budget import NC_LIMIT
+    from .numbers import MAGNITUDE, SEED_LIMIT, integer, real, vector
 
     parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), required=True, help="simulation of Section V (1..4)")
-    parser.add_argument("--n", type=positive_int(2, "--n"), default=None,
+    parser.add_argument("--n", type=integer("--n", 2, N_LIMIT), default=None,
                         help="dimension of the chained system (default 5; other n need --x0)")
-    parser.add_argument("--nc", type=int, default=None, help="control horizon Nc (default 5)")
-    parser.add_argument("--np", dest="np_", type=int, default=None, help="prediction horizon Np (default 10)")
-    parser.add_argument("--alpha", type=float, default=None, help="weight growth alpha >= 1 of eq. (14) (default 5)")
-    parser.add_argument("--x0", type=_floats, default=None, help="initial state, comma-separated (default: the paper's)")
-    parser.add_argument("--umax", type=float, default=None, help="bound on |v| and |w| (default: the simulation's)")
-    parser.add_argument("--xmax", type=float, default=None, help="bound on every |x_i| (default: the simulation's)")
-    parser.add_argument("--steps", type=positive_int(1, "--steps"), default=40, help="sampling periods (default 40)")
-    parser.add_argument("--multistart", type=int, default=4, help="random first-step plans (default 4)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the multistart (default 0)")
-    parser.add_argument("--finish", type=float, default=None,
+    parser.add_argument("--nc", type=integer("--nc", 1, NC_LIMIT), default=None, help="control horizon Nc (default 5)")
+    parser.add_argument("--np", dest="np_", type=integer("--np", 1, NP_LIMIT), default=None,
+                        help=f"prediction horizon Np >= Nc (default 10, at most {NP_LIMIT})")
+    parser.add_argument("--alpha", type=real("--alpha", 1.0, MAGNITUDE), default=None,
+                        help="weight growth alpha >= 1 of eq. (14) (default 5)")
+    parser.add_argument("--x0", type=vector("--x0", MAGNITUDE, N_LIMIT), default=None,
+                        help=f"initial state, comma-separated finite numbers, |x_i| <= {MAGNITUDE:g} (default: the paper's)")
+    parser.add_argument("--umax", type=real("--umax", 0.0, MAGNITUDE, strict_low=True), default=None,
+                        help="bound on |v| and |w| (default: the simulation's)")
+    parser.add_argument("--xmax", type=real("--xmax", 0.0, MAGNITUDE, strict_low=True), default=None,
+                        help="bound on every |x_i| (default: the simulation's)")
+    parser.add_argument("--steps", type=integer("--steps", 1, STEPS_LIMIT), default=40,
+                        help="sampling periods (default 40; the budget bounds it)")
+    parser.add_argument("--multistart", type=integer("--multistart", 0, MULTISTART_LIMIT), default=4,
+                        help="random first-step plans (default 4)")
+    parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
+                        help="seed of the multistart (default 0)")
+    parser.add_argument("--finish", type=real("--finish", 0.0, MAGNITUDE, strict_low=True), default=None,
                         help="terminal mode: exact n-move steering once ||x|| < FINISH (the fix of the residual floor)")
+    parser.add_argument("--budget", type=real("--budget"), default=120.0,
+                        help="refuse a run estimated (steps x cost per step) longer than this many seconds, and "
+                             "stop one that runs longer (default 120)")
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="draw states and controls like Fig. 2")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the run as JSON (- for stdout)")
 
@@ -68,6 +86,11 @@ def _settings(args):
         s = paper_settings(args.sim, **changes)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    import math
+
+    if (s.Np - 1) * math.log10(s.alpha) > math.log10(WEIGHT_LIMIT):
+        raise UsageError(f"--alpha {s.alpha:g} with --np {s.Np}: the weight alpha^(Np-1) of eq. (14) exceeds "
+                         f"{WEIGHT_LIMIT:.0e} (the cost would overflow); choose a smaller --np or --alpha")
     if s.x_max is not None and np.any(np.abs(np.asarray(x0)) > s.x_max_vector()):
         raise UsageError(f"infeasible: x0 = {tuple(x0)} is outside the state bounds |x_i| <= {s.x_max}")
     if args.finish is not None and not args.finish > 0:
@@ -82,8 +105,22 @@ def run(args) -> int:
 
     from .report import table, write_json
 
+    from .budget import BudgetExceeded, Deadline, check_budget, nmpc_estimate, refuse_over
+
+    budget = check_budget(args.budget)
     s, x0 = _settings(args)
-    cl = simulate(s, x0, args.steps, finish=args.finish)
+    estimate = nmpc_estimate(args.steps, s.n, s.Np, s.Nc, s.multistart)
+    refuse_over(estimate, budget, f"nmpc --steps {args.steps} (Np = {s.Np}, Nc = {s.Nc}, n = {s.n})",
+                "fewer --steps or a smaller --np/--nc")
+    deadline = Deadline(budget, f"nmpc --steps {args.steps}")
+    try:
+        with deadline, np.errstate(all="ignore"):
+            cl = simulate(s, x0, args.steps, finish=args.finish)
+    except BudgetExceeded:
+        raise UsageError(deadline.message()) from None
+    if not (np.all(np.isfinite(cl.x)) and np.all(np.isfinite(cl.u))):
+        raise UsageError(f"nmpc: the closed loop left double precision (non-finite states or controls) from "
+                         f"x0 = {tuple(x0)}; choose a smaller --x0, --alpha or --np")
     checkpoints = [k for k in (10, 20, 40) if k <= args.steps]
     failures = cl.failures()
     solve_ms = [round(1e3 * r.seconds, 4) for r in cl.reports]

@@ -62,5 +62,7 @@ def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_m
         for sgn in (-1, 1):
             ax2.axhline(sgn * float(max(cl.settings.u_max)), color="k", lw=0.6, ls="--")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    import os
+
+    fig.savefig(path, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)

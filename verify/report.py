@@ -1,8 +1,24 @@
 """Plain-text tables and JSON for the command line (formatting only, no mathematics)."""
 from __future__ import annotations
 
+import contextlib
 import json
+import sys
 from typing import Iterable, Sequence
+
+#: Where ``write_json("-", ...)`` writes (``None``: the current ``sys.stdout``); see :func:`json_stream`.
+_JSON_STREAM = None
+
+
+@contextlib.contextmanager
+def json_stream(stream):
+    """Within the block, ``write_json("-", ...)`` writes to ``stream`` even if ``sys.stdout`` is redirected."""
+    global _JSON_STREAM
+    previous, _JSON_STREAM = _JSON_STREAM, stream
+    try:
+        yield stream
+    finally:
+        _JSON_STREAM = previous
 
 
 def format_sizes(sizes: dict) -> str:
@@ -58,10 +74,15 @@ def table(headers: Sequence[str], rows: Iterable[Sequence], max_width: int | Seq
 
 
 def write_json(path: str, payload: dict) -> None:
-    """Write ``payload`` as indented JSON (``-`` writes to stdout)."""
+    """Write ``payload`` as indented JSON (``-`` writes to stdout); a failed write is a one-line error."""
+    from .errors import UsageError
+
     text = json.dumps(payload, indent=2, default=str)
     if path == "-":
-        print(text)
-    else:
+        print(text, file=_JSON_STREAM or sys.stdout, flush=True)
+        return
+    try:
         with open(path, "w", encoding="utf-8") as handle:
             handle.write(text + "\n")
+    except OSError as exc:
+        raise UsageError(f"--json: cannot write {path!r}: {exc.strerror or type(exc).__name__}") from None

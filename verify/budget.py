@@ -1,0 +1,212 @@
+"""One budget for every long computation of the command line: ``--budget SECONDS``.
+
+Each command
+
+1. validates the budget (:func:`check_budget`: finite and positive, else a usage error);
+2. estimates its cost *before* starting, from its sizes (:func:`main_run_estimate`,
+   :func:`horizon_estimate`, :func:`nmpc_estimate`; ``growth`` by the degree and size limits of
+   :mod:`verify.safe_expr` and on the numbers of variables and fields), and refuses with the estimate and
+   the flag that raises it (:func:`refuse_over`);
+3. runs under a wall-clock :class:`Deadline` of the same budget, a safety net for estimates that are
+   wrong: when it expires the computation is stopped (a main-run check becomes ``unresolved``; a tool
+   stops with one line on stderr and exit 2).
+
+The estimates are deliberately conservative and cheap, fitted to runs on the 2-core reference machine
+(docs' Benchmarks page); retune them here, in one place.
+"""
+from __future__ import annotations
+
+import math
+import signal
+import threading
+import time
+
+from paper_checks.claim import TooLarge
+
+from .errors import UsageError
+
+__all__ = ["BudgetExceeded", "Deadline", "check_budget", "refuse_over", "main_run_estimate", "horizon_estimate",
+           "nmpc_estimate", "MAIN_N_LIMIT", "HORIZON_N_LIMIT", "NC_LIMIT"]
+
+#: Largest n the main run accepts at all (beyond it every estimate is astronomically over any budget).
+MAIN_N_LIMIT = 60
+#: Largest n the horizon table accepts at all.
+HORIZON_N_LIMIT = 60
+#: Largest control horizon any command accepts.
+NC_LIMIT = 200
+
+
+class BudgetExceeded(TooLarge):
+    """The wall-clock budget ran out while the computation was running."""
+
+
+def check_budget(value: float, flag: str = "--budget") -> float:
+    """A budget must be a finite number of seconds > 0 (``nan`` and ``inf`` would disable every refusal)."""
+    if value is None or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise UsageError(f"{flag} must be a finite number of seconds > 0, got {value}")
+    return float(value)
+
+
+def _fmt(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "more than 1e300 s"
+    if seconds >= 1e4:
+        return f"{seconds:.1e} s"
+    return f"{seconds:.0f} s" if seconds >= 10 else f"{seconds:.1f} s"
+
+
+def refuse_over(estimate: float, budget: float, what: str, smaller: str) -> None:
+    """Raise a one-line :class:`UsageError` when ``estimate`` exceeds ``budget``.
+
+    >>> refuse_over(3.2e9, 600, "horizon --n 300", "a smaller --n")
+    Traceback (most recent call last):
+    ...
+    verify.errors.UsageError: horizon --n 300: estimated 3.2e+09 s exceeds the budget of 600 s (raise it with --budget, or choose a smaller --n)
+    """
+    if not estimate <= budget:  # also refuses a NaN estimate
+        raise UsageError(f"{what}: estimated {_fmt(estimate)} exceeds the budget of {_fmt(budget)} "
+                         f"(raise it with --budget, or choose {smaller})")
+
+
+def _exp(base: float, power: float) -> float:
+    """``base ** power`` without OverflowError (inf instead)."""
+    try:
+        return base ** power
+    except OverflowError:
+        return math.inf
+
+
+# --------------------------------------------------------------------------- estimates
+
+#: Seconds of the checks whose size does not depend on n (Remark 3 at n = 4, the simulations at n = 5).
+MAIN_FIXED_SECONDS = 40.0
+
+
+def appendix_estimate(n: int, nc_max: int | None) -> float:
+    """Seconds of the Appendix checks: measured 0.4 s at n = 5, 4 s at n = 7, 12-15 s at n = 8-9,
+    about 2x per n (taken as 2.2x, times 2 for a loaded machine); the identities extended to Nc beyond n
+    (``--nc-max``) measured 1.7 s at nc-max 8, 4.5 s at 10, 24 s at 12 (n = 3): 2.3x per Nc, times 2."""
+    t = 2.0 * 0.4 * _exp(2.2, max(n, 5) - 5)
+    top = max(n, nc_max or n)
+    if top > 7:
+        t += 2.0 * 0.37 * _exp(2.3, top - 7)
+    return t
+
+
+def main_run_estimate(n: int, nc_max: int | None = None, only: list | None = None,
+                      budget: float | None = None) -> tuple[float, str]:
+    """Conservative wall-time estimate of ``python -m verify --n N [--nc-max M]`` and its largest part.
+
+    Returns ``(seconds, part)``.  Parts: Section 2 (chained growth, fast), the Appendix
+    (:func:`appendix_estimate`), Proposition 1 (the horizon certificates,
+    :func:`liealg.reachability.estimate_seconds` for Nc up to n+1; not counted when over ``budget``, since
+    the check then refuses itself and is reported ``unresolved``), and the checks of fixed size.
+
+    >>> main_run_estimate(5)[0] < 600 < main_run_estimate(20)[0]
+    True
+    """
+    parts = {}
+    selected = (lambda prefix: True) if only is None else (lambda prefixes: any(c.startswith(prefixes) for c in only))
+    if selected(("D2", "E1")):
+        parts["Section 2 (D2, E1)"] = 2.0 + 0.002 * n ** 3
+    if selected(("A.", "P-closed", "detE", "detF")):
+        parts["the Appendix (A.16-A.33)"] = appendix_estimate(n, nc_max)
+    if selected(("P1",)):
+        # Proposition 1 refuses itself (ctx.require) when its estimate is over the budget: then it costs nothing
+        p1 = horizon_estimate(n, n + 1)
+        parts["Proposition 1 (P1-*)"] = p1 if budget is None or p1 <= budget else 0.0
+    if selected(("R3", "S1", "S2", "S3", "S4", "R4", "IV.")):
+        parts["Remark 3 and the simulations"] = MAIN_FIXED_SECONDS
+    if not parts:
+        return 0.0, "nothing"
+    part = max(parts, key=parts.get)
+    return sum(parts.values()), part
+
+
+def horizon_estimate(n: int, nc_max: int) -> float:
+    """Seconds of the horizon table: :func:`liealg.reachability.estimate_seconds` (overflow-safe) for the rows
+    up to ``Nc = n + 1``, and the rows beyond at their measured cost (n = 3: 2 s at Nc = 10, 6-8 s at
+    Nc = 15-20 on a loaded machine; taken as ``0.03 Nc^2 n / 3`` s each)."""
+    from liealg.reachability import estimate_seconds
+
+    if n > HORIZON_N_LIMIT:
+        return math.inf
+    try:
+        base = estimate_seconds(n, min(nc_max, n + 1))
+    except OverflowError:
+        return math.inf
+    extra = sum(0.01 * nc * nc * n for nc in range(n + 2, nc_max + 1))
+    return base + extra
+
+
+#: Seconds of one closed-loop step at the paper's sizes (Np = 10, Nc = 5, n = 5): measured 6.5 ms (200
+#: steps in 1.3 s), taken as 10 ms; it grows about like Np * Nc^3 * n^2 (Np = Nc = 30: about 6 s a step).
+NMPC_STEP_SECONDS = 1e-2
+
+
+def nmpc_estimate(steps: int, n: int, Np: int, Nc: int, multistart: int) -> float:
+    """Seconds of ``verify nmpc``: steps x cost per step, plus the first step's multistart plans.
+
+    >>> round(nmpc_estimate(40, 5, 10, 5, 4), 2)
+    1.44
+    """
+    per_step = max(1e-3, NMPC_STEP_SECONDS * (Np / 10) * (Nc / 5) ** 3 * (n / 5) ** 2)
+    return 1.0 + steps * per_step + multistart * per_step
+
+
+# --------------------------------------------------------------------------- the wall-clock net
+
+class Deadline:
+    """``with Deadline(seconds, what): ...`` stops the block with :class:`BudgetExceeded` after ``seconds``.
+
+    Uses ``SIGALRM`` (pure-Python work, such as sympy's, is stopped at the next bytecode); once expired it
+    fires again every quarter second, so a broad ``except Exception`` inside the block cannot swallow it
+    (check :attr:`expired` in such handlers).  With ``progress``, it calls ``progress(message)`` every
+    ``every`` seconds of long work.  Outside the main thread, or where ``SIGALRM`` does not exist, it only
+    records time (no stop).  Deadlines do not nest: an inner one replaces the outer one's timer.
+    """
+
+    def __init__(self, seconds: float, what: str = "the computation", flag: str = "--budget",
+                 progress=None, every: float = 10.0):
+        self.seconds, self.what, self.flag = float(seconds), what, flag
+        self.progress, self.every = progress, float(every)
+        self.expired = False
+        self._armed = False
+        self.start = time.perf_counter()
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def message(self) -> str:
+        """The one-line refusal: what, how long it ran, the budget and the flag that raises it."""
+        return (f"{self.what}: stopped after {_fmt(self.elapsed())}, over the budget of {_fmt(self.seconds)} "
+                f"(raise it with {self.flag})")
+
+    def _fire(self, signum, frame):  # pragma: no cover - timing dependent
+        if not self._armed:
+            return
+        if self.elapsed() >= self.seconds - 1e-3 or self.expired:
+            if not self.expired:
+                self.expired = True
+                signal.setitimer(signal.ITIMER_REAL, 0.25, 0.25)
+            raise BudgetExceeded(self.message())
+        if self.progress is not None:
+            self.progress(f"{self.what}: still working after {_fmt(self.elapsed())} (budget {_fmt(self.seconds)})")
+        signal.setitimer(signal.ITIMER_REAL, max(1e-3, min(self.every, self.seconds - self.elapsed())), 0)
+
+    def __enter__(self) -> "Deadline":
+        self.start = time.perf_counter()
+        self._usable = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
+        if self._usable:
+            self._previous = signal.signal(signal.SIGALRM, self._fire)
+            self._armed = True
+            first = self.seconds if self.progress is None else min(self.every, self.seconds)
+            signal.setitimer(signal.ITIMER_REAL, max(first, 1e-3), 0)
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        if self._usable:
+            self._armed = False
+            signal.setitimer(signal.ITIMER_REAL, 0, 0)
+            signal.signal(signal.SIGALRM, self._previous if self._previous is not None else signal.SIG_DFL)
+        return False
