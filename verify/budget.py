@@ -18,10 +18,9 @@ from __future__ import annotations
 
 import math
 import signal
+import sys
 import threading
 import time
-
-from paper_checks.claim import TooLarge
 
 from .errors import UsageError
 
@@ -36,8 +35,11 @@ HORIZON_N_LIMIT = 60
 NC_LIMIT = 200
 
 
-class BudgetExceeded(TooLarge):
-    """The wall-clock budget ran out while the computation was running."""
+class BudgetExceeded(BaseException):
+    """The wall-clock budget ran out while the computation was running.
+
+    A ``BaseException`` (like ``KeyboardInterrupt``), so that no ``except Exception`` in the engine or in a
+    check can swallow it; the command that set the :class:`Deadline` catches it and reports it."""
 
 
 def check_budget(value: float, flag: str = "--budget") -> float:
@@ -159,9 +161,10 @@ def nmpc_estimate(steps: int, n: int, Np: int, Nc: int, multistart: int) -> floa
 class Deadline:
     """``with Deadline(seconds, what): ...`` stops the block with :class:`BudgetExceeded` after ``seconds``.
 
-    Uses ``SIGALRM`` (pure-Python work, such as sympy's, is stopped at the next bytecode); once expired it
-    fires again every quarter second, so a broad ``except Exception`` inside the block cannot swallow it
-    (check :attr:`expired` in such handlers).  With ``progress``, it calls ``progress(message)`` every
+    Uses ``SIGALRM`` (pure-Python work, such as sympy's, is stopped at the next bytecode; a call into C, such
+    as one flint operation, finishes first).  :class:`BudgetExceeded` is not an ``Exception``, so a broad
+    ``except Exception`` inside the block does not swallow it; once expired the alarm fires again every
+    quarter second until the block is left.  With ``progress``, it calls ``progress(message)`` every
     ``every`` seconds of long work.  Outside the main thread, or where ``SIGALRM`` does not exist, it only
     records time (no stop).  Deadlines do not nest: an inner one replaces the outer one's timer.
     """
@@ -198,6 +201,8 @@ class Deadline:
         self.start = time.perf_counter()
         self._usable = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
         if self._usable:
+            self._previous_hook = sys.unraisablehook
+            sys.unraisablehook = self._unraisable
             self._previous = signal.signal(signal.SIGALRM, self._fire)
             self._armed = True
             first = self.seconds if self.progress is None else min(self.every, self.seconds)
@@ -209,4 +214,12 @@ class Deadline:
             self._armed = False
             signal.setitimer(signal.ITIMER_REAL, 0, 0)
             signal.signal(signal.SIGALRM, self._previous if self._previous is not None else signal.SIG_DFL)
+            sys.unraisablehook = self._previous_hook
         return False
+
+    def _unraisable(self, info) -> None:
+        """An alarm that lands in a finaliser or weakref callback cannot be raised there: stay quiet (the
+        next alarm, a quarter second later, stops the block), and leave every other report as it was."""
+        if isinstance(info.exc_value, BudgetExceeded):
+            return
+        self._previous_hook(info)

@@ -13,6 +13,7 @@ import os
 import sys
 import time
 
+from .budget import BudgetExceeded
 from .errors import UsageError
 
 #: Subcommand name -> module with ``add_arguments(parser)`` and ``run(args) -> int``.
@@ -217,17 +218,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except BudgetExceeded as exc:  # a deadline that no command caught (a BaseException, not an Exception)
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     except (RecursionError, MemoryError) as exc:
         print(f"error: the input is too large to handle ({type(exc).__name__})", file=sys.stderr)
         return 2
     except Exception as exc:  # never a traceback on the command line (VERIFY_DEBUG=1 shows it)
         if os.environ.get("VERIFY_DEBUG"):
             raise
-        from .budget import BudgetExceeded
-
-        if isinstance(exc, BudgetExceeded):
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
         print(f"error: internal error, please report it: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}",
               file=sys.stderr)
         return 1

@@ -43,9 +43,6 @@ def run(args) -> int:
     coords = parse_vars(args.vars)
     if len(args.field) > MAX_FIELDS:
         raise UsageError(f"--field: {len(args.field)} fields, more than the limit of {MAX_FIELDS}")
-    fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
-    point = parse_point(args.at, coords) if args.at else None
-    system = DriftlessSystem(coords, tuple(fields))
 
     def progress(message: str) -> None:
         if not args.quiet:
@@ -55,6 +52,9 @@ def run(args) -> int:
     deadline = Deadline(budget, "growth", progress=progress)
     try:
         with deadline:
+            fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
+            point = parse_point(args.at, coords) if args.at else None
+            system = DriftlessSystem(coords, tuple(fields))
             generic = generic_filtration(system, seed=args.seed)
             result = generic if point is None else filtration_at(system, point, max_length=args.max_length,
                                                                  seed=args.seed)

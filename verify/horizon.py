@@ -62,8 +62,8 @@ def run(args: argparse.Namespace) -> int:
     estimate = horizon_estimate(n, nc_max)
     if not estimate <= budget:
         cheap = max((m for m in range(1, min(nc_max, 200) + 1) if horizon_estimate(n, m) <= budget), default=None)
-        offer = f" or --nc-max {cheap} (rows Nc = 1..{cheap} fit)" if cheap else " a smaller --n"
-        refuse_over(estimate, budget, f"horizon --n {n} with Nc up to {nc_max}", offer.strip())
+        offer = f"--nc-max {cheap} (rows Nc = 1..{cheap} fit)" if cheap else "a smaller --n"
+        refuse_over(estimate, budget, f"horizon --n {n} with Nc up to {nc_max}", offer)
 
     def progress(message: str) -> None:
         if not args.quiet:

@@ -53,13 +53,13 @@ def check_output(path: str | None, flag: str, kind: str = "json") -> str | None:
         raise UsageError(f"{flag}: cannot write a figure to standard output; give a file name")
     if "\x00" in path:
         raise UsageError(f"{flag}: the path contains a NUL character")
+    if path.endswith(os.sep) or os.path.isdir(path):
+        raise UsageError(f"{flag}: {path!r} is a directory; give a file name")
     if kind == "plot":
         suffix = os.path.splitext(path)[1].lower()
         if suffix not in PLOT_SUFFIXES:
             raise UsageError(f"{flag}: {path!r}: unknown figure suffix {suffix or '(none)'!r}; "
                              f"use one of {', '.join(PLOT_SUFFIXES)}")
-    if path.endswith(os.sep) or os.path.isdir(path):
-        raise UsageError(f"{flag}: {path!r} is a directory; give a file name")
     real = os.path.realpath(path)
     if real == "/proc" or real.startswith(("/proc/", "/sys/", "/dev/")):
         raise UsageError(f"{flag}: {path!r}: refusing to write under {real.split('/')[1] and '/' + real.split('/')[1]}")
