@@ -81,7 +81,7 @@ def _exp(base: float, power: float) -> float:
 # --------------------------------------------------------------------------- estimates
 
 #: Seconds of the checks whose size does not depend on n (Remark 3 at n = 4, the simulations at n = 5).
-MAIN_FIXED_SECONDS = 40.0
+MAIN_FIXED_SECONDS = 60.0
 
 
 def appendix_estimate(n: int, nc_max: int | None) -> float:

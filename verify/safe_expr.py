@@ -218,6 +218,7 @@ class _Builder:
             expr = FUNCTIONS[func.id](arg)
             if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
                 raise self.fail(f"{func.id} is not finite there")
+            self.check_constant(expr)
             return expr, max(deg, 1 if var else 0), var
         if isinstance(node, ast.Attribute):
             raise self.fail(f"attribute access (.{node.attr}) is not allowed")
@@ -265,6 +266,8 @@ class _Builder:
             raise self.fail(f"constant larger than {MAX_CONSTANT_BITS} bits")
         if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
             raise self.fail("not finite")
+        if expr.has(sp.I):
+            raise self.fail("complex values are not allowed")
 
 
 def parse_expression(text: str, variables: tuple = (), what: str = "expression") -> sp.Expr:
