@@ -218,6 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `python -m verify --list | head -3`: the reader left, nothing to report
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 1
     except BudgetExceeded as exc:  # a deadline that no command caught (a BaseException, not an Exception)
         print(f"error: {exc}", file=sys.stderr)
         return 2
