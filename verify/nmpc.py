@@ -12,13 +12,6 @@ import sys
 from .errors import UsageError
 
 
-def _floats(text: str) -> tuple:
-    try:
-        return tuple(float(t) for t in text.replace(";", ",").split(",") if t.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
-
-
 #: Largest state dimension, horizons, steps and multistart count ``nmpc`` accepts (the budget may refuse less).
 N_LIMIT, NP_LIMIT, STEPS_LIMIT, MULTISTART_LIMIT = 30, 200, 10 ** 9, 64
 #: Largest weight alpha^(Np-1) of eq. (14): beyond it the cost overflows double precision.
