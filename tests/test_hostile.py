@@ -429,3 +429,40 @@ def test_a_main_run_check_still_running_at_the_end_of_the_budget_is_stopped_and_
     claim = json.loads(path.read_text())["claims"][0]
     assert code == 1 and claim["status"] == "unresolved" and "over the budget of 1.0 s" in claim["evidence"]["summary"]
     assert seconds < 4.0
+
+
+@settings(max_examples=100, deadline=None)
+@given(text=st.text(max_size=80))
+def test_the_safe_parser_on_any_text_returns_an_expression_or_a_usage_error(text):
+    x, y = parse_vars("x,y")
+    try:
+        expr = parse_expression(text, (x, y))
+    except UsageError as exc:
+        assert "\n" not in str(exc)
+        return
+    assert isinstance(expr, sp.Expr) and expr.free_symbols <= {x, y}
+
+
+_GRAMMAR = st.recursive(
+    st.sampled_from(["x", "y", "1", "0", "2.5", "pi", "E", "1e300", "65", "__x", "sin", "'s'"]),
+    lambda inner: st.one_of(
+        st.tuples(inner, st.sampled_from(["+", "-", "*", "/", "**", ".", "[", "//", "=="]), inner).map(
+            lambda t: f"({t[0]}{t[1]}{t[2]}" + ("]" if t[1] == "[" else "") + ")"),
+        st.tuples(st.sampled_from(["sin", "exp", "tan", "sqrt", "log", "getattr", "lambda:", "-"]), inner).map(
+            lambda t: f"{t[0]}({t[1]})"),
+    ),
+    max_leaves=12,
+)
+
+
+@settings(max_examples=100, deadline=None)
+@given(text=_GRAMMAR)
+def test_the_safe_parser_on_generated_expressions_is_fast_and_safe(text):
+    x, y = parse_vars("x,y")
+    start = time.perf_counter()
+    try:
+        expr = parse_expression(text, (x, y))
+        assert isinstance(expr, sp.Expr) and not expr.has(sp.zoo, sp.nan, sp.I)
+    except UsageError:
+        pass
+    assert time.perf_counter() - start < 2.0

@@ -146,5 +146,7 @@ def run(args) -> int:
             plot_closed_loop(cl, args.plot, title=f"Simulation {args.sim} (Nc = {s.Nc})", sim=args.sim if s.n == 5 else None)
         except ImportError as exc:
             raise UsageError(f"--plot needs matplotlib (pip install chained-nmpc[plot]): {exc}") from None
+        except OSError as exc:
+            raise UsageError(f"--plot: cannot write {args.plot!r}: {exc.strerror or type(exc).__name__}") from None
         print(f"figure written to {args.plot}")
     return 0
