@@ -427,7 +427,7 @@ def test_a_main_run_check_still_running_at_the_end_of_the_budget_is_stopped_and_
     path = tmp_path / "r.json"
     code, out, err, seconds = invoke(["--only", "SPIN", "--budget", "1", "-q", "--json", str(path)])
     claim = json.loads(path.read_text())["claims"][0]
-    assert code == 1 and claim["status"] == "unresolved" and "over the budget of 1.0 s" in claim["evidence"]["summary"]
+    assert code == 1 and claim["status"] == "unresolved" and "the run's budget of 1 s ran out" in claim["evidence"]["summary"]
     assert seconds < 4.0
 
 

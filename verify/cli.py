@@ -17,6 +17,11 @@ from .budget import BudgetExceeded
 from .errors import UsageError
 
 #: Subcommand name -> module with ``add_arguments(parser)`` and ``run(args) -> int``.
+#:
+#: Every command gets, from :func:`main`: its ``--json`` / ``--plot`` paths checked before ``run``
+#: (:func:`verify.paths.check_output`), ``--json -`` with only JSON on stdout (the human output goes to
+#: stderr), and one-line errors.  A command reading expressions uses :func:`verify.safe_expr.parse_expression`;
+#: one doing long work validates ``--budget`` and estimates and limits itself with :mod:`verify.budget`.
 SUBCOMMANDS = {
     "growth": "verify.growth",
     "nmpc": "verify.nmpc",
@@ -159,21 +164,25 @@ def _run_within_budget(ctx, only, on_start, skipped: list, budget: float) -> lis
     start = time.perf_counter()
     for index, claim_id in enumerate(ids, 1):
         on_start(index, len(ids), claim_id)
+        func = REGISTRY[claim_id]
         left = budget - (time.perf_counter() - start)
-        stop = Claim(id=claim_id, ref="", statement="", reading="", status="unresolved",
-                     method="not decided: the budget ran out",
-                     evidence={"summary": f"not started: the budget of {budget:g} s ran out (raise it with --budget)"})
+        stop = Claim(id=claim_id, ref=getattr(func, "ref", ""),
+                     statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
+                     reading="", status="unresolved", method="not decided: the run's budget ran out",
+                     evidence={"summary": f"not started: the run's budget of {budget:g} s ran out (raise it with --budget)"})
         if left <= 0:
             results.append(stop)
             continue
-        deadline = Deadline(left, f"{claim_id}", progress=None)
+        deadline = Deadline(left, claim_id)
         try:
             with deadline:
                 results.append(paper_checks.run_check(claim_id, ctx))
         except NotApplicable as exc:
             skipped.append({"id": claim_id, "reason": str(exc)})
         except BudgetExceeded:
-            stop.evidence["summary"] = f"error: BudgetExceeded: {deadline.message()}"
+            stop.seconds = round(deadline.elapsed(), 4)
+            stop.evidence["summary"] = (f"stopped after {deadline.elapsed():.1f} s, when the run's budget of {budget:g} s "
+                                        f"ran out (raise it with --budget)")
             results.append(stop)
     return results
 
