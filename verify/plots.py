@@ -71,5 +71,7 @@ def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_m
     if title:
         ax1.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    import os
+
+    fig.savefig(path, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)
