@@ -3,34 +3,56 @@
 Claims (the car (7), wheelbase ``l = 1``, moves of ``Te = 1``, from the origin):
 
 - ``R3-lateral``: a pure lateral displacement ``(0, d, 0, 0)`` is feasible with ``Nc = p = 3``
-  piecewise-constant ``(u1, u2)`` moves in natural coordinates, but only with ``θ`` reaching
-  ``±π/2`` (where the chained coordinates (8) are singular); in chained form (6) with ``Nc = 3``
-  it is impossible.
+  piecewise-constant ``(u1, u2)`` moves in natural coordinates, "but it requires" ``θ`` to reach
+  ``±π/2``.  Decided by a *validated counterexample*: a seeded double-precision search proposes
+  3 moves with ``max|θ| < π/2`` (they exist only with the steering angle within about ``1e-5``
+  of ``±π/2``), and :mod:`liealg.car_validated` proves with ball arithmetic (Krawczyk) that an
+  exact solution lies in a small box, and bounds ``max|θ|`` over the box.
 - ``R3-rotation``: a pure rotation ``(0, 0, Δθ, 0)`` is feasible with ``Nc = 3`` in natural and in
-  chained coordinates.
-
-What is exact and what is numerical is stated in each claim: chained-form statements are exact
-(Groebner basis, exact witnesses, a symbolic kernel identity); car statements are numerical
-(double-precision search from seeded random starts, then ``mpmath.findroot`` at 30 digits with
-the residual recomputed), and a numerical search can only *support* a "must" statement.
+  chained coordinates: exact chained witness, validated car witnesses for ``Δθ = π/4, π/2, π``.
+- ``R3-why``: "that is why this motion is impossible for the car in the chained form (6) with
+  ``Nc = 3``": the chained-form impossibility holds exactly, for Proposition 1's reason; the
+  inference from the natural-coordinate statement does not (held ``(u1, u2)`` moves are not
+  held ``(v, w)`` moves under (8), and the premise is false by the counterexample).
 """
 from __future__ import annotations
 
+import functools
+import json
 import math
+import time
+from decimal import Decimal, localcontext
 from fractions import Fraction
+from pathlib import Path
 
 import mpmath as mp
+from flint import arb, ctx as flint_ctx
 
 from liealg.car import is_retracing, moves_float, solve_three_moves_float, solve_three_moves_mp, theta_max_abs
 from liealg.car import heading_integral_float
+from liealg.car_search import search_symmetric
+from liealg.car_symmetry import (feedback_rates_along_held_move, reflection_symmetry,
+                                 speed_rate_along_held_chained_move, wheelbase_scaling)
+from liealg.car_validated import PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves, three_move_system
 from liealg.group import endpoint
+from liealg.models import car_chained_coordinates
 from liealg.reachability import groebner_certificate, solve_exact, w_matrix
 
 from .claim import Claim, Context, check
 
-#: Lateral displacement and rotations examined.
-LATERAL_D = 0.5
-ROTATIONS = (math.pi / 4, math.pi / 2, math.pi)
+#: Lateral displacement of the validated counterexample (exact), the steering margins
+#: ``ε = π/2 - max|φ|`` searched for it and the random starts per margin and sign.
+LATERAL_D = Fraction(1, 2)
+LATERAL_MARGINS = (1e-5, 10**-5.5, 1e-6)
+LATERAL_STARTS = 3
+#: Half-width of the Krawczyk boxes (in the speeds u1_1, u1_2).
+KRAWCZYK_RAD = "1e-12"
+#: Rotations examined, as multiples of π, and their labels.
+ROTATIONS = ((Fraction(1, 4), "π/4"), (Fraction(1, 2), "π/2"), (Fraction(1), "π"))
+#: Decimals of the steering rates of the rotation witnesses (exact decimals).
+RATE_DECIMALS = 6
+#: Rotation solutions collected by the search; the one with the smallest max|θ| is validated.
+ROTATION_KEEP = 3
 #: Attempts of the double-precision search (seeded), solutions kept, family points scanned.
 ATTEMPTS = 400
 #: Solutions with a larger speed are discarded (keeps the quadrature and the polish well conditioned).
@@ -39,6 +61,8 @@ KEEP = 4
 FAMILY_POINTS = 80
 #: Working precision of the polished roots.
 DPS = 30
+#: The recorded wide map (``benchmarks/bench_remark3_map.py``), summarised in R3-lateral's evidence.
+MAP_FILE = Path(__file__).resolve().parents[1] / "docs" / "_measurements" / "bench_remark3_map.json"
 
 
 def _search(ctx: Context, claim_id: str, target, keep: int, nontrivial: bool = True):
@@ -151,132 +175,286 @@ def _chained_kernel_identity() -> bool:
     return len(ratios) == 1 and 0 not in ratios
 
 
+
+def _decimal(x: Fraction) -> str:
+    """The decimal string of a rational with a power-of-ten denominator (exact)."""
+    with localcontext() as c:
+        c.prec = 60
+        return str(Decimal(x.numerator) / Decimal(x.denominator))
+
+
+def _validate_three_moves(guess, u2s, target) -> dict:
+    """Centre by Newton (ball arithmetic), then Krawczyk on the box centre ± KRAWCZYK_RAD.
+
+    ``target = (xt, yt, θt)`` (θt may be an arb ball).  Returns a JSON-able record with the
+    decimal controls (``u1_3`` is the centre of its enclosure), the Krawczyk outcome, the rigorous
+    ``max|θ|`` bound over the box and the enclosure of the endpoint of the decimal controls.
+    """
+    start = time.perf_counter()
+    mid = refine_three_moves(guess, u2s, target)
+    kr = krawczyk_three_moves(mid, (KRAWCZYK_RAD, KRAWCZYK_RAD), u2s, target)
+    with flint_ctx.workprec(PREC):
+        _, _, a3 = three_move_system(arb(mid[0]), arb(mid[1]), u2s, target)
+        u1_3 = a3.mid().str(25, radius=False)
+        end = moves_arb([mid[0], mid[1], u1_3], u2s)
+        below = arb(kr.theta_max_upper) < arb.pi() / 2
+    return {
+        "u1": [mid[0], mid[1], u1_3],
+        "u2": [str(b) for b in u2s],
+        "krawczyk": {
+            "box": {"center": list(kr.mid), "half_width": list(kr.rad), "unknowns": ["u1_1", "u1_2"],
+                    "eliminated": "u1_3 = (θ_target - u1_1 G1 - u1_2 G2)/G3 (heading equation, linear)"},
+            "K_of_box": list(kr.K),
+            "K_inside_box_interior": kr.unique_root,
+            "K_disjoint_from_box": kr.no_root,
+            "F_at_center": list(kr.F_mid),
+            "jacobian_over_box": list(kr.J_box),
+            "u1_3_over_box": kr.u1_3,
+            "precision_bits": kr.precision_bits,
+        },
+        "max_abs_theta_upper": kr.theta_max_upper,
+        "max_abs_theta_below_pi_over_2": bool(below),
+        "endpoint_of_decimal_controls": [ball_record(c) for c in end],
+        "seconds": round(time.perf_counter() - start, 3),
+    }
+
+
+@functools.lru_cache(maxsize=4)
+def _lateral_witness(seed: int) -> dict:
+    """Seeded search for a lateral 3-move motion inside |θ| < π/2, then its validation (cached per seed)."""
+    ctx = Context(n=4, seed=seed)
+    start = time.perf_counter()
+    records = search_symmetric(ctx.rng("R3-lateral"), float(LATERAL_D), LATERAL_MARGINS, LATERAL_STARTS)
+    search_seconds = time.perf_counter() - start
+    inside = [r for r in records if r["best"] and r["best"]["max_abs_theta"] < math.pi / 2]
+    out = {"search": {"family": "u2 = (sβ, -2sβ, sβ), β = π/2 - ε rounded to 7 decimals, s = ±1; speeds by fsolve",
+                      "d": str(LATERAL_D), "margins": list(LATERAL_MARGINS), "starts_per_margin_and_sign": LATERAL_STARTS,
+                      "seed": f"{seed}:R3-lateral", "seconds": round(search_seconds, 3),
+                      "results": [{"margin": r["margin"], "solutions": r["solutions"],
+                                   "min_max_abs_theta": None if r["best"] is None else round(r["best"]["max_abs_theta"], 6)}
+                                  for r in records]},
+           "validated": None}
+    if not inside:
+        return out
+    best = min(inside, key=lambda r: r["best"]["max_abs_theta"])["best"]
+    u2s = tuple(Fraction(b) for b in best["u2"])
+    rec = _validate_three_moves(best["u1"][:2], u2s, (0, LATERAL_D, 0))
+    rec["u2"] = [_decimal(b) for b in u2s]
+    rec["max_abs_phi"] = _decimal(max(abs(u2s[0]), abs(u2s[0] + u2s[1])))
+    out["validated"] = rec
+    return out
+
+
+def _map_summary() -> dict | None:
+    """The recorded wide map (numerical), if the benchmark has been run."""
+    if not MAP_FILE.exists():
+        return None
+    data = json.loads(MAP_FILE.read_text())
+    return {"source": "benchmarks/bench_remark3_map.py (recorded; double precision, numerical)",
+            **{k: data[k] for k in ("grid", "seed", "seconds", "table", "reading") if k in data}}
+
+
 @check("R3-lateral")
 def check_r3_lateral(ctx: Context) -> Claim:
-    """Pure lateral motion with Nc = 3: feasible in natural coordinates only through θ = ±π/2."""
-    ctx.progress("lateral: double-precision search")
-    target = (0.0, LATERAL_D, 0.0, 0.0)
-    sols, attempts = _search(ctx, "R3-lateral", target, KEEP)
-    thetas = sorted(round(s[3], 4) for s in sols)
-    polished = None
-    if sols:
-        ctx.progress("lateral: mpmath polish")
-        best = min(sols, key=lambda s: s[3])
-        polished = _polish(lambda: (0, mp.mpf(LATERAL_D), 0, 0), best)
-    ctx.progress("lateral: scan of the 3-move family xc = θ = φ = 0")
-    family = _family_scan(ctx)
+    """Pure lateral motion with Nc = 3: feasible in natural coordinates; 'requires θ = ±π/2' tested."""
+    ctx.progress("lateral: seeded search near |φ| = π/2, then Krawczyk")
+    wit = _lateral_witness(ctx.seed)
+    val = wit["validated"]
+    refl, scal = reflection_symmetry(), wheelbase_scaling()
     gb = groebner_certificate(4, 3)
     kernel = _chained_kernel_identity()
-    below = [t for t in thetas if t < math.pi / 2]
-    exists = polished is not None and float(polished["residual_max_abs"]) < 1e-20
-    family_ok = (family["points_with_max_abs_theta_below_pi/2"] > 0
-                 and family["of_which_retracing"] == family["points_with_max_abs_theta_below_pi/2"]
-                 and family["their_max_abs_yc"] < 1e-9)
-    if exists and not below and family_ok and gb == ["1"] and kernel:
-        status = "holds"
-        summary = (f"3-move lateral motion d = {LATERAL_D} found (mpmath residual {polished['residual_max_abs']} at "
-                   f"{DPS} digits); all {len(sols)} solutions found pass |θ| = π/2 (max|θ| {thetas}); on the family "
-                   f"xc = θ = φ = 0, all {family['points_with_max_abs_theta_below_pi/2']} points with |θ| < π/2 retrace "
-                   f"their path (yc = 0); chained n = 4, Nc = 3: GB {{1}} (exact). Necessity of θ = ±π/2 is numerical evidence")
-    elif below and exists:
+    certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
+    counterexample = None
+    if certified:
+        counterexample = {"u1": val["u1"], "u2": val["u2"], "l": "1", "Te": "1",
+                          "endpoint": ["0", str(Decimal(LATERAL_D.numerator) / LATERAL_D.denominator), "0", "0"],
+                          "max_abs_theta": val["max_abs_theta_upper"]}
         status = "fails"
-        summary = f"a 3-move lateral motion with max|θ| = {below[0]} < π/2 exists"
+        summary = (f"validated counterexample: 3 held moves reach (0, {float(LATERAL_D)}, 0, 0) exactly with "
+                   f"max|θ| <= {val['max_abs_theta_upper']} < π/2 (Krawczyk, {PREC}-bit balls; steering up to "
+                   f"|φ| = {val['max_abs_phi']}, within {float(math.pi / 2 - float(val['max_abs_phi'])):.1e} of π/2); "
+                   f"by the exact reflection and wheelbase symmetries also (0, -d) and every l (d -> l d)")
+    elif val:
+        status = "unresolved"
+        summary = "the search proposed a lateral motion with max|θ| < π/2, but the Krawczyk test did not certify it"
     else:
         status = "unresolved"
-        summary = (f"search found {len(sols)} solutions in {attempts} attempts; family check {family_ok}; "
-                   f"GB {gb}; kernel identity {kernel}")
+        summary = "no lateral motion with max|θ| < π/2 found by the search (which proves nothing)"
     return Claim(
         id="R3-lateral",
         ref="Remark 3 (lateral motion along X4 = [X1,[X1,X2]])",
         statement="Any translation along g\\g2, a pure transversal motion (along X4 = (0,0,0,1)), is clearly feasible "
         "by a car-like vehicle (3),(7) with Nc = p = 3, but it requires that the orientation reach values forbidden "
-        "by (8) (θ = ±π/2). That is why this motion is impossible for the car in the chained form (6) with Nc = 3.",
-        reading="car (7), l = 1, three held (u1, u2) moves of Te = 1 from (0,0,0,0) to (0, d, 0, 0); 'requires' read as "
-        "'every such sequence has max_t |θ(t)| >= π/2'; chained form: three held (v, w) moves of (9) cannot reach "
-        "(0, 0, 0, d) (the chained image of the lateral target)",
+        "by (8) (θ = ±π/2).",
+        reading="car (7), l = 1, three held (u1, u2) moves of Te = 1 from (0,0,0,0) to (0, d, 0, 0), d != 0; "
+        "'requires' read as 'every such sequence has max_t |θ(t)| >= π/2'; refuted by one sequence with "
+        "max|θ| < π/2 whose existence is proved (the second sentence, 'that is why ... chained form', is R3-why)",
         status=status,
-        strength="numerical",
-        method="double-precision fsolve on (u1_1, u1_2) from seeded random (u2_1, u2_2, guess), u1_3 from the linear "
-        "heading equation; mpmath findroot polish and recomputed residual; exact max|θ| (extremes where φ = 0); "
-        "scan of the family xc = θ = φ = 0 (brentq); chained: Groebner basis over QQ and a symbolic kernel identity",
-        sizes={"n": 4, "Nc": [3], "d": LATERAL_D, "attempts": attempts, "family_points": FAMILY_POINTS},
+        strength="validated" if certified else "numerical",
+        method="seeded double-precision search (graded Gauss-Legendre quadrature, fsolve) in the family "
+        "u2 = (sβ, -2sβ, sβ) near β = π/2; then python-flint ball arithmetic: φ, θ in closed form, xc + i yc = "
+        "Σ u1_k e^{iΘ_k} ∫_0^1 e^{i u1_k g_k(t)} dt enclosed by acb.integral (branch cut of log checked), the "
+        "Jacobian by differentiating under the integral with the speeds as balls over the box, Krawczyk test "
+        "K(X) ⊂ int X (unique root); max|θ| bounded over the box at move ends and where φ = 0; symmetries "
+        "(reflection, wheelbase scaling) by exact symbolic push-forward of (7)",
+        sizes={"n": 4, "Nc": [3], "d": str(LATERAL_D), "l": "1 (any l by scaling)",
+               "search_margins": list(LATERAL_MARGINS), "krawczyk_half_width": KRAWCZYK_RAD},
         evidence={
             "summary": summary,
-            "solutions_max_abs_theta": thetas,
-            "polished": polished,
-            "family_scan": family,
-            "chained_groebner_basis_n4_nc3": gb,
-            "chained_kernel_identity": {
-                "statement": "with s_1 = 0, the rows of s_2 and s_3 in w have cross product = const * v, so "
-                "s_1 = s_2 = s_3 = 0 forces w = λ v (v != 0): the (x1, x2) polygon retraces one segment and s_4 = 0",
-                "holds": kernel,
+            "counterexample": counterexample,
+            "validation": val,
+            "search": wit["search"],
+            "symmetries": {"reflection (xc,-yc,-θ,-φ), u2 -> -u2: d -> -d, same max|θ|": refl,
+                           "scaling (xc/l, yc/l, θ, φ), u1 -> u1/l: wheelbase l -> 1, d -> d/l": scal},
+            "map": _map_summary(),
+            "what_holds": {
+                "feasibility with Nc = 3 (the first half of the sentence)": certified,
+                "chained form (6), n = 4, Nc = 3: no held (v, w) sequence reaches (0,0,0,d), d != 0 (Groebner basis "
+                "of (s1, s2, s3, s4 - 1) is {1}; s is linear in w for fixed v, so d = 1 covers every d != 0)": gb == ["1"],
+                "chained kernel identity: s1 = s2 = s3 = 0 forces w = λ v (retracing), hence s4 = 0": kernel,
             },
-            "tie": "the lateral target is d e_4 in chained coordinates (8); the exact certificate says no 3 held (v, w) "
-            "moves reach it. Held (u1, u2) moves are not held (v, w) moves (the feedback (8) is state dependent), so the "
-            "certificate does not cover the car directly; numerically the car mirrors it: inside |θ| < π/2 the 3-move "
-            "solutions of xc = θ = φ = 0 retrace their (σ, φ) polygon, like w = λ v in chained form, and give yc = 0",
-            "not_covered": "no proof that every car solution passes ±π/2 (random search and family scan only); other d, l",
+            "reading_of_the_map": "lateral 3-move motions with max|θ| < π/2 were found only with the steering angle "
+            "within about 1e-5 of ±π/2 (the car then turns almost on the spot: θ changes by (u1/u2) ln(1/ε) over a "
+            "move of length u1); with |φ| <= 1.5 and |u1| <= 12 (the previous search) every solution found passes "
+            "|θ| = π/2. That is why the printed claim looked true to a narrow search",
+            "not_covered": "the map of where such motions exist is numerical (see 'map'); only the one counterexample "
+            "and its mirror images are proved; no statement is proved about which (d, φ) admit one",
         },
     )
 
 
 @check("R3-rotation")
 def check_r3_rotation(ctx: Context) -> Claim:
-    """Pure rotation with Nc = 3 in any coordinates."""
+    """Pure rotation with Nc = 3 in any coordinates: exact chained witness, validated car witnesses."""
     # chained form: exact witness for (0, 0, c, 0) with v = (1, -2, 1)
     c = Fraction(1)
     vs = [Fraction(1), Fraction(-2), Fraction(1)]
     A = w_matrix(vs, 4)
     ws = solve_exact(A, [0, c, 0])
     chained_ok = ws is not None and endpoint(vs, ws, n=4) == [0, 0, c, 0]
-    # natural coordinates
+    # natural coordinates: search (double precision), then Krawczyk with exact rates
     natural = {}
-    for k, dth in enumerate(ROTATIONS):
-        ctx.progress(f"rotation Δθ = {dth:.4f}: search")
-        sols, attempts = _search(ctx, f"R3-rotation:{k}", (0.0, 0.0, dth, 0.0), 2)
+    for k, (mult, label) in enumerate(ROTATIONS):
+        ctx.progress(f"rotation Δθ = {label}: search and Krawczyk")
+        dth = float(mult) * math.pi
+        sols, attempts = _search(ctx, f"R3-rotation:{k}", (0.0, 0.0, dth, 0.0), ROTATION_KEEP)
         entry = {"attempts": attempts, "found": len(sols)}
         if sols:
-            best = min(sols, key=lambda s: s[3])
-            entry["max_abs_theta_float"] = round(best[3], 6)
-            if k == 0:
-                ctx.progress("rotation: mpmath polish")
-                entry["polished"] = _polish(lambda: (0, 0, mp.pi / 4, 0), best)
-            else:
-                entry["u1"] = [round(x, 12) for x in best[0]]
-                entry["u2"] = [round(x, 12) for x in best[1]]
-                entry["residual_float"] = float(f"{best[2]:.2e}")
-        natural[f"{dth:.6f}"] = entry
-    first = natural[f"{ROTATIONS[0]:.6f}"]
-    nat_ok = "polished" in first and float(first["polished"]["residual_max_abs"]) < 1e-20
-    all_found = all(e["found"] for e in natural.values())
-    if chained_ok and nat_ok and all_found:
+            sol = min(sols, key=lambda s: s[3])  # the one with the smallest max|θ|
+            q = 10**RATE_DECIMALS
+            b1, b2 = (Fraction(round(b * q), q) for b in sol[1][:2])
+            u2s = (b1, b2, -(b1 + b2))
+            with flint_ctx.workprec(PREC):
+                target = (0, 0, arb.pi() * arb(mult.numerator) / mult.denominator)
+                rec = _validate_three_moves(sol[0][:2], u2s, target)
+            rec["u2"] = [_decimal(b) for b in u2s]
+            rec["target"] = ["0", "0", label, "0"]
+            entry["witness"] = rec
+            entry["certified"] = rec["krawczyk"]["K_inside_box_interior"]
+        else:
+            entry["certified"] = False
+        natural[label] = entry
+    all_ok = all(e["certified"] for e in natural.values())
+    if chained_ok and all_ok:
         status = "holds"
         summary = (f"chained: v = (1,-2,1), w = {[str(x) for x in ws]} reach (0,0,1,0) exactly (Δθ = π/4; any "
-                   f"|Δθ| < π/2 by dilation); natural: 3-move rotations found for Δθ = π/4, π/2, π "
-                   f"(π/4 polished, residual {first['polished']['residual_max_abs']}, max|θ| "
-                   f"{first['polished']['theta_max_abs']} < π/2)")
+                   f"|Δθ| < π/2 by dilation); natural: for Δθ = π/4, π/2, π an exact 3-move solution lies in a box of "
+                   f"half-width {KRAWCZYK_RAD} (Krawczyk, {PREC}-bit balls)")
     else:
         status = "unresolved"
-        summary = f"chained witness {chained_ok}; natural-coordinate solutions found: {[e['found'] for e in natural.values()]}"
+        summary = (f"chained witness {chained_ok}; natural-coordinate witnesses certified: "
+                   f"{ {k: e['certified'] for k, e in natural.items()} }")
     return Claim(
         id="R3-rotation",
         ref="Remark 3 (rotation along X3 = [X1,X2])",
         statement="Any motion along g2\\g1 (along X3 = [X1, X2] = (0, 0, -1, 0)), i.e. a pure rotation around the location "
         "of the rear wheels, can be achieved with Nc = 3, whatever the coordinate system the car-like vehicle is written in.",
         reading="(a) chained form (9): three held (v, w) moves from 0 to (0, 0, tan Δθ, 0); (b) natural coordinates (7), "
-        "l = 1: three held (u1, u2) moves from (0,0,0,0) to (0, 0, Δθ, 0) for Δθ = π/4, π/2, π",
+        "l = 1: three held (u1, u2) moves from (0,0,0,0) to (0, 0, Δθ, 0) for Δθ = π/4, π/2, π (the sizes checked; "
+        "'any motion' is not covered beyond them in natural coordinates)",
         status=status,
-        strength="numerical",
+        strength="validated" if status == "holds" else "numerical",
         method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1) (S_1 + S_2 = 0 makes s_4 vanish on "
-        "s_1 = s_2 = 0), replayed with the group law; (b) double-precision search from seeded random starts, mpmath "
-        "findroot polish at 30 digits with recomputed residual for Δθ = π/4",
-        sizes={"n": 4, "Nc": [3], "delta_theta": [round(x, 6) for x in ROTATIONS]},
+        "s_1 = s_2 = 0), replayed with the group law; (b) double-precision search from seeded random starts, the "
+        f"steering rates rounded to {RATE_DECIMALS} exact decimals, then Newton and a Krawczyk test in ball arithmetic "
+        "(python-flint acb.integral enclosures of the position integrals and of their derivatives)",
+        sizes={"n": 4, "Nc": [3], "delta_theta": [label for _, label in ROTATIONS], "krawczyk_half_width": KRAWCZYK_RAD},
         evidence={
             "summary": summary,
             "chained_witness": {"v": [str(x) for x in vs], "w": None if ws is None else [str(x) for x in ws],
                                 "target": ["0", "0", str(c), "0"], "replayed": chained_ok},
             "natural": natural,
-            "not_covered": "chained coordinates cover only |Δθ| < π/2 (x3 = tan θ); no proof for the car beyond the "
-            "solutions shown; other l",
+            "not_covered": "chained coordinates cover only |Δθ| < π/2 (x3 = tan θ); natural coordinates: the three "
+            "Δθ listed; other l follow by the wheelbase scaling (R3-lateral's symmetries)",
+        },
+    )
+
+
+@check("R3-why")
+def check_r3_why(ctx: Context) -> Claim:
+    """'That is why' the lateral motion is impossible in chained form with Nc = 3: is the inference valid?"""
+    ctx.progress("why: feedback (8) along held moves, Groebner certificate, lateral witness")
+    fb = feedback_rates_along_held_move()
+    xc, yc, th, ph = fb["coords"]
+    u1, u2 = fb["inputs"]
+    import sympy as sp
+
+    point = {th: sp.pi / 4, ph: sp.pi / 4, u1: 1, u2: 0}
+    dv_at = sp.simplify(fb["dv_dt"].subs(point))
+    dw_at = sp.simplify(fb["dw_dt"].subs({th: 0, ph: sp.pi / 4, u1: 1, u2: 0}))
+    back = speed_rate_along_held_chained_move()
+    held_differ = bool(fb["dv_dt_closed_form_holds"] and dv_at != 0 and dw_at != 0 and back["closed_form_holds"])
+    gb = groebner_certificate(4, 3)
+    wit = _lateral_witness(ctx.seed)
+    val = wit["validated"]
+    certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
+    chart = car_chained_coordinates(1)
+    image = [sp.nsimplify(e) for e in chart.subs({xc: 0, yc: sp.Rational(LATERAL_D.numerator, LATERAL_D.denominator),
+                                                  th: 0, ph: 0})]
+    image_ok = image == [0, 0, 0, sp.Rational(LATERAL_D.numerator, LATERAL_D.denominator)]
+    if held_differ and gb == ["1"] and certified and image_ok:
+        status = "fails"
+        summary = ("the conclusion holds (chained n = 4, Nc = 3: Groebner basis {1}, exact) but for Proposition 1's "
+                   "reason (Nc = 3 < n = 4), not because of θ = ±π/2: the premise is false (validated counterexample "
+                   f"of R3-lateral: max|θ| <= {val['max_abs_theta_upper']} < π/2; its chained image goes from 0 to "
+                   "(0,0,0,1/2) inside the chart), and held (u1, u2) moves are not held (v, w) moves under (8) "
+                   "(dv/dt = -u1² sin θ tan φ, exact)")
+    else:
+        status = "unresolved"
+        summary = (f"held moves differ: {held_differ}; Groebner basis {gb}; lateral counterexample certified: "
+                   f"{certified}; chained image of the target {image}")
+    return Claim(
+        id="R3-why",
+        ref="Remark 3 (the inference to the chained form (6))",
+        statement="That is why this motion is impossible to achieve for the car modeled in the chained form (6) with Nc = 3.",
+        reading="'this motion' = the pure lateral motion, in chained coordinates (8) the target (0, 0, 0, d); the claim is "
+        "read as an inference: the natural-coordinate fact (a lateral 3-move motion requires θ = ±π/2, where (8) is "
+        "singular) is the reason why no three held (v, w) moves of (9) reach (0,0,0,d). The conclusion and the "
+        "inference are decided separately; the claim holds only if both do",
+        status=status,
+        strength="validated" if status == "fails" else "numerical",
+        method="(i) exact symbolic Lie derivatives of the feedback (8) along (7) with (u1, u2) held, and of u1 along (9) "
+        "with (v, w) held, evaluated at exact points; (ii) Groebner basis over QQ (n = 4, Nc = 3); (iii) the validated "
+        "counterexample of R3-lateral (Krawczyk) and the exact chained image of its endpoint",
+        sizes={"n": 4, "Nc": [3], "d": str(LATERAL_D)},
+        evidence={
+            "summary": summary,
+            "conclusion_chained_impossible": {"groebner_basis_n4_nc3": gb, "holds": gb == ["1"],
+                                              "reason": "Proposition 1: Nc = 3 < n = 4 held (v, w) moves cannot make "
+                                              "s surjective; no role for θ (the chained system (9) is global)"},
+            "held_moves_differ": {
+                "dv_dt_along_held_u": str(fb["dv_dt"]), "closed_form -u1**2*sin(theta)*tan(phi) holds":
+                    fb["dv_dt_closed_form_holds"],
+                "dv_dt_at_theta=phi=pi/4,u1=1": str(dv_at), "dw_dt_at_theta=0,phi=pi/4,u1=1,u2=0": str(dw_at),
+                "du1_dt_along_held_vw": str(back["du1_dt"]), "closed_form_holds": back["closed_form_holds"],
+                "consequence": "a natural 3-move sequence is a chained sequence with non-constant (v, w) and conversely, "
+                "so the natural-coordinate statement (whatever its truth) is about other input sequences than the "
+                "chained one",
+            },
+            "premise_false": {"lateral_counterexample_certified": certified,
+                              "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
+                              "chained_image_of_target": [str(e) for e in image]},
+            "what_holds": "the chained-form impossibility (exact, Proposition 1's reason); the car itself reaches the "
+            "lateral target with 3 held (u1, u2) moves inside |θ| < π/2 (R3-lateral)",
         },
     )
