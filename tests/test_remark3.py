@@ -73,8 +73,11 @@ def test_retracing_sequences_return_to_the_start():
         assert max(abs(c) for c in end) < mp.mpf(10) ** -25
 
 
-def test_r3_lateral_solution_passes_pi_over_2():
-    """A 3-move lateral motion found from seeded starts, polished at 30 digits."""
+def test_r3_lateral_narrow_search_only_finds_solutions_through_pi_over_2():
+    """The previous, narrow search (|φ| < 1.5, |u1| < 12): its lateral motions pass |θ| = π/2.
+
+    True of that search, not of the claim (see the validated counterexample below).
+    """
     rng = random.Random(7)
     for _ in range(400):
         sol = solve_three_moves_float((0, 0.5, 0, 0), (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)),
@@ -149,3 +152,141 @@ def test_r3_family_inside_the_chart_retraces():
     assert scan["of_which_retracing"] == scan["points_with_max_abs_theta_below_pi/2"]
     assert scan["their_max_abs_yc"] < 1e-9
     assert scan["non_retracing_min_of_max_abs_theta"] > math.pi / 2
+
+
+# ---------------------------------------------------------------------------------------------
+# validated numerics (issue 10): the counterexample of R3-lateral, R3-rotation's witnesses, R3-why
+# ---------------------------------------------------------------------------------------------
+
+from fractions import Fraction
+
+from flint import arb
+
+from liealg.car_validated import krawczyk_three_moves, moves_arb, theta_max_abs_arb
+from paper_checks.claim import Context
+
+
+def _replay_dop853(u1s, u2s, l=1.0):
+    """solve_ivp (DOP853, rtol = atol = 1e-12) of (7) move by move; final state and max|θ| on the dense output."""
+    state, tmax = np.zeros(4), 0.0
+    for a, b in zip(u1s, u2s):
+        rhs = lambda t, z, a=a, b=b: [a * math.cos(z[2]), a * math.sin(z[2]), a * math.tan(z[3]) / l, b]
+        sol = solve_ivp(rhs, (0, 1), state, method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+        assert sol.success
+        tmax = max(tmax, float(np.max(np.abs(sol.sol(np.linspace(0, 1, 20001))[2]))))
+        state = sol.y[:, -1]
+    return state, tmax
+
+
+@pytest.fixture(scope="module")
+def lateral_claim():
+    from paper_checks import remark3
+
+    return remark3.check_r3_lateral(Context(n=5, seed=0))
+
+
+@pytest.fixture(scope="module")
+def rotation_claim():
+    from paper_checks import remark3
+
+    return remark3.check_r3_rotation(Context(n=5, seed=0))
+
+
+def test_r3_lateral_fails_on_a_validated_counterexample(lateral_claim):
+    c = lateral_claim
+    assert (c.status, c.strength) == ("fails", "validated")
+    cx = c.evidence["counterexample"]
+    assert set(cx) == {"u1", "u2", "l", "Te", "endpoint", "max_abs_theta"}
+    assert all(isinstance(x, str) for x in cx["u1"] + cx["u2"] + cx["endpoint"] + [cx["max_abs_theta"]])
+    assert Fraction(cx["max_abs_theta"]) < Fraction(math.pi / 2)
+    assert sum(Fraction(b) for b in cx["u2"]) == 0  # φ ends at 0 exactly
+    k = c.evidence["validation"]["krawczyk"]
+    assert k["K_inside_box_interior"] and not k["K_disjoint_from_box"]
+
+
+def test_r3_lateral_counterexample_replayed_by_solve_ivp(lateral_claim):
+    """Any ODE solver replays the decimal strings: endpoint (0, d, 0, 0), max|θ| < π/2 all along."""
+    cx = lateral_claim.evidence["counterexample"]
+    end, tmax = _replay_dop853([float(a) for a in cx["u1"]], [float(b) for b in cx["u2"]])
+    # decimals carry 25 digits; the 1e-8 tolerance is the integrator's (the steering comes within 3e-6 of π/2)
+    assert np.allclose(end, [float(e) for e in cx["endpoint"]], atol=1e-8)
+    assert tmax < float(cx["max_abs_theta"]) + 1e-9 < math.pi / 2
+    assert tmax > float(cx["max_abs_theta"]) - 1e-6  # the bound is attained, not loose
+
+
+def test_r3_lateral_counterexample_mirrored_and_scaled_by_the_engine(lateral_claim):
+    """Reflection (u2 -> -u2) gives d -> -d; wheelbase l with u1 -> l u1 gives d -> l d (ball arithmetic)."""
+    cx = lateral_claim.evidence["counterexample"]
+    d = float(cx["endpoint"][1])
+    cases = [(cx["u1"], [str(-Fraction(b)) for b in cx["u2"]], 1, -d),
+             ([str(3 * Fraction(a)) for a in cx["u1"]], cx["u2"], 3, 3 * d)]
+    for u1s, u2s, l, target in cases:
+        end = moves_arb(u1s, u2s, l=l)
+        assert max(abs(float(e.mid()) - t) for e, t in zip(end, [0, target, 0, 0])) < 1e-15
+        assert float(theta_max_abs_arb(u1s, u2s, l=l).upper()) < math.pi / 2
+
+
+def test_krawczyk_certifies_the_lateral_box_and_rejects_a_box_without_root(lateral_claim):
+    v = lateral_claim.evidence["validation"]
+    centre, u2s = v["u1"][:2], [Fraction(b) for b in v["u2"]]
+    target = (0, Fraction(1, 2), 0)
+    good = krawczyk_three_moves(centre, ("1e-6", "1e-6"), u2s, target)
+    assert good.unique_root and not good.no_root
+    shifted = (str(Fraction(centre[0]) + Fraction(1, 1000)), centre[1])
+    bad = krawczyk_three_moves(shifted, ("1e-6", "1e-6"), u2s, target)
+    assert not bad.unique_root and bad.no_root
+    # a different target (d = 0.51) has no root in the certified box either
+    other = krawczyk_three_moves(centre, ("1e-9", "1e-9"), u2s, (0, Fraction(51, 100), 0))
+    assert not other.unique_root
+
+
+def test_ball_enclosures_contain_the_ode_flow():
+    """moves_arb / theta_max_abs_arb against solve_ivp on ordinary moves (the enclosures are thin and right)."""
+    for u1s, u2s in CASES:
+        ref, tmax = _replay_dop853(u1s, u2s)
+        dec1, dec2 = [repr(a) for a in u1s], [repr(b) for b in u2s]
+        end = moves_arb(dec1, dec2)
+        assert all(float(e.rad()) < 1e-20 for e in end)
+        assert np.allclose([float(e.mid()) for e in end], ref, atol=1e-10)
+        bound = theta_max_abs_arb(dec1, dec2)
+        assert abs(float(bound.mid()) - tmax) < 1e-7
+
+
+def test_r3_rotation_validated_witnesses_replayed_by_solve_ivp(rotation_claim):
+    c = rotation_claim
+    assert (c.status, c.strength) == ("holds", "validated")
+    for label, mult in (("π/4", 0.25), ("π/2", 0.5), ("π", 1.0)):
+        w = c.evidence["natural"][label]["witness"]
+        assert w["krawczyk"]["K_inside_box_interior"]
+        end, _ = _replay_dop853([float(a) for a in w["u1"]], [float(b) for b in w["u2"]])
+        assert np.allclose(end, [0, 0, mult * math.pi, 0], atol=1e-9)
+    assert float(c.evidence["natural"]["π/4"]["witness"]["max_abs_theta_upper"]) < math.pi / 2
+
+
+def test_r3_why_exact_facts_and_verdict():
+    from liealg.car_symmetry import feedback_rates_along_held_move, speed_rate_along_held_chained_move
+    from liealg.reachability import groebner_certificate
+    from paper_checks import remark3
+
+    fb = feedback_rates_along_held_move()
+    xc, yc, th, ph = fb["coords"]
+    u1, u2 = fb["inputs"]
+    assert fb["dv_dt_closed_form_holds"]
+    assert sp.simplify(fb["dv_dt"] + u1**2 * sp.sin(th) * sp.tan(ph)) == 0
+    assert sp.simplify(fb["dw_dt"].subs({th: 0, ph: sp.pi / 4, u1: 1, u2: 0})) == 3
+    assert speed_rate_along_held_chained_move()["closed_form_holds"]
+    assert groebner_certificate(4, 3) == ["1"]
+    c = remark3.check_r3_why(Context(n=5, seed=0))
+    assert (c.status, c.strength) == ("fails", "validated")
+    assert c.evidence["conclusion_chained_impossible"]["holds"]
+    assert c.evidence["premise_false"]["chained_image_of_target"] == ["0", "0", "0", "1/2"]
+
+
+def test_car_symmetries_are_exact_and_a_wrong_map_is_refused():
+    from liealg.car_symmetry import pushforward_identity, reflection_symmetry, wheelbase_scaling
+
+    assert reflection_symmetry() and wheelbase_scaling()
+    # reflecting yc alone is not a symmetry, nor scaling without u1 -> u1/l
+    assert not pushforward_identity(1, lambda z: (z[0], -z[1], z[2], z[3]), lambda a, b: a, lambda a, b: b, 1)
+    l = sp.Symbol("l", positive=True)
+    assert not pushforward_identity(l, lambda z: (z[0] / l, z[1] / l, z[2], z[3]), lambda a, b: a, lambda a, b: b, 1)
