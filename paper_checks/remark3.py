@@ -42,8 +42,8 @@ from .claim import Claim, Context, check
 
 #: Lateral displacement of the validated counterexample (exact), the steering margins
 #: ``ε = π/2 - max|φ|`` searched for it and the random starts per margin and sign.
-LATERAL_D = Fraction(1, 2)
-LATERAL_MARGINS = (1e-5, 10**-5.5, 1e-6)
+LATERAL_D = Fraction(1)
+LATERAL_MARGINS = (1e-3, 10**-3.5, 1e-4)
 LATERAL_STARTS = 3
 #: Half-width of the Krawczyk boxes (in the speeds u1_1, u1_2).
 KRAWCZYK_RAD = "1e-12"
@@ -246,12 +246,31 @@ def _lateral_witness(seed: int) -> dict:
 
 
 def _map_summary() -> dict | None:
-    """The recorded wide map (numerical), if the benchmark has been run."""
+    """The recorded wide map (numerical, ``benchmarks/bench_remark3_map.py``), if it has been recorded."""
     if not MAP_FILE.exists():
         return None
-    data = json.loads(MAP_FILE.read_text())
-    return {"source": "benchmarks/bench_remark3_map.py (recorded; double precision, numerical)",
-            **{k: data[k] for k in ("grid", "seed", "seconds", "table", "reading") if k in data}}
+    record = json.loads(MAP_FILE.read_text(encoding="utf-8"))
+    data = record.get("data") or {}
+    windows = [r for r in data.get("rows", []) if r.get("d with max|θ| < π/2")]
+    general = data.get("general", {})
+    return {
+        "source": "benchmarks/bench_remark3_map.py, recorded " + str(record.get("date")) + " (double precision: "
+        "proposes, proves nothing)",
+        "command": record.get("command"),
+        "seed": data.get("seed"),
+        "grid": data.get("grid"),
+        "seconds": data.get("seconds"),
+        "branch_through_the_counterexample": data.get("rows"),
+        "symmetric_family_cells_inside": data.get("inside_symmetric"),
+        "general_rates": {k: general.get(k) for k in ("draws", "solved", "by_margin_decade")},
+        "reading": (
+            "on the branch through the counterexample, max|θ| < π/2 for d in "
+            + "; ".join(f"[{w['d with max|θ| < π/2'][0]:.3g}, {w['d with max|θ| < π/2'][1]:.3g}] at margin "
+                        f"{w['margin ε = π/2 - max|φ|']:.0e}" for w in windows)
+            + f"; the general random search found {sum(v.get('inside', 0) for v in general.get('by_margin_decade', {}).values())} "
+            f"motions inside |θ| < π/2 among {general.get('solved')} solutions"
+        ) if windows else "no window with max|θ| < π/2 recorded",
+    }
 
 
 @check("R3-lateral")
@@ -313,10 +332,10 @@ def check_r3_lateral(ctx: Context) -> Claim:
                 "of (s1, s2, s3, s4 - 1) is {1}; s is linear in w for fixed v, so d = 1 covers every d != 0)": gb == ["1"],
                 "chained kernel identity: s1 = s2 = s3 = 0 forces w = λ v (retracing), hence s4 = 0": kernel,
             },
-            "reading_of_the_map": "lateral 3-move motions with max|θ| < π/2 were found only with the steering angle "
-            "within about 1e-5 of ±π/2 (the car then turns almost on the spot: θ changes by (u1/u2) ln(1/ε) over a "
-            "move of length u1); with |φ| <= 1.5 and |u1| <= 12 (the previous search) every solution found passes "
-            "|θ| = π/2. That is why the printed claim looked true to a narrow search",
+            "mechanism": "with the steering angle within ε of ±π/2 the car turns almost on the spot: over a move "
+            "θ changes by about (u1/u2) ln(1/ε) while the rear axle moves by at most |u1|; the motions found turn, "
+            "drive back at a heading |θ| < π/2, and turn back. The previous search (|φ| <= 1.5, |u1| <= 12, d = 0.5) "
+            "stayed outside that region",
             "not_covered": "the map of where such motions exist is numerical (see 'map'); only the one counterexample "
             "and its mirror images are proved; no statement is proved about which (d, φ) admit one",
         },
@@ -417,7 +436,7 @@ def check_r3_why(ctx: Context) -> Claim:
         summary = ("the conclusion holds (chained n = 4, Nc = 3: Groebner basis {1}, exact) but for Proposition 1's "
                    "reason (Nc = 3 < n = 4), not because of θ = ±π/2: the premise is false (validated counterexample "
                    f"of R3-lateral: max|θ| <= {val['max_abs_theta_upper']} < π/2; its chained image goes from 0 to "
-                   "(0,0,0,1/2) inside the chart), and held (u1, u2) moves are not held (v, w) moves under (8) "
+                   f"(0,0,0,{LATERAL_D}) inside the chart), and held (u1, u2) moves are not held (v, w) moves under (8) "
                    "(dv/dt = -u1² sin θ tan φ, exact)")
     else:
         status = "unresolved"

@@ -178,6 +178,11 @@ def _replay_dop853(u1s, u2s, l=1.0):
     return state, tmax
 
 
+def cx_d(claim) -> str:
+    """The lateral displacement of the claim's counterexample (decimal string)."""
+    return claim.evidence["counterexample"]["endpoint"][1]
+
+
 @pytest.fixture(scope="module")
 def lateral_claim():
     from paper_checks import remark3
@@ -208,7 +213,7 @@ def test_r3_lateral_counterexample_replayed_by_solve_ivp(lateral_claim):
     """Any ODE solver replays the decimal strings: endpoint (0, d, 0, 0), max|θ| < π/2 all along."""
     cx = lateral_claim.evidence["counterexample"]
     end, tmax = _replay_dop853([float(a) for a in cx["u1"]], [float(b) for b in cx["u2"]])
-    # decimals carry 25 digits; the 1e-8 tolerance is the integrator's (the steering comes within 3e-6 of π/2)
+    # decimals carry 25 digits; the 1e-8 tolerance is the integrator's (the steering comes close to π/2)
     assert np.allclose(end, [float(e) for e in cx["endpoint"]], atol=1e-8)
     assert tmax < float(cx["max_abs_theta"]) + 1e-9 < math.pi / 2
     assert tmax > float(cx["max_abs_theta"]) - 1e-6  # the bound is attained, not loose
@@ -229,14 +234,14 @@ def test_r3_lateral_counterexample_mirrored_and_scaled_by_the_engine(lateral_cla
 def test_krawczyk_certifies_the_lateral_box_and_rejects_a_box_without_root(lateral_claim):
     v = lateral_claim.evidence["validation"]
     centre, u2s = v["u1"][:2], [Fraction(b) for b in v["u2"]]
-    target = (0, Fraction(1, 2), 0)
+    target = (0, Fraction(cx_d(lateral_claim)), 0)
     good = krawczyk_three_moves(centre, ("1e-6", "1e-6"), u2s, target)
     assert good.unique_root and not good.no_root
     shifted = (str(Fraction(centre[0]) + Fraction(1, 1000)), centre[1])
     bad = krawczyk_three_moves(shifted, ("1e-6", "1e-6"), u2s, target)
     assert not bad.unique_root and bad.no_root
-    # a different target (d = 0.51) has no root in the certified box either
-    other = krawczyk_three_moves(centre, ("1e-9", "1e-9"), u2s, (0, Fraction(51, 100), 0))
+    # a different target (d + 0.01) has no root in the certified box either
+    other = krawczyk_three_moves(centre, ("1e-9", "1e-9"), u2s, (0, Fraction(cx_d(lateral_claim)) + Fraction(1, 100), 0))
     assert not other.unique_root
 
 
@@ -279,7 +284,7 @@ def test_r3_why_exact_facts_and_verdict():
     c = remark3.check_r3_why(Context(n=5, seed=0))
     assert (c.status, c.strength) == ("fails", "validated")
     assert c.evidence["conclusion_chained_impossible"]["holds"]
-    assert c.evidence["premise_false"]["chained_image_of_target"] == ["0", "0", "0", "1/2"]
+    assert c.evidence["premise_false"]["chained_image_of_target"] == ["0", "0", "0", str(remark3.LATERAL_D)]
 
 
 def test_car_symmetries_are_exact_and_a_wrong_map_is_refused():
