@@ -61,7 +61,7 @@ def general_search(rng: random.Random, draws: int) -> dict:
             "inside": sorted(inside, key=lambda r: -r["margin"])[:20]}
 
 
-def branch_map(u1: list, beta: float, d0: float, margins, step: float = 1.04, max_steps: int = 150,
+def branch_map(u1: list, beta: float, d0: float, margins, step: float = 1.04, max_steps: int = 200,
                patience: int = 25) -> list:
     """Search 3: continuation of the solution branch of the symmetric family through ``(u1, β, d0)``.
 
@@ -131,14 +131,14 @@ def main() -> None:
             print(json.dumps(table[-1]), flush=True)
     sym_seconds = time.perf_counter() - start
     general = general_search(rng, draws)
-    seed_row = next((r for r in table if r["d"] == 0.5 and r["min_max_abs_theta"] and r["min_max_abs_theta"] < HALF_PI), None)
+    # the branch through the claim's counterexample (the same seeded search as R3-lateral: d = 1, margin 1e-3)
+    rec = search_symmetric(random.Random(f"{args.seed}:R3-lateral"), 1.0, [1e-3], 3)[0]
     branch = []
-    if seed_row is not None:
-        rec = search_symmetric(random.Random(f"{args.seed}:R3-lateral"), 0.5, [seed_row["margin"]], 3)[0]
+    if rec["best"] is not None:
         beta = float(Fraction(rec["best"]["u2"][0]))
         # s = -1 is the mirror image of s = +1 with d -> -d (reflection symmetry)
-        branch = branch_map(rec["best"]["u1"], abs(beta), 0.5 if beta > 0 else -0.5,
-                            [10.0**-k for k in ([3, 4, 5, 6, 8] if args.quick else [2, 3, 4, 4.5, 5, 5.5, 6, 6.5, 7, 8, 9, 10, 12])])
+        branch = branch_map(rec["best"]["u1"], abs(beta), 1.0 if beta > 0 else -1.0,
+                            [10.0**-k for k in ([2, 3, 4, 6, 8] if args.quick else [1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 10, 12])])
     found = [r for r in table if r["min_max_abs_theta"] is not None and r["min_max_abs_theta"] < HALF_PI]
     out = {
         "rows": [{"margin ε = π/2 - max|φ|": r["margin"], "d range followed": r.get("d_range_followed"),

@@ -59,8 +59,8 @@ def moves_quad(u1s: Sequence[float], u2s: Sequence[float], l: float = 1.0):
     Examples
     --------
     >>> end, tmax = moves_quad([1.0, -1.0], [0.5, -0.5])
-    >>> [round(c, 12) for c in end], round(tmax, 6)
-    ([0.0, 0.0, 0.0, 0.0], 0.120129)
+    >>> max(abs(c) for c in end) < 1e-12, round(tmax, 6)
+    (True, 0.261168)
     """
     import numpy as np
 

@@ -25,6 +25,7 @@ Everything returned is plain data: ``flint.arb`` balls, or strings and booleans 
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Sequence
@@ -84,7 +85,9 @@ def heading_integral_arb(phi0: Fraction, b: Fraction, l=1) -> arb:
 
     Examples
     --------
-    >>> abs(float(heading_integral_arb(Fraction(0), Fraction(1, 2)).mid()) - 0.1201293) < 1e-6
+    ``-2 ln cos(1/2)``:
+
+    >>> abs(float(heading_integral_arb(Fraction(0), Fraction(1, 2)).mid()) + 2 * math.log(math.cos(0.5))) < 1e-15
     True
     """
     ll = to_arb(l)
@@ -167,7 +170,7 @@ def theta_max_abs_arb(u1s: Sequence, u2s: Sequence, l=1, theta0=0, phi0=0) -> ar
 
     Examples
     --------
-    >>> float(theta_max_abs_arb(["1", "-1"], ["0.5", "-0.5"]).upper()) > 0.12
+    >>> abs(float(theta_max_abs_arb(["1", "-1"], ["0.5", "-0.5"]).mid()) + 2 * math.log(math.cos(0.5))) < 1e-15
     True
     """
     with ctx.workprec(PREC):
@@ -187,7 +190,8 @@ def theta_max_abs_arb(u1s: Sequence, u2s: Sequence, l=1, theta0=0, phi0=0) -> ar
 def three_move_system(a1: arb, a2: arb, u2s: Sequence, target: Sequence, l=1, jacobian: bool = False):
     """The 3-move system in ``(u1_1, u1_2)`` with ``u1_3`` eliminated from the heading equation.
 
-    The steering rates ``u2s = (b1, b2, b3)`` are exact with ``b1 + b2 + b3 = φ_target`` (checked);
+    The steering rates ``u2s = (b1, b2, b3)`` are exact (the final steering angle is exactly
+    ``b1 + b2 + b3``);
     ``target = (xt, yt, θt)`` (ints, Fractions, decimal strings or balls, e.g. ``arb.pi()/4``).
     The heading after three moves is ``a1 G1 + a2 G2 + a3 G3`` (linear in the speeds), so
     ``a3 = (θt - a1 G1 - a2 G2)/G3``.
@@ -283,8 +287,16 @@ def krawczyk_three_moves(mid: Sequence, rad: Sequence, u2s: Sequence, target: Se
 
     Examples
     --------
-    Driving straight: ``(a1, a2, a3) = (1, 0.5, a3)`` with ``b = 0`` is not the case here (the
-    rates must change the heading); see ``tests/test_remark3.py`` for real boxes.
+    The endpoint of known controls is a target with a root at those controls; a box around them
+    is certified, a box 0.01 away is excluded:
+
+    >>> u2 = ("1/2", "-1/4", "-1/4")
+    >>> target = moves_arb(["1", "-2", "1"], u2)[:3]
+    >>> r = krawczyk_three_moves(("1", "-2"), ("1e-6", "1e-6"), u2, target)
+    >>> r.unique_root, r.u1_3["mid"][:8]
+    (True, '1.000000')
+    >>> krawczyk_three_moves(("1.01", "-2"), ("1e-6", "1e-6"), u2, target).no_root
+    True
     """
     with ctx.workprec(PREC):
         m = [to_arb(c) for c in mid]
