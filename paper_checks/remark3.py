@@ -17,6 +17,7 @@ Claims (the car (7), wheelbase ``l = 1``, moves of ``Te = 1``, from the origin):
 """
 from __future__ import annotations
 
+import copy
 import functools
 import json
 import math
@@ -33,7 +34,8 @@ from liealg.car import heading_integral_float
 from liealg.car_search import search_symmetric
 from liealg.car_symmetry import (feedback_rates_along_held_move, reflection_symmetry,
                                  speed_rate_along_held_chained_move, wheelbase_scaling)
-from liealg.car_validated import PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves, three_move_system
+from liealg.car_validated import (PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves,
+                                  theta_max_abs_arb, three_move_system, to_arb, upper_decimal)
 from liealg.group import endpoint
 from liealg.models import car_chained_coordinates
 from liealg.reachability import groebner_certificate, solve_exact, w_matrix
@@ -277,19 +279,32 @@ def _map_summary() -> dict | None:
 def check_r3_lateral(ctx: Context) -> Claim:
     """Pure lateral motion with Nc = 3: feasible in natural coordinates; 'requires θ = ±π/2' tested."""
     ctx.progress("lateral: seeded search near |φ| = π/2, then Krawczyk")
-    wit = _lateral_witness(ctx.seed)
+    wit = copy.deepcopy(_lateral_witness(ctx.seed))
     val = wit["validated"]
     refl, scal = reflection_symmetry(), wheelbase_scaling()
     gb = groebner_certificate(4, 3)
     kernel = _chained_kernel_identity()
     certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
+    replays = {}
+    if certified:
+        # the symmetries replayed in ball arithmetic on the decimal controls: mirror (d -> -d), wheelbase l = 2
+        with flint_ctx.workprec(PREC):
+            for name, u1s, u2s, l, yt in (
+                    ("mirror: u2 -> -u2, target (0, -d, 0, 0)", val["u1"], [str(-Fraction(b)) for b in val["u2"]], 1,
+                     -LATERAL_D),
+                    ("wheelbase l = 2: u1 -> 2 u1, target (0, 2d, 0, 0)", [str(2 * Fraction(a)) for a in val["u1"]],
+                     val["u2"], 2, 2 * LATERAL_D)):
+                end = moves_arb(u1s, u2s, l=l)
+                gap = max(abs(e - to) for e, to in zip(end, [arb(0), to_arb(yt), arb(0), arb(0)]))
+                replays[name] = {"endpoint_gap_upper": f"{float(gap.upper()) * 1.01:.2e}",  # rounded up
+                                 "max_abs_theta_upper": upper_decimal(theta_max_abs_arb(u1s, u2s, l=l))}
     counterexample = None
     if certified:
         counterexample = {"u1": val["u1"], "u2": val["u2"], "l": "1", "Te": "1",
                           "endpoint": ["0", str(Decimal(LATERAL_D.numerator) / LATERAL_D.denominator), "0", "0"],
                           "max_abs_theta": val["max_abs_theta_upper"]}
         status = "fails"
-        summary = (f"validated counterexample: 3 held moves reach (0, {float(LATERAL_D)}, 0, 0) exactly with "
+        summary = (f"validated counterexample: 3 held moves reach (0, {LATERAL_D}, 0, 0) exactly with "
                    f"max|θ| <= {val['max_abs_theta_upper']} < π/2 (Krawczyk, {PREC}-bit balls; steering up to "
                    f"|φ| = {val['max_abs_phi']}, within {float(math.pi / 2 - float(val['max_abs_phi'])):.1e} of π/2); "
                    f"by the exact reflection and wheelbase symmetries also (0, -d) and every l (d -> l d)")
@@ -324,7 +339,8 @@ def check_r3_lateral(ctx: Context) -> Claim:
             "validation": val,
             "search": wit["search"],
             "symmetries": {"reflection (xc,-yc,-θ,-φ), u2 -> -u2: d -> -d, same max|θ|": refl,
-                           "scaling (xc/l, yc/l, θ, φ), u1 -> u1/l: wheelbase l -> 1, d -> d/l": scal},
+                           "scaling (xc/l, yc/l, θ, φ), u1 -> u1/l: wheelbase l -> 1, d -> d/l": scal,
+                           "replayed on the counterexample (ball arithmetic, decimal controls)": replays},
             "map": _map_summary(),
             "what_holds": {
                 "feasibility with Nc = 3 (the first half of the sentence)": certified,
@@ -424,7 +440,7 @@ def check_r3_why(ctx: Context) -> Claim:
     back = speed_rate_along_held_chained_move()
     held_differ = bool(fb["dv_dt_closed_form_holds"] and dv_at != 0 and dw_at != 0 and back["closed_form_holds"])
     gb = groebner_certificate(4, 3)
-    wit = _lateral_witness(ctx.seed)
+    wit = copy.deepcopy(_lateral_witness(ctx.seed))
     val = wit["validated"]
     certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
     chart = car_chained_coordinates(1)
