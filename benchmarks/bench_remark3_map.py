@@ -67,7 +67,7 @@ def branch_map(u1: list, beta: float, d0: float, margins, step: float = 1.04, ma
 
     First in the margin ``ε`` (log steps, from ``π/2 - β`` to each margin in ``margins``), then, for
     each margin, in ``d`` (factor ``step`` up and down from ``d0``) while the solve converges and
-    until ``patience`` successive steps have ``max|θ| >= π/2``.
+    until ``max|θ| >= π/2`` has grown over ``patience`` successive steps.
     Returns per margin the ``d`` range of the branch followed, the sub-range with
     ``max|θ| < π/2`` and the smallest ``max|θ|``.
     """
@@ -92,14 +92,15 @@ def branch_map(u1: list, beta: float, d0: float, margins, step: float = 1.04, ma
         b = HALF_PI - eps
         pts = []
         for direction in (step, 1 / step):
-            g, d, outside = list(guess), d0, 0
+            g, d, rising, last = list(guess), d0, 0, math.inf
             for _ in range(max_steps):
                 sol = solve_speeds((0.0, d, 0.0), [b, -2 * b, b], g)
                 if sol is None or sol[1] > 1e-10:
                     break
                 pts.append((d, sol[2]))
-                outside = outside + 1 if sol[2] >= HALF_PI else 0
-                if outside > patience:  # far outside the window: stop this direction
+                rising = rising + 1 if sol[2] >= HALF_PI and sol[2] > last else 0
+                last = sol[2]
+                if rising > patience:  # outside the window and moving away from it: stop this direction
                     break
                 g, d = sol[0], d * direction
         inside = [d for d, t in pts if t < HALF_PI]
@@ -138,7 +139,7 @@ def main() -> None:
         beta = float(Fraction(rec["best"]["u2"][0]))
         # s = -1 is the mirror image of s = +1 with d -> -d (reflection symmetry)
         branch = branch_map(rec["best"]["u1"], abs(beta), 1.0 if beta > 0 else -1.0,
-                            [10.0**-k for k in ([2, 3, 4, 6, 8] if args.quick else [1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 10, 12])])
+                            [10.0**-k for k in ([2, 3, 4, 6, 8] if args.quick else [0.5, 0.75, 1, 1.25, 1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 10, 12])])
     found = [r for r in table if r["min_max_abs_theta"] is not None and r["min_max_abs_theta"] < HALF_PI]
     out = {
         "rows": [{"margin ε = π/2 - max|φ|": r["margin"], "d range followed": r.get("d_range_followed"),
