@@ -126,7 +126,7 @@ def test_r3_chained_kernel_identity_and_rotation_witness():
 def test_r3_lateral_many_solutions_all_pass_pi_over_2():
     """The narrow search (|φ| < 1.5, seeded): every 3-move lateral motion it finds has max|θ| >= π/2.
 
-    Motions inside |θ| < π/2 need the steering within about 1e-3 of ±π/2 (see R3-lateral).
+    Motions inside |θ| < π/2 need the steering close to ±π/2 (within about 0.06 rad on the branch mapped; see R3-lateral).
     """
     rng = random.Random(11)
     found = []
