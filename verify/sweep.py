@@ -1,0 +1,508 @@
+"""Sweep many independent NMPC closed loops over initial states x Nc (x alpha, x bounds), on Dask.
+
+Examples: ``python -m verify sweep --sim 1 --nc 3,5 --x0-random 6 --seed 0 --steps 12 --json s.json``
+(an embedded Dask ``LocalCluster``, one worker process per core), ``... --workers 2``, ``...
+--scheduler tcp://127.0.0.1:8786`` (an existing cluster), ``... --engine serial`` (in this process).
+
+The initial states: ``--x0 "0,0,0,0,1;0.2,-0.6,0.25,-0.3,0.5"`` (explicit, ``;`` between states),
+``--x0-random N`` (uniform in ``[-R, R]^n``, ``R = --x0-scale``, default 1, seeded by ``--seed``) and
+``--x0-grid "x4=-1:1:5,x5=-1:1:5"`` (a grid over one or two coordinates, the others from ``--x0-base``,
+default 0); with none of them, the simulation's own initial state.  The rows do not depend on the
+engine or the number of workers: each job's multistart is seeded by a hash of ``--seed`` and the
+job's coordinates (:func:`liealg.sweep.job_seed`).  Timing is reported beside the rows, not in them.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+from .errors import UsageError
+
+#: Planning estimate of the seconds of one closed-loop step (median solve plus the first step's
+#: multistart, measured on the 2-core machine of the benchmarks), without and with state bounds.
+STEP_SECONDS = {False: 0.05, True: 0.2}
+
+
+# ---- parsing: strict lists of numbers ----------------------------------------------------------
+def _items(text: str, flag: str) -> list:
+    parts = [p.strip() for p in text.split(",")]
+    if not text.strip() or any(not p for p in parts):
+        raise argparse.ArgumentTypeError(f"{flag}: expected a comma-separated list, got {text!r}")
+    if len(set(parts)) != len(parts):
+        raise argparse.ArgumentTypeError(f"{flag}: repeated value in {text!r}")
+    return parts
+
+
+def _finite(text: str, flag: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{flag}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{flag}: {text!r} is not a finite number")
+    return value
+
+
+def int_list(flag: str, minimum: int):
+    def parse(text: str) -> tuple:
+        values = []
+        for p in _items(text, flag):
+            try:
+                v = int(p)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"{flag}: {p!r} is not an integer") from None
+            if v < minimum:
+                raise argparse.ArgumentTypeError(f"{flag}: values must be >= {minimum}, got {v}")
+            values.append(v)
+        return tuple(values)
+    return parse
+
+
+def float_list(flag: str, minimum: float, strict: bool, none: bool = False):
+    """Comma-separated finite numbers ``>= minimum`` (``> minimum`` when ``strict``); ``none`` allows
+    the word ``none`` (no bound)."""
+
+    def parse(text: str) -> tuple:
+        values = []
+        for p in _items(text, flag):
+            if none and p.lower() == "none":
+                values.append(None)
+                continue
+            v = _finite(p, flag)
+            if v < minimum or (strict and v == minimum):
+                raise argparse.ArgumentTypeError(f"{flag}: values must be {'>' if strict else '>='} {minimum:g}, got {p}")
+            values.append(v)
+        return tuple(values)
+    return parse
+
+
+def positive_float(flag: str):
+    def parse(text: str) -> float:
+        v = _finite(text, flag)
+        if not v > 0:
+            raise argparse.ArgumentTypeError(f"{flag} must be positive, got {text}")
+        return v
+    return parse
+
+
+def _states(text: str, flag: str) -> tuple:
+    states = []
+    for chunk in text.split(";"):
+        parts = [p.strip() for p in chunk.split(",")]
+        if not chunk.strip() or any(not p for p in parts):
+            raise argparse.ArgumentTypeError(f"{flag}: expected numbers separated by ',' (states by ';'), got {text!r}")
+        states.append(tuple(_finite(p, flag) for p in parts))
+    return tuple(states)
+
+
+def _grid(text: str) -> dict:
+    """``"x4=-1:1:5,x5=-1:1:5"`` -> ``{3: (-1, -0.5, 0, 0.5, 1), 4: (...)}`` (1-based names, like the paper)."""
+    axes = {}
+    for item in (p.strip() for p in text.split(",")):
+        try:
+            name, spec = item.split("=")
+            lo, hi, count = spec.split(":")
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--x0-grid: expected xI=LO:HI:COUNT[,xJ=LO:HI:COUNT], got {item!r}") from None
+        name = name.strip()
+        if not (name.startswith("x") and name[1:].isdigit() and int(name[1:]) >= 1):
+            raise argparse.ArgumentTypeError(f"--x0-grid: {name!r} is not a coordinate name x1, x2, ...")
+        lo, hi = _finite(lo, "--x0-grid"), _finite(hi, "--x0-grid")
+        try:
+            count = int(count)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--x0-grid: the count {count!r} is not an integer") from None
+        if count < 1 or (count > 1 and not lo < hi):
+            raise argparse.ArgumentTypeError(f"--x0-grid: {item!r} needs LO < HI and COUNT >= 1")
+        index = int(name[1:]) - 1
+        if index in axes:
+            raise argparse.ArgumentTypeError(f"--x0-grid: {name} given twice")
+        axes[index] = tuple(lo + (hi - lo) * i / (count - 1) for i in range(count)) if count > 1 else (lo,)
+    if len(axes) > 2:
+        raise argparse.ArgumentTypeError("--x0-grid: at most two coordinates")
+    return axes
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from .cli import positive_int
+
+    parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), required=True, help="simulation of Section V (1..4)")
+    parser.add_argument("--n", type=positive_int(2, "--n"), default=5, help="dimension of the chained system (default 5)")
+    parser.add_argument("--nc", type=int_list("--nc", 1), default=None, help="control horizons, e.g. 3,5 (default 5)")
+    parser.add_argument("--np", dest="np_", type=positive_int(1, "--np"), default=None, help="prediction horizon Np (default 10)")
+    parser.add_argument("--alpha", type=float_list("--alpha", 1.0, strict=False), default=None,
+                        help="weight growths alpha >= 1 of eq. (14), e.g. 2,5 (default the simulation's)")
+    parser.add_argument("--umax", type=float_list("--umax", 0.0, strict=True, none=True), default=None,
+                        help="bounds on |v| and |w|, e.g. 1,2,none (default the simulation's)")
+    parser.add_argument("--xmax", type=float_list("--xmax", 0.0, strict=True, none=True), default=None,
+                        help="bounds on every |x_i|, e.g. 4,none (default the simulation's)")
+    parser.add_argument("--x0", type=lambda t: _states(t, "--x0"), default=None,
+                        help="explicit initial states: numbers separated by ',', states by ';'")
+    parser.add_argument("--x0-random", type=positive_int(1, "--x0-random"), default=None, metavar="N",
+                        help="N initial states uniform in [-R, R]^n (R = --x0-scale), seeded by --seed")
+    parser.add_argument("--x0-scale", type=positive_float("--x0-scale"), default=1.0, metavar="R",
+                        help="half-width of the box of the random states (default 1)")
+    parser.add_argument("--x0-grid", type=_grid, default=None, metavar="SPEC",
+                        help="grid over one or two coordinates: xI=LO:HI:COUNT[,xJ=LO:HI:COUNT]")
+    parser.add_argument("--x0-base", type=lambda t: _states(t, "--x0-base"), default=None,
+                        help="the other coordinates of the grid's states (default 0)")
+    parser.add_argument("--steps", type=positive_int(1, "--steps"), default=20, help="sampling periods per closed loop (default 20)")
+    parser.add_argument("--reach", type=positive_float("--reach"), default=1e-3,
+                        help="residual threshold of steps_to_reach (default 1e-3)")
+    parser.add_argument("--multistart", type=positive_int(0, "--multistart"), default=4,
+                        help="random first-step plans per closed loop (default 4)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random states and of every job's multistart (default 0)")
+    parser.add_argument("--engine", choices=("dask", "serial"), default="dask",
+                        help="dask (default: an embedded LocalCluster, or --scheduler) or serial (this process)")
+    parser.add_argument("--workers", type=positive_int(1, "--workers"), default=None,
+                        help="worker processes of the embedded LocalCluster (default one per core)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="address of an existing Dask scheduler, e.g. tcp://127.0.0.1:8786")
+    parser.add_argument("--budget", type=positive_float("--budget"), default=600.0,
+                        help="seconds the sweep may plan to take (default 600)")
+    parser.add_argument("--json", metavar="FILE", default=None, help="write the table as JSON (- for stdout)")
+    parser.add_argument("--parquet", metavar="FILE", default=None,
+                        help="write the rows as Parquet (default FILE.parquet beside --json FILE; needs pandas and pyarrow)")
+    parser.add_argument("--plot", metavar="FILE.png", default=None, help="draw steps to reach by initial state and Nc")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar on stderr")
+
+
+# ---- the plan ---------------------------------------------------------------------------------
+def _check_output(path: str | None, flag: str) -> None:
+    """Refuse, before any work, an output file whose directory does not exist."""
+    if path is None or path == "-":
+        return
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"{flag}: the directory {folder} does not exist")
+    if os.path.isdir(path):
+        raise UsageError(f"{flag}: {path} is a directory")
+
+
+def plan(args) -> tuple:
+    """``(states, state_source, jobs)`` from the arguments, every setting checked (UsageError)."""
+    from liealg.nmpc import PAPER_X0
+    from liealg.sweep import grid_states, make_jobs, random_states
+
+    n = args.n
+    states, source = [], {}
+    if args.x0 is not None:
+        bad = [s for s in args.x0 if len(s) != n]
+        if bad:
+            raise UsageError(f"--x0: a state has {len(bad[0])} numbers but n = {n}")
+        states += list(args.x0)
+        source["explicit"] = len(args.x0)
+    if args.x0_base is not None and args.x0_grid is None:
+        raise UsageError("--x0-base is the rest of the --x0-grid states: give --x0-grid too")
+    if args.x0_grid is not None:
+        if any(k >= n for k in args.x0_grid):
+            raise UsageError(f"--x0-grid: coordinate x{max(args.x0_grid) + 1} does not exist for n = {n}")
+        base = args.x0_base[0] if args.x0_base is not None else None
+        if args.x0_base is not None and (len(args.x0_base) != 1 or len(base) != n):
+            raise UsageError(f"--x0-base: give one state of {n} numbers")
+        grid = grid_states(n, args.x0_grid, base)
+        source["grid"] = {"axes": {f"x{k + 1}": list(v) for k, v in args.x0_grid.items()},
+                          "base": list(base) if base is not None else [0.0] * n, "first": len(states), "count": len(grid)}
+        states += grid
+    if args.x0_random is not None:
+        states += random_states(args.x0_random, n, args.seed, args.x0_scale)
+        source["random"] = {"count": args.x0_random, "seed": args.seed, "distribution": "uniform",
+                            "box": [-args.x0_scale, args.x0_scale]}
+    if not states:
+        if n != 5:
+            raise UsageError(f"--n {n}: give initial states (--x0, --x0-random or --x0-grid); the paper's are for n = 5")
+        states = [PAPER_X0[args.sim]]
+        source["paper"] = 1
+    seen = set()
+    for s in states:
+        if s in seen:
+            raise UsageError(f"initial state {s} appears twice")
+        seen.add(s)
+    if args.engine == "serial" and (args.workers is not None or args.scheduler is not None):
+        raise UsageError("--engine serial runs in this process: --workers and --scheduler are for --engine dask")
+    if args.workers is not None and args.scheduler is not None:
+        raise UsageError("--workers sizes the embedded cluster; an existing one (--scheduler) has its own workers")
+    np_ = args.np_ if args.np_ is not None else 10
+    if args.nc is not None and max(args.nc) > np_:
+        raise UsageError(f"--nc: Nc = {max(args.nc)} exceeds the prediction horizon Np = {np_}")
+    try:
+        jobs = make_jobs(args.sim, states, nc=args.nc or (5,), alpha=args.alpha, u_max=args.umax, x_max=args.xmax,
+                         steps=args.steps, seed=args.seed, multistart=args.multistart, np_=args.np_, reach=args.reach,
+                         n=n)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    return states, source, jobs
+
+
+def estimate_seconds(jobs: list, workers: int) -> float:
+    """Planned wall time: every job's steps at :data:`STEP_SECONDS`, spread over ``workers``."""
+    total = sum(j["steps"] * STEP_SECONDS[j["x_max"] is not None] for j in jobs)
+    return total / max(workers, 1)
+
+
+# ---- progress ---------------------------------------------------------------------------------
+class Progress:
+    """A progress bar on stderr (redrawn in place on a terminal, a line per tenth otherwise)."""
+
+    def __init__(self, total: int, quiet: bool, label: str):
+        self.total, self.quiet, self.label, self.done = total, quiet, label, 0
+        self.start = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+        self._shown = -1
+
+    def step(self, k: int = 1) -> None:
+        self.done += k
+        if self.quiet:
+            return
+        tenth = 10 * self.done // max(self.total, 1)
+        if not self.tty and tenth == self._shown and self.done < self.total:
+            return
+        self._shown = tenth
+        width = 30
+        fill = width * self.done // max(self.total, 1)
+        bar = "#" * fill + "." * (width - fill)
+        text = f"[{bar}] {self.done}/{self.total} closed loops, {time.perf_counter() - self.start:.1f} s ({self.label})"
+        print(("\r" + text) if self.tty else text, end="" if self.tty else "\n", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if not self.quiet and self.tty:
+            print(file=sys.stderr, flush=True)
+
+
+# ---- the engines ------------------------------------------------------------------------------
+def code_fingerprint() -> dict:
+    """Where ``liealg`` is imported from and a hash of the code a job runs (``liealg/*.py`` and this
+    file), to check that the workers run the client's code; importing it warms a worker up."""
+    import hashlib
+    from pathlib import Path
+
+    import liealg
+    import liealg.sweep  # noqa: F401  (the engine, imported once per worker before the timing)
+
+    root = Path(liealg.__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(root.glob("*.py")) + [Path(__file__).resolve()]:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return {"liealg": str(root), "sha256": digest.hexdigest()[:16]}
+
+
+def run_serial(jobs: list, progress: Progress) -> list:
+    from liealg.sweep import run_job
+
+    results = []
+    for job in jobs:
+        results.append(run_job(job) + ("serial",))
+        progress.step()
+    return results
+
+
+def _check_workers(client, mine: dict) -> None:
+    """Refuse workers that import another ``liealg`` than this process (e.g. an installed copy)."""
+    hint = f"start the workers with PYTHONPATH={os.path.dirname(mine['liealg'])} (or install this checkout)"
+    try:
+        theirs = client.run(code_fingerprint)
+    except Exception as exc:  # the workers cannot even import verify.sweep
+        raise UsageError(f"the workers cannot run this code ({type(exc).__name__}: {exc}): {hint}") from None
+    other = {addr: fp for addr, fp in theirs.items() if fp["sha256"] != mine["sha256"]}
+    if other:
+        addr, fp = sorted(other.items())[0]
+        raise UsageError(f"worker {addr} runs other code ({fp['liealg']}, not {mine['liealg']}): {hint}")
+
+
+def _run_job_on_worker(job: dict) -> tuple:
+    from distributed import get_worker
+
+    from liealg.sweep import run_job
+
+    return run_job(job) + (get_worker().address,)
+
+
+def run_dask(jobs: list, progress: Progress, client) -> list:
+    from distributed import as_completed
+
+    futures = client.map(_run_job_on_worker, jobs, key=[f"sweep-job-{j['index']}-{j['seed']:x}" for j in jobs])
+    results = []
+    for future in as_completed(futures):
+        results.append(future.result())
+        progress.step()
+    return results
+
+
+class _Cluster:
+    """A Dask client on an embedded LocalCluster (processes, one thread each, loopback) or on ``address``."""
+
+    def __init__(self, workers: int | None, address: str | None):
+        self.workers, self.address = workers, address
+        self.cluster = self.client = None
+
+    def __enter__(self):
+        import logging
+
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError as exc:
+            raise UsageError(f"--engine dask needs dask.distributed (pip install 'chained-nmpc[sweep]'): {exc}") from None
+        if self.address is not None:
+            try:
+                self.client = Client(self.address, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise UsageError(f"--scheduler {self.address}: cannot connect ({type(exc).__name__}: {exc})") from None
+            return self.client
+        # Worker processes are spawned with this process's sys.path, so they import the same code
+        # (checked anyway: _check_workers).
+        self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                    dashboard_address=None, silence_logs=logging.ERROR)
+        self.client = Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False
+
+
+def default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+# ---- the command ------------------------------------------------------------------------------
+def sweep(args) -> dict:
+    """Run the sweep; return the JSON table (``engine``, ``workers``, ``rows``, ...)."""
+    states, source, jobs = plan(args)
+    start = time.perf_counter()
+    if args.engine == "serial":
+        workers = 1
+        _guard(jobs, workers, args.budget)
+        ready = time.perf_counter()
+        progress = Progress(len(jobs), args.quiet, "serial")
+        results = run_serial(jobs, progress)
+        done = time.perf_counter()
+        address = None
+    else:
+        workers = args.workers or (None if args.scheduler else default_workers())
+        if workers is not None:
+            _guard(jobs, workers, args.budget)
+        with _Cluster(workers, args.scheduler) as client:
+            address = client.scheduler.address
+            nthreads = client.nthreads()
+            if not nthreads:
+                raise UsageError(f"--scheduler {args.scheduler}: the cluster has no workers")
+            workers = sum(nthreads.values())
+            _guard(jobs, workers, args.budget)
+            _check_workers(client, code_fingerprint())   # also imports the engine on every worker
+            ready = time.perf_counter()
+            progress = Progress(len(jobs), args.quiet, f"dask, {workers} worker{'s' * (workers > 1)}")
+            results = run_dask(jobs, progress, client)
+            done = time.perf_counter()
+    progress.close()
+    seconds = time.perf_counter() - start
+    results.sort(key=lambda r: r[0]["index"])
+    rows = [r[0] for r in results]
+    timing = [{"index": r[0]["index"], "seconds": round(r[1]["seconds"], 4),
+               "solve_ms_median": round(r[1]["solve_ms_median"], 4), "worker": r[2]} for r in results]
+    first = jobs[0]
+    return {
+        "engine": args.engine, "workers": workers, "scheduler": address if args.scheduler else None,
+        "sim": args.sim, "n": first["n"], "np": first["np"], "steps": args.steps, "seed": args.seed,
+        "reach": args.reach, "multistart": args.multistart,
+        "grid": {"states": source, "nc": sorted({j["nc"] for j in jobs}),
+                 "alpha": _unique([j["alpha"] for j in jobs]),
+                 "u_max": _unique([j["u_max"] for j in jobs]),
+                 "x_max": _unique([j["x_max"] for j in jobs]), "count": len(states)},
+        "jobs": len(jobs), "seconds": round(seconds, 3),
+        "seconds_startup": round(ready - start, 3), "seconds_loops": round(done - ready, 3),
+        "loops_per_second": round(len(jobs) / (done - ready), 4) if done > ready else None,
+        "code": code_fingerprint(),
+        "rows": rows, "timing": timing,
+    }
+
+
+def _unique(values: list) -> list:
+    out = []
+    for v in values:
+        v = list(v) if isinstance(v, tuple) else v
+        if v not in out:
+            out.append(v)
+    return out
+
+
+def _guard(jobs: list, workers: int, budget: float) -> None:
+    estimate = estimate_seconds(jobs, workers)
+    if estimate > budget:
+        steps = sum(j["steps"] for j in jobs)
+        raise UsageError(f"the sweep is estimated at {estimate:.0f} s ({len(jobs)} closed loops, {steps} steps, "
+                         f"{workers} worker{'s' * (workers > 1)}) > --budget {budget:g}: raise --budget or shrink the sweep")
+
+
+def summary(table: dict) -> list:
+    """Text lines: one per (Nc, alpha, u_max, x_max) with how many states reached the threshold."""
+    import statistics
+
+    groups: dict = {}
+    for r in table["rows"]:
+        key = (r["nc"], r["alpha"], tuple(r["u_max"]) if r["u_max"] else None, r["x_max"])
+        groups.setdefault(key, []).append(r)
+    lines = []
+    for (nc, alpha, um, xm), rows in sorted(groups.items(), key=lambda kv: str(kv[0])):
+        reached = [r["steps_to_reach"] for r in rows if r["steps_to_reach"] is not None]
+        median = f"{statistics.median(reached):g}" if reached else "-"
+        lines.append((str(nc), f"{alpha:g}", "-" if um is None else f"{um[0]:g},{um[1]:g}", "-" if xm is None else f"{xm:g}",
+                      f"{len(reached)}/{len(rows)}", median, str(sum(r["failures"] for r in rows)),
+                      f"{max((r['max_violation'] or 0) for r in rows):.1e}"))
+    return lines
+
+
+def _parquet(table: dict, path: str, quiet: bool) -> bool:
+    try:
+        import pandas as pd
+        import pyarrow  # noqa: F401
+    except ImportError:
+        if not quiet:
+            print(f"note: no Parquet written ({path}): pandas and pyarrow are not installed", file=sys.stderr)
+        return False
+    frame = pd.DataFrame(table["rows"])
+    frame.to_parquet(path, index=False)
+    return True
+
+
+def run(args) -> int:
+    from .report import table, write_json
+
+    for path, flag in ((args.json, "--json"), (args.parquet, "--parquet"), (args.plot, "--plot")):
+        _check_output(path, flag)
+    if args.parquet == "-":
+        raise UsageError("--parquet: give a file name (Parquet is binary)")
+    if args.plot is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError as exc:
+            raise UsageError(f"--plot needs matplotlib (pip install 'chained-nmpc[plot]'): {exc}") from None
+    result = sweep(args)
+    out = sys.stderr if args.json == "-" else sys.stdout    # keep stdout for the JSON
+    where = f"scheduler {result['scheduler']}" if result["scheduler"] else ("in process" if args.engine == "serial" else "LocalCluster")
+    print(f"sweep of simulation {args.sim}: {result['jobs']} closed loops ({result['grid']['count']} initial states x "
+          f"Nc {','.join(map(str, result['grid']['nc']))}), {args.steps} steps each; engine {result['engine']} "
+          f"({where}, {result['workers']} worker{'s' * (result['workers'] > 1)}): {result['seconds']:.1f} s, "
+          f"of which {result['seconds_startup']:.1f} s starting; {result['loops_per_second']:.2f} closed loops/s", file=out)
+    print(table(("Nc", "alpha", "u_max", "x_max", f"reached {args.reach:g}", "median steps", "failed solves", "max violation"),
+                summary(result)), file=out)
+    if args.json:
+        write_json(args.json, result)
+    parquet = args.parquet or (os.path.splitext(args.json)[0] + ".parquet" if args.json and args.json != "-" else None)
+    if parquet and _parquet(result, parquet, args.quiet):
+        print(f"rows written to {parquet}", file=out)
+    if args.plot:
+        from .sweep_plot import plot_sweep
+
+        plot_sweep(result, args.plot)
+        print(f"figure written to {args.plot}", file=out)
+    return 0
