@@ -17,6 +17,7 @@ import argparse
 import math
 import os
 import sys
+import threading
 import time
 
 from .errors import UsageError
@@ -161,6 +162,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="worker processes of the embedded LocalCluster (default one per core)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler, e.g. tcp://127.0.0.1:8786")
+    parser.add_argument("--connect-timeout", type=positive_float("--connect-timeout"), default=10.0, metavar="SECONDS",
+                        help="how long to try to reach --scheduler (default 10)")
     parser.add_argument("--budget", type=positive_float("--budget"), default=600.0,
                         help="seconds the sweep may plan to take (default 600)")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the table as JSON (- for stdout)")
@@ -313,12 +316,18 @@ def _check_workers(client, mine: dict) -> None:
         raise UsageError(f"worker {addr} runs other code ({fp['liealg']}, not {mine['liealg']}): {hint}")
 
 
+_ONE_AT_A_TIME = threading.Lock()
+
+
 def _run_job_on_worker(job: dict) -> tuple:
+    """Run one job on a Dask worker, one at a time per process: the NMPC keeps per-process work buffers
+    (:mod:`liealg.nmpc` is not thread-safe), so a worker with several threads must not run two at once."""
     from distributed import get_worker
 
     from liealg.sweep import run_job
 
-    return run_job(job) + (get_worker().address,)
+    with _ONE_AT_A_TIME:
+        return run_job(job) + (get_worker().address,)
 
 
 def run_dask(jobs: list, progress: Progress, client) -> list:
@@ -335,8 +344,8 @@ def run_dask(jobs: list, progress: Progress, client) -> list:
 class _Cluster:
     """A Dask client on an embedded LocalCluster (processes, one thread each, loopback) or on ``address``."""
 
-    def __init__(self, workers: int | None, address: str | None):
-        self.workers, self.address = workers, address
+    def __init__(self, workers: int | None, address: str | None, timeout: float = 10.0):
+        self.workers, self.address, self.timeout = workers, address, timeout
         self.cluster = self.client = None
 
     def __enter__(self):
@@ -348,7 +357,7 @@ class _Cluster:
             raise UsageError(f"--engine dask needs dask.distributed (pip install 'chained-nmpc[sweep]'): {exc}") from None
         if self.address is not None:
             try:
-                self.client = Client(self.address, timeout="10s")
+                self.client = Client(self.address, timeout=f"{self.timeout}s")
             except (OSError, TimeoutError, ValueError) as exc:
                 raise UsageError(f"--scheduler {self.address}: cannot connect ({type(exc).__name__}: {exc})") from None
             return self.client
@@ -391,12 +400,15 @@ def sweep(args) -> dict:
         workers = args.workers or (None if args.scheduler else default_workers())
         if workers is not None:
             _guard(jobs, workers, args.budget)
-        with _Cluster(workers, args.scheduler) as client:
+        with _Cluster(workers, args.scheduler, args.connect_timeout) as client:
             address = client.scheduler.address
             nthreads = client.nthreads()
             if not nthreads:
                 raise UsageError(f"--scheduler {args.scheduler}: the cluster has no workers")
-            workers = sum(nthreads.values())
+            workers = len(nthreads)
+            if max(nthreads.values()) > 1 and not args.quiet:
+                print(f"note: the cluster's workers have up to {max(nthreads.values())} threads; each runs one closed loop "
+                      f"at a time (the NMPC is not thread-safe): start them with --nthreads 1", file=sys.stderr)
             _guard(jobs, workers, args.budget)
             _check_workers(client, code_fingerprint())   # also imports the engine on every worker
             ready = time.perf_counter()

@@ -103,8 +103,7 @@ def _maps(plt, table, rows, ncs, combos, grid):
     steps = table["steps"]
     fig, axes = plt.subplots(len(combos), len(ncs), figsize=(3.2 * len(ncs) + 1.2, 3.0 * len(combos) + 0.5),
                              squeeze=False, layout="constrained")
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("white")
+    cmap = plt.get_cmap("viridis").with_extremes(bad="white")
     image = None
     for i, (key, group) in enumerate(sorted(combos.items(), key=lambda kv: str(kv[0]))):
         for j, nc in enumerate(ncs):
