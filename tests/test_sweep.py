@@ -5,6 +5,7 @@ sweeps are tiny (sim 1, a few states, few steps) so that the whole file runs in 
 """
 import json
 import logging
+import sys
 
 import pytest
 
@@ -79,6 +80,7 @@ def test_the_serial_table_has_the_documented_keys(serial_rows, tmp_path, capsys)
 
 
 def test_a_two_worker_local_cluster_gives_the_serial_rows(serial_rows, tmp_path, capsys):
+    pytest.importorskip("distributed")
     data, _, _ = sweep_json([*TINY, "--workers", "2"], tmp_path, capsys)
     assert data["engine"] == "dask" and data["workers"] == 2 and data["scheduler"] is None
     assert data["rows"] == serial_rows
@@ -86,7 +88,7 @@ def test_a_two_worker_local_cluster_gives_the_serial_rows(serial_rows, tmp_path,
 
 
 def test_a_sweep_on_a_scheduler_given_by_address_gives_the_serial_rows(serial_rows, tmp_path, capsys):
-    from distributed import LocalCluster
+    LocalCluster = pytest.importorskip("distributed").LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None,
                       silence_logs=logging.ERROR) as cluster:
@@ -97,7 +99,7 @@ def test_a_sweep_on_a_scheduler_given_by_address_gives_the_serial_rows(serial_ro
 
 
 def test_a_threaded_worker_runs_one_job_at_a_time_and_gives_the_serial_rows(serial_rows, tmp_path, capsys):
-    from distributed import LocalCluster
+    LocalCluster = pytest.importorskip("distributed").LocalCluster
 
     with LocalCluster(n_workers=1, threads_per_worker=3, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None,
                       silence_logs=logging.ERROR) as cluster:
@@ -109,14 +111,14 @@ def test_a_threaded_worker_runs_one_job_at_a_time_and_gives_the_serial_rows(seri
 
 def test_workers_that_import_other_code_are_refused():
     from verify.errors import UsageError
-    from verify.sweep import _check_workers, code_fingerprint
+    from verify.sweep import check_workers, code_fingerprint
 
     class Client:
         def run(self, function):
             return {"tcp://127.0.0.1:1": {"liealg": "/elsewhere/liealg", "sha256": "0" * 16}}
 
     with pytest.raises(UsageError, match="runs other code .*PYTHONPATH="):
-        _check_workers(Client(), code_fingerprint())
+        check_workers(Client(), code_fingerprint())
 
 
 # ---- output ----------------------------------------------------------------------------------------
@@ -193,7 +195,14 @@ def test_bad_input_is_one_line_and_exit_2(argv, message, capsys):
     assert "Traceback" not in err
 
 
+def test_without_dask_the_dask_engine_says_which_extra_to_install(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)      # import distributed -> ImportError
+    code, _, err = run(["sweep", "--sim", "1", "--steps", "2"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "chained-nmpc[sweep]" in err
+
+
 def test_an_unreachable_scheduler_is_one_line_and_exit_2(capsys):
+    pytest.importorskip("distributed")
     code, _, err = run(["sweep", "--sim", "1", "--steps", "2", "--scheduler", "tcp://127.0.0.1:9",
                           "--connect-timeout", "1"], capsys)
     assert code == 2 and err.count("\n") == 1 and "cannot connect" in err

@@ -293,6 +293,16 @@ def code_fingerprint() -> dict:
     return {"liealg": str(root), "sha256": digest.hexdigest()[:16]}
 
 
+def warm_up() -> float:
+    """Run one tiny closed loop (the engine's lazy imports and first-call costs, about 1.5 s on a
+    fresh process), so that the sweep's time counts closed loops, not start-up; returns its seconds."""
+    from liealg.sweep import make_jobs, run_job
+
+    start = time.perf_counter()
+    run_job(make_jobs(1, [(0.0, 0.0, 0.0, 0.0, 1.0)], nc=(2,), steps=1, multistart=1)[0])
+    return time.perf_counter() - start
+
+
 def run_serial(jobs: list, progress: Progress) -> list:
     from liealg.sweep import run_job
 
@@ -303,7 +313,7 @@ def run_serial(jobs: list, progress: Progress) -> list:
     return results
 
 
-def _check_workers(client, mine: dict) -> None:
+def check_workers(client, mine: dict) -> None:
     """Refuse workers that import another ``liealg`` than this process (e.g. an installed copy)."""
     hint = f"start the workers with PYTHONPATH={os.path.dirname(mine['liealg'])} (or install this checkout)"
     try:
@@ -319,7 +329,7 @@ def _check_workers(client, mine: dict) -> None:
 _ONE_AT_A_TIME = threading.Lock()
 
 
-def _run_job_on_worker(job: dict) -> tuple:
+def run_job_on_worker(job: dict) -> tuple:
     """Run one job on a Dask worker, one at a time per process: the NMPC keeps per-process work buffers
     (:mod:`liealg.nmpc` is not thread-safe), so a worker with several threads must not run two at once."""
     from distributed import get_worker
@@ -333,7 +343,7 @@ def _run_job_on_worker(job: dict) -> tuple:
 def run_dask(jobs: list, progress: Progress, client) -> list:
     from distributed import as_completed
 
-    futures = client.map(_run_job_on_worker, jobs, key=[f"sweep-job-{j['index']}-{j['seed']:x}" for j in jobs])
+    futures = client.map(run_job_on_worker, jobs, key=[f"sweep-job-{j['index']}-{j['seed']:x}" for j in jobs])
     results = []
     for future in as_completed(futures):
         results.append(future.result())
@@ -362,7 +372,7 @@ class _Cluster:
                 raise UsageError(f"--scheduler {self.address}: cannot connect ({type(exc).__name__}: {exc})") from None
             return self.client
         # Worker processes are spawned with this process's sys.path, so they import the same code
-        # (checked anyway: _check_workers).
+        # (checked anyway: check_workers).
         self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                     dashboard_address=None, silence_logs=logging.ERROR)
         self.client = Client(self.cluster)
@@ -391,6 +401,7 @@ def sweep(args) -> dict:
     if args.engine == "serial":
         workers = 1
         _guard(jobs, workers, args.budget)
+        warm_up()
         ready = time.perf_counter()
         progress = Progress(len(jobs), args.quiet, "serial")
         results = run_serial(jobs, progress)
@@ -410,7 +421,8 @@ def sweep(args) -> dict:
                 print(f"note: the cluster's workers have up to {max(nthreads.values())} threads; each runs one closed loop "
                       f"at a time (the NMPC is not thread-safe): start them with --nthreads 1", file=sys.stderr)
             _guard(jobs, workers, args.budget)
-            _check_workers(client, code_fingerprint())   # also imports the engine on every worker
+            check_workers(client, code_fingerprint())
+            client.run(warm_up)
             ready = time.perf_counter()
             progress = Progress(len(jobs), args.quiet, f"dask, {workers} worker{'s' * (workers > 1)}")
             results = run_dask(jobs, progress, client)
