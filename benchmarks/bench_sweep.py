@@ -12,21 +12,29 @@ verify.sweep.run_job_on_worker, submitted with ``client.map`` and collected with
 Every engine's rows are checked equal to the serial rows.  Every process is warmed up first (verify.sweep.warm_up, one tiny closed loop)
 before the clock starts, as the command does; the cluster's start-up is timed apart.
 
+# ---- wall and CPU -------------------------------------------------------------------------------
+The machine has 2 cores shared with other users: wall times measure the load as much as the code
+(a run records the load average).  So every run also counts CPU seconds, which the load barely
+changes: each job's own thread time (liealg.sweep.run_job), the CPU of the client process (which
+holds the LocalCluster's scheduler) and of every worker process (``client.run(time.process_time)``
+before and after).  The projection uses the CPU numbers; the wall numbers are what this machine gave.
+
 # ---- the overheads ------------------------------------------------------------------------------
-* per task, at saturation: ``--trivial`` tasks that return at once, mapped on the 2-worker cluster;
-  wall time / tasks is what the client + scheduler + workers spend per task with no work in it;
-* round trip: one trivial task submitted and awaited, one after the other (median of 30);
-* distribution cost per closed loop: (1-worker Dask time - serial time) / loops;
+* per task: ``--trivial`` tasks that return at once, mapped on the 2-worker cluster: CPU seconds per task
+  of the scheduler + client (s_task, the serial part: one scheduler thread hands out every task) and
+  of the workers (w_task, spread over them), and the wall time per task at saturation;
+* round trip: one trivial task submitted and awaited, one after the other (median of 30, wall);
+* the same split for the real sweep: scheduler/client CPU and worker CPU beyond the jobs' own CPU;
 * serialisation: pickled bytes of one job and of one result (row and timing).
 
 # ---- the projection -------------------------------------------------------------------------------
-With t_loop the serial seconds per closed loop and t_task the per-task overhead at saturation, a
-sweep of J loops on N single-thread workers takes about ``J (t_task + t_loop / N)``, plus the start-up:
-the scheduler hands out tasks one at a time, so t_task is the part that does not shrink with N
-(Amdahl's serial fraction ``f = t_task / (t_task + t_loop)``, speed-up ``1 / (f + (1 - f) / N)``).
-Counting the whole of t_task as serial is pessimistic (on this 2-core machine the client, scheduler
-and workers share the cores); the network of a real cluster is not measured (everything here is
-loopback), and a job's result is a few kB, so bandwidth is not the limit.
+With t_loop the CPU seconds of one closed loop, a sweep of J loops on N single-thread workers takes
+``J (s_task + (t_loop + w_task) / N)`` (Amdahl: serial fraction ``f = s_task / (s_task + t_loop + w_task)``,
+speed-up ``1 / (f + (1 - f) / N)``), plus the start-up.  This counts the scheduler's work as if it
+never overlapped the workers' (pessimistic); since it does overlap, the bound
+``min(N / (t_loop + w_task), 1 / s_task)`` loops/s is the optimistic one, and both are printed.  The
+network of a real cluster is not measured (everything here is loopback); a result is a few hundred
+bytes, so bandwidth is not the limit, and latency is hidden as long as every worker has queued tasks.
 """
 from __future__ import annotations
 
@@ -34,6 +42,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import pickle
 import statistics
 import sys
@@ -48,44 +57,57 @@ def _noop(x):
     return x
 
 
+def _cpu():
+    return time.process_time()
+
+
+def _sum_cpu(client) -> float:
+    return sum(client.run(_cpu).values())
+
+
 # ---- the engines ----------------------------------------------------------------------------------
 def serial(jobs):
     start = time.perf_counter()
     results = [run_job(j) for j in jobs]
-    return time.perf_counter() - start, [r[0] for r in results]
+    return {"seconds": time.perf_counter() - start, "job_cpu": sum(r[1]["cpu_seconds"] for r in results)}, \
+        [r[0] for r in results]
 
 
 def on_cluster(jobs, workers, trivial):
-    """Start-up, sweep time and rows on a fresh LocalCluster; with ``trivial``, the overheads too."""
+    """Start-up, wall and CPU of the sweep on a fresh LocalCluster, its rows; with ``trivial``, the overheads."""
     from distributed import Client, LocalCluster, as_completed
 
-    from verify.sweep import check_workers, code_fingerprint, run_job_on_worker, warm_up
+    from verify.sweep import check_workers, code_fingerprint, run_job_on_worker
 
     start = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         check_workers(client, code_fingerprint())
         client.run(warm_up)                 # as the command does: first-call costs are start-up
-        startup = time.perf_counter() - start
-        t0 = time.perf_counter()
+        out = {"startup": time.perf_counter() - start}
         tag = uuid.uuid4().hex
+        c0, w0, t0 = time.process_time(), _sum_cpu(client), time.perf_counter()
         futures = client.map(run_job_on_worker, jobs, key=[f"bench-{tag}-{j['index']}" for j in jobs])
         results = [f.result() for f in as_completed(futures)]
-        seconds = time.perf_counter() - t0
+        out["seconds"] = time.perf_counter() - t0
+        out["client_cpu"] = time.process_time() - c0
+        out["worker_cpu"] = _sum_cpu(client) - w0
+        out["job_cpu"] = sum(r[1]["cpu_seconds"] for r in results)
         rows = sorted((r[0] for r in results), key=lambda r: r["index"])
-        extra = {}
         if trivial:
             client.gather(client.map(_noop, range(50), pure=False))    # warm the path
-            t0 = time.perf_counter()
+            c0, w0, t0 = time.process_time(), _sum_cpu(client), time.perf_counter()
             client.gather(client.map(_noop, range(trivial), pure=False))
-            extra["task_s"] = (time.perf_counter() - t0) / trivial
+            out["task_wall"] = (time.perf_counter() - t0) / trivial
+            out["s_task"] = (time.process_time() - c0) / trivial
+            out["w_task"] = (_sum_cpu(client) - w0) / trivial
             trips = []
             for _ in range(30):
                 t0 = time.perf_counter()
                 client.submit(_noop, 0, pure=False).result()
                 trips.append(time.perf_counter() - t0)
-            extra["round_trip_s"] = statistics.median(trips)
-    return startup, seconds, rows, extra
+            out["round_trip"] = statistics.median(trips)
+    return out, rows
 
 
 # ---- main -----------------------------------------------------------------------------------------
@@ -103,73 +125,80 @@ def main(argv=None) -> int:
     nc = tuple(int(c) for c in args.nc.split(","))
     jobs = make_jobs(args.sim, random_states(args.states, 5, seed=0), nc=nc, steps=args.steps, seed=0)
     J = len(jobs)
+    load = os.getloadavg()[0]
     warm_up()                                                           # warm this process, as the command does
 
     # ---- measure: rounds of serial, 1 worker, 2 workers (interleaved, so load drifts hit all) ------
-    times = {"serial": [], 1: [], 2: []}
-    startups = {1: [], 2: []}
-    overheads = []
+    runs = {"serial": [], 1: [], 2: []}
     reference = None
     for r in range(args.repeat):
-        seconds, rows = serial(jobs)
+        out, rows = serial(jobs)
         reference = reference or rows
         assert rows == reference, "serial rows changed between repeats"
-        times["serial"].append(seconds)
+        runs["serial"].append(out)
         for workers in (1, 2):
-            startup, seconds, rows, extra = on_cluster(jobs, workers, args.trivial if workers == 2 else 0)
+            out, rows = on_cluster(jobs, workers, args.trivial if workers == 2 else 0)
             assert rows == reference, f"rows on {workers} worker(s) differ from the serial rows"
-            times[workers].append(seconds)
-            startups[workers].append(startup)
-            if extra:
-                overheads.append(extra)
-        print(f"round {r + 1}/{args.repeat}: serial {times['serial'][-1]:.2f} s, 1 worker {times[1][-1]:.2f} s, "
-              f"2 workers {times[2][-1]:.2f} s", file=sys.stderr, flush=True)
-    med = {k: statistics.median(v) for k, v in times.items()}
-    t_loop = med["serial"] / J
-    task_s = statistics.median(o["task_s"] for o in overheads)
-    trip_s = statistics.median(o["round_trip_s"] for o in overheads)
-    dist_s = (med[1] - med["serial"]) / J
+            runs[workers].append(out)
+        print(f"round {r + 1}/{args.repeat}: serial {runs['serial'][-1]['seconds']:.2f} s, "
+              f"1 worker {runs[1][-1]['seconds']:.2f} s, 2 workers {runs[2][-1]['seconds']:.2f} s", file=sys.stderr, flush=True)
+
+    def med(key, field):
+        return statistics.median(o[field] for o in runs[key])
+
+    t_loop = statistics.median(o["job_cpu"] for k in runs for o in runs[k]) / J     # CPU s per loop, all engines
+    s_task, w_task = med(2, "s_task"), med(2, "w_task")
     job_bytes = statistics.median(len(pickle.dumps(j)) for j in jobs)
     result_bytes = statistics.median(len(pickle.dumps(run_job(j))) for j in jobs[:4])
 
     # ---- report ----------------------------------------------------------------------------------
     rows = []
     for key, label, workers in (("serial", "serial", 1), (1, "dask", 1), (2, "dask", 2)):
-        rows.append({"kind": "measured", "engine": label, "workers": workers, "loops": J,
-                     "seconds": round(med[key], 3), "loops_per_s": round(J / med[key], 3),
-                     "speedup": round(med["serial"] / med[key], 3),
-                     "startup_s": round(statistics.median(startups[key]), 2) if key != "serial" else None})
-    f = task_s / (task_s + t_loop)
+        wall = med(key, "seconds")
+        rows.append({"kind": "measured", "engine": label, "workers": workers, "loops": J, "seconds": round(wall, 3),
+                     "loops_per_s": round(J / wall, 3), "speedup": round(med("serial", "seconds") / wall, 3),
+                     "cpu_ms_per_loop": round(1e3 * med(key, "job_cpu") / J, 2),
+                     "overhead_cpu_ms_per_loop": None if key == "serial" else
+                     round(1e3 * (med(key, "client_cpu") + med(key, "worker_cpu") - med(key, "job_cpu")) / J, 2),
+                     "startup_s": None if key == "serial" else round(med(key, "startup"), 2)})
+    f = s_task / (s_task + t_loop + w_task)
     for n in (int(c) for c in args.cores.split(",")):
-        per_loop = task_s + t_loop / n
+        amdahl = 1 / (s_task + (t_loop + w_task) / n)
+        bound = min(n / (t_loop + w_task), 1 / s_task)
         rows.append({"kind": "projected", "engine": "dask", "workers": n, "loops": None, "seconds": None,
-                     "loops_per_s": round(1 / per_loop, 2), "speedup": round(1 / (f + (1 - f) / n), 2), "startup_s": None})
-    predicted_2 = J * (task_s + t_loop / 2)
+                     "loops_per_s": round(amdahl, 2), "speedup": round(1 / (f + (1 - f) / n), 2),
+                     "cpu_ms_per_loop": None, "overhead_cpu_ms_per_loop": None, "startup_s": None,
+                     "loops_per_s_overlapped": round(bound, 2)})
     print(f"sweep: simulation {args.sim}, Nc {args.nc}, {args.states} random states, {args.steps} steps: {J} closed loops; "
-          f"median of {args.repeat} interleaved rounds (rows identical on every engine)")
-    print(f"{'engine':<10}{'workers':>8}{'seconds':>10}{'loops/s':>10}{'speed-up':>10}{'start-up':>10}")
+          f"median of {args.repeat} interleaved rounds; rows identical on every engine; load average {load:.1f} on "
+          f"{os.cpu_count()} cores at start")
+    print(f"{'engine':<8}{'workers':>8}{'wall s':>8}{'loops/s':>9}{'speed-up':>10}{'CPU ms/loop':>13}"
+          f"{'overhead CPU ms/loop':>22}{'start-up':>10}")
     for r in rows[:3]:
+        over = f"{r['overhead_cpu_ms_per_loop']:.1f}" if r["overhead_cpu_ms_per_loop"] is not None else "-"
         start = f"{r['startup_s']:.1f} s" if r["startup_s"] is not None else "-"
-        print(f"{r['engine']:<10}{r['workers']:>8}{r['seconds']:>10.2f}{r['loops_per_s']:>10.2f}{r['speedup']:>9.2f}x{start:>10}")
-    print(f"serial time per closed loop t_loop = {1e3 * t_loop:.0f} ms")
-    print(f"per-task overhead at saturation ({args.trivial} trivial tasks, 2 workers) t_task = {1e3 * task_s:.2f} ms; "
-          f"round trip of one task {1e3 * trip_s:.2f} ms; distribution cost per loop on 1 worker {1e3 * dist_s:.1f} ms")
+        print(f"{r['engine']:<8}{r['workers']:>8}{r['seconds']:>8.2f}{r['loops_per_s']:>9.2f}{r['speedup']:>9.2f}x"
+              f"{r['cpu_ms_per_loop']:>13.1f}{over:>22}{start:>10}")
+    print(f"one closed loop: t_loop = {1e3 * t_loop:.1f} ms of CPU (its wall time here is "
+          f"{1e3 * med('serial', 'seconds') / J:.0f} ms: the load)")
+    print(f"per task ({args.trivial} trivial tasks, 2 workers): scheduler + client s_task = {1e3 * s_task:.2f} ms CPU, "
+          f"workers w_task = {1e3 * w_task:.2f} ms CPU; wall {1e3 * med(2, 'task_wall'):.2f} ms per task at saturation, "
+          f"round trip of one task {1e3 * med(2, 'round_trip'):.1f} ms")
     print(f"serialised: a job {job_bytes:.0f} bytes, a result {result_bytes:.0f} bytes (pickle)")
-    print(f"model J (t_task + t_loop / N): predicts {predicted_2:.2f} s on 2 workers, measured {med[2]:.2f} s "
-          f"(on 2 cores shared by the client, the scheduler and other users)")
-    print(f"projection (Amdahl, serial fraction f = t_task / (t_task + t_loop) = {f:.2e}):")
-    print(f"{'cores N':>8}{'loops/s':>10}{'speed-up':>10}{'efficiency':>12}")
+    print(f"projection to N single-thread workers on dedicated cores, from the CPU numbers: "
+          f"J (s_task + (t_loop + w_task) / N); Amdahl serial fraction f = {f:.2e}")
+    print(f"{'cores N':>8}{'loops/s':>10}{'speed-up':>10}{'efficiency':>12}{'overlapped bound':>18}")
     for r in rows[3:]:
-        print(f"{r['workers']:>8}{r['loops_per_s']:>10.1f}{r['speedup']:>9.1f}x{r['speedup'] / r['workers']:>11.0%}")
-    half = (1 - f) / f if f > 0 else float("inf")
-    print(f"efficiency falls to 50% at N = 1/f - 1 = {half:.0f} cores (the scheduler's task rate "
-          f"{1 / task_s:.0f} tasks/s is then the limit; batch several loops per task beyond that)")
+        print(f"{r['workers']:>8}{r['loops_per_s']:>10.1f}{r['speedup']:>9.1f}x{r['speedup'] / r['workers']:>11.0%}"
+              f"{r['loops_per_s_overlapped']:>18.1f}")
+    print(f"efficiency falls to 50% at N = 1/f - 1 = {(1 - f) / f:.0f} cores; the scheduler's rate {1 / s_task:.0f} "
+          f"tasks/s caps the sweep at that many loops/s (beyond, put several loops in one task)")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump({"rows": rows, "loops": J, "t_loop_s": t_loop, "t_task_s": task_s, "round_trip_s": trip_s,
-                       "distribution_s_per_loop": dist_s, "job_bytes": job_bytes, "result_bytes": result_bytes,
-                       "serial_fraction": f, "raw_seconds": {str(k): v for k, v in times.items()},
-                       "startup_seconds": {str(k): v for k, v in startups.items()},
+            json.dump({"rows": rows, "loops": J, "t_loop_cpu_s": t_loop, "s_task_cpu_s": s_task, "w_task_cpu_s": w_task,
+                       "task_wall_s": med(2, "task_wall"), "round_trip_s": med(2, "round_trip"),
+                       "job_bytes": job_bytes, "result_bytes": result_bytes, "serial_fraction": f, "load": load,
+                       "runs": {str(k): v for k, v in runs.items()},
                        "workload": {"sim": args.sim, "nc": nc, "states": args.states, "steps": args.steps}}, handle, indent=1)
     return 0
 

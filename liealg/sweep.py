@@ -19,7 +19,7 @@ Examples
 [(0, 0, 3), (1, 0, 5), (2, 1, 3), (3, 1, 5)]
 >>> row, timing = run_job(jobs[1])
 >>> row["nc"], row["steps"], len(row["residual"]), sorted(timing)
-(5, 3, 4, ['seconds', 'solve_ms_median'])
+(5, 3, 4, ['cpu_seconds', 'seconds', 'solve_ms_median'])
 >>> run_job(jobs[1])[0] == row          # the same job gives the same row
 True
 """
@@ -180,10 +180,10 @@ def run_job(job: dict) -> tuple:
     (:func:`steps_to_reach` with the job's ``reach``, 1e-3 by default), ``max_violation`` of the
     bounds (between samples too), ``max_abs_u``, ``failures`` (solves that did not succeed) and
     ``first_cost`` (the optimal cost of the first step).  Every value is a plain JSON value and
-    depends on the job alone.  ``timing`` holds the wall time of the job and the median solve time
-    (ms), which do not.
+    depends on the job alone.  ``timing`` holds the wall and CPU (this thread's) seconds of the job and the
+    median solve time (ms), which do not.
     """
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     s = _settings(job)
     cl = simulate(s, job["x0"], job["steps"])
     residual = [_plain(cl.residual(k)) for k in range(job["steps"] + 1)]
@@ -196,6 +196,6 @@ def run_job(job: dict) -> tuple:
         "max_violation": _plain(cl.max_violation()), "max_abs_u": _plain(np.max(np.abs(cl.u))),
         "failures": len(cl.failures()), "first_cost": _plain(cl.reports[0].cost),
     }
-    timing = {"seconds": time.perf_counter() - start,
+    timing = {"seconds": time.perf_counter() - start, "cpu_seconds": time.thread_time() - cpu,
               "solve_ms_median": float(np.median([1e3 * r.seconds for r in cl.reports]))}
     return row, timing

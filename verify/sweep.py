@@ -240,10 +240,18 @@ def plan(args) -> tuple:
     return states, source, jobs
 
 
-def estimate_seconds(jobs: list, workers: int) -> float:
-    """Planned wall time: every job's steps at :data:`STEP_SECONDS`, spread over ``workers``."""
-    total = sum(j["steps"] * STEP_SECONDS[j["x_max"] is not None] for j in jobs)
-    return total / max(workers, 1)
+def expected_jobs(args) -> int:
+    """The number of closed loops the arguments ask for (before building any of them)."""
+    states = (len(args.x0) if args.x0 else 0) + (args.x0_random or 0)
+    if args.x0_grid:
+        states += math.prod(len(v) for v in args.x0_grid.values())
+    axes = [args.nc, args.alpha, args.umax, args.xmax]
+    return max(states, 1) * math.prod(len(a) if a else 1 for a in axes)
+
+
+def estimate_seconds(jobs: int, steps: int, bounded: bool, workers: int) -> float:
+    """Planned wall time: ``jobs x steps`` closed-loop steps at :data:`STEP_SECONDS`, over ``workers``."""
+    return jobs * steps * STEP_SECONDS[bounded] / max(workers, 1)
 
 
 # ---- progress ---------------------------------------------------------------------------------
@@ -396,11 +404,12 @@ def default_workers() -> int:
 # ---- the command ------------------------------------------------------------------------------
 def sweep(args) -> dict:
     """Run the sweep; return the JSON table (``engine``, ``workers``, ``rows``, ...)."""
+    if args.engine == "serial" or args.scheduler is None:      # refuse before building the jobs
+        _guard(args, 1 if args.engine == "serial" else (args.workers or default_workers()))
     states, source, jobs = plan(args)
     start = time.perf_counter()
     if args.engine == "serial":
         workers = 1
-        _guard(jobs, workers, args.budget)
         warm_up()
         ready = time.perf_counter()
         progress = Progress(len(jobs), args.quiet, "serial")
@@ -409,8 +418,6 @@ def sweep(args) -> dict:
         address = None
     else:
         workers = args.workers or (None if args.scheduler else default_workers())
-        if workers is not None:
-            _guard(jobs, workers, args.budget)
         with _Cluster(workers, args.scheduler, args.connect_timeout) as client:
             address = client.scheduler.address
             nthreads = client.nthreads()
@@ -420,7 +427,7 @@ def sweep(args) -> dict:
             if max(nthreads.values()) > 1 and not args.quiet:
                 print(f"note: the cluster's workers have up to {max(nthreads.values())} threads; each runs one closed loop "
                       f"at a time (the NMPC is not thread-safe): start them with --nthreads 1", file=sys.stderr)
-            _guard(jobs, workers, args.budget)
+            _guard(args, workers)
             check_workers(client, code_fingerprint())
             client.run(warm_up)
             ready = time.perf_counter()
@@ -431,7 +438,7 @@ def sweep(args) -> dict:
     seconds = time.perf_counter() - start
     results.sort(key=lambda r: r[0]["index"])
     rows = [r[0] for r in results]
-    timing = [{"index": r[0]["index"], "seconds": round(r[1]["seconds"], 4),
+    timing = [{"index": r[0]["index"], "seconds": round(r[1]["seconds"], 4), "cpu_seconds": round(r[1]["cpu_seconds"], 4),
                "solve_ms_median": round(r[1]["solve_ms_median"], 4), "worker": r[2]} for r in results]
     first = jobs[0]
     return {
@@ -459,12 +466,15 @@ def _unique(values: list) -> list:
     return out
 
 
-def _guard(jobs: list, workers: int, budget: float) -> None:
-    estimate = estimate_seconds(jobs, workers)
-    if estimate > budget:
-        steps = sum(j["steps"] for j in jobs)
-        raise UsageError(f"the sweep is estimated at {estimate:.0f} s ({len(jobs)} closed loops, {steps} steps, "
-                         f"{workers} worker{'s' * (workers > 1)}) > --budget {budget:g}: raise --budget or shrink the sweep")
+def _guard(args, workers: int) -> None:
+    """Refuse (UsageError) a sweep planned beyond ``--budget`` seconds."""
+    jobs = expected_jobs(args)
+    bounded = args.sim >= 3 if args.xmax is None else any(x is not None for x in args.xmax)
+    estimate = estimate_seconds(jobs, args.steps, bounded, workers)
+    if estimate > args.budget:
+        raise UsageError(f"the sweep is estimated at {estimate:.0f} s ({jobs} closed loops x {args.steps} steps at "
+                         f"{STEP_SECONDS[bounded]:g} s per step, {workers} worker{'s' * (workers > 1)}) > --budget "
+                         f"{args.budget:g}: raise --budget or shrink the sweep")
 
 
 def summary(table: dict) -> list:
