@@ -25,7 +25,8 @@ before and after).  The projection uses the CPU numbers; the wall numbers are wh
   of the workers (w_task, spread over them), and the wall time per task at saturation;
 * round trip: one trivial task submitted and awaited, one after the other (median of 30, wall);
 * the same split for the real sweep: scheduler/client CPU and worker CPU beyond the jobs' own CPU;
-* serialisation: pickled bytes of one job and of one result (row and timing).
+* serialisation: pickled bytes of one job and of one result (row and timing);
+* batching: the 2-worker sweep again with ``--batch`` loops per task (verify.sweep.run_dask).
 
 # ---- the projection -------------------------------------------------------------------------------
 With t_loop the CPU seconds of one closed loop, a sweep of J loops on N single-thread workers takes
@@ -73,11 +74,11 @@ def serial(jobs):
         [r[0] for r in results]
 
 
-def on_cluster(jobs, workers, trivial):
+def on_cluster(jobs, workers, trivial, batch=0):
     """Start-up, wall and CPU of the sweep on a fresh LocalCluster, its rows; with ``trivial``, the overheads."""
     from distributed import Client, LocalCluster, as_completed
 
-    from verify.sweep import check_workers, code_fingerprint, run_job_on_worker
+    from verify.sweep import Progress, check_workers, code_fingerprint, run_dask, run_job_on_worker
 
     start = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -94,6 +95,11 @@ def on_cluster(jobs, workers, trivial):
         out["worker_cpu"] = _sum_cpu(client) - w0
         out["job_cpu"] = sum(r[1]["cpu_seconds"] for r in results)
         rows = sorted((r[0] for r in results), key=lambda r: r["index"])
+        if batch:
+            t0 = time.perf_counter()
+            batched = run_dask(jobs, Progress(len(jobs), True, ""), client, batch)
+            out["batch_seconds"] = time.perf_counter() - t0
+            assert sorted((r[0] for r in batched), key=lambda r: r["index"]) == rows, "batched rows differ"
         if trivial:
             client.gather(client.map(_noop, range(50), pure=False))    # warm the path
             c0, w0, t0 = time.process_time(), _sum_cpu(client), time.perf_counter()
@@ -119,6 +125,7 @@ def main(argv=None) -> int:
     parser.add_argument("--steps", type=int, default=12)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--trivial", type=int, default=400)
+    parser.add_argument("--batch", type=int, default=4, help="loops per task of the batched 2-worker run")
     parser.add_argument("--cores", default="1,2,4,8,16,32,64,128,256", help="N of the projection")
     parser.add_argument("--json", default=None)
     args = parser.parse_args(argv)
@@ -137,7 +144,7 @@ def main(argv=None) -> int:
         assert rows == reference, "serial rows changed between repeats"
         runs["serial"].append(out)
         for workers in (1, 2):
-            out, rows = on_cluster(jobs, workers, args.trivial if workers == 2 else 0)
+            out, rows = on_cluster(jobs, workers, args.trivial if workers == 2 else 0, args.batch if workers == 2 else 0)
             assert rows == reference, f"rows on {workers} worker(s) differ from the serial rows"
             runs[workers].append(out)
         print(f"round {r + 1}/{args.repeat}: serial {runs['serial'][-1]['seconds']:.2f} s, "
@@ -161,24 +168,32 @@ def main(argv=None) -> int:
                      "overhead_cpu_ms_per_loop": None if key == "serial" else
                      round(1e3 * (med(key, "client_cpu") + med(key, "worker_cpu") - med(key, "job_cpu")) / J, 2),
                      "startup_s": None if key == "serial" else round(med(key, "startup"), 2)})
+    wall = med(2, "batch_seconds")
+    rows.append({"kind": "measured", "engine": f"dask, --batch {args.batch}", "workers": 2, "loops": J,
+                 "seconds": round(wall, 3), "loops_per_s": round(J / wall, 3),
+                 "speedup": round(med("serial", "seconds") / wall, 3), "cpu_ms_per_loop": None,
+                 "overhead_cpu_ms_per_loop": None, "startup_s": None})
     f = s_task / (s_task + t_loop + w_task)
+    B = args.batch
     for n in (int(c) for c in args.cores.split(",")):
         amdahl = 1 / (s_task + (t_loop + w_task) / n)
         bound = min(n / (t_loop + w_task), 1 / s_task)
+        batched = 1 / (s_task / B + (t_loop + w_task / B) / n)
         rows.append({"kind": "projected", "engine": "dask", "workers": n, "loops": None, "seconds": None,
                      "loops_per_s": round(amdahl, 2), "speedup": round(1 / (f + (1 - f) / n), 2),
                      "cpu_ms_per_loop": None, "overhead_cpu_ms_per_loop": None, "startup_s": None,
-                     "loops_per_s_overlapped": round(bound, 2)})
+                     "loops_per_s_overlapped": round(bound, 2), f"loops_per_s_batch_{B}": round(batched, 2)})
     print(f"sweep: simulation {args.sim}, Nc {args.nc}, {args.states} random states, {args.steps} steps: {J} closed loops; "
           f"median of {args.repeat} interleaved rounds; rows identical on every engine; load average {load:.1f} on "
           f"{os.cpu_count()} cores at start")
-    print(f"{'engine':<8}{'workers':>8}{'wall s':>8}{'loops/s':>9}{'speed-up':>10}{'CPU ms/loop':>13}"
+    print(f"{'engine':<16}{'workers':>8}{'wall s':>8}{'loops/s':>9}{'speed-up':>10}{'CPU ms/loop':>13}"
           f"{'overhead CPU ms/loop':>22}{'start-up':>10}")
-    for r in rows[:3]:
+    for r in rows[:4]:
         over = f"{r['overhead_cpu_ms_per_loop']:.1f}" if r["overhead_cpu_ms_per_loop"] is not None else "-"
         start = f"{r['startup_s']:.1f} s" if r["startup_s"] is not None else "-"
-        print(f"{r['engine']:<8}{r['workers']:>8}{r['seconds']:>8.2f}{r['loops_per_s']:>9.2f}{r['speedup']:>9.2f}x"
-              f"{r['cpu_ms_per_loop']:>13.1f}{over:>22}{start:>10}")
+        cpu = f"{r['cpu_ms_per_loop']:.1f}" if r["cpu_ms_per_loop"] is not None else "-"
+        print(f"{r['engine']:<16}{r['workers']:>8}{r['seconds']:>8.2f}{r['loops_per_s']:>9.2f}{r['speedup']:>9.2f}x"
+              f"{cpu:>13}{over:>22}{start:>10}")
     print(f"one closed loop: t_loop = {1e3 * t_loop:.1f} ms of CPU (its wall time here is "
           f"{1e3 * med('serial', 'seconds') / J:.0f} ms: the load)")
     print(f"per task ({args.trivial} trivial tasks, 2 workers): scheduler + client s_task = {1e3 * s_task:.2f} ms CPU, "
@@ -187,12 +202,13 @@ def main(argv=None) -> int:
     print(f"serialised: a job {job_bytes:.0f} bytes, a result {result_bytes:.0f} bytes (pickle)")
     print(f"projection to N single-thread workers on dedicated cores, from the CPU numbers: "
           f"J (s_task + (t_loop + w_task) / N); Amdahl serial fraction f = {f:.2e}")
-    print(f"{'cores N':>8}{'loops/s':>10}{'speed-up':>10}{'efficiency':>12}{'overlapped bound':>18}")
-    for r in rows[3:]:
+    print(f"{'cores N':>8}{'loops/s':>10}{'speed-up':>10}{'efficiency':>12}{'overlapped bound':>18}"
+          f"{f'with --batch {B}':>18}")
+    for r in rows[4:]:
         print(f"{r['workers']:>8}{r['loops_per_s']:>10.1f}{r['speedup']:>9.1f}x{r['speedup'] / r['workers']:>11.0%}"
-              f"{r['loops_per_s_overlapped']:>18.1f}")
+              f"{r['loops_per_s_overlapped']:>18.1f}{r[f'loops_per_s_batch_{B}']:>18.1f}")
     print(f"efficiency falls to 50% at N = 1/f - 1 = {(1 - f) / f:.0f} cores; the scheduler's rate {1 / s_task:.0f} "
-          f"tasks/s caps the sweep at that many loops/s (beyond, put several loops in one task)")
+          f"tasks/s caps the sweep at that many loops/s, times B with --batch B")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
             json.dump({"rows": rows, "loops": J, "t_loop_cpu_s": t_loop, "s_task_cpu_s": s_task, "w_task_cpu_s": w_task,

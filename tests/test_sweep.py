@@ -93,8 +93,10 @@ def test_a_sweep_on_a_scheduler_given_by_address_gives_the_serial_rows(serial_ro
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None,
                       silence_logs=logging.ERROR) as cluster:
         data, out, _ = sweep_json([*TINY, "--scheduler", cluster.scheduler_address], tmp_path, capsys)
+        batched, _, _ = sweep_json([*TINY, "--scheduler", cluster.scheduler_address, "--batch", "3"], tmp_path, capsys,
+                                   name="b.json")
     assert data["engine"] == "dask" and data["workers"] == 2 and data["scheduler"] == cluster.scheduler_address
-    assert data["rows"] == serial_rows
+    assert data["rows"] == serial_rows and batched["rows"] == serial_rows and batched["batch"] == 3
     assert f"scheduler {cluster.scheduler_address}" in out
 
 
@@ -179,6 +181,7 @@ def test_the_figure_maps_a_grid_of_states(tmp_path, capsys):
     (["--sim", "1", "--x0-grid", "y1=0:1:3"], "not a coordinate name"),
     (["--sim", "1", "--steps", "0"], "--steps must be >= 1"),
     (["--sim", "1", "--workers", "0"], "--workers must be >= 1"),
+    (["--sim", "1", "--batch", "0"], "--batch must be >= 1"),
     (["--sim", "1", "--engine", "serial", "--workers", "2"], "--engine serial runs in this process"),
     (["--sim", "1", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "an existing one (--scheduler)"),
     (["--sim", "1", "--budget", "0"], "--budget must be positive"),

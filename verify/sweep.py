@@ -160,6 +160,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="dask (default: an embedded LocalCluster, or --scheduler) or serial (this process)")
     parser.add_argument("--workers", type=positive_int(1, "--workers"), default=None,
                         help="worker processes of the embedded LocalCluster (default one per core)")
+    parser.add_argument("--batch", type=positive_int(1, "--batch"), default=1, metavar="B",
+                        help="closed loops per Dask task (default 1; raise it when loops are short and workers many)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler, e.g. tcp://127.0.0.1:8786")
     parser.add_argument("--connect-timeout", type=positive_float("--connect-timeout"), default=10.0, metavar="SECONDS",
@@ -348,14 +350,23 @@ def run_job_on_worker(job: dict) -> tuple:
         return run_job(job) + (get_worker().address,)
 
 
-def run_dask(jobs: list, progress: Progress, client) -> list:
+def run_batch_on_worker(batch: list) -> list:
+    """Several jobs in one task (``--batch``): the scheduler's cost per task is paid once for all."""
+    return [run_job_on_worker(job) for job in batch]
+
+
+def run_dask(jobs: list, progress: Progress, client, batch: int = 1) -> list:
+    """Submit the jobs (``batch`` per task), collect the results as they complete."""
+    from dask.base import tokenize
     from distributed import as_completed
 
-    futures = client.map(run_job_on_worker, jobs, key=[f"sweep-job-{j['index']}-{j['seed']:x}" for j in jobs])
+    batches = [jobs[i:i + batch] for i in range(0, len(jobs), batch)]
+    futures = client.map(run_batch_on_worker, batches, key=[f"sweep-{b[0]['index']}-{tokenize(b)}" for b in batches])
     results = []
     for future in as_completed(futures):
-        results.append(future.result())
-        progress.step()
+        done = future.result()
+        results += done
+        progress.step(len(done))
     return results
 
 
@@ -432,7 +443,7 @@ def sweep(args) -> dict:
             client.run(warm_up)
             ready = time.perf_counter()
             progress = Progress(len(jobs), args.quiet, f"dask, {workers} worker{'s' * (workers > 1)}")
-            results = run_dask(jobs, progress, client)
+            results = run_dask(jobs, progress, client, args.batch)
             done = time.perf_counter()
     progress.close()
     seconds = time.perf_counter() - start
@@ -444,7 +455,7 @@ def sweep(args) -> dict:
     return {
         "engine": args.engine, "workers": workers, "scheduler": address if args.scheduler else None,
         "sim": args.sim, "n": first["n"], "np": first["np"], "steps": args.steps, "seed": args.seed,
-        "reach": args.reach, "multistart": args.multistart,
+        "reach": args.reach, "multistart": args.multistart, "batch": args.batch if args.engine == "dask" else None,
         "grid": {"states": source, "nc": sorted({j["nc"] for j in jobs}),
                  "alpha": _unique([j["alpha"] for j in jobs]),
                  "u_max": _unique([j["u_max"] for j in jobs]),
