@@ -33,7 +33,10 @@ With t_loop the CPU seconds of one closed loop, a sweep of J loops on N single-t
 ``J (s_task + (t_loop + w_task) / N)`` (Amdahl: serial fraction ``f = s_task / (s_task + t_loop + w_task)``,
 speed-up ``1 / (f + (1 - f) / N)``), plus the start-up.  This counts the scheduler's work as if it
 never overlapped the workers' (pessimistic); since it does overlap, the bound
-``min(N / (t_loop + w_task), 1 / s_task)`` loops/s is the optimistic one, and both are printed.  The
+``min(N / (t_loop + w_task), 1 / s_task)`` loops/s is the optimistic one; a third column uses, instead
+of the trivial tasks' s_task and w_task, the overheads per loop measured in the 2-worker sweep itself
+(all the CPU of the machinery during the sweep, fixed costs of the submission included, charged per
+loop: the pessimistic end).  The
 network of a real cluster is not measured (everything here is loopback); a result is a few hundred
 bytes, so bandwidth is not the limit, and latency is hidden as long as every worker has queued tasks.
 """
@@ -155,6 +158,9 @@ def main(argv=None) -> int:
 
     t_loop = statistics.median(o["job_cpu"] for k in runs for o in runs[k]) / J     # CPU s per loop, all engines
     s_task, w_task = med(2, "s_task"), med(2, "w_task")
+    # the same split, from the real 2-worker sweep (it includes the machinery's CPU while the workers compute)
+    s_sweep = med(2, "client_cpu") / J
+    w_sweep = statistics.median(o["worker_cpu"] - o["job_cpu"] for o in runs[2]) / J
     job_bytes = statistics.median(len(pickle.dumps(j)) for j in jobs)
     result_bytes = statistics.median(len(pickle.dumps(run_job(j))) for j in jobs[:4])
 
@@ -179,10 +185,12 @@ def main(argv=None) -> int:
         amdahl = 1 / (s_task + (t_loop + w_task) / n)
         bound = min(n / (t_loop + w_task), 1 / s_task)
         batched = 1 / (s_task / B + (t_loop + w_task / B) / n)
+        pessimistic = 1 / (s_sweep + (t_loop + w_sweep) / n)
         rows.append({"kind": "projected", "engine": "dask", "workers": n, "loops": None, "seconds": None,
                      "loops_per_s": round(amdahl, 2), "speedup": round(1 / (f + (1 - f) / n), 2),
                      "cpu_ms_per_loop": None, "overhead_cpu_ms_per_loop": None, "startup_s": None,
-                     "loops_per_s_overlapped": round(bound, 2), f"loops_per_s_batch_{B}": round(batched, 2)})
+                     "loops_per_s_overlapped": round(bound, 2), f"loops_per_s_batch_{B}": round(batched, 2),
+                     "loops_per_s_sweep_overheads": round(pessimistic, 2)})
     print(f"sweep: simulation {args.sim}, Nc {args.nc}, {args.states} random states, {args.steps} steps: {J} closed loops; "
           f"median of {args.repeat} interleaved rounds; rows identical on every engine; load average {load:.1f} on "
           f"{os.cpu_count()} cores at start")
@@ -199,20 +207,23 @@ def main(argv=None) -> int:
     print(f"per task ({args.trivial} trivial tasks, 2 workers): scheduler + client s_task = {1e3 * s_task:.2f} ms CPU, "
           f"workers w_task = {1e3 * w_task:.2f} ms CPU; wall {1e3 * med(2, 'task_wall'):.2f} ms per task at saturation, "
           f"round trip of one task {1e3 * med(2, 'round_trip'):.1f} ms")
+    print(f"in the 2-worker sweep itself: scheduler + client {1e3 * s_sweep:.2f} ms CPU per loop, workers "
+          f"{1e3 * w_sweep:.2f} ms CPU per loop beyond the loops' own (the machinery runs all the time, not per task)")
     print(f"serialised: a job {job_bytes:.0f} bytes, a result {result_bytes:.0f} bytes (pickle)")
     print(f"projection to N single-thread workers on dedicated cores, from the CPU numbers: "
           f"J (s_task + (t_loop + w_task) / N); Amdahl serial fraction f = {f:.2e}")
     print(f"{'cores N':>8}{'loops/s':>10}{'speed-up':>10}{'efficiency':>12}{'overlapped bound':>18}"
-          f"{f'with --batch {B}':>18}")
+          f"{f'with --batch {B}':>18}{'sweep overheads':>17}")
     for r in rows[4:]:
         print(f"{r['workers']:>8}{r['loops_per_s']:>10.1f}{r['speedup']:>9.1f}x{r['speedup'] / r['workers']:>11.0%}"
-              f"{r['loops_per_s_overlapped']:>18.1f}{r[f'loops_per_s_batch_{B}']:>18.1f}")
+              f"{r['loops_per_s_overlapped']:>18.1f}{r[f'loops_per_s_batch_{B}']:>18.1f}"
+              f"{r['loops_per_s_sweep_overheads']:>17.1f}")
     print(f"efficiency falls to 50% at N = 1/f - 1 = {(1 - f) / f:.0f} cores; the scheduler's rate {1 / s_task:.0f} "
           f"tasks/s caps the sweep at that many loops/s, times B with --batch B")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
             json.dump({"rows": rows, "loops": J, "t_loop_cpu_s": t_loop, "s_task_cpu_s": s_task, "w_task_cpu_s": w_task,
-                       "task_wall_s": med(2, "task_wall"), "round_trip_s": med(2, "round_trip"),
+                       "s_sweep_cpu_s": s_sweep, "w_sweep_cpu_s": w_sweep, "task_wall_s": med(2, "task_wall"), "round_trip_s": med(2, "round_trip"),
                        "job_bytes": job_bytes, "result_bytes": result_bytes, "serial_fraction": f, "load": load,
                        "runs": {str(k): v for k, v in runs.items()},
                        "workload": {"sim": args.sim, "nc": nc, "states": args.states, "steps": args.steps}}, handle, indent=1)
