@@ -536,8 +536,9 @@ def run(args) -> int:
     where = f"scheduler {result['scheduler']}" if result["scheduler"] else ("in process" if args.engine == "serial" else "LocalCluster")
     print(f"sweep of simulation {args.sim}: {result['jobs']} closed loops ({result['grid']['count']} initial states x "
           f"Nc {','.join(map(str, result['grid']['nc']))}), {args.steps} steps each; engine {result['engine']} "
-          f"({where}, {result['workers']} worker{'s' * (result['workers'] > 1)}): {result['seconds']:.1f} s, "
-          f"of which {result['seconds_startup']:.1f} s starting; {result['loops_per_second']:.2f} closed loops/s", file=out)
+          f"({where}, {result['workers']} worker{'s' * (result['workers'] > 1)}): {result['seconds']:.1f} s "
+          f"(start-up {result['seconds_startup']:.1f} s, closed loops {result['seconds_loops']:.1f} s: "
+          f"{result['loops_per_second']:.2f} closed loops/s)", file=out)
     print(table(("Nc", "alpha", "u_max", "x_max", f"reached {args.reach:g}", "median steps", "failed solves", "max violation"),
                 summary(result)), file=out)
     if args.json:
