@@ -242,18 +242,27 @@ def plan(args) -> tuple:
     return states, source, jobs
 
 
-def expected_jobs(args) -> int:
-    """The number of closed loops the arguments ask for (before building any of them)."""
+def _state_count(args) -> int:
     states = (len(args.x0) if args.x0 else 0) + (args.x0_random or 0)
     if args.x0_grid:
         states += math.prod(len(v) for v in args.x0_grid.values())
+    return max(states, 1)
+
+
+def expected_jobs(args) -> int:
+    """The number of closed loops the arguments ask for (before building any of them)."""
     axes = [args.nc, args.alpha, args.umax, args.xmax]
-    return max(states, 1) * math.prod(len(a) if a else 1 for a in axes)
+    return _state_count(args) * math.prod(len(a) if a else 1 for a in axes)
 
 
-def estimate_seconds(jobs: int, steps: int, bounded: bool, workers: int) -> float:
-    """Planned wall time: ``jobs x steps`` closed-loop steps at :data:`STEP_SECONDS`, over ``workers``."""
-    return jobs * steps * STEP_SECONDS[bounded] / max(workers, 1)
+def estimate_seconds(args, workers: int) -> float:
+    """Planned wall time on idle cores: ``steps`` x :data:`STEP_SECONDS` per closed loop, times
+    ``max(1, Nc / 5)`` (a longer plan costs more per solve), spread over ``workers``.  An order of
+    magnitude: a loaded machine, or a first step whose multistart meets the state bounds, takes longer."""
+    bounded = args.sim >= 3 if args.xmax is None else any(x is not None for x in args.xmax)
+    per_nc = sum(max(1.0, nc / 5) for nc in (args.nc or (5,)))
+    others = math.prod(len(a) if a else 1 for a in (args.alpha, args.umax, args.xmax))
+    return _state_count(args) * others * per_nc * args.steps * STEP_SECONDS[bounded] / max(workers, 1)
 
 
 # ---- progress ---------------------------------------------------------------------------------
@@ -479,13 +488,11 @@ def _unique(values: list) -> list:
 
 def _guard(args, workers: int) -> None:
     """Refuse (UsageError) a sweep planned beyond ``--budget`` seconds."""
-    jobs = expected_jobs(args)
-    bounded = args.sim >= 3 if args.xmax is None else any(x is not None for x in args.xmax)
-    estimate = estimate_seconds(jobs, args.steps, bounded, workers)
+    estimate = estimate_seconds(args, workers)
     if estimate > args.budget:
-        raise UsageError(f"the sweep is estimated at {estimate:.0f} s ({jobs} closed loops x {args.steps} steps at "
-                         f"{STEP_SECONDS[bounded]:g} s per step, {workers} worker{'s' * (workers > 1)}) > --budget "
-                         f"{args.budget:g}: raise --budget or shrink the sweep")
+        raise UsageError(f"the sweep is estimated at {estimate:.0f} s ({expected_jobs(args)} closed loops x {args.steps} "
+                         f"steps, {workers} worker{'s' * (workers > 1)}) > --budget {args.budget:g}: raise --budget "
+                         f"or shrink the sweep")
 
 
 def summary(table: dict) -> list:
@@ -497,7 +504,11 @@ def summary(table: dict) -> list:
         key = (r["nc"], r["alpha"], tuple(r["u_max"]) if r["u_max"] else None, r["x_max"])
         groups.setdefault(key, []).append(r)
     lines = []
-    for (nc, alpha, um, xm), rows in sorted(groups.items(), key=lambda kv: str(kv[0])):
+    def order(key):
+        nc, alpha, um, xm = key
+        return (nc, alpha, um is not None, um or (), xm is not None, xm or 0.0)
+
+    for (nc, alpha, um, xm), rows in sorted(groups.items(), key=lambda kv: order(kv[0])):
         reached = [r["steps_to_reach"] for r in rows if r["steps_to_reach"] is not None]
         median = f"{statistics.median(reached):g}" if reached else "-"
         lines.append((str(nc), f"{alpha:g}", "-" if um is None else f"{um[0]:g},{um[1]:g}", "-" if xm is None else f"{xm:g}",
@@ -534,7 +545,8 @@ def run(args) -> int:
     result = sweep(args)
     out = sys.stderr if args.json == "-" else sys.stdout    # keep stdout for the JSON
     where = f"scheduler {result['scheduler']}" if result["scheduler"] else ("in process" if args.engine == "serial" else "LocalCluster")
-    print(f"sweep of simulation {args.sim}: {result['jobs']} closed loops ({result['grid']['count']} initial states x "
+    count = result["grid"]["count"]
+    print(f"sweep of simulation {args.sim}: {result['jobs']} closed loops ({count} initial state{'s' * (count > 1)} x "
           f"Nc {','.join(map(str, result['grid']['nc']))}), {args.steps} steps each; engine {result['engine']} "
           f"({where}, {result['workers']} worker{'s' * (result['workers'] > 1)}): {result['seconds']:.1f} s "
           f"(start-up {result['seconds_startup']:.1f} s, closed loops {result['seconds_loops']:.1f} s: "

@@ -22,6 +22,11 @@ def _combo_label(key) -> str:
     return ", ".join(parts)
 
 
+def _order(key):
+    alpha, um, xm = key
+    return (alpha, um is not None, um or (), xm is not None, xm or 0.0)
+
+
 def _groups(rows):
     combos: dict = {}
     for r in rows:
@@ -66,7 +71,7 @@ def _strips(plt, table, rows, ncs, combos):
                              squeeze=False, layout="constrained")
     markers = "osD^vP*X"
     width = 0.6
-    for ax, (key, group) in zip(axes[:, 0], sorted(combos.items(), key=lambda kv: str(kv[0]))):
+    for ax, (key, group) in zip(axes[:, 0], sorted(combos.items(), key=lambda kv: _order(kv[0]))):
         for j, nc in enumerate(ncs):
             shift = (j - (len(ncs) - 1) / 2) * width / max(len(ncs), 1)
             pts = [(position[r["state"]] + shift, r["steps_to_reach"]) for r in group if r["nc"] == nc]
@@ -105,7 +110,7 @@ def _maps(plt, table, rows, ncs, combos, grid):
                              squeeze=False, layout="constrained")
     cmap = plt.get_cmap("viridis").with_extremes(bad="white")
     image = None
-    for i, (key, group) in enumerate(sorted(combos.items(), key=lambda kv: str(kv[0]))):
+    for i, (key, group) in enumerate(sorted(combos.items(), key=lambda kv: _order(kv[0]))):
         for j, nc in enumerate(ncs):
             ax = axes[i, j]
             data = np.full((len(values_a), len(values_b)), np.nan)
