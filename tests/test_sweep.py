@@ -82,8 +82,11 @@ def test_the_serial_table_has_the_documented_keys(serial_rows, tmp_path, capsys)
 def test_a_two_worker_local_cluster_gives_the_serial_rows(serial_rows, tmp_path, capsys):
     pytest.importorskip("distributed")
     data, _, _ = sweep_json([*TINY, "--workers", "2"], tmp_path, capsys)
+    from verify.sweep import code_fingerprint
+
     assert data["engine"] == "dask" and data["workers"] == 2 and data["scheduler"] is None
     assert data["rows"] == serial_rows
+    assert data["code"] == code_fingerprint()       # the workers ran this checkout's code (checked on each worker)
     assert len({t["worker"] for t in data["timing"]}) >= 1 and all(t["worker"].startswith("tcp://127.0.0.1:") for t in data["timing"])
 
 

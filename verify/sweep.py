@@ -10,6 +10,10 @@ The initial states: ``--x0 "0,0,0,0,1;0.2,-0.6,0.25,-0.3,0.5"`` (explicit, ``;``
 default 0); with none of them, the simulation's own initial state.  The rows do not depend on the
 engine or the number of workers: each job's multistart is seeded by a hash of ``--seed`` and the
 job's coordinates (:func:`liealg.sweep.job_seed`).  Timing is reported beside the rows, not in them.
+``--json FILE``: ``{"engine", "workers", "scheduler", "sim", "steps", "seed", "reach", "grid", "jobs",
+"seconds", "loops_per_second", "rows": [{"index", "state", "x0", "nc", "alpha", "u_max", "x_max",
+"residual", "final_residual", "steps_to_reach", "max_violation", "failures", "first_cost", ...}],
+"timing": [...]}``; with pandas and pyarrow, the rows also as Parquet (FILE.parquet or ``--parquet``).
 """
 from __future__ import annotations
 
@@ -133,14 +137,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), required=True, help="simulation of Section V (1..4)")
     parser.add_argument("--n", type=positive_int(2, "--n"), default=5, help="dimension of the chained system (default 5)")
     parser.add_argument("--nc", type=int_list("--nc", 1), default=None, help="control horizons, e.g. 3,5 (default 5)")
-    parser.add_argument("--np", dest="np_", type=positive_int(1, "--np"), default=None, help="prediction horizon Np (default 10)")
+    parser.add_argument("--np", dest="np_", metavar="NP", type=positive_int(1, "--np"), default=None, help="prediction horizon Np (default 10)")
     parser.add_argument("--alpha", type=float_list("--alpha", 1.0, strict=False), default=None,
                         help="weight growths alpha >= 1 of eq. (14), e.g. 2,5 (default the simulation's)")
     parser.add_argument("--umax", type=float_list("--umax", 0.0, strict=True, none=True), default=None,
                         help="bounds on |v| and |w|, e.g. 1,2,none (default the simulation's)")
     parser.add_argument("--xmax", type=float_list("--xmax", 0.0, strict=True, none=True), default=None,
                         help="bounds on every |x_i|, e.g. 4,none (default the simulation's)")
-    parser.add_argument("--x0", type=lambda t: _states(t, "--x0"), default=None,
+    parser.add_argument("--x0", type=lambda t: _states(t, "--x0"), default=None, metavar="STATES",
                         help="explicit initial states: numbers separated by ',', states by ';'")
     parser.add_argument("--x0-random", type=positive_int(1, "--x0-random"), default=None, metavar="N",
                         help="N initial states uniform in [-R, R]^n (R = --x0-scale), seeded by --seed")
@@ -148,7 +152,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="half-width of the box of the random states (default 1)")
     parser.add_argument("--x0-grid", type=_grid, default=None, metavar="SPEC",
                         help="grid over one or two coordinates: xI=LO:HI:COUNT[,xJ=LO:HI:COUNT]")
-    parser.add_argument("--x0-base", type=lambda t: _states(t, "--x0-base"), default=None,
+    parser.add_argument("--x0-base", type=lambda t: _states(t, "--x0-base"), default=None, metavar="STATE",
                         help="the other coordinates of the grid's states (default 0)")
     parser.add_argument("--steps", type=positive_int(1, "--steps"), default=20, help="sampling periods per closed loop (default 20)")
     parser.add_argument("--reach", type=positive_float("--reach"), default=1e-3,
