@@ -116,9 +116,10 @@ def make_jobs(sim: int, states: Sequence[Sequence[float]], *, nc: Sequence[int] 
 
     ``alpha``, ``u_max`` and ``x_max`` default to the simulation's own value (one entry); a ``u_max``
     entry is a number (both bounds), a pair or ``None`` (no bound), an ``x_max`` entry a number or
-    ``None``; ``n`` and ``np_`` change the dimension and ``Np``.  Each job is a dict of plain values (it pickles small, whatever the scheduler), with
-    its ``index`` in this order and its ``seed`` from :func:`job_seed`.  Settings are checked here
-    (a ``ValueError`` for a bad one), so a sweep fails before it starts, not on a worker.
+    ``None``; ``n`` and ``np_`` change the dimension and ``Np``.  Each job is a dict of plain values
+    (it pickles small, whatever the scheduler), with its ``index`` in this order and its ``seed``
+    from :func:`job_seed`.  Settings are checked here (a ``ValueError`` for a bad one), so a sweep
+    fails before it starts, not on a worker.
     """
     base = paper_settings(sim, n=n, **({"Np": np_} if np_ is not None else {}))
     alphas = tuple(alpha) if alpha is not None else (base.alpha,)
