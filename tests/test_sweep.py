@@ -135,6 +135,13 @@ def test_the_progress_bar_is_on_stderr_and_quiet_silences_it(tmp_path, capsys):
     assert code == 0 and err == ""
 
 
+def test_json_to_stdout_leaves_stdout_to_the_json(capsys):
+    code, out, err = run(["sweep", "--sim", "1", "--steps", "2", "--engine", "serial", "--json", "-", "-q"], capsys)
+    data = json.loads(out)
+    assert code == 0 and data["engine"] == "serial" and [r["nc"] for r in data["rows"]] == [5]
+    assert "closed loops" in err                      # the summary went to stderr
+
+
 def test_parquet_is_written_or_its_absence_said_in_one_line(tmp_path, capsys):
     path = tmp_path / "s.json"
     code, out, err = run(["sweep", "--sim", "1", "--steps", "2", "--engine", "serial", "--json", str(path)], capsys)
