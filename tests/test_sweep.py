@@ -198,7 +198,7 @@ def test_the_figure_maps_a_grid_of_states(tmp_path, capsys):
     (["--sim", "1", "--budget", "inf"], "not a finite number"),
     (["--sim", "1", "--x0-random", "1000", "--nc", "3,4,5", "--budget", "60"], "> --budget 60"),
     (["--sim", "1", "--x0-random", "100000000", "--engine", "serial"], "(100000000 closed loops x 20 steps"),
-    (["--sim", "1", "--json", "/no/such/dir/s.json"], "--json: the directory /no/such/dir does not exist"),
+    (["--sim", "1", "--json", "/no/such/dir/s.json"], "the folder '/no/such/dir' does not exist"),
     (["--sim", "1", "--parquet", "-"], "--parquet: give a file name"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, message, capsys):

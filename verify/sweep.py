@@ -25,6 +25,7 @@ import threading
 import time
 
 from .errors import UsageError
+from .paths import check_output
 
 #: Planning estimate of the seconds of one closed-loop step (median solve plus the first step's
 #: multistart, measured on the 2-core machine of the benchmarks), without and with state bounds.
@@ -180,17 +181,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 # ---- the plan ---------------------------------------------------------------------------------
-def _check_output(path: str | None, flag: str) -> None:
-    """Refuse, before any work, an output file whose directory does not exist."""
-    if path is None or path == "-":
-        return
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise UsageError(f"{flag}: the directory {folder} does not exist")
-    if os.path.isdir(path):
-        raise UsageError(f"{flag}: {path} is a directory")
-
-
 def plan(args) -> tuple:
     """``(states, state_source, jobs)`` from the arguments, every setting checked (UsageError)."""
     from liealg.nmpc import PAPER_X0
@@ -537,10 +527,10 @@ def _parquet(table: dict, path: str, quiet: bool) -> bool:
 def run(args) -> int:
     from .report import table, write_json
 
-    for path, flag in ((args.json, "--json"), (args.parquet, "--parquet"), (args.plot, "--plot")):
-        _check_output(path, flag)
+    # --json and --plot are checked by the command line before run(); --parquet here, the same way
     if args.parquet == "-":
         raise UsageError("--parquet: give a file name (Parquet is binary)")
+    check_output(args.parquet, "--parquet")
     if args.plot is not None:
         try:
             import matplotlib  # noqa: F401
