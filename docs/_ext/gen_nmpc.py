@@ -21,8 +21,50 @@ def sim_run(k: int) -> Run:
     return Run(("nmpc", "--sim", str(k), "--plot", "{plot}", "--json", "{json}"), ok=(0,), timeout=600)
 
 
+#: The sweeps shown on the page (serial engine: the rows are the same on every engine, and the
+#: build needs no cluster): random initial states of simulation 1, and a grid for simulation 2.
+SWEEPS = {
+    "sim1": ("sweep", "--sim", "1", "--nc", "2,3,4,5,6", "--x0-random", "12", "--seed", "0", "--steps", "20"),
+    "sim2-grid": ("sweep", "--sim", "2", "--nc", "3,4,5", "--x0-grid", "x3=-1:1:5,x5=-1:1:5", "--steps", "20"),
+}
+
+
+def sweep_run(name: str) -> Run:
+    return Run(SWEEPS[name] + ("--engine", "serial", "-q", "--plot", "{plot}", "--json", "{json}"), ok=(0,),
+               timeout=1200)
+
+
 def runs(config):
-    return [sim_run(k) for k in SIMS] + [claims_run(5)]
+    return [sim_run(k) for k in SIMS] + [claims_run(5)] + [sweep_run(name) for name in SWEEPS]
+
+
+def sweep_section(results, figures) -> str:
+    """The sweeps: the figure of each and, per Nc, how many initial states reach the target and how fast."""
+    out = []
+    for name in SWEEPS:
+        res = results[sweep_run(name)]
+        data = res.json
+        if not data or not data.get("rows"):
+            raise RuntimeError(f"the sweep {name} returned no row")
+        shutil.copyfile(res.plot, figures / f"sweep-{name}.png")
+        shown = " ".join(a for a in res.run.shown().split() if a not in ("-q",))
+        out.append(f"``{escape(shown)}``\n")
+        rows = []
+        for nc in data["grid"]["nc"]:
+            mine = [r for r in data["rows"] if r["nc"] == nc]
+            steps = [r["steps_to_reach"] for r in mine if r["steps_to_reach"] is not None]
+            rows.append((str(nc), f"{len(steps)} of {len(mine)}",
+                         f"{min(steps)}–{max(steps)}" if steps else "—",
+                         _num(_median(steps)) if steps else "—",
+                         str(sum(r["failures"] for r in mine)), _num(max(r["max_violation"] for r in mine))))
+        out.append(list_table(("Nc", f"states reaching {data['reach']:g}", "steps (range)", "steps (median)",
+                               "failed solves", "max violation"), rows,
+                              title=f"simulation {data['sim']}: {data['jobs']} closed loops of {data['steps']} steps",
+                              classes="numbers"))
+        out.append(f".. figure:: /_generated/fig/sweep-{name}.png\n   :width: 90%\n   :alt: sweep {name}\n\n"
+                   f"   Steps until :math:`\\|x\\|` stays below :math:`{data['reach']:g}`, drawn during this build "
+                   f"from the rows above (a cross or the top line: not reached).\n")
+    return "\n".join(out)
 
 
 def _num(x, digits=3) -> str:
@@ -174,4 +216,4 @@ def render(config, context):
     out.append(heading("The claims of Section IV–V", "-"))
     for cid in NMPC_CLAIMS:
         out.append(claim_section(cid, {5: _need(claims, cid)}, "~", "nmpc-claim"))
-    return {"nmpc.rst": "\n".join(out)}
+    return {"nmpc.rst": "\n".join(out), "nmpc-sweep.rst": sweep_section(results, figures)}
