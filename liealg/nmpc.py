@@ -58,6 +58,10 @@ __all__ = [
     "expand_moves",
     "cost",
     "solve",
+    "FirstSearch",
+    "first_search",
+    "search_starts",
+    "steering_starts",
     "simulate",
     "interval_max_abs",
     "stationary_zero_plan",
@@ -108,10 +112,23 @@ class NMPCSettings:
     """Iteration limit of each solve (Levenberg-Marquardt or SLSQP)."""
     tol: float = 1e-10
     """Relative tolerance on the cost decrease / projected gradient / step of a solve."""
-    multistart: int = 8
-    """Random initial plans tried (besides the zero plan) at the first step of a closed loop."""
+    multistart: int = 16
+    """Seeded random plans of the first-step search of a closed loop (:func:`first_search`), besides
+    the zero plan and the exact-steering plans (16: the fewest that find the best first plan of
+    every simulation of Section V and Nc in 1..6, 10 on 5 seeds, benchmarks/bench_first_search.py)."""
     seed: int = 0
-    """Seed of the multistart plans."""
+    """Seed of the random plans of the first-step search."""
+    first_explore: int = 60
+    """Most Levenberg-Marquardt iterations that explore each start of the first-step search."""
+    first_tol: float = 1e-4
+    """Relative tolerance that stops the exploration of a start (near the bottom of its basin)."""
+    first_refine: int = 4
+    """Lowest explored plans of the first-step search that are solved to convergence (from the random
+    starts, and as many from the structured ones: zero, continuation, steering)."""
+    first_continuation: bool = False
+    """First-step search with continuation in Nc (the best plan for ``Nc - 1``, padded, as a start)."""
+    first_steering: bool = True
+    """First-step search with the exact-steering starts of :func:`steering_starts` (when Nc >= n)."""
 
     def __post_init__(self) -> None:
         if self.n < 2:
@@ -831,7 +848,7 @@ def _box_qp(A: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo:
             fi = np.flatnonzero(~held)
             hj = np.flatnonzero(held)
             if fi.size:
-                _, pf, info = dposv(A[np.ix_(fi, fi)], -(g[fi] + A[np.ix_(fi, hj)] @ p[hj]))
+                _, pf, info = dposv(A[fi[:, None], fi], -(g[fi] + A[fi[:, None], hj] @ p[hj]))
                 if info != 0:
                     return p, info
             else:
@@ -907,6 +924,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     it = 0
     fl_iter = len(z) ** 3 // 3 + 3 * len(z) ** 2
     fresh = True                      # a new point: its gradient, held set and scaling are (re)computed
+    was_lo = was_hi = np.zeros(len(z), dtype=bool)
     for it in range(1, max_iter + 1):
         if fresh:
             f = float(G[0, 0])
@@ -916,6 +934,11 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
                 at_lo = (z <= lb) & (g > 0)
                 at_hi = (z >= ub) & (g < 0)
                 pg = g * ~(at_lo | at_hi)
+                # the QP's working set also starts with the variables the last QP held, when they
+                # are at their bound (valid: they are active at dz = 0; the active-set method
+                # releases those with the wrong multiplier).  Same minimiser, fewer rounds.
+                start_lo = at_lo | ((z <= lb) & was_lo)
+                start_hi = at_hi | ((z >= ub) & was_hi)
             else:
                 pg = g
             d = H.diagonal()
@@ -934,8 +957,12 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
         A = mu * Dm
         A += H
         if boxed:
-            dz, info = _box_qp(A, g, lb - z, ub - z, at_lo, at_hi, dposv)
+            lo_z, hi_z = lb - z, ub - z
+            dz, info = _box_qp(A, g, lo_z, hi_z, start_lo, start_hi, dposv)
+            was_lo, was_hi = dz <= lo_z, dz >= hi_z
             z_try = np.minimum(np.maximum(z + dz, lb), ub)            # rounding only: dz is in the box
+            z_try[was_lo] = lb[was_lo]                                # held variables exactly at their bound
+            z_try[was_hi] = ub[was_hi]
             dz = z_try - z
             ss = float(dz @ dz)
             pred = -(2.0 * float(g @ dz) + float(dz @ (H @ dz)))     # f - ||r + J dz||^2
@@ -1107,6 +1134,253 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
 
 
 # --------------------------------------------------------------------------------------------
+# The first step: a search over many starts
+# --------------------------------------------------------------------------------------------
+@dataclass
+class FirstSearch:
+    """What the first-step search of a closed loop tried and found (:func:`first_search`)."""
+
+    starts: int
+    """Initial plans tried (the zero plan, the seeded random plans, the continuation plans)."""
+    distinct_minima: int
+    """Distinct local minima among the refined plans (costs differing by more than 1e-7, relative)."""
+    best_cost: float
+    """Cost of the plan returned (the lowest feasible one)."""
+    seconds: float
+    """Wall time of the whole search."""
+    minima: list = field(default_factory=list)
+    """Costs of the distinct refined minima, lowest first."""
+
+
+def _search_scales(s: NMPCSettings, e: np.ndarray) -> np.ndarray:
+    """Move scales of the random starts: ``(v, w)`` bounds, or multiples of the homogeneous norm of the error."""
+    if s.u_max is not None:
+        return np.asarray(s.u_max, dtype=float)
+    a = max(homogeneous_norm(e), 1e-3) / s.Te
+    return np.array([2.0 * a, 2.0 * a])
+
+
+def search_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, count: int, seed: int) -> list:
+    """``count`` seeded random initial plans (shape ``(Nc, 2)``) for the first-step search.
+
+    A move along the chained system needs a size ``~ |e_k|^{1/(k-1)}`` to correct an error ``e_k``
+    (homogeneity, :func:`homogeneous_norm`); the scale is the bound on ``(v, w)`` if any, else twice
+    the homogeneous norm of the error ``x0 - y_d``.  The plans cycle through four kinds, so that
+    small and large excursions are both tried: uniform in the box of half-width 1, 1/2 and 1/4
+    times the scale, and every move at 0.9 times the scale with random signs (near a corner of
+    the box, as a plan with bounds active is).
+
+    Examples
+    --------
+    >>> p = search_starts([0, 0, 0, 0, 1], [0] * 5, paper_settings(2), 6, seed=0)
+    >>> len(p), p[0].shape, bool(max(np.abs(q).max() for q in p) <= 2)
+    (6, (5, 2), True)
+    """
+    rng = np.random.default_rng(seed)
+    e = np.asarray(x0, dtype=float) - np.asarray(y_d, dtype=float)
+    lim = _search_scales(s, e)
+    out = []
+    for i in range(count):
+        kind = i % 4
+        if kind == 3:       # near a corner: every move near a bound (bang-bang), random signs
+            out.append(rng.choice((-0.9, 0.9), size=(s.Nc, 2)) * lim)
+        else:
+            out.append(rng.uniform(-1, 1, size=(s.Nc, 2)) * lim * (1.0, 0.5, 0.25)[kind])
+    return out
+
+
+def _explore(prob: _Problem, z0: np.ndarray, s: NMPCSettings, iterations: int):
+    """At most ``iterations`` LM iterations from ``z0`` on the box of ``(v, w)`` (state bounds ignored),
+    stopped at the relative tolerance ``s.first_tol``: a plan near the bottom of its basin."""
+    lb, ub = prob.bounds
+    z, _, _, it = _lm(prob, z0, lb, ub, iterations, max(s.tol, s.first_tol))
+    return z, it
+
+
+def _lowest(pool: list, count: int) -> list:
+    """The ``count`` lowest plans of ``pool`` (items ``((infeasible, cost), z)``) by cost, feasible or
+    not (SLSQP repairs a plan that violates a state bound), the lowest feasible one among them,
+    duplicates dropped."""
+    order = sorted(pool, key=lambda item: item[0][1])
+    first_ok = next((i for i, item in enumerate(order) if not item[0][0]), None)
+    if first_ok is not None and first_ok >= count > 0:
+        order.insert(count - 1, order.pop(first_ok))
+    chosen = []
+    for key, z in order:
+        if len(chosen) >= count:
+            break
+        if any(abs(key[1] - k[1]) <= 1e-9 * max(abs(k[1]), 1e-300) and np.allclose(z, c, rtol=1e-6, atol=1e-9)
+               for k, c in chosen):
+            continue
+        chosen.append((key, z))
+    return chosen
+
+
+#: Common values ``a`` of the ``v`` moves of the steering starts (:func:`steering_starts`).
+STEERING_STEPS = (0.25, 0.5, 1.0)
+
+
+def steering_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings) -> list:
+    """Initial plans built from exact steering (Proposition 1), for ``Nc >= n``.
+
+    For ``m = n, ..., min(Nc, n + 3)`` moves and each step ``a`` of :data:`STEERING_STEPS`, the
+    exact ``m``-move steering of :func:`liealg.steering.steer_float` from ``x0`` to ``y_d`` (first
+    ``m - 1`` moves of ``v`` equal to ``a``), followed by zero moves and clipped to the bounds on
+    ``(v, w)``: plans that reach the target, whose basins hold low minima of the first problem.
+
+    Examples
+    --------
+    >>> len(steering_starts([0, 0, 0, 0, 1], [0] * 5, paper_settings(1, Nc=6)))
+    6
+    >>> steering_starts([0, 0, 0, 0, 1], [0] * 5, paper_settings(1, Nc=4))
+    []
+    """
+    from .steering import steer_float
+
+    if s.Nc < s.n:
+        return []
+    x0 = np.asarray(x0, dtype=float)
+    y_d = np.asarray(y_d, dtype=float)
+    out = []
+    for m in range(s.n, min(s.Nc, s.n + 3) + 1):
+        for a in STEERING_STEPS:
+            try:
+                v, w = steer_float(x0, y_d, nc=m, step=a * s.Te)
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+                continue
+            plan = np.zeros((s.Nc, 2))
+            plan[:m, 0], plan[:m, 1] = np.asarray(v) / s.Te, np.asarray(w) / s.Te
+            if s.u_max is not None:
+                plan = np.clip(plan, -np.asarray(s.u_max), np.asarray(s.u_max))
+            if np.all(np.isfinite(plan)):
+                out.append(plan)
+    return out
+
+
+def _refine(prob: _Problem, z: np.ndarray, s: NMPCSettings):
+    """Full solve from an explored plan: LM to convergence, then SLSQP if a state bound is violated."""
+    lb, ub = prob.bounds
+    z, f, status, it = _lm(prob, z, lb, ub, 3 * s.max_iter, s.tol)
+    viol = _violation(prob, z)
+    stage = "lm"
+    if viol > 1e-9:
+        stage = "lm+slsqp"
+        z, res, it2 = _slsqp(prob, z, lb, ub, s.max_iter, s.tol)
+        it += it2
+        viol = _violation(prob, z)
+        status = "converged" if res.success else f"slsqp: {res.message}"
+        if viol > 1e-6 and res.success:
+            status = "infeasible"
+    return z, prob.cost_of(z), status, viol, stage, it
+
+
+def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, starts: int | None = None,
+                 explore: int | None = None, refine: int | None = None, seed: int | None = None,
+                 continuation: bool | None = None, extra: Sequence | None = None):
+    """The first NMPC optimisation of a closed loop, searched over many starts (issue 10, point 6).
+
+    The first problem is nonconvex with several local minima (there is no previous plan to
+    warm-start from).  The search:
+
+    1. *continuation in Nc* (``s.first_continuation``, Nc >= 2): the best plan found for ``Nc - 1``
+       (by this same search, recursively) padded with its last move is a start; since the moves
+       after ``Nc - 1`` are held at the last one, that plan has the same cost in the ``Nc`` problem,
+       so the best cost never increases with ``Nc``;
+    2. the zero plan and ``starts`` seeded random plans (:func:`search_starts`), each explored by
+       ``explore`` Levenberg-Marquardt iterations (bounds on ``(v, w)`` only);
+    3. the ``refine`` lowest explored plans (by cost, feasible or not, the lowest feasible one among
+       them; duplicates dropped) are solved to convergence (LM, then SLSQP when a state bound is
+       violated: a plan that violates the bounds on the prediction is repaired); the lowest
+       feasible wins.
+
+    Parameters
+    ----------
+    x0, y_d : sequences of n floats
+        Model state and desired output, as for :func:`solve`.
+    s : NMPCSettings
+        Its ``multistart``, ``first_explore``, ``first_refine``, ``first_continuation`` and
+        ``seed`` are the defaults of the arguments below.
+    starts, explore, refine, seed, continuation : optional
+        Overrides of those settings (a wide reference search uses many more starts).
+    extra : sequence of plans, optional
+        Further starts, each of at most ``Nc`` moves (a shorter plan is padded with its last
+        move, which keeps its cost).
+
+    Returns
+    -------
+    (SolveReport, FirstSearch)
+        The report of the winning plan (iterations, evaluations, flops and seconds summed over the
+        whole search) and what the search tried.
+
+    Examples
+    --------
+    >>> rep, fs = first_search([0, 0, 0, 0, 1], [0] * 5, paper_settings(1, Nc=2))
+    >>> rep.success, fs.best_cost == rep.cost, fs.starts >= 2
+    (True, True, True)
+    """
+    _dposv()
+    t0 = time.perf_counter()
+    count = s.multistart if starts is None else int(starts)
+    explore = s.first_explore if explore is None else int(explore)
+    refine = s.first_refine if refine is None else int(refine)
+    seed = s.seed if seed is None else int(seed)
+    continuation = s.first_continuation if continuation is None else bool(continuation)
+    prob = _Problem(x0, y_d, s)
+    lb, ub = prob.bounds
+    candidates = [np.zeros(2 * s.Nc)]
+    inner = None
+    if continuation and s.Nc >= 2:
+        from dataclasses import replace
+
+        inner = first_search(x0, y_d, replace(s, Nc=s.Nc - 1), starts=count, explore=explore, refine=refine,
+                             seed=seed, continuation=True)
+        u = inner[0].u
+        candidates.append(np.vstack([u, u[-1:]]).ravel())
+    for plan in extra or []:
+        plan = np.asarray(plan, dtype=float).reshape(-1, 2)
+        candidates.append(np.vstack([plan] + [plan[-1:]] * (s.Nc - len(plan))).ravel())
+    if s.first_steering:
+        candidates += [p.ravel() for p in steering_starts(x0, y_d, s)]
+    structured = len(candidates)
+    candidates += [p.ravel() for p in search_starts(x0, y_d, s, count, seed)]
+    iters = 0
+    pool = []
+    for z0 in candidates:
+        z, it = _explore(prob, z0, s, explore)
+        iters += it
+        pool.append(((_violation(prob, z) > 1e-6, prob.cost_of(z)), z))
+    # the structured starts (zero, continuation, steering) compete among themselves: an explored
+    # cost after a few iterations predicts the basin poorly, and they are few
+    chosen_structured = _lowest(pool[:structured], refine)
+    pool = pool[structured:]
+    chosen = _lowest(pool, refine) + chosen_structured
+    results = []
+    for _, z in chosen:
+        z, c, status, viol, stage, it = _refine(prob, z, s)
+        iters += it
+        results.append(((viol > 1e-6, c), z, status, viol, stage))
+    results.sort(key=lambda item: item[0])
+    (_, c), z, status, viol, stage = results[0]
+    minima = []
+    for (bad, cost_), *_ in results:
+        if not bad and not any(abs(cost_ - m) <= 1e-7 * max(abs(m), 1e-300) for m in minima):
+            minima.append(cost_)
+    nfev, njev, flops = prob.nfev, prob.njev, prob.flops
+    ntried = len(candidates)
+    if inner is not None:
+        rep_in, fs_in = inner
+        iters += rep_in.iterations
+        nfev, njev, flops = nfev + rep_in.nfev, njev + rep_in.njev, flops + rep_in.flops
+        ntried += fs_in.starts
+    seconds = time.perf_counter() - t0
+    rep = SolveReport(u=z.reshape(s.Nc, 2), cost=c, status=status, success=(status == "converged" and viol <= 1e-6),
+                      iterations=iters, nfev=nfev, njev=njev, seconds=seconds,
+                      method=f"{stage}, first-step search({ntried} starts)", flops=flops, violation=viol)
+    return rep, FirstSearch(starts=ntried, distinct_minima=len(minima), best_cost=c, seconds=seconds,
+                            minima=sorted(minima))
+
+
+# --------------------------------------------------------------------------------------------
 # Exact extrema between samples
 # --------------------------------------------------------------------------------------------
 def interval_max_abs(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.ndarray:
@@ -1167,6 +1441,12 @@ class ClosedLoop:
     """One :class:`SolveReport` per step."""
     y_ref: np.ndarray | None = None
     """The reference (constant)."""
+    first_search: "FirstSearch | None" = None
+    """What the first-step search tried (:func:`first_search`); ``None`` when the first plan was given."""
+
+    def costs(self) -> list:
+        """The optimal cost of each solve, in order (``nan`` for a step of the steering terminal mode)."""
+        return [float(r.cost) for r in self.reports]
 
     def residual(self, k: int) -> float:
         """``||y_p(k) - y_ref||_2`` after ``k`` steps (``k <= steps``)."""
@@ -1195,12 +1475,6 @@ class ClosedLoop:
         return max(viol, 0.0)
 
 
-def _random_starts(s: NMPCSettings, count: int, seed: int) -> list:
-    rng = np.random.default_rng(seed)
-    lim = np.array(s.u_max, dtype=float) if s.u_max is not None else np.array([1.5, 1.5])
-    return [rng.uniform(-1, 1, size=(s.Nc, 2)) * lim for _ in range(count)]
-
-
 def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
              process: Callable | None = None, output_disturbance=None, imc: str = "parallel",
              warm: str = "shift", guess=None, multistart: int | None = None,
@@ -1221,8 +1495,10 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
         ``"reset"`` (the model is re-initialised with ``y_p`` each step, ``eps`` is the one-step
         prediction error) or ``"off"`` (parallel model, ``eps`` ignored: no IMC correction).
     warm : ``"shift"`` (the last plan shifted by one, last move repeated) or ``"zero"``.
-    guess : initial plan of the first step (default zero plus ``multistart`` random plans).
-    multistart : random plans tried at the first step (default ``s.multistart``).
+    guess : initial plan of the first step; default: the first-step search of :func:`first_search`
+        (the zero plan, ``multistart`` seeded random plans, continuation in Nc), whose record is
+        :attr:`ClosedLoop.first_search`.
+    multistart : random plans of the first-step search (default ``s.multistart``).
     finish : float, optional
         The fix of the residual floor (a terminal ingredient, dual mode): once the error
         ``||y_p - y_ref||`` is below ``finish`` (and ``Nc >= n``), the exact n-move steering of
@@ -1252,6 +1528,7 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     reports = []
     plan = guess
     ms = s.multistart if multistart is None else multistart
+    searched = None
     prev_pred = None
     queue: list = []
     for k in range(steps):
@@ -1263,14 +1540,15 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
             eps = y_p - xm if imc == "parallel" else np.zeros(n)
             start = xm
         y_d = y_ref - eps
-        starts = _random_starts(s, ms, s.seed) if (k == 0 and ms) else None
         if queue:
             rep = queue.pop(0)
         elif finish is not None and s.Nc >= n and 0 < np.linalg.norm(y_p - y_ref) < finish:
             queue = _steering_reports(start, y_d, s)
             rep = queue.pop(0)
+        elif k == 0 and plan is None:
+            rep, searched = first_search(start, y_d, s, starts=ms)
         else:
-            rep = solve(start, y_d, s, guess=plan, starts=starts)
+            rep = solve(start, y_d, s, guess=plan)
         reports.append(rep)
         v, w = rep.u[0]
         us.append((v, w))
@@ -1282,7 +1560,8 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
             plan = np.vstack([rep.u[1:], rep.u[-1:]]) if s.Nc > 1 else rep.u.copy()
         else:
             plan = None
-    return ClosedLoop(settings=s, x=np.array(xs), y=np.array(ys), u=np.array(us), reports=reports, y_ref=y_ref)
+    return ClosedLoop(settings=s, x=np.array(xs), y=np.array(ys), u=np.array(us), reports=reports, y_ref=y_ref,
+                      first_search=searched)
 
 
 def homogeneous_norm(e: Sequence[float]) -> float:

@@ -3,7 +3,10 @@
 Every claim here is about the (2,5) chained system of Section V (``n = 5`` whatever ``--n`` is;
 the sizes say so).  The closed loops are run by :func:`liealg.nmpc.simulate` on the exact
 discrete model (perfect model, so the IMC correction is zero), 40 sampling periods, first step
-with a multistart of ``MULTISTART`` seeded random plans, then warm starts by shifting.  The runs
+by the first-step search of :func:`liealg.nmpc.first_search` (``MULTISTART`` seeded random
+plans, the zero plan and the exact-steering plans, the lowest refined; it finds the best first
+plan of every simulation and Nc of the table, benchmarks/bench_first_search.py), then warm
+starts by shifting.  The runs
 are shared by the claims of one process (kept in memory, never on disk).
 
 Thresholds (stated in every claim):
@@ -18,7 +21,7 @@ import time
 
 import numpy as np
 
-from liealg.nmpc import PAPER_X0, paper_settings, simulate, solve, stationary_zero_plan
+from liealg.nmpc import PAPER_X0, NMPCSettings, paper_settings, simulate, solve, stationary_zero_plan
 
 from .claim import Claim, Context, check
 
@@ -34,8 +37,8 @@ CHECKPOINTS = (10, 20, 40)
 REACHED = 1e-4
 #: Largest violation counted as "met".
 MET = 1e-9
-#: Random first-step plans.
-MULTISTART = 4
+#: Random starts of the first-step search (the settings' default, see liealg.nmpc.first_search).
+MULTISTART = NMPCSettings().multistart
 
 _RUNS: dict = {}
 
@@ -81,7 +84,8 @@ def _sizes(ctx: Context) -> dict:
 _METHOD = ("closed loop of the NMPC (liealg.nmpc.simulate) on the exact discrete model: "
            "Levenberg-Marquardt with analytic Jacobian (steps exact on the box of the bounds on v, w), "
            "SLSQP with analytic gradients where state bounds "
-           f"bind; first step {MULTISTART} seeded random starts + zero plan; residual ||x(k)||_2")
+           f"bind; first step by the first-step search (liealg.nmpc.first_search: zero plan, exact-steering plans "
+           f"when Nc >= 5, {MULTISTART} seeded random plans, the lowest refined); residual ||x(k)||_2")
 
 
 def _reading(sim: int) -> str:
@@ -205,82 +209,134 @@ R4_STEPS = 12
 R4_LOW, R4_HIGH = 2.0, 4.5
 
 
-def _bfgs_fd_loop(nc: int, steps: int):
-    """Paper-like baseline: scipy BFGS, finite-difference gradient, on the exact discrete model."""
+def _bfgs_fd(nc: int, x, plan):
+    """One paper-like solve: scipy BFGS with 2-point finite differences on the exact discrete model."""
     from scipy.optimize import minimize
 
-    from liealg.nmpc import cost, flow_float
+    from liealg.nmpc import cost
 
     s = paper_settings(1, Nc=nc)
-    x = np.array(PAPER_X0[1])
-    ref = _run(1, nc, 0)
-    plan = ref.reports[0].u.copy()  # same first plan as the controller (the multistart is not timed)
-    nfev = 0
-    nit = 0
-    seconds = 0.0
     scale = float(s.weights()[-1])
-    for k in range(steps):
-        f = lambda z: cost(x, z.reshape(nc, 2), np.zeros(N), s) / scale
-        t0 = time.perf_counter()
-        res = minimize(f, plan.ravel(), method="BFGS", options={"gtol": 1e-6, "maxiter": 400})
-        seconds += time.perf_counter() - t0
+    x = np.array(x, dtype=float)
+    f = lambda z: cost(x, z.reshape(nc, 2), np.zeros(N), s) / scale
+    t0 = time.perf_counter()
+    res = minimize(f, np.asarray(plan, dtype=float).ravel(), method="BFGS", options={"gtol": 1e-6, "maxiter": 400})
+    return res, time.perf_counter() - t0
+
+
+def _bfgs_fd_loop(nc: int, steps: int, seed: int = 0):
+    """Paper-like baseline along its own warm-started closed loop (first plan: the controller's search)."""
+    from liealg.nmpc import flow_float
+
+    x = np.array(PAPER_X0[1])
+    plan = _run(1, nc, seed).reports[0].u.copy()  # same first plan as the controller (the search is not timed)
+    nfev = nit = 0
+    seconds = 0.0
+    for _ in range(steps):
+        res, sec = _bfgs_fd(nc, x, plan)
+        seconds += sec
         nfev += res.nfev
         nit += res.nit
         u = res.x.reshape(nc, 2)
         x = flow_float(x, *u[0])
         plan = np.vstack([u[1:], u[-1:]])
-    return nfev, nit, seconds, float(np.linalg.norm(x))
+    return {"nfev": nfev, "iterations": nit, "nfev_per_iteration": round(nfev / max(nit, 1), 2),
+            "seconds": round(seconds, 4), "residual": float(f"{np.linalg.norm(x):.3e}")}
+
+
+def _ours(reports) -> dict:
+    return {"flops": int(sum(r.flops for r in reports)), "jacobians": int(sum(r.njev for r in reports)),
+            "evaluations": int(sum(r.nfev for r in reports)), "iterations": int(sum(r.iterations for r in reports)),
+            "seconds": round(sum(r.seconds for r in reports), 5),
+            "not_converged": int(sum(not r.success for r in reports))}
+
+
+def _reading_ratios(ours: dict, base: dict) -> dict:
+    """The ratios Nc = 10 over Nc = 5 of one reading (``ratio``: the paper-like solver's evaluations)."""
+    ratio = base[10]["nfev"] / base[5]["nfev"]
+    return {"ratio": round(ratio, 3), "holds": bool(R4_LOW <= ratio <= R4_HIGH),
+            "ratio_bfgs_time": round(base[10]["seconds"] / base[5]["seconds"], 3),
+            "ratio_ours_flops": round(ours[10]["flops"] / ours[5]["flops"], 3),
+            "ratio_ours_jacobians": round(ours[10]["jacobians"] / ours[5]["jacobians"], 3),
+            "ratio_ours_time": round(ours[10]["seconds"] / ours[5]["seconds"], 3),
+            "bfgs_fd": {str(k): v for k, v in base.items()}, "this_controller": {str(k): v for k, v in ours.items()}}
+
+
+def r4_warm(seed: int, steps: int = R4_STEPS, progress=lambda message: None) -> dict:
+    """Warm reading of Remark 4: steps 1..``steps`` of each horizon's own closed loop, each solve
+    warm-started by the shifted plan (the first plan from the first-step search, not counted)."""
+    ours = {nc: _ours(_run(1, nc, seed).reports[1:steps + 1]) for nc in (5, 10)}
+    progress("Remark 4, warm reading: BFGS with finite differences along its closed loop, Nc = 5 and Nc = 10")
+    base = {nc: _bfgs_fd_loop(nc, steps, seed) for nc in (5, 10)}
+    return _reading_ratios(ours, base)
+
+
+def r4_cold(seed: int, steps: int = R4_STEPS, progress=lambda message: None) -> dict:
+    """Cold reading of Remark 4: the states x(1..``steps``) of the Nc = 5 closed loop, each solved
+    by both horizons from the zero plan (a fixed initial guess, no warm start)."""
+    states = _run(1, 5, seed).x[1:steps + 1]
+    progress("Remark 4, cold reading: every state solved from the zero plan, Nc = 5 and Nc = 10")
+    ours, base = {}, {}
+    for nc in (5, 10):
+        s = paper_settings(1, Nc=nc)
+        ours[nc] = _ours([solve(x, np.zeros(N), s, guess=np.zeros((nc, 2))) for x in states])
+        runs = [_bfgs_fd(nc, x, np.zeros((nc, 2))) for x in states]
+        nfev, nit = sum(r.nfev for r, _ in runs), sum(r.nit for r, _ in runs)
+        base[nc] = {"nfev": int(nfev), "iterations": int(nit), "nfev_per_iteration": round(nfev / max(nit, 1), 2),
+                    "seconds": round(sum(t for _, t in runs), 4),
+                    "not_converged": int(sum(not r.success for r, _ in runs))}
+    return _reading_ratios(ours, base)
+
+
+def r4_verdict(readings: dict) -> tuple:
+    """``(status, readings that hold)`` of Remark 4 from its two readings: holds if both give about 3,
+    corrected if one does, fails if neither."""
+    held = [name for name in ("cold", "warm") if readings[name]["holds"]]
+    return {2: "holds", 1: "corrected", 0: "fails"}[len(held)], held
 
 
 @check("R4")
 def check_r4(ctx: Context) -> Claim:
-    ours = {}
-    for nc in (5, 10):
-        cl = _run(1, nc, ctx.seed)
-        reps = cl.reports[1:R4_STEPS + 1]  # warm-started solves (the first-step multistart excluded)
-        ours[nc] = {"flops": int(sum(r.flops for r in reps)), "jacobians": int(sum(r.njev for r in reps)),
-                    "iterations": int(sum(r.iterations for r in reps)),
-                    "seconds": round(sum(r.seconds for r in reps), 5)}
-    ctx.progress("Remark 4: BFGS with finite differences, Nc = 5 and Nc = 10")
-    base = {}
-    for nc in (5, 10):
-        nfev, nit, sec, res = _bfgs_fd_loop(nc, R4_STEPS)
-        base[nc] = {"nfev": nfev, "iterations": nit, "nfev_per_iteration": round(nfev / max(nit, 1), 2),
-                    "seconds": round(sec, 4), "residual": float(f"{res:.3e}")}
-    ratio_base = base[10]["nfev"] / base[5]["nfev"]
-    ratio_ours = ours[10]["flops"] / ours[5]["flops"]
-    ratio_ours_time = ours[10]["seconds"] / ours[5]["seconds"]
-    ratio_base_time = base[10]["seconds"] / base[5]["seconds"]
-    holds_base = R4_LOW <= ratio_base <= R4_HIGH
-    holds_ours = R4_LOW <= ratio_ours <= R4_HIGH
-    if holds_base and holds_ours:
-        status, correction = "holds", None
-    elif holds_base:
-        status = "corrected"
-        correction = (f"about 3x ({ratio_base:.2f}x function evaluations) for a finite-difference quasi-Newton "
-                      f"solver like the paper's fminunc; with the analytic-Jacobian Levenberg-Marquardt solver the "
-                      f"ratio is {ratio_ours:.2f}x in flops ({ratio_ours_time:.2f}x in time): the factor is a "
-                      f"property of the solver, not of NMPC")
-    else:
-        status, correction = "fails", None
+    readings = {"cold": r4_cold(ctx.seed, progress=ctx.progress), "warm": r4_warm(ctx.seed, progress=ctx.progress)}
+    status, held = r4_verdict(readings)
+    cold, warm = readings["cold"], readings["warm"]
+
+    def words(name):
+        r = readings[name]
+        return (f"{name}: {r['ratio']:.2f}x function evaluations of the paper-like solver "
+                f"({r['bfgs_fd']['10']['nfev']} vs {r['bfgs_fd']['5']['nfev']}), {r['ratio_bfgs_time']:.2f}x its time; "
+                f"this controller {r['ratio_ours_flops']:.2f}x flops, {r['ratio_ours_time']:.2f}x time")
+
+    correction = None
+    if status == "corrected":
+        other = "warm" if held[0] == "cold" else "cold"
+        correction = (f"about 3x holds per {'cold solve (each optimisation from the zero plan)' if held[0] == 'cold' else 'warm-started closed-loop solve'}"
+                      f" ({readings[held[0]]['ratio']:.2f}x function evaluations of a finite-difference BFGS like the "
+                      f"paper's fminunc), not {'along the warm-started closed loop' if other == 'warm' else 'per cold solve'}"
+                      f" ({readings[other]['ratio']:.2f}x); with this controller's analytic-Jacobian Levenberg-Marquardt "
+                      f"the ratio is {cold['ratio_ours_flops']:.2f}x (cold) and {warm['ratio_ours_flops']:.2f}x (warm) in flops: "
+                      f"the factor depends on the solver and on the warm start")
+    evidence = {"summary": "; ".join(words(name) for name in ("cold", "warm")),
+                "cold": cold, "warm": warm,
+                # the keys of the warm reading as they were before the cold one was added
+                "bfgs_fd": warm["bfgs_fd"], "this_controller": warm["this_controller"],
+                "ratio_bfgs_nfev": warm["ratio"], "ratio_bfgs_time": warm["ratio_bfgs_time"],
+                "ratio_ours_flops": warm["ratio_ours_flops"], "ratio_ours_time": warm["ratio_ours_time"]}
     return Claim(
         id="R4", ref="Remark 4",
         statement="The computational load relative to the usual choice of Nc = Np is divided by 3 approximately.",
-        reading=(f"simulation 1, Np = 10: load of {R4_STEPS} warm-started closed-loop solves with Nc = Np = 10 over "
-                 f"that with Nc = 5; 'about 3' := ratio in [{R4_LOW}, {R4_HIGH}]; decided on machine-independent "
-                 f"counts (function evaluations of a paper-like BFGS with finite differences; flop model of this "
-                 f"controller), times reported beside them."),
+        reading=(f"simulation 1, Np = 10: load with Nc = Np = 10 over load with Nc = 5, in two readings. cold: per "
+                 f"solve, the states x(1..{R4_STEPS}) of the Nc = 5 closed loop, each solved by both horizons from "
+                 f"the zero plan; warm: the solves of steps 1..{R4_STEPS} of each horizon's own closed loop, each "
+                 f"warm-started by the shifted plan (first plan from the first-step search). 'about 3' := ratio in "
+                 f"[{R4_LOW}, {R4_HIGH}] of the function evaluations of a paper-like BFGS with finite differences "
+                 f"(machine-independent); this controller's flop model and both solvers' times reported beside. "
+                 f"holds if both readings give about 3, corrected if one does, fails if neither."),
         status=status, correction=correction, strength="numerical", scope="instance",
         method="scipy BFGS (2-point finite differences, gtol 1e-6) on the exact discrete model, and this controller's "
-               "counted Jacobians/flops, same warm starts (the shifted plan; first plan from the controller)",
+               "counted evaluations/Jacobians/flops (liealg.nmpc.solve), the same starts for both solvers in each reading",
         sizes={"n": N, "n_asked": ctx.n, "Np": 10, "Nc": [5, 10], "steps": R4_STEPS},
-        evidence={"summary": (f"BFGS-FD: {ratio_base:.2f}x function evaluations ({base[10]['nfev']} vs {base[5]['nfev']}), "
-                              f"{ratio_base_time:.2f}x time, {base[10]['nfev_per_iteration'] / base[5]['nfev_per_iteration']:.2f}x "
-                              f"evaluations per iteration but {base[10]['iterations']} vs {base[5]['iterations']} iterations; this controller: {ratio_ours:.2f}x flops, "
-                              f"{ratio_ours_time:.2f}x time"),
-                  "bfgs_fd": {str(k): v for k, v in base.items()}, "this_controller": {str(k): v for k, v in ours.items()},
-                  "ratio_bfgs_nfev": round(ratio_base, 3), "ratio_bfgs_time": round(ratio_base_time, 3),
-                  "ratio_ours_flops": round(ratio_ours, 3), "ratio_ours_time": round(ratio_ours_time, 3)},
+        evidence=evidence,
     )
 
 

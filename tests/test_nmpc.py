@@ -407,3 +407,101 @@ def test_s2_s4_closed_loops_have_no_failed_solve(sim):
     cl = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 25)
     assert cl.failures() == []
     assert all(r.status == "converged" for r in cl.reports)
+
+
+# -- the first-step search (issue 10, point 6) ---------------------------------------------------
+#: Best first-step cost of simulation 1 with Nc = 5 found by the wide reference search of
+#: benchmarks/bench_first_search.py (2 seeds x 200 random starts, 40 exploring iterations, the 10
+#: lowest refined, continuation from Nc = 1..4; docs/_measurements/bench_first_search.json).
+S1_NC5_BEST = 807.0062001
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_first_search_finds_the_reference_best_plan_of_s1_nc5(seed):
+    from liealg.nmpc import first_search
+
+    s = paper_settings(1, Nc=5, seed=seed)
+    rep, fs = first_search(PAPER_X0[1], np.zeros(5), s)
+    assert rep.success and fs.best_cost == rep.cost
+    assert rep.cost == pytest.approx(S1_NC5_BEST, rel=1e-8)
+    # the cost is the plan's, evaluated independently of the solver
+    assert cost(PAPER_X0[1], rep.u, np.zeros(5), s) == pytest.approx(rep.cost, rel=1e-12)
+    assert fs.distinct_minima >= 2 and fs.starts > s.multistart
+    assert min(fs.minima) == pytest.approx(rep.cost, rel=1e-12)
+
+
+def test_the_old_first_step_misses_the_best_plan_of_s1_nc5():
+    # the case is hard: the pre-issue-10 first step (zero plan + 4 random plans, the lowest refined)
+    # lands in a local minimum well above the best plan
+    s = paper_settings(1, Nc=5)
+    rng = np.random.default_rng(0)
+    starts = [rng.uniform(-1, 1, size=(5, 2)) * 1.5 for _ in range(4)]
+    rep = solve(PAPER_X0[1], np.zeros(5), s, starts=starts)
+    assert rep.cost > 1.5 * S1_NC5_BEST
+
+
+def test_best_first_cost_does_not_increase_with_nc_under_continuation():
+    from liealg.nmpc import first_search
+
+    # a plan of Nc - 1 moves padded with its last move has the same cost with Nc moves
+    costs = [first_search(PAPER_X0[4], np.zeros(5), paper_settings(4, Nc=nc), starts=2, continuation=True)[0].cost
+             for nc in (1, 2, 3)]
+    assert costs[0] >= costs[1] * (1 - 1e-12) and costs[1] >= costs[2] * (1 - 1e-12)
+
+
+def test_steering_starts_reach_the_target_before_clipping():
+    from liealg.nmpc import steering_starts
+
+    s = paper_settings(1, Nc=6)
+    plans = steering_starts(PAPER_X0[1], np.zeros(5), s)
+    assert len(plans) == 6
+    for plan in plans:
+        x = np.array(PAPER_X0[1], dtype=float)
+        for v, w in plan:
+            x = flow_float(x, v, w)
+        assert np.abs(x).max() < 1e-8
+    assert steering_starts(PAPER_X0[1], np.zeros(5), paper_settings(1, Nc=4)) == []
+
+
+def test_cli_json_reports_cost_of_each_solve_and_the_first_search(tmp_path, capsys):
+    from verify.cli import main
+
+    out = tmp_path / "run.json"
+    assert main(["nmpc", "--sim", "1", "--nc", "3", "--steps", "4", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert len(data["cost"]) == 4 and all(isinstance(c, float) for c in data["cost"])
+    assert set(data["first_search"]) == {"starts", "distinct_minima", "best_cost", "seconds"}
+    fs = data["first_search"]
+    assert isinstance(fs["starts"], int) and fs["starts"] >= 1 and 1 <= fs["distinct_minima"] <= fs["starts"]
+    assert fs["best_cost"] == data["cost"][0] and fs["seconds"] > 0
+    # the closed loop's costs are the plans' costs from the recorded states
+    s = paper_settings(1, Nc=3)
+    assert data["cost"][1] <= data["cost"][0]
+    assert cost(data["x"][0], np.zeros((3, 2)), np.zeros(5), s) >= data["cost"][0]
+
+
+def test_cli_json_to_stdout_is_json_alone(capsys):
+    from verify.cli import main
+
+    assert main(["nmpc", "--sim", "1", "--nc", "2", "--steps", "1", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["cost"]) == 1 and data["first_search"]["best_cost"] == data["cost"][0]
+
+
+# -- Remark 4 in both readings (issue 10, point 5) -----------------------------------------------
+def test_r4_has_a_cold_and_a_warm_reading_with_ratios():
+    from paper_checks.simulations import r4_cold, r4_verdict, r4_warm
+
+    readings = {"cold": r4_cold(0, steps=2), "warm": r4_warm(0, steps=2)}
+    for r in readings.values():
+        base = r["bfgs_fd"]
+        assert r["ratio"] == pytest.approx(base["10"]["nfev"] / base["5"]["nfev"], abs=1e-3)
+        assert r["holds"] == (2.0 <= r["ratio"] <= 4.5)
+        assert r["this_controller"]["5"]["flops"] > 0 and r["ratio_ours_flops"] > 0
+    # the cold reading starts every solve from the zero plan: with Nc = 10 it has twice the unknowns
+    assert readings["cold"]["bfgs_fd"]["10"]["nfev"] > readings["cold"]["bfgs_fd"]["5"]["nfev"]
+    status, held = r4_verdict(readings)
+    assert status == {2: "holds", 1: "corrected", 0: "fails"}[len(held)]
+    assert r4_verdict({"cold": {"holds": True}, "warm": {"holds": False}}) == ("corrected", ["cold"])
+    assert r4_verdict({"cold": {"holds": False}, "warm": {"holds": False}}) == ("fails", [])
+    assert r4_verdict({"cold": {"holds": True}, "warm": {"holds": True}}) == ("holds", ["cold", "warm"])

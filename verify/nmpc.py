@@ -32,8 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--umax", type=float, default=None, help="bound on |v| and |w| (default: the simulation's)")
     parser.add_argument("--xmax", type=float, default=None, help="bound on every |x_i| (default: the simulation's)")
     parser.add_argument("--steps", type=positive_int(1, "--steps"), default=40, help="sampling periods (default 40)")
-    parser.add_argument("--multistart", type=int, default=4, help="random first-step plans (default 4)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the multistart (default 0)")
+    parser.add_argument("--multistart", type=int, default=None,
+                        help="random starts of the first-step search (default: the settings' multistart)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first-step search (default 0)")
     parser.add_argument("--finish", type=float, default=None,
                         help="terminal mode: exact n-move steering once ||x|| < FINISH (the fix of the residual floor)")
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="draw states and controls like Fig. 2")
@@ -51,7 +52,9 @@ def _settings(args):
         raise UsageError(f"--n {n}: give --x0 with {n} numbers (the paper's initial states are for n = 5)")
     if len(x0) != n:
         raise UsageError(f"--x0 has {len(x0)} numbers but n = {n} (set --n for another dimension)")
-    changes = {"n": n, "multistart": args.multistart, "seed": args.seed}
+    changes = {"n": n, "seed": args.seed}
+    if args.multistart is not None:
+        changes["multistart"] = args.multistart
     if args.nc is not None:
         changes["Nc"] = args.nc
     if args.np_ is not None:
@@ -62,7 +65,7 @@ def _settings(args):
         changes["u_max"] = (args.umax, args.umax)
     if args.xmax is not None:
         changes["x_max"] = args.xmax
-    if args.multistart < 0:
+    if args.multistart is not None and args.multistart < 0:
         raise UsageError(f"--multistart must be >= 0, got {args.multistart}")
     try:
         s = paper_settings(args.sim, **changes)
@@ -87,14 +90,19 @@ def run(args) -> int:
     checkpoints = [k for k in (10, 20, 40) if k <= args.steps]
     failures = cl.failures()
     solve_ms = [round(1e3 * r.seconds, 4) for r in cl.reports]
+    out = sys.stderr if args.json == "-" else sys.stdout   # --json -: stdout is the JSON alone
     rows = [(str(k), f"{cl.residual(k):.3e}") for k in checkpoints + ([args.steps] if args.steps not in checkpoints else [])]
     print(f"simulation {args.sim}: n = {s.n}, Np = {s.Np}, Nc = {s.Nc}, alpha = {s.alpha:g}, "
-          f"u_max = {s.u_max}, x_max = {s.x_max}, x0 = {tuple(x0)}")
-    print(table(("step", "||x - target||"), rows))
+          f"u_max = {s.u_max}, x_max = {s.x_max}, x0 = {tuple(x0)}", file=out)
+    print(table(("step", "||x - target||"), rows), file=out)
     print(f"max |u| = {np.max(np.abs(cl.u)):.4g}, max |x| (between samples) = {np.max(cl.between_samples_max_abs()):.4g}, "
-          f"max violation = {cl.max_violation():.2e}")
-    print(f"solve time: median {np.median(solve_ms):.3f} ms, first {solve_ms[0]:.1f} ms (multistart), "
-          f"max {max(solve_ms):.1f} ms; failed solves: {len(failures)}")
+          f"max violation = {cl.max_violation():.2e}", file=out)
+    fs = cl.first_search
+    print(f"solve time: median {np.median(solve_ms):.3f} ms, first {solve_ms[0]:.1f} ms (first-step search), "
+          f"max {max(solve_ms):.1f} ms; failed solves: {len(failures)}", file=out)
+    if fs is not None:
+        print(f"first-step search: {fs.starts} starts, {fs.distinct_minima} distinct minima, "
+              f"best cost {fs.best_cost:.10g}, {fs.seconds:.3f} s", file=out)
     for f in failures:
         print(f"  step {f['step']}: {f['status']} (cost {f['cost']:.4g}, violation {f['violation']:.1e})", file=sys.stderr)
     if args.json:
@@ -107,6 +115,9 @@ def run(args) -> int:
             "max_abs_x": float(np.max(cl.between_samples_max_abs())),
             "max_violation": cl.max_violation(),
             "solve_ms": solve_ms,
+            "cost": [c if np.isfinite(c) else None for c in cl.costs()],   # None: a steering (terminal mode) step
+            "first_search": None if fs is None else {"starts": fs.starts, "distinct_minima": fs.distinct_minima,
+                                                     "best_cost": fs.best_cost, "seconds": fs.seconds},
             "failures": failures,
         })
     if args.plot:
@@ -116,5 +127,5 @@ def run(args) -> int:
             plot_closed_loop(cl, args.plot, title=f"Simulation {args.sim} (Nc = {s.Nc})", sim=args.sim if s.n == 5 else None)
         except ImportError as exc:
             raise UsageError(f"--plot needs matplotlib (pip install chained-nmpc[plot]): {exc}") from None
-        print(f"figure written to {args.plot}")
+        print(f"figure written to {args.plot}", file=out)
     return 0
