@@ -118,7 +118,7 @@ class NMPCSettings:
     every simulation of Section V and Nc in 1..6, 10 on 5 seeds, benchmarks/bench_first_search.py)."""
     seed: int = 0
     """Seed of the random plans of the first-step search."""
-    first_explore: int = 60
+    first_explore: int = 40
     """Most Levenberg-Marquardt iterations that explore each start of the first-step search."""
     first_tol: float = 1e-4
     """Relative tolerance that stops the exploration of a start (near the bottom of its basin)."""
@@ -1141,7 +1141,8 @@ class FirstSearch:
     """What the first-step search of a closed loop tried and found (:func:`first_search`)."""
 
     starts: int
-    """Initial plans tried (the zero plan, the seeded random plans, the continuation plans)."""
+    """Initial plans tried: the zero plan, the exact-steering plans, the seeded random plans (and the
+    continuation plans and those of the inner searches, with continuation)."""
     distinct_minima: int
     """Distinct local minima among the refined plans (costs differing by more than 1e-7, relative)."""
     best_cost: float
@@ -1224,9 +1225,10 @@ def steering_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings) 
     """Initial plans built from exact steering (Proposition 1), for ``Nc >= n``.
 
     For ``m = n, ..., min(Nc, n + 3)`` moves and each step ``a`` of :data:`STEERING_STEPS`, the
-    exact ``m``-move steering of :func:`liealg.steering.steer_float` from ``x0`` to ``y_d`` (first
-    ``m - 1`` moves of ``v`` equal to ``a``), followed by zero moves and clipped to the bounds on
-    ``(v, w)``: plans that reach the target, whose basins hold low minima of the first problem.
+    ``m``-move steering of :func:`liealg.steering.steer_float` from ``x0`` to ``y_d`` (first
+    ``m - 1`` moves of ``v`` equal to ``a``, computed here in floats by :func:`_steer_moves`),
+    followed by zero moves and clipped to the bounds on ``(v, w)``: plans that reach the target,
+    whose basins hold low minima of the first problem.
 
     Examples
     --------
@@ -1235,26 +1237,46 @@ def steering_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings) 
     >>> steering_starts([0, 0, 0, 0, 1], [0] * 5, paper_settings(1, Nc=4))
     []
     """
-    from .steering import steer_float
-
     if s.Nc < s.n:
         return []
-    x0 = np.asarray(x0, dtype=float)
-    y_d = np.asarray(y_d, dtype=float)
     out = []
     for m in range(s.n, min(s.Nc, s.n + 3) + 1):
         for a in STEERING_STEPS:
-            try:
-                v, w = steer_float(x0, y_d, nc=m, step=a * s.Te)
-            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            moves = _steer_moves(x0, y_d, m, a * s.Te)
+            if moves is None:
                 continue
             plan = np.zeros((s.Nc, 2))
-            plan[:m, 0], plan[:m, 1] = np.asarray(v) / s.Te, np.asarray(w) / s.Te
+            plan[:m] = moves / s.Te
             if s.u_max is not None:
                 plan = np.clip(plan, -np.asarray(s.u_max), np.asarray(s.u_max))
-            if np.all(np.isfinite(plan)):
-                out.append(plan)
+            out.append(plan)
     return out
+
+
+def _steer_moves(x0, y_d, m: int, a: float):
+    """The ``m`` unit-time moves ``(v, w)`` of :func:`liealg.steering.steer_float` from ``x0`` to ``y_d``
+    with the ``v`` moves ``(a, ..., a, s_1 - (m-1) a)`` (``None`` if that ``v`` makes the map
+    ``w -> (s_2..s_n)`` rank deficient).  The same construction in floats, without the exact
+    machinery that :mod:`liealg.steering` imports (sympy): for fixed ``v`` the endpoint from the
+    identity is linear in ``w``, its columns the endpoints of ``(v, e_j)``."""
+    from .group import group_inverse, group_product
+
+    rel = np.array(group_product(group_inverse([float(c) for c in x0]), [float(c) for c in y_d]), dtype=float)
+    n = len(rel)
+    v = np.full(m, float(a))
+    v[-1] = rel[0] - (m - 1) * a
+    cols = []
+    for j in range(m):
+        x = np.zeros(n)
+        for i in range(m):
+            x = flow_float(x, v[i], 1.0 if i == j else 0.0)
+        cols.append(x[1:])
+    A = np.array(cols).T
+    if np.linalg.matrix_rank(A) < n - 1:
+        return None
+    w = np.linalg.lstsq(A, rel[1:], rcond=None)[0]
+    moves = np.column_stack([v, w])
+    return moves if np.all(np.isfinite(moves)) else None
 
 
 def _refine(prob: _Problem, z: np.ndarray, s: NMPCSettings):
@@ -1282,14 +1304,18 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     The first problem is nonconvex with several local minima (there is no previous plan to
     warm-start from).  The search:
 
-    1. *continuation in Nc* (``s.first_continuation``, Nc >= 2): the best plan found for ``Nc - 1``
-       (by this same search, recursively) padded with its last move is a start; since the moves
-       after ``Nc - 1`` are held at the last one, that plan has the same cost in the ``Nc`` problem,
-       so the best cost never increases with ``Nc``;
-    2. the zero plan and ``starts`` seeded random plans (:func:`search_starts`), each explored by
-       ``explore`` Levenberg-Marquardt iterations (bounds on ``(v, w)`` only);
-    3. the ``refine`` lowest explored plans (by cost, feasible or not, the lowest feasible one among
-       them; duplicates dropped) are solved to convergence (LM, then SLSQP when a state bound is
+    1. the starts: the zero plan, the exact-steering plans of :func:`steering_starts` (when
+       ``Nc >= n`` and ``s.first_steering``), ``starts`` seeded random plans (:func:`search_starts`)
+       and, with *continuation in Nc* (``s.first_continuation``, off by default), the best plan
+       found for ``Nc - 1`` (by this same search, recursively) padded with its last move (the
+       moves after ``Nc - 1`` are held at the last one, so it has the same cost in the ``Nc``
+       problem and the best cost never increases with ``Nc``);
+    2. each start explored by at most ``explore`` Levenberg-Marquardt iterations on the box of
+       ``(v, w)`` (state bounds ignored), stopped at the loose relative tolerance ``s.first_tol``:
+       a cost after a few iterations predicts the basin poorly, near the bottom of it well;
+    3. the ``refine`` lowest explored plans of the random starts, and the ``refine`` lowest of the
+       others (by cost, feasible or not, the lowest feasible one among them; duplicates dropped),
+       are solved to convergence (LM, then SLSQP when a state bound is
        violated: a plan that violates the bounds on the prediction is repaired); the lowest
        feasible wins.
 

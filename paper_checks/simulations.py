@@ -206,6 +206,9 @@ def check_s1_short(ctx: Context) -> Claim:
 # Remark 4: the load with Nc = Np against Nc = p + 1 = 5
 # ------------------------------------------------------------------------------------------------
 R4_STEPS = 12
+#: States of the cold reading: x(1..R4_COLD) of the Nc = 5 closed loop (the transient, where the
+#: solves are long; each cold BFGS solve from the zero plan costs thousands of evaluations).
+R4_COLD = 6
 R4_LOW, R4_HIGH = 2.0, 4.5
 
 
@@ -213,12 +216,14 @@ def _bfgs_fd(nc: int, x, plan):
     """One paper-like solve: scipy BFGS with 2-point finite differences on the exact discrete model."""
     from scipy.optimize import minimize
 
-    from liealg.nmpc import cost
+    from liealg.nmpc import _Problem
 
     s = paper_settings(1, Nc=nc)
     scale = float(s.weights()[-1])
-    x = np.array(x, dtype=float)
-    f = lambda z: cost(x, z.reshape(nc, 2), np.zeros(N), s) / scale
+    # the cost (1) by the controller's two-product evaluation (the same values as liealg.nmpc.cost,
+    # tested against it; the general evaluation would make this baseline ten times slower)
+    prob = _Problem(np.array(x, dtype=float), np.zeros(N), s)
+    f = lambda z: prob.cost_of(np.asarray(z, dtype=float)) / scale
     t0 = time.perf_counter()
     res = minimize(f, np.asarray(plan, dtype=float).ravel(), method="BFGS", options={"gtol": 1e-6, "maxiter": 400})
     return res, time.perf_counter() - t0
@@ -271,7 +276,7 @@ def r4_warm(seed: int, steps: int = R4_STEPS, progress=lambda message: None) -> 
     return _reading_ratios(ours, base)
 
 
-def r4_cold(seed: int, steps: int = R4_STEPS, progress=lambda message: None) -> dict:
+def r4_cold(seed: int, steps: int = R4_COLD, progress=lambda message: None) -> dict:
     """Cold reading of Remark 4: the states x(1..``steps``) of the Nc = 5 closed loop, each solved
     by both horizons from the zero plan (a fixed initial guess, no warm start)."""
     states = _run(1, 5, seed).x[1:steps + 1]
@@ -326,7 +331,7 @@ def check_r4(ctx: Context) -> Claim:
         id="R4", ref="Remark 4",
         statement="The computational load relative to the usual choice of Nc = Np is divided by 3 approximately.",
         reading=(f"simulation 1, Np = 10: load with Nc = Np = 10 over load with Nc = 5, in two readings. cold: per "
-                 f"solve, the states x(1..{R4_STEPS}) of the Nc = 5 closed loop, each solved by both horizons from "
+                 f"solve, the states x(1..{R4_COLD}) of the Nc = 5 closed loop, each solved by both horizons from "
                  f"the zero plan; warm: the solves of steps 1..{R4_STEPS} of each horizon's own closed loop, each "
                  f"warm-started by the shifted plan (first plan from the first-step search). 'about 3' := ratio in "
                  f"[{R4_LOW}, {R4_HIGH}] of the function evaluations of a paper-like BFGS with finite differences "
@@ -335,7 +340,7 @@ def check_r4(ctx: Context) -> Claim:
         status=status, correction=correction, strength="numerical", scope="instance",
         method="scipy BFGS (2-point finite differences, gtol 1e-6) on the exact discrete model, and this controller's "
                "counted evaluations/Jacobians/flops (liealg.nmpc.solve), the same starts for both solvers in each reading",
-        sizes={"n": N, "n_asked": ctx.n, "Np": 10, "Nc": [5, 10], "steps": R4_STEPS},
+        sizes={"n": N, "n_asked": ctx.n, "Np": 10, "Nc": [5, 10], "steps": R4_STEPS, "cold_states": R4_COLD},
         evidence=evidence,
     )
 

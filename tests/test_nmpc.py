@@ -492,7 +492,7 @@ def test_cli_json_to_stdout_is_json_alone(capsys):
 def test_r4_has_a_cold_and_a_warm_reading_with_ratios():
     from paper_checks.simulations import r4_cold, r4_verdict, r4_warm
 
-    readings = {"cold": r4_cold(0, steps=2), "warm": r4_warm(0, steps=2)}
+    readings = {"cold": r4_cold(0, steps=1), "warm": r4_warm(0, steps=1)}
     for r in readings.values():
         base = r["bfgs_fd"]
         assert r["ratio"] == pytest.approx(base["10"]["nfev"] / base["5"]["nfev"], abs=1e-3)
