@@ -153,6 +153,9 @@ class NMPCSettings:
             raise ValueError(f"tail must be 'hold' or 'zero', got {self.tail!r}")
         if self.substeps < 1:
             raise ValueError(f"substeps must be >= 1, got {self.substeps}")
+        if self.multistart < 0 or self.first_explore < 0 or self.first_refine < 1:
+            raise ValueError(f"the first-step search needs multistart >= 0, first_explore >= 0 and first_refine >= 1, "
+                             f"got {self.multistart}, {self.first_explore}, {self.first_refine}")
 
     def weights(self) -> np.ndarray:
         """``alpha^{j-1}``, ``j = 1..Np`` (eq. (14))."""
@@ -1348,7 +1351,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     t0 = time.perf_counter()
     count = s.multistart if starts is None else int(starts)
     explore = s.first_explore if explore is None else int(explore)
-    refine = s.first_refine if refine is None else int(refine)
+    refine = s.first_refine if refine is None else max(int(refine), 1)
     seed = s.seed if seed is None else int(seed)
     continuation = s.first_continuation if continuation is None else bool(continuation)
     prob = _Problem(x0, y_d, s)
