@@ -112,10 +112,11 @@ class NMPCSettings:
     """Iteration limit of each solve (Levenberg-Marquardt or SLSQP)."""
     tol: float = 1e-10
     """Relative tolerance on the cost decrease / projected gradient / step of a solve."""
-    multistart: int = 16
+    multistart: int = 24
     """Seeded random plans of the first-step search of a closed loop (:func:`first_search`), besides
-    the zero plan and the exact-steering plans (16: the fewest that find the best first plan of
-    every simulation of Section V and Nc in 1..6, 10 on 5 seeds, benchmarks/bench_first_search.py)."""
+    the zero plan and the exact-steering plans (24: the fewest of the ladder 4, 8, 12, 16, 24 that
+    find the best first plan of every simulation of Section V and Nc in 1..6, 10 on seeds 0..4;
+    16 misses it once, simulation 4 with Nc = 6; benchmarks/bench_first_search.py)."""
     seed: int = 0
     """Seed of the random plans of the first-step search."""
     first_explore: int = 40
