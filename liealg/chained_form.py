@@ -219,6 +219,8 @@ class ChainedReport:
     """The Lie flag at the point (from :func:`~liealg.filtration.filtration_at`)."""
     transform: Transform | None = None
     """The transformation given or constructed (checked exactly), or ``None``."""
+    transform_singular_at_point: bool | None = None
+    """Whether the point lies on the transformation's singular set (``None``: no point or no transformation)."""
     construction: str = ""
     """How the transformation was obtained, or why none was constructed."""
     notes: tuple = field(default_factory=tuple)
@@ -812,6 +814,7 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
     convertible_at = point_singular = None
     derived_at = lie_at = None
     full_point = None
+    first_point = len(conditions)
     if point is not None:
         full_point, more = _complete_point(system, point, seed)
         notes.extend(more)
@@ -846,25 +849,31 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
         elif normalised is not None:
             f1, f2, h1 = normalised
             ms = murray_sastry(f1, f2, coords, ex)
-            conditions.extend(_ms_conditions(ms, n, f"after the feedback f1 = g1/L_g1({h1})"))
+            after = _ms_conditions(ms, n, f"after the feedback found, h1 = {h1}", "f")
+            conditions[first_point:first_point] = after
     elif construct:
         construction = ("no transformation constructed: the conditions fail" if convertible is False
                         else "no transformation constructed: undecided")
     if t is not None and t.singular:
         singular = tuple(singular) + tuple(f"{s} (transformation singular)" for s in t.singular
                                            if f"{s} (fields undefined)" not in singular)
+    t_at = t.singular_at(full_point) if (t is not None and full_point is not None) else None
     return ChainedReport(n, convertible, reason, tuple(conditions), tuple(singular), derived, lie, _names(point),
-                         convertible_at, point_singular, derived_at, lie_at, t, construction, tuple(notes))
+                         convertible_at, point_singular, derived_at, lie_at, t, t_at, construction, tuple(notes))
 
 
-def _ms_conditions(ms, n, label):
+def _ms_conditions(ms, n, label, f="g"):
     dims_ok = all(d == k + 1 for k, d in enumerate(ms["dims"])) and ms["full"] == n
-    out = [Condition(f"Murray-Sastry ({label}): dim span{{f2, ..., ad^k f2}} = k + 1, k <= n-2, and with f1 spans R^n",
-                     dims_ok, "generic", (), f"dims {tuple(ms['dims'])}, with f1: {ms['full']}")]
+    out = [Condition(f"Murray-Sastry ({label}): dim span{{{f}2, ..., ad_{f}1^k {f}2}} = k + 1 (k <= {n - 2}), "
+                     f"and with {f}1 spans R^{n}",
+                     dims_ok, "generic", (), f"dims {tuple(ms['dims'])}, with {f}1: {ms['full']}")]
     for k in range(n - 1):
         inv = ms["involutive"][k]
-        detail = "dimension not k + 1" if inv is None else (f"{ms['failing'][k]} leaves the span" if inv is False else "")
-        out.append(Condition(f"Murray-Sastry ({label}): span{{f2, ..., ad^{k} f2}} involutive", inv, "generic", (), detail))
+        detail = "dimension not k + 1" if inv is None else (
+            f"{ms['failing'][k].replace('f2', f + '2')} leaves the span" if inv is False else "")
+        role = " (h2 annihilates it)" if k == n - 3 else (" (h1 annihilates it)" if k == n - 2 else "")
+        out.append(Condition(f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
+                             inv, "generic", (), detail))
     return out
 
 

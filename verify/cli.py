@@ -18,6 +18,7 @@ SUBCOMMANDS = {
     "growth": "verify.growth",
     "nmpc": "verify.nmpc",
     "horizon": "verify.horizon",
+    "chained": "verify.chained",
 }
 
 

@@ -1,0 +1,202 @@
+"""Whether a 2-input driftless system is feedback-equivalent to the (2,n) chained form (6), generically and at a point.
+
+Test (Murray 1994; Goursat normal form): the derived flag and the Lie flag of span{g1, g2} both have
+growth (2, 3, ..., n). Reports each condition, the singular set, and a change of coordinates and inputs
+to chained form: the one given with --transform/--inputs, verified exactly (as claim E1 does for (8)),
+or one constructed by Murray and Sastry's method, verified the same way.
+
+Example (the car (7) with the paper's (8)):
+  python -m verify chained --vars xc,yc,theta,phi --field "cos(theta),sin(theta),tan(phi),0" --field "0,0,0,1"
+    --transform "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc"
+    --inputs "v=u1*cos(theta),w=u2/(cos(theta)**3*cos(phi)**2)+3*tan(phi)**2*sin(theta)*u1/cos(theta)**4"
+
+Exit status: 0 when the verdict is decided (convertible or not), 1 when it is undecided, 2 on bad usage.
+"""
+from __future__ import annotations
+
+import time
+
+from .errors import UsageError
+from .parsing import parse_expression, parse_field, parse_point, parse_vars
+from .report import table, write_json
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--vars", required=True, help="comma-separated coordinate names z, e.g. xc,yc,theta,phi")
+    parser.add_argument("--field", action="append", required=True,
+                        help="a vector field as comma-separated components; give exactly two (g1, then g2; "
+                             "their inputs are u1, u2)")
+    parser.add_argument("--at", default=None, help='a point, e.g. "theta=0,phi=0" (default: generic only)')
+    parser.add_argument("--transform", default=None, metavar="X",
+                        help='new coordinates x1..xn as n comma-separated expressions in the variables, optionally '
+                             'prefixed "x=", e.g. "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc"; needs --inputs. '
+                             "The target is the chained form x1' = v, x2' = w, xk' = x(k-1) v")
+    parser.add_argument("--inputs", default=None, metavar="VW",
+                        help='the new inputs v, w in the variables and the original inputs u1, u2, e.g. '
+                             '"v=u1*cos(theta),w=..." (the names "v=", "w=" are optional)')
+    parser.add_argument("--no-construct", action="store_true",
+                        help="do not search for a transformation when none is given")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the exact random points (default 0)")
+    parser.add_argument("--json", metavar="FILE", default=None, help="write the result as JSON (- for stdout)")
+
+
+def _split(text: str) -> list:
+    parts, depth, current = [], 0, []
+    for ch in text:
+        depth += ch in "(["
+        depth -= ch in ")]"
+        if ch == "," and depth == 0:
+            parts.append("".join(current).strip())
+            current = []
+        else:
+            current.append(ch)
+    parts.append("".join(current).strip())
+    return parts
+
+
+def _parse_transform(args, coords):
+    import sympy as sp
+
+    if (args.transform is None) != (args.inputs is None):
+        raise UsageError("--transform and --inputs go together (the new coordinates and the new inputs)")
+    if args.transform is None:
+        return None
+    names = {c.name for c in coords}
+    if names & {"u1", "u2"}:
+        raise UsageError("the original inputs are called u1, u2: rename the variables u1, u2")
+    text = args.transform.strip()
+    if text.startswith("x=") and "x" not in names:
+        text = text[2:]
+    parts = _split(text)
+    if len(parts) != len(coords):
+        raise UsageError(f"--transform: {len(parts)} coordinate(s) but --vars names {len(coords)} variable(s)")
+    phi = [parse_expression(p, coords, f"--transform, coordinate x{k}") for k, p in enumerate(parts, 1)]
+    u1, u2 = sp.symbols("u1 u2", real=True)
+    parts = _split(args.inputs)
+    if len(parts) != 2:
+        raise UsageError(f"--inputs: expected 2 expressions (v, w), got {len(parts)}")
+    feedback = []
+    for name, part in zip(("v", "w"), parts):
+        if "=" in part:
+            label, part = (t.strip() for t in part.split("=", 1))
+            if label != name:
+                raise UsageError(f"--inputs: expected {name}=..., got {label}=...")
+        feedback.append(parse_expression(part, tuple(coords) + (u1, u2), f"--inputs {name}"))
+    return phi, tuple(feedback), (u1, u2)
+
+
+def _yes(value) -> str:
+    return {True: "yes", False: "no", None: "undecided"}[value]
+
+
+def run(args) -> int:
+    from liealg.chained_form import chained_form
+    from liealg.fields import DriftlessSystem
+    from liealg.rational_chart import NotRational
+
+    coords = parse_vars(args.vars)
+    if len(args.field) != 2:
+        raise UsageError(f"chained form needs exactly 2 fields, got {len(args.field)}")
+    fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
+    point = parse_point(args.at, coords) if args.at else None
+    transform = _parse_transform(args, coords)
+    system = DriftlessSystem(coords, tuple(fields))
+    start = time.perf_counter()
+    try:
+        report = chained_form(system, point=point, transform=transform, seed=args.seed,
+                              construct=not args.no_construct)
+    except NotRational as exc:
+        raise UsageError(f"unsupported fields: {exc}") from None
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    seconds = time.perf_counter() - start
+    n = report.n
+
+    print(f"system: 2 fields on ({', '.join(map(str, coords))}), n = {n}")
+    print(f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — {report.reason}")
+    rows = [("holds" if c.holds else ("fails" if c.holds is False else "-"), c.where, c.name, c.detail)
+            for c in report.conditions]
+    print(table(("", "where", "condition", "detail"), rows, max_width=(5, 40, 100, 60)))
+    if report.singular:
+        print("singular set:")
+        for s in report.singular:
+            print(f"  {s}")
+    elif report.convertible:
+        print("singular set: none found (the flags are regular wherever the fields are defined)")
+    if point is not None:
+        where = ", ".join(f"{k}={v}" for k, v in report.point.items())
+        print(f"at the point {where}: chained form near the point: {_yes(report.convertible_at_point)}; "
+              f"singular point: {_yes(report.point_singular)}"
+              + (f" (derived flag {report.derived_at.dims}, Lie flag {report.lie_at.dims})" if report.lie_at else ""))
+    t = report.transform
+    if t is not None:
+        print(f"transformation ({report.construction}):")
+        for k, e in enumerate(t.coordinates, 1):
+            print(f"  x{k} = {e}")
+        print(f"  v = {t.feedback[0]}")
+        print(f"  w = {t.feedback[1]}")
+        if t.exact:
+            print(f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {t.det_jacobian}; "
+                  f"det d(v,w)/du = {t.det_feedback}")
+        else:
+            reasons = []
+            if any(r != 0 for r in t.residual):
+                reasons.append("residual dx/dt - X1(x) v - X2(x) w = (" + ", ".join(map(str, t.residual)) + ")")
+            if not t.linear_in_inputs:
+                reasons.append("(v, w) is not linear in (u1, u2)")
+            if t.det_jacobian == 0:
+                reasons.append("det dx/dz = 0")
+            if t.det_feedback == 0:
+                reasons.append("det d(v,w)/du = 0")
+            print("  NOT a transformation to chained form: " + "; ".join(reasons))
+        if t.singular:
+            print("  singular where " + "; ".join(t.singular))
+        if report.transform_singular_at_point is not None:
+            print(f"  at the point: {'singular (not valid near it)' if report.transform_singular_at_point else 'regular'}")
+    elif report.construction:
+        print(report.construction)
+    print(f"method: exact generic ranks over QQ(z) (half-angle tangents for angles); {seconds:.2f} s")
+    for note in report.notes:
+        print(f"  {note}")
+    if args.json:
+        write_json(args.json, _payload(report, coords, seconds))
+    return 0 if report.convertible is not None else 1
+
+
+def _payload(report, coords, seconds) -> dict:
+    t = report.transform
+    return {
+        "vars": [str(c) for c in coords],
+        "n": report.n,
+        "point": report.point if report.point is not None else "generic",
+        "convertible": report.convertible,
+        "reason": report.reason,
+        "conditions": [{"name": c.name, "holds": c.holds, "where": c.where, "fails_on": list(c.fails_on),
+                        "detail": c.detail} for c in report.conditions],
+        "singular": list(report.singular),
+        "transform": None if t is None else {
+            "source": t.source,
+            "coordinates": [str(e) for e in t.coordinates],
+            "inputs": {"v": str(t.feedback[0]), "w": str(t.feedback[1])},
+            "exact": t.exact,
+            "residual": [str(r) for r in t.residual],
+            "linear_in_inputs": t.linear_in_inputs,
+            "det_jacobian": str(t.det_jacobian),
+            "det_feedback": str(t.det_feedback),
+            "singular": list(t.singular),
+            "h1": None if t.h1 is None else str(t.h1),
+            "h2": None if t.h2 is None else str(t.h2),
+            "singular_at_point": report.transform_singular_at_point,
+        },
+        "construction": report.construction,
+        "at_point": None if report.point is None else {
+            "convertible": report.convertible_at_point,
+            "singular": report.point_singular,
+            "derived_flag": list(report.derived_at.dims) if report.derived_at else None,
+            "lie_flag": list(report.lie_at.dims) if report.lie_at else None,
+        },
+        "derived_flag": list(report.derived.dims) if report.derived else None,
+        "lie_flag": list(report.lie.dims) if report.lie else None,
+        "notes": list(report.notes),
+        "seconds": round(seconds, 4),
+    }
