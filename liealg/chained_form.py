@@ -44,7 +44,8 @@ so only ``h2`` is constrained: it is a first integral of ``span{f2, ..., ad_f1^(
 ``span{f2, ..., ad^(n-3) f2}`` (dimension ``n - 2``); for the chained form itself ``h1 = x1``,
 ``h2 = x_n``.  :func:`construct_transform` tries ``h1`` among the coordinates (and the sines and
 cosines of the angles), then solves *linearly* for ``h2`` in a finite family of functions
-(coordinates, sines and cosines; then monomials of degree <= 3 in the non-angle coordinates);
+(coordinates, sines and cosines; then monomials of degree <= 3, then 4, in the non-angle coordinates,
+while there are at most 80 of them);
 every candidate is verified exactly like a user's transformation (:func:`verify_transform`,
 the method of claim E1).  When the family holds no ``h2`` it says so: the system may still be
 convertible (the verdict is the theorem's).
@@ -86,7 +87,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .feedback import half_angle_rational, singular_factors, transformation_residual
 from .fields import DriftlessSystem, bracket, jacobian, lie_derivative
-from .filtration import filtration_at
+from .filtration import _evaluate, filtration_at
 from .models import chained
 from .rational_chart import NotRational, _to_sin_cos, angle_coordinates, rational_chart
 
@@ -230,54 +231,127 @@ class ChainedReport:
 # --- exact arithmetic on sympy expressions ------------------------------------------------------
 
 
+class _Fallback(Exception):
+    """An expression the direct evaluator does not take (handed to sympy's ``cancel``)."""
+
+
+_TRIG_FUNCS = (sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc)
+
+
 class _Exact:
-    """Exact zero tests and generic ranks for expressions in the coordinates (angles via ``tan(a/2)``)."""
+    """Exact zero tests and generic ranks for expressions in the coordinates.
+
+    Every expression is mapped into the fraction field ``K = QQ(z, t)``, each angle ``a`` also
+    through ``t_a = tan(a/2)`` (``cos a = (1 - t²)/(1 + t²)``, ``sin a = 2t/(1 + t²)``); an angle
+    that also appears outside trigonometric functions is kept as its own variable, which is exact
+    since ``a`` is transcendental over ``QQ(t_a)``.  Sums, products, integer powers and sines and
+    cosines of integer combinations of angles are evaluated directly in ``K`` (fast); anything
+    else goes through :func:`~liealg.feedback.half_angle_rational`.
+    """
 
     def __init__(self, coords: Sequence[sp.Symbol], angles: Sequence[sp.Symbol], seed: int = 0):
         self.coords = tuple(coords)
         self.angles = sorted(angles, key=str)
+        self.tsyms = tuple(sp.Symbol(f"t_{a.name}") for a in self.angles)
+        self.gens = self.coords + self.tsyms
+        self.K = QQ.frac_field(*self.gens)
+        self._sym = {g: self.K.from_sympy(g) for g in self.gens}
+        one = self.K.one
+        self._cs_angle = {}
+        for a, t in zip(self.angles, self.tsyms):
+            T = self._sym[t]
+            self._cs_angle[a] = ((one - T**2) / (one + T**2), (2 * T) / (one + T**2))
         self.rng = random.Random(seed)
         self._cache: dict = {}
-        self._point: dict = {}
+        self._point = None
 
-    def rat(self, e) -> sp.Expr:
-        """``e`` as a rational function of the coordinates and half-angle tangents (exact)."""
+    # expressions -> K
+    def elem(self, e):
+        """``e`` as an element of ``K`` (exact)."""
         e = sp.sympify(e)
         if e not in self._cache:
-            self._cache[e] = half_angle_rational(e, self.angles) if e.free_symbols else sp.nsimplify(e)
+            try:
+                value = self._eval(e)
+            except (_Fallback, ZeroDivisionError):
+                try:
+                    value = self.K.from_sympy(half_angle_rational(e, self.angles))
+                except Exception as exc:
+                    raise ValueError(f"{e} is not a rational or trigonometric expression over QQ ({exc})") from None
+            self._cache[e] = value
         return self._cache[e]
 
+    def _eval(self, e):
+        K = self.K
+        if e.is_Rational:
+            return K.from_sympy(e)
+        if e.is_Symbol:
+            if e in self._sym:
+                return self._sym[e]
+            raise _Fallback
+        if e.is_Add:
+            out = K.zero
+            for a in e.args:
+                out += self._eval(a)
+            return out
+        if e.is_Mul:
+            out = K.one
+            for a in e.args:
+                out *= self._eval(a)
+            return out
+        if e.is_Pow and e.exp.is_Integer:
+            b = self._eval(e.base)
+            k = int(e.exp)
+            return b**k if k >= 0 else K.one / b ** (-k)
+        if isinstance(e, _TRIG_FUNCS):
+            c, s = self._cs(e.args[0])
+            return {sp.sin: lambda: s, sp.cos: lambda: c, sp.tan: lambda: s / c, sp.cot: lambda: c / s,
+                    sp.sec: lambda: K.one / c, sp.csc: lambda: K.one / s}[e.func]()
+        raise _Fallback
+
+    def _cs(self, arg):
+        """``(cos arg, sin arg)`` in ``K`` for ``arg`` an integer combination of angles."""
+        c, s = self.K.one, self.K.zero
+        for term in sp.Add.make_args(sp.expand(arg)):
+            k, a = term.as_coeff_Mul()
+            if a not in self._cs_angle or not k.is_Integer:
+                raise _Fallback
+            ca, sa = self._cs_angle[a]
+            ck, sk = self.K.one, self.K.zero
+            for _ in range(abs(int(k))):
+                ck, sk = ck * ca - sk * sa, sk * ca + ck * sa
+            if k < 0:
+                sk = -sk
+            c, s = c * ck - s * sk, s * ck + c * sk
+        return c, s
+
     def is_zero(self, e) -> bool:
-        return self.rat(e) == 0
+        return not self.elem(e)
 
-    def _value(self, r):
-        for s in r.free_symbols:
-            if s not in self._point:
-                self._point[s] = sp.Rational(self.rng.randint(-97, 97), self.rng.randint(1, 31))
-        v = r.xreplace(self._point)
-        return None if v.has(sp.zoo, sp.nan, sp.oo) or not v.is_Rational else v
-
-    def _values(self, vectors):
+    # ranks
+    def _values(self, rows):
         for _ in range(20):
-            rows = [[self._value(self.rat(e)) for e in v] for v in vectors]
-            if all(x is not None for row in rows for x in row):
-                return rows
-            self._point = {}
+            if self._point is None:
+                self._point = tuple(QQ(self.rng.randint(-97, 97), self.rng.randint(1, 31)) for _ in self.gens)
+            vals = [[_evaluate(x, self._point) if x else QQ(0) for x in row] for row in rows]
+            if all(v is not None for row in vals for v in row):
+                return vals
+            self._point = None
         raise RuntimeError("no exact random point avoids the poles")
 
     def rank(self, vectors) -> int:
-        """Generic rank (over the field of functions) of a list of column vectors, exactly."""
-        vectors = [v for v in vectors if any(not self.is_zero(e) for e in v)]
-        if not vectors:
+        """Generic rank (over the field of functions) of a list of column vectors, exactly.
+
+        The rank at an exact random point is a lower bound; if it is below the number of vectors
+        the rank is decided by elimination over ``K``.
+        """
+        rows = [[self.elem(e) for e in v] for v in vectors]
+        rows = [r for r in rows if any(r)]
+        if not rows:
             return 0
-        low = sp.Matrix(self._values(vectors)).rank()
-        if low == min(len(vectors), len(vectors[0])):
+        low = DomainMatrix(self._values(rows), (len(rows), len(rows[0])), QQ).rank()
+        if low == min(len(rows), len(rows[0])):
             return low
-        rows = [[self.rat(e) for e in v] for v in vectors]
-        gens = sorted(set().union(*(e.free_symbols for row in rows for e in row)), key=str)
-        K = QQ.frac_field(*gens) if gens else QQ
-        M = DomainMatrix([[K.from_sympy(e) for e in row] for row in rows], (len(rows), len(rows[0])), K)
-        return M.rank()
+        return DomainMatrix(rows, (len(rows), len(rows[0])), self.K).rank()
 
 
 def _tidy(e: sp.Expr) -> sp.Expr:
@@ -394,16 +468,33 @@ def lie_flag(system: DriftlessSystem, seed: int = 0) -> Flag:
     return Flag(tuple(dims), tuple(span.words), tuple(span.vectors), None, stopped)
 
 
-def _point_value(e, point):
-    v = sp.sympify(e).subs(point)
-    v = sp.simplify(v) if v.free_symbols or not v.is_Rational else v
-    return v
+def _exact_point(ex: _Exact, point: Mapping):
+    """The point as exact rationals in ``ex``'s variables (``t_a = tan(a/2)``), or ``None`` if not rational."""
+    vals = []
+    angle_of = dict(zip(ex.tsyms, ex.angles))
+    for g in ex.gens:
+        if g in angle_of:
+            v = point.get(angle_of[g], 0)
+            t = sp.simplify(sp.tan(sp.sympify(v) / 2))
+        elif g in ex.angles:
+            t = sp.Integer(0)  # an angle appears only inside trigonometric functions of the fields
+        else:
+            t = sp.sympify(point.get(g, 0))
+        if not t.is_Rational:
+            return None
+        vals.append(QQ(int(t.p), int(t.q)))
+    return tuple(vals)
 
 
-def _rank_at(vectors, point) -> int:
+def _rank_at(vectors, point, ex: _Exact | None = None, exact_point=None) -> int:
     if not vectors:
         return 0
-    M = sp.Matrix([[_point_value(e, point) for e in v] for v in vectors])
+    if ex is not None and exact_point is not None:
+        rows = [[_evaluate(ex.elem(e), exact_point) if ex.elem(e) else QQ(0) for e in v] for v in vectors]
+        if any(x is None for row in rows for x in row):
+            raise ValueError("a bracket is undefined at the point")
+        return DomainMatrix(rows, (len(rows), len(rows[0])), QQ).rank()
+    M = sp.Matrix([[sp.simplify(sp.sympify(e).subs(point)) for e in v] for v in vectors])
     if M.has(sp.zoo, sp.nan, sp.oo):
         raise ValueError("a bracket is undefined at the point")
     return M.rank(iszerofunc=lambda x: sp.simplify(x) == 0)
@@ -415,15 +506,18 @@ def derived_flag_at(system: DriftlessSystem, point: Mapping, generic: Flag) -> F
     While ``dim Δ^(i)(p)`` equals the generic dimension, ``Δ^(i)`` is spanned near ``p`` by basis
     elements independent at ``p``, whose pairwise brackets then give ``Δ^(i+1)(p)``.  Where the
     dimension first drops the flag is singular at ``p`` and the computation stops
-    (``stopped = "drops at the point"``).
+    (``stopped = "drops at the point"``).  Values are exact: rational arithmetic when every angle
+    has a rational half-angle tangent, else sympy's simplification of the exact values.
     """
     coords = system.coords
+    ex = _Exact(coords, angle_coordinates(system))
+    xp = _exact_point(ex, point)
     chosen, words = [], []
     candidates = [(_tidy_vector(g), f"Z{k}") for k, g in enumerate(system.fields, 1)]
     dims = []
     for level, target in enumerate(generic.dims):
         for v, w in candidates:
-            if len(chosen) < target and _rank_at(chosen + [v], point) == len(chosen) + 1:
+            if len(chosen) < target and _rank_at(chosen + [v], point, ex, xp) == len(chosen) + 1:
                 chosen.append(v)
                 words.append(w)
         dims.append(len(chosen))
@@ -529,6 +623,10 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
                      tuple(_zero_set(f, coords) for f in factors), tuple(factors), source, h1, h2)
 
 
+_MAX_FAMILY = 80
+"""Largest family of candidate functions for ``h2`` (monomials of degree <= 4 in few coordinates)."""
+
+
 def _family(system: DriftlessSystem, degree: int) -> list:
     """Candidate functions for ``h2``: coordinates, sines and cosines of angles, or monomials."""
     coords = system.coords
@@ -550,17 +648,20 @@ def _annihilated(ex: _Exact, fields, family, coords) -> list:
     """A basis (reduced echelon form over QQ) of the combinations ``Σ c_m ψ_m`` with ``L_Y h = 0`` for all ``Y``."""
     equations = []
     for Y in fields:
-        terms = [ex.rat(lie_derivative(psi, Y, coords)) for psi in family]
-        nums, dens = zip(*(sp.fraction(sp.together(t)) for t in terms))
-        common = sp.lcm(list(dens)) if len(dens) > 1 else dens[0]
-        polys = [sp.expand(num * sp.cancel(common / den)) for num, den in zip(nums, dens)]
-        gens = sorted(set().union(*(p.free_symbols for p in polys)), key=str)
+        terms = [ex.elem(lie_derivative(psi, Y, coords)) for psi in family]
+        common = None
+        for t in terms:
+            if t:
+                common = t.denom if common is None else common.lcm(t.denom)
+        if common is None:
+            continue
         monomials: dict = {}
-        for m, p in enumerate(polys):
-            if p == 0:
+        for m, t in enumerate(terms):
+            if not t:
                 continue
-            for monom, coeff in (sp.Poly(p, *gens).as_dict().items() if gens else [((), p)]):
-                monomials.setdefault(monom, [0] * len(family))[m] = coeff
+            num = t.numer * common.exquo(t.denom)
+            for monom, coeff in num.terms():
+                monomials.setdefault(monom, [0] * len(family))[m] = sp.Rational(int(coeff.numerator), int(coeff.denominator))
         equations.extend(monomials.values())
     if not equations:
         null = [sp.eye(len(family))[:, m] for m in range(len(family))]
@@ -618,8 +719,11 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
             tried.append(f"h1 = {h1}: span{{f2, ..., ad^{n - 2} f2}} has dimension {ms['dims'][n - 2]}")
             continue
         found = False
-        for degree in (1, 3):
-            for h2 in _annihilated(ex, ms["ad"][: n - 2], _family(system, degree), coords):
+        for degree in (1, 3, 4):
+            family = _family(system, degree)
+            if len(family) > _MAX_FAMILY:
+                break
+            for h2 in _annihilated(ex, ms["ad"][: n - 2], family, coords):
                 if ex.rank([sp.Matrix([[sp.diff(h, c) for c in coords]]).T for h in (h1, h2)]) < 2:
                     continue
                 if ex.is_zero(lie_derivative(h2, ms["ad"][n - 2], coords)):
@@ -642,7 +746,7 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
             if found:
                 break
         if not found:
-            tried.append(f"h1 = {h1}: no h2 among coordinates, sines, cosines and monomials of degree <= 3")
+            tried.append(f"h1 = {h1}: no h2 among coordinates, sines, cosines and monomials of degree <= 4")
     if fallback:
         return fallback
     return None, "no h1, h2 found among the candidate functions (" + "; ".join(tried[:4]) + (", ..." if len(tried) > 4 else "") + ")", None
@@ -658,44 +762,30 @@ def _input_symbols(coords):
 # --- the test ------------------------------------------------------------------------------------
 
 
-def _sample_on(f: sp.Expr, coords, angles, rng):
-    """An exact point with ``f = 0`` (one variable solved, the others random), or ``None``."""
-    syms = [c for c in coords if c in f.free_symbols]
-    for var in sorted(syms, key=lambda c: (c not in angles, str(c))):
-        others = {c: sp.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for c in coords if c != var and c not in angles}
-        for a in angles:
-            if a != var:
-                others[a] = sp.Rational(rng.randint(-5, 5), 7) * sp.pi  # generic angles, exact
-        g = f.subs(others)
-        try:
-            if var in angles:
-                sols = sp.solveset(g, var, sp.Interval.Lopen(-sp.pi, sp.pi))
-            else:
-                sols = sp.solveset(g, var, sp.S.Reals)
-        except Exception:
-            continue
-        if not isinstance(sols, sp.FiniteSet):
-            continue
-        for s in sorted(sols, key=str):
-            if var in angles and not (s / sp.pi).is_Rational:
+def _sample_on(f: sp.Expr, ex: _Exact, rng):
+    """An exact point with ``f = 0``: one variable (a coordinate or a half-angle tangent) a rational
+    root, the others random rationals; angles are ``2 atan(t)``.  ``None`` if no rational root turns up."""
+    num = ex.elem(f).numer.as_expr()
+    angle_of = dict(zip(ex.tsyms, ex.angles))
+    syms = sorted(num.free_symbols, key=lambda g: (g not in angle_of, str(g)))
+    for _ in range(3):
+        for var in syms:
+            others = {g: sp.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for g in ex.gens if g != var}
+            roots = [r for r in sp.Poly(num.subs({g: v for g, v in others.items() if g in syms}), var).ground_roots()
+                     if r.is_Rational]
+            if not roots:
                 continue
-            if var not in angles and not s.is_Rational:
-                continue
-            pt = dict(others)
-            pt[var] = s
-            return pt
+            values = dict(others)
+            values[var] = roots[0]
+            point = {}
+            for c in ex.coords:
+                if c in ex.angles:
+                    t = values[ex.tsyms[ex.angles.index(c)]]
+                    point[c] = 2 * sp.atan(t) if t else sp.Integer(0)
+                else:
+                    point[c] = values[c]
+            return point
     return None
-
-
-def _angles_exact(point, angles):
-    """Whether every angle has a rational half-angle tangent in some chart (what filtration_at needs)."""
-    for a in angles:
-        v = point.get(a)
-        if v is None:
-            continue
-        if not any(sp.simplify(sp.tan((v - base) / 2)).is_Rational for base in (0, sp.pi / 2, -sp.pi / 2, sp.pi)):
-            return False
-    return True
 
 
 def _lie_regular_at(system, point, n):
@@ -717,29 +807,41 @@ def _candidate_factors(basis, coords) -> list:
 
 
 def _singular_set(system, lie: Flag, derived: Flag, seed: int):
-    """Verified zero sets where a flag drops, and the fields' poles."""
+    """Verified zero sets where a flag drops, and the fields' poles.
+
+    Off the zero set of ``det`` of a flag's adapted basis the flag is regular (the first ``i + 2``
+    vectors are independent there); each irreducible factor of that determinant is tested at an
+    exact point of its zero set, and kept only where the flag really drops.
+    """
     coords, n = system.coords, system.dimension
-    angles = angle_coordinates(system)
+    ex = _Exact(coords, angle_coordinates(system), seed)
     rng = random.Random(seed + 7)
     singular, notes = [], []
     for f in singular_factors([e for g in system.fields for e in g], coords):
         singular.append(f"{_zero_set(f, coords)} (fields undefined)")
-    for f in _candidate_factors(lie.basis, coords):
-        where = _zero_set(f, coords)
-        pt = _sample_on(f, coords, angles, rng)
-        if pt is None or not _angles_exact(pt, angles):
-            singular.append(f"{where} (candidate: det of the Lie flag's basis vanishes; not checked at a point)")
-            continue
-        try:
-            regular, dims = _lie_regular_at(system, pt, n)
-        except ValueError:
-            notes.append(f"{where}: the sample point {_names(pt)} is outside the fields' domain")
-            continue
-        shown = ", ".join(f"{k}={v}" for k, v in _names(pt).items())
-        if regular:
-            notes.append(f"{where}: the Lie flag is regular at {shown} (a factor of this basis only): dropped")
-        else:
-            singular.append(f"{where} (Lie flag drops: dims {tuple(dims)} at {shown})")
+    target = tuple(range(2, n + 1))
+    for flag, label in ((lie, "Lie flag"), (derived, "derived flag")):
+        for f in _candidate_factors(flag.basis, coords):
+            where = _zero_set(f, coords)
+            pt = _sample_on(f, ex, rng)
+            if pt is None:
+                singular.append(f"{where} (candidate: det of the {label}'s basis vanishes; no exact point found to check)")
+                continue
+            shown = ", ".join(f"{k}={v}" for k, v in _names(pt).items())
+            try:
+                if label == "Lie flag":
+                    dims = tuple(filtration_at(system, pt).dims)
+                    regular = dims[: n - 1] == target
+                else:
+                    dims = derived_flag_at(system, pt, derived).dims
+                    regular = dims == target
+            except ValueError:
+                notes.append(f"{where}: the sample point {shown} is outside the fields' domain ({label} not checked)")
+                continue
+            if regular:
+                notes.append(f"{where}: the {label} is regular at {shown} (a factor of this basis only): dropped")
+            else:
+                singular.append(f"{where} ({label} drops: dims {dims} at {shown})")
     return tuple(singular), tuple(notes)
 
 
@@ -804,8 +906,9 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
     if convertible:
         singular, more = _singular_set(system, lie, derived, seed)
         notes.extend(more)
-        lie_fails = tuple(s for s in singular if "Lie flag" in s)
-        conditions[2] = Condition(conditions[2].name, True, "generic", lie_fails, conditions[2].detail)
+        for i, label in ((1, "derived flag"), (2, "Lie flag")):
+            fails = tuple(s.split(" (")[0] for s in singular if f"({label} drops" in s or "fields undefined" in s)
+            conditions[i] = Condition(conditions[i].name, True, "generic", fails, conditions[i].detail)
     # Murray-Sastry, for the fields as given
     if n >= 3 and rank == 2:
         ms = murray_sastry(system.fields[0], system.fields[1], coords, ex)
