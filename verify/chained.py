@@ -1,4 +1,4 @@
-"""Whether a 2-input driftless system is feedback-equivalent to the (2,n) chained form (6), generically and at a point.
+r"""Whether a 2-input driftless system is feedback-equivalent to the (2,n) chained form (6), generically and at a point.
 
 Test (Murray 1994; Goursat normal form): the derived flag and the Lie flag of span{g1, g2} both have
 growth (2, 3, ..., n). Reports each condition, the singular set, and a change of coordinates and inputs
@@ -6,8 +6,9 @@ to chained form: the one given with --transform/--inputs, verified exactly (as c
 or one constructed by Murray and Sastry's method, verified the same way.
 
 Example (the car (7) with the paper's (8)):
-  python -m verify chained --vars xc,yc,theta,phi --field "cos(theta),sin(theta),tan(phi),0" --field "0,0,0,1"
-    --transform "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc"
+  python -m verify chained --vars xc,yc,theta,phi \
+    --field "cos(theta),sin(theta),tan(phi),0" --field "0,0,0,1" \
+    --transform "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc" \
     --inputs "v=u1*cos(theta),w=u2/(cos(theta)**3*cos(phi)**2)+3*tan(phi)**2*sin(theta)*u1/cos(theta)**4"
 
 Exit status: 0 when the verdict is decided (convertible or not), 1 when it is undecided, 2 on bad usage.
@@ -22,6 +23,9 @@ from .report import table, write_json
 
 
 def add_arguments(parser) -> None:
+    import argparse
+
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter  # keep the example's lines
     parser.add_argument("--vars", required=True, help="comma-separated coordinate names z, e.g. xc,yc,theta,phi")
     parser.add_argument("--field", action="append", required=True,
                         help="a vector field as comma-separated components; give exactly two (g1, then g2; "
