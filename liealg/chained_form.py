@@ -14,8 +14,8 @@ Both are intrinsic to ``Δ``: a change of coordinates and an invertible input tr
 chained form ``X1 = (1, 0, x2, ..., x_(n-1))``, ``X2 = e2`` both flags are
 ``span{X1, e2, ..., e_(i+2)}``, of dimension ``i + 2`` at every point.
 
-**Theorem** (Murray 1994, Thm 3 and Prop 4; the Goursat normal form of Bushnell, Tilbury and
-Sastry 1995 and Tilbury, Murray and Sastry 1995).  ``Δ`` is feedback-equivalent to the (2,n)
+**Theorem** (Murray 1994, the conversion theorem for two-input distributions; the Goursat normal
+form of Tilbury, Murray and Sastry 1995 and Bushnell, Tilbury and Sastry 1995).  ``Δ`` is feedback-equivalent to the (2,n)
 chained form on a neighbourhood of ``p`` if and only if, near ``p``,
 ``dim Δ^(i) = dim E_i = i + 2`` for ``i = 0, ..., n - 2``.
 
@@ -28,7 +28,7 @@ the derived flag is regular at ``p`` too).  A Goursat point (derived flag regula
 flag drops, such as the trailer system with a trailer perpendicular to the one before, is *not*
 a point where a chained form exists.
 
-**Construction** (Murray and Sastry 1993, Prop. 2; Murray 1994).  If a feedback gives fields
+**Construction** (Murray and Sastry 1993, conversion to chained form; Murray 1994).  If a feedback gives fields
 ``f1, f2`` spanning ``Δ`` and functions ``h1, h2`` with ``L_f1 h1 = 1``, ``L_f2 h1 = 0``,
 ``dh2 · ad_f1^k f2 = 0`` for ``k = 0, ..., n - 3`` and ``L_(ad_f1^(n-2) f2) h2 ≠ 0``, then
 

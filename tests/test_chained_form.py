@@ -237,8 +237,7 @@ def test_murray_sastry_conditions_fail_for_the_car_as_given_and_hold_after_the_f
     assert after and all(after.values())
 
 
-def test_the_derived_flag_is_not_the_lie_flag_in_general():
-    # Hilbert-Cartan: (2,3,5) for both; chained: equal; the bracket [Z1,Z2] spans the first step
+def test_the_derived_flag_basis_starts_with_the_fields_and_their_bracket():
     assert derived_flag(hilbert_cartan()).words[:3] == ("Z1", "Z2", "[Z1,Z2]")
 
 
