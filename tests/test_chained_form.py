@@ -315,3 +315,10 @@ def test_cli_bad_input_is_one_line_and_exit_2(extra, message, capsys):
 def test_cli_one_field_is_a_usage_error(capsys):
     code, _, err = run(["chained", "--vars", "x,y,z", "--field", "1,0,0"], capsys)
     assert code == 2 and "exactly 2 fields, got 1" in err
+
+
+def test_cli_json_to_stdout_is_pure_json_and_the_report_goes_to_stderr(capsys):
+    code, out, err = run(UNICYCLE + ["--no-construct", "--json", "-"], capsys)
+    data = json.loads(out)
+    assert code == 0 and data["convertible"] is True and data["transform"] is None
+    assert "feedback-equivalent to the (2,3) chained form" in err

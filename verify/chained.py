@@ -15,6 +15,7 @@ Exit status: 0 when the verdict is decided (convertible or not), 1 when it is un
 """
 from __future__ import annotations
 
+import sys
 import time
 
 from .errors import UsageError
@@ -115,32 +116,37 @@ def run(args) -> int:
         raise UsageError(str(exc)) from None
     seconds = time.perf_counter() - start
     n = report.n
+    stream = sys.stderr if args.json == "-" else sys.stdout  # --json -: stdout is pure JSON
 
-    print(f"system: 2 fields on ({', '.join(map(str, coords))}), n = {n}")
-    print(f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — {report.reason}")
+    def say(text=""):
+        print(text, file=stream)
+
+
+    say(f"system: 2 fields on ({', '.join(map(str, coords))}), n = {n}")
+    say(f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — {report.reason}")
     rows = [("holds" if c.holds else ("fails" if c.holds is False else "-"), c.where, c.name, c.detail)
             for c in report.conditions]
-    print(table(("", "where", "condition", "detail"), rows, max_width=(5, 40, 100, 60)))
+    say(table(("", "where", "condition", "detail"), rows, max_width=(5, 40, 100, 60)))
     if report.singular:
-        print("singular set:")
+        say("singular set:")
         for s in report.singular:
-            print(f"  {s}")
+            say(f"  {s}")
     elif report.convertible:
-        print("singular set: none found (the flags are regular wherever the fields are defined)")
+        say("singular set: none found (the flags are regular wherever the fields are defined)")
     if point is not None:
         where = ", ".join(f"{k}={v}" for k, v in report.point.items())
-        print(f"at the point {where}: chained form near the point: {_yes(report.convertible_at_point)}; "
+        say(f"at the point {where}: chained form near the point: {_yes(report.convertible_at_point)}; "
               f"singular point: {_yes(report.point_singular)}"
               + (f" (derived flag {report.derived_at.dims}, Lie flag {report.lie_at.dims})" if report.lie_at else ""))
     t = report.transform
     if t is not None:
-        print(f"transformation ({report.construction}):")
+        say(f"transformation ({report.construction}):")
         for k, e in enumerate(t.coordinates, 1):
-            print(f"  x{k} = {e}")
-        print(f"  v = {t.feedback[0]}")
-        print(f"  w = {t.feedback[1]}")
+            say(f"  x{k} = {e}")
+        say(f"  v = {t.feedback[0]}")
+        say(f"  w = {t.feedback[1]}")
         if t.exact:
-            print(f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {t.det_jacobian}; "
+            say(f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {t.det_jacobian}; "
                   f"det d(v,w)/du = {t.det_feedback}")
         else:
             reasons = []
@@ -152,16 +158,16 @@ def run(args) -> int:
                 reasons.append("det dx/dz = 0")
             if t.det_feedback == 0:
                 reasons.append("det d(v,w)/du = 0")
-            print("  NOT a transformation to chained form: " + "; ".join(reasons))
+            say("  NOT a transformation to chained form: " + "; ".join(reasons))
         if t.singular:
-            print("  singular where " + "; ".join(t.singular))
+            say("  singular where " + "; ".join(t.singular))
         if report.transform_singular_at_point is not None:
-            print(f"  at the point: {'singular (not valid near it)' if report.transform_singular_at_point else 'regular'}")
+            say(f"  at the point: {'singular (not valid near it)' if report.transform_singular_at_point else 'regular'}")
     elif report.construction:
-        print(report.construction)
-    print(f"method: exact generic ranks over QQ(z) (half-angle tangents for angles); {seconds:.2f} s")
+        say(report.construction)
+    say(f"method: exact generic ranks over QQ(z) (half-angle tangents for angles); {seconds:.2f} s")
     for note in report.notes:
-        print(f"  {note}")
+        say(f"  {note}")
     if args.json:
         write_json(args.json, _payload(report, coords, seconds))
     return 0 if report.convertible is not None else 1
