@@ -254,6 +254,7 @@ class _Exact:
         self.angles = sorted(angles, key=str)
         self.tsyms = tuple(sp.Symbol(f"t_{a.name}") for a in self.angles)
         self.gens = self.coords + self.tsyms
+        self._t_of = dict(zip(self.angles, self.tsyms))
         self.K = QQ.frac_field(*self.gens)
         self._sym = {g: self.K.from_sympy(g) for g in self.gens}
         one = self.K.one
@@ -327,6 +328,16 @@ class _Exact:
     def is_zero(self, e) -> bool:
         return not self.elem(e)
 
+    def d(self, f, c):
+        """``df/dc`` for ``f`` in ``K`` and a coordinate ``c`` (through ``t_c`` for an angle)."""
+        if not f:
+            return self.K.zero
+        out = f.diff(self._sym[c])
+        if c in self._t_of:
+            t = self._sym[self._t_of[c]]
+            out += f.diff(t) * (self.K.one + t**2) / 2
+        return out
+
     # ranks
     def _values(self, rows):
         for _ in range(20):
@@ -344,8 +355,11 @@ class _Exact:
         The rank at an exact random point is a lower bound; if it is below the number of vectors
         the rank is decided by elimination over ``K``.
         """
-        rows = [[self.elem(e) for e in v] for v in vectors]
-        rows = [r for r in rows if any(r)]
+        return self.rank_rows([[self.elem(e) for e in v] for v in vectors])
+
+    def rank_rows(self, rows) -> int:
+        """:meth:`rank` of vectors already in ``K``."""
+        rows = [list(r) for r in rows if any(r)]
         if not rows:
             return 0
         low = DomainMatrix(self._values(rows), (len(rows), len(rows[0])), QQ).rank()
@@ -535,24 +549,51 @@ def _names(point):
 # --- the Murray-Sastry distributions -------------------------------------------------------------
 
 
+def _kvec(ex: _Exact, v) -> tuple:
+    return tuple(ex.elem(e) for e in v)
+
+
+def _kbracket(ex: _Exact, X, Y) -> tuple:
+    """``[X, Y] = DY X - DX Y`` on tuples of elements of ``K`` (components in the original coordinates)."""
+    n = len(X)
+    out = []
+    for i in range(n):
+        acc = ex.K.zero
+        for j, c in enumerate(ex.coords[:n]):
+            if X[j] and Y[i]:
+                acc += ex.d(Y[i], c) * X[j]
+            if Y[j] and X[i]:
+                acc -= ex.d(X[i], c) * Y[j]
+        out.append(acc)
+    return tuple(out)
+
+
+def _klie(ex: _Exact, h, Y) -> object:
+    """``L_Y h`` in ``K`` for an expression ``h`` and a field ``Y`` given in ``K``."""
+    f = ex.elem(h)
+    return sum((ex.d(f, c) * y for c, y in zip(ex.coords, Y) if y), ex.K.zero)
+
+
 def murray_sastry(f1, f2, coords, ex: _Exact) -> dict:
     """Dimensions and involutivity of ``D_k = span{f2, ad_f1 f2, ..., ad_f1^k f2}``, ``k = 0..n-2``.
 
-    Returns ``{"ad": [f2, ad f2, ...], "dims": [dim D_k], "full": rank of {f1} ∪ D_(n-2),
+    Computed in ``K`` (the derivative along an angle ``a`` is ``(1 + t_a²)/2 · d/dt_a``).  Returns
+    ``{"ad": [f2, ad f2, ...] (tuples over K), "dims": [dim D_k], "full": rank of {f1} ∪ D_(n-2),
     "involutive": [bool per k], "failing": {k: "[ad^i,ad^j]"}}``.
     """
     n = len(coords)
-    ad = [_tidy_vector(f2)]
+    F1 = _kvec(ex, f1)
+    ad = [_kvec(ex, f2)]
     for _ in range(1, n - 1):
-        ad.append(_bracket(f1, ad[-1], coords))
-    dims = [ex.rank(ad[: k + 1]) for k in range(n - 1)]
-    full = ex.rank([_tidy_vector(f1)] + ad)
+        ad.append(_kbracket(ex, F1, ad[-1]))
+    dims = [ex.rank_rows(ad[: k + 1]) for k in range(n - 1)]
+    full = ex.rank_rows([F1] + ad)
     involutive, failing = [], {}
     for k in range(n - 1):
         ok = True
         if dims[k] == k + 1:
             for i, j in itertools.combinations(range(k + 1), 2):
-                if ex.rank(ad[: k + 1] + [_bracket(ad[i], ad[j], coords)]) > k + 1:
+                if ex.rank_rows(ad[: k + 1] + [_kbracket(ex, ad[i], ad[j])]) > k + 1:
                     ok = False
                     failing[k] = f"[ad^{i} f2, ad^{j} f2]"
                     break
@@ -608,6 +649,14 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
                                                   if any(t.has(a) for t in e.atoms(sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc))},
                     key=str)
     ex = _Exact(coords + (u1, u2), angles)
+    if any(r != 0 for r in residual):
+        # half_angle_rational can leave sines of combined angles (e.g. sin(3 (a - b))) unexpanded, so a
+        # nonzero component is decided again by direct evaluation in QQ(z, t), which expands them
+        zdot = sum((u * g for u, g in zip((u1, u2), system.fields)), sp.zeros(n, 1))
+        xdot = jacobian(phi, coords) * zdot
+        on_x = dict(zip(chained(n).coords, phi))
+        rhs = sum((sp.Matrix(X).xreplace(on_x) * b for X, b in zip(target, (v, w))), sp.zeros(n, 1))
+        residual = tuple(ex.K.to_sympy(ex.elem(xdot[i] - rhs[i])) for i in range(n))
     linear = all(ex.is_zero(e - sp.diff(e, u1) * u1 - sp.diff(e, u2) * u2) for e in (v, w))
     J = jacobian(phi, coords)
     detJ = _simple(J.det())
@@ -646,9 +695,13 @@ def _family(system: DriftlessSystem, degree: int) -> list:
 
 def _annihilated(ex: _Exact, fields, family, coords) -> list:
     """A basis (reduced echelon form over QQ) of the combinations ``Σ c_m ψ_m`` with ``L_Y h = 0`` for all ``Y``."""
+    return _annihilated_terms([[ex.elem(lie_derivative(psi, Y, coords)) for psi in family] for Y in fields], family)
+
+
+def _annihilated_terms(conditions, family) -> list:
+    """Same, from the values ``L_Y ψ_m`` in ``K`` (one list per field ``Y``)."""
     equations = []
-    for Y in fields:
-        terms = [ex.elem(lie_derivative(psi, Y, coords)) for psi in family]
+    for terms in conditions:
         common = None
         for t in terms:
             if t:
@@ -723,10 +776,11 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
             family = _family(system, degree)
             if len(family) > _MAX_FAMILY:
                 break
-            for h2 in _annihilated(ex, ms["ad"][: n - 2], family, coords):
+            conditions = [[_klie(ex, psi, Y) for psi in family] for Y in ms["ad"][: n - 2]]
+            for h2 in _annihilated_terms(conditions, family):
                 if ex.rank([sp.Matrix([[sp.diff(h, c) for c in coords]]).T for h in (h1, h2)]) < 2:
                     continue
-                if ex.is_zero(lie_derivative(h2, ms["ad"][n - 2], coords)):
+                if not _klie(ex, h2, ms["ad"][n - 2]):
                     continue
                 chain = [h2]
                 for _ in range(n - 2):
