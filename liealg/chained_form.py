@@ -730,6 +730,57 @@ def _annihilated_terms(conditions, family) -> list:
     return out
 
 
+def _characteristic(ex: _Exact, basis):
+    """The Cauchy characteristic ``{Y ∈ D : [Y, D] ⊂ D}`` of ``D = span(basis)`` (tuples over ``K``), generically.
+
+    For ``Y = Σ c_j B_j`` the condition is ``Σ_j c_j [B_j, B_k] ∈ D`` for every ``k`` (the terms
+    ``(B_k c_j) B_j`` lie in ``D``): linear in ``c`` over ``K``.  Returns the characteristic's basis
+    as tuples over ``K``.
+    """
+    K, r, n = ex.K, len(basis), len(basis[0])
+    B = DomainMatrix([list(b) for b in basis], (r, n), K)
+    annihilators = [list(w) for w in B.nullspace().to_Matrix().tolist()] if r < n else []
+    annihilators = [[K.from_sympy(e) for e in w] for w in annihilators]
+    rows = []
+    for k in range(r):
+        brackets = [_kbracket(ex, basis[j], basis[k]) for j in range(r)]
+        for w in annihilators:
+            rows.append([sum((wi * bi for wi, bi in zip(w, brackets[j])), K.zero) for j in range(r)])
+    if not rows or not any(any(row) for row in rows):
+        return [tuple(b) for b in basis]
+    null = DomainMatrix(rows, (len(rows), r), K).nullspace().to_Matrix().tolist()
+    out = []
+    for c in null:
+        c = [K.from_sympy(e) for e in c]
+        out.append(tuple(sum((cj * b[i] for cj, b in zip(c, basis)), K.zero) for i in range(n)))
+    return out
+
+
+def _h1_candidates(system: DriftlessSystem, ex: _Exact, limit: int = 30) -> list:
+    """Candidates for ``h1``.  For ``n >= 4``, ``dh1`` must annihilate the Cauchy characteristic of
+    ``Δ^(n-3)`` (intrinsic; ``span{e2, ..., e_(n-2)}`` in chained form, which ``dx1`` annihilates), so
+    the candidates are the combinations of coordinates, sines and cosines that do: the coordinates
+    among them first, then the others, then sums and differences of two.  For ``n = 3`` every
+    ``h1`` with ``dh1`` nonzero on ``Δ`` works: the coordinates, sines and cosines."""
+    coords, n = system.coords, system.dimension
+    family = _family(system, 1)
+    if n < 4:
+        return family
+    derived = derived_flag(system)
+    if derived.dims != tuple(range(2, n + 1)):
+        return family
+    basis = [_kvec(ex, b) for b in derived.basis[: n - 1]]  # adapted: the first n - 1 span Δ^(n-3)
+    char = _characteristic(ex, basis)
+    A = _annihilated_terms([[_klie(ex, psi, Y) for psi in family] for Y in char], family)
+    out = [a for a in A if a in coords] + [a for a in A if a not in coords]
+    for a, b in itertools.combinations(A, 2):
+        for h in (a + b, a - b):
+            if len(out) >= limit:
+                return out
+            out.append(h)
+    return out
+
+
 def _normalised(g1, g2, h1, coords, ex):
     a = lie_derivative(h1, g1, coords)
     b = lie_derivative(h1, g2, coords)
@@ -762,7 +813,7 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
         return None, "n = 2: the fields do not span the plane", None
     ex = _Exact(coords, angle_coordinates(system), seed)
     fallback, tried = None, []
-    for h1 in _family(system, 1):
+    for h1 in _h1_candidates(system, ex):
         pair = _normalised(g1, g2, h1, coords, ex)
         if pair is None:
             continue

@@ -242,8 +242,20 @@ def test_the_derived_flag_basis_starts_with_the_fields_and_their_bracket():
 
 
 def test_construction_reports_when_it_cannot():
-    t, note, _ = construct_transform(models.trailers(1))
+    t, note, _ = construct_transform(hilbert_cartan())
     assert t is None and note.startswith("no h1, h2 found")
+
+
+@pytest.mark.slow
+def test_the_one_trailer_construction_finds_the_trailer_s_position_as_h1_h2():
+    system = models.trailers(1)
+    x, y, th0, th1 = system.coords
+    t, note, _ = construct_transform(system)
+    assert t is not None and t.exact
+    assert (t.h1, t.h2) == (x - sp.cos(th1), y - sp.sin(th1))
+    gap = t.coordinates[2] - sp.tan(th1)  # x3 = tan(theta1), the trailer's heading
+    assert all(abs(float(gap.subs({th0: a, th1: b}))) < 1e-12 for a, b in [(0.3, -0.2), (-0.7, 0.4), (1.1, 0.9)])
+    assert replay(system, t) < 1e-10
 
 
 # --- the command line ---------------------------------------------------------------------------
