@@ -42,8 +42,11 @@ so only ``h2`` is constrained: it is a first integral of ``span{f2, ..., ad_f1^(
 (involutive, by Frobenius, exactly when such ``h2`` exist).  (ii) The indices: ``h1`` annihilates
 ``span{f2, ..., ad^(n-2) f2}`` (dimension ``n - 1``), ``h2`` the smaller
 ``span{f2, ..., ad^(n-3) f2}`` (dimension ``n - 2``); for the chained form itself ``h1 = x1``,
-``h2 = x_n``.  :func:`construct_transform` tries ``h1`` among the coordinates (and the sines and
-cosines of the angles), then solves *linearly* for ``h2`` in a finite family of functions
+``h2 = x_n``.  (iii) For ``n >= 4``, ``dh1`` annihilates the Cauchy characteristic of ``Δ^(n-3)``
+(intrinsic: ``span{e2, ..., e_(n-2)}`` in chained form).  :func:`construct_transform` tries ``h1``
+among the combinations of coordinates, sines and cosines that do (coordinates first, then sums and
+differences of two: this finds the trailer's position ``x - cos θ1`` for the 1-trailer system), then
+solves *linearly* for ``h2`` in a finite family of functions
 (coordinates, sines and cosines; then monomials of degree <= 3, then 4, in the non-angle coordinates,
 while there are at most 80 of them);
 every candidate is verified exactly like a user's transformation (:func:`verify_transform`,
