@@ -27,6 +27,7 @@ SUBCOMMANDS = {
     "nmpc": "verify.nmpc",
     "horizon": "verify.horizon",
     "sweep": "verify.sweep",
+    "chained": "verify.chained",
 }
 
 
