@@ -9,7 +9,8 @@ so the flow of a held control from ``x`` is ``x . e^{Y}(0)``, and the endpoint m
 of a control sequence is a product of exponentials.
 
 Every function here is generic over the number type: it needs ``+``, ``-``, ``*`` and
-multiplication by a :class:`fractions.Fraction`.  Fractions give exact points, floats give
+multiplication by a :class:`fractions.Fraction` (python-flint numbers, ``fmpq`` and
+``fmpq_mpoly``, which refuse Fractions, get ``flint.fmpq`` scalars instead).  Fractions give exact points, floats give
 numerics, and elements of a sympy polynomial ring (``sympy.polys.rings``) over ``QQ`` give
 the endpoint map as exact polynomials in the controls.  Indices are 0-based in code:
 ``x[0]`` is the paper's ``x_1``.
@@ -33,7 +34,16 @@ __all__ = [
 ]
 
 
-def _inv_fact(m: int) -> Fraction:
+def _is_flint(*xs) -> bool:
+    return any(type(x).__module__.startswith("flint") for x in xs)
+
+
+def _inv_fact(m: int, flint_scalar: bool = False):
+    """``1/m!``: a Fraction, or a ``flint.fmpq`` for python-flint numbers (which refuse Fractions)."""
+    if flint_scalar:
+        import flint
+
+        return flint.fmpq(1, factorial(m))
     return Fraction(1, factorial(m))
 
 
@@ -56,13 +66,15 @@ def exp_shift(tau, x: Sequence) -> list:
     """
     n = len(x)
     out = [x[0]] if n else []
+    fl = _is_flint(tau, *x)
     powers = [1]
     for m in range(1, n):
         powers.append(powers[-1] * tau)
+    scaled = [None] + [powers[m] * _inv_fact(m, fl) for m in range(1, n)]
     for k in range(1, n):  # 0-based k is the paper's k+1 >= 2
         acc = x[k]
         for m in range(1, k):  # x_{k-m} must have paper index >= 2, i.e. 0-based >= 1
-            acc = acc + powers[m] * _inv_fact(m) * x[k - m]
+            acc = acc + scaled[m] * x[k - m]
         out.append(acc)
     return out
 
@@ -109,9 +121,10 @@ def exp_point(v, w, n: int, Te=1) -> list:
     out = [v * Te, w * Te]
     vt = v * Te
     term = w * Te
+    fl = _is_flint(v, w, Te)
     for k in range(2, n):  # paper index k+1 >= 3: v^{k-1} w T^k / k!
         term = term * vt
-        out.append(term * _inv_fact(k))
+        out.append(term * _inv_fact(k, fl))
     return out
 
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass, field
+from functools import lru_cache
 from fractions import Fraction
 from math import factorial
 from typing import Sequence
@@ -36,7 +37,6 @@ from sympy import QQ
 from sympy.polys.rings import ring
 
 from .group import endpoint
-from .polyring import det_fraction as _det
 from .polyring import row_echelon_fraction as _row_echelon
 
 __all__ = [
@@ -57,25 +57,32 @@ __all__ = [
     "groebner_certificate",
     "nullstellensatz_certificate",
     "check_nullstellensatz",
+    "sympy_route_terms",
+    "jacobian_at",
+    "jacobian_rank_mod_p",
     "moment_identity_holds",
     "generating_function_holds",
     "HorizonRow",
     "horizon_row",
     "horizon_table",
     "estimate_seconds",
+    "row_estimate_seconds",
+    "GROEBNER_MAX_N",
+    "SYMPY_TERM_LIMIT",
     "RANK_EXPLANATION",
 ]
 
 #: What a rank count does and does not prove (printed by ``verify horizon``).
 RANK_EXPLANATION = (
-    "The generic rank of ds/dnu is min(n, 2 Nc) (certified by the rank at one exact rational point, "
-    "which is a lower bound, and the size, which is an upper bound). A rank < n (Nc < n/2) proves that "
+    "The generic rank of ds/dnu is min(n, 2 Nc) (certified by the rank at one exact integer point, "
+    "taken modulo a large prime, which is a lower bound, and the size, which is an upper bound). A rank < n (Nc < n/2) proves that "
     "s is not onto (its image has measure zero, Sard). A rank = n proves nothing about the hardest target "
     "e_n: for n/2 <= Nc <= n-1 the rank is n, the image has interior points (it even contains every "
     "target with s_1 != 0 when Nc = n-1), and yet e_n is unreachable; conversely full rank at Nc = n "
-    "alone would not show that every target is reached. Hence each row carries a certificate: a Groebner "
-    "basis {1} plus an expanded Nullstellensatz identity (unreachable), or exact witnesses and a full-rank "
-    "linear system in w (reachable, onto)."
+    "alone would not show that every target is reached. Hence each row carries a certificate: a "
+    "Nullstellensatz identity s_n = sum c_k s_k from the node polynomial, expanded exactly (or, when too large, "
+    "checked at exact random points with its Schwartz-Zippel bound), with a Groebner basis {1} as a second route "
+    "where it fits (unreachable); or exact witnesses and a full-rank linear system in w (reachable, onto)."
 )
 
 
@@ -104,22 +111,41 @@ def to_fraction(value) -> Fraction:
         raise TypeError(f"cannot read {value!r} as an exact rational") from None
 
 
+def _fmpq_mat(rows):
+    import flint
+
+    rows = [[to_fraction(x) for x in r] for r in rows]
+    ncols = len(rows[0]) if rows else 0
+    return flint.fmpq_mat(len(rows), ncols, [flint.fmpq(x.numerator, x.denominator) for r in rows for x in r])
+
+
 def exact_rank(matrix: Sequence[Sequence]) -> int:
-    """Rank of a matrix of exact rationals.
+    """Rank of a matrix of exact rationals (python-flint ``fmpq_mat``).
 
     Examples
     --------
     >>> exact_rank([[1, 2], [2, 4]])
     1
     """
-    rows = [[to_fraction(x) for x in r] for r in matrix]
-    return len(_row_echelon(rows)[1])
+    if not matrix or not len(matrix[0]):
+        return 0
+    return _fmpq_mat(matrix).rank()
+
+
+def _pivot_columns(matrix) -> list[int]:
+    """Pivot columns of the reduced row echelon form (independent columns), by flint."""
+    R, rank = _fmpq_mat(matrix).rref()
+    cols = []
+    for i in range(rank):
+        cols.append(next(j for j in range(R.ncols()) if R[i, j] != 0))
+    return cols
 
 
 def nonzero_maximal_minor(matrix: Sequence[Sequence]) -> tuple[list[int], Fraction] | None:
     """Columns of a nonzero maximal (rows x rows) minor and its determinant, or ``None``.
 
-    A replayable certificate that a wide matrix has full row rank.
+    A replayable certificate that a wide matrix has full row rank (pivots and determinant by
+    python-flint ``fmpq_mat``).
 
     Examples
     --------
@@ -127,10 +153,11 @@ def nonzero_maximal_minor(matrix: Sequence[Sequence]) -> tuple[list[int], Fracti
     ([0, 1], Fraction(1, 1))
     """
     rows = [[to_fraction(x) for x in r] for r in matrix]
-    _, pivots = _row_echelon(rows)  # pivot columns of the echelon form are independent columns
+    pivots = _pivot_columns(rows)
     if len(pivots) < len(rows):
         return None
-    return pivots, _det([[r[c] for c in pivots] for r in rows])
+    d = _fmpq_mat([[r[c] for c in pivots] for r in rows]).det()
+    return pivots, Fraction(int(d.p), int(d.q))
 
 
 def solve_min_norm(matrix: Sequence[Sequence], rhs: Sequence) -> list[Fraction]:
@@ -225,28 +252,166 @@ def endpoint_polys(n: int, nc: int, eliminate: bool = False):
     return R, vs, ws, endpoint(vs, ws, n=n)
 
 
+class _Jet:
+    """A first-order jet ``value + sum_i grad_i d_i`` over Fractions (forward differentiation)."""
+
+    __slots__ = ("val", "grad")
+
+    def __init__(self, val, grad):
+        self.val, self.grad = val, grad
+
+    @staticmethod
+    def _lift(x, size):
+        return x if isinstance(x, _Jet) else _Jet(x, None)
+
+    def __add__(self, o):
+        o = self._lift(o, 0)
+        if o.grad is None:
+            return _Jet(self.val + o.val, self.grad)
+        if self.grad is None:
+            return _Jet(self.val + o.val, o.grad)
+        return _Jet(self.val + o.val, [a + b for a, b in zip(self.grad, o.grad)])
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return _Jet(-self.val, None if self.grad is None else [-a for a in self.grad])
+
+    def __sub__(self, o):
+        return self + (-self._lift(o, 0))
+
+    def __rsub__(self, o):
+        return (-self) + o
+
+    def __mul__(self, o):
+        o = self._lift(o, 0)
+        if o.grad is None:
+            return _Jet(self.val * o.val, None if self.grad is None else [a * o.val for a in self.grad])
+        if self.grad is None:
+            return _Jet(self.val * o.val, [self.val * b for b in o.grad])
+        return _Jet(self.val * o.val, [self.val * b + o.val * a for a, b in zip(self.grad, o.grad)])
+
+    __rmul__ = __mul__
+
+
+def jacobian_at(n: int, vs: Sequence, ws: Sequence) -> list[list[Fraction]]:
+    """The exact ``n x 2 Nc`` Jacobian ``ds/d(v, w)`` at a rational point (forward jets through the group law).
+
+    Examples
+    --------
+    >>> [[str(x) for x in row] for row in jacobian_at(3, [1], [2])]
+    [['1', '0'], ['0', '1'], ['1', '1/2']]
+    """
+    point = [to_fraction(x) for x in list(vs) + list(ws)]
+    size = len(point)
+    jets = []
+    for i, x in enumerate(point):
+        grad = [Fraction(0)] * size
+        grad[i] = Fraction(1)
+        jets.append(_Jet(x, grad))
+    nc = len(vs)
+    s = endpoint(jets[:nc], jets[nc:], n=n)
+    return [list(c.grad) if isinstance(c, _Jet) and c.grad is not None else [Fraction(0)] * size for c in s]
+
+
 def jacobian_rank_at(n: int, vs: Sequence, ws: Sequence) -> int:
     """Exact rank of ``ds/d(v, w)`` (an ``n x 2 Nc`` matrix) at a rational point.
+
+    The Jacobian comes from forward jets through the group law (:func:`jacobian_at`), its rank
+    from python-flint ``fmpq_mat``.
 
     Examples
     --------
     >>> jacobian_rank_at(4, [1, 2], [3, 5])
     4
     """
+    return exact_rank(jacobian_at(n, vs, ws))
+
+
+#: The prime of :func:`jacobian_rank_mod_p` (a Mersenne prime, larger than every factorial denominator met).
+JACOBIAN_PRIME = 2 ** 61 - 1
+
+
+class _ModJet:
+    """A first-order jet over ``Z/p`` (Fractions are mapped by their inverse denominators mod p)."""
+
+    __slots__ = ("val", "grad")
+    p = JACOBIAN_PRIME
+
+    def __init__(self, val, grad):
+        self.val, self.grad = val, grad
+
+    @classmethod
+    def _lift(cls, x):
+        if isinstance(x, _ModJet):
+            return x
+        x = to_fraction(x) if not isinstance(x, int) else x
+        if isinstance(x, Fraction):
+            x = x.numerator * pow(x.denominator, -1, cls.p)
+        return _ModJet(x % cls.p, None)
+
+    def __add__(self, o):
+        o, p = self._lift(o), self.p
+        if o.grad is None or self.grad is None:
+            return _ModJet((self.val + o.val) % p, self.grad if o.grad is None else o.grad)
+        return _ModJet((self.val + o.val) % p, [(a + b) % p for a, b in zip(self.grad, o.grad)])
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return _ModJet(-self.val % self.p, None if self.grad is None else [-a % self.p for a in self.grad])
+
+    def __sub__(self, o):
+        return self + (-self._lift(o))
+
+    def __rsub__(self, o):
+        return (-self) + o
+
+    def __mul__(self, o):
+        o, p = self._lift(o), self.p
+        if o.grad is None:
+            return _ModJet(self.val * o.val % p, None if self.grad is None else [a * o.val % p for a in self.grad])
+        if self.grad is None:
+            return _ModJet(self.val * o.val % p, [self.val * b % p for b in o.grad])
+        return _ModJet(self.val * o.val % p, [(self.val * b + o.val * a) % p for a, b in zip(self.grad, o.grad)])
+
+    __rmul__ = __mul__
+
+
+def jacobian_rank_mod_p(n: int, vs: Sequence[int], ws: Sequence[int]) -> int:
+    """Rank modulo :data:`JACOBIAN_PRIME` of ``ds/d(v, w)`` at an integer point: a lower bound of the exact rank.
+
+    At an integer point every entry is a rational whose denominator divides a product of
+    factorials ``k!`` with ``k < n < p``, so it reduces mod ``p``; a minor nonzero mod ``p`` is a
+    nonzero rational, hence rank over ``Q`` >= rank mod ``p``.  About 30x faster than Fractions.
+
+    Examples
+    --------
+    >>> jacobian_rank_mod_p(4, [1, 2], [3, 5])
+    4
+    """
+    import flint
+
+    if not all(isinstance(x, int) or to_fraction(x).denominator == 1 for x in list(vs) + list(ws)):
+        raise ValueError("the modular rank needs an integer point")
+    point = [int(to_fraction(x)) for x in list(vs) + list(ws)]
+    size = len(point)
+    jets = [_ModJet(x % JACOBIAN_PRIME, [1 if j == i else 0 for j in range(size)]) for i, x in enumerate(point)]
     nc = len(vs)
-    R, gv, gw, s = endpoint_polys(n, nc)
-    gens = list(gv) + list(gw)
-    point = [QQ(to_fraction(x).numerator, to_fraction(x).denominator) for x in list(vs) + list(ws)]
-    J = [[to_fraction(sk.diff(g)(*point)) for g in gens] for sk in s]
-    return exact_rank(J)
+    s = endpoint(jets[:nc], jets[nc:], n=n)
+    rows = [c.grad if isinstance(c, _ModJet) and c.grad is not None else [0] * size for c in s]
+    return flint.nmod_mat(n, size, [x for r in rows for x in r], JACOBIAN_PRIME).rank()
 
 
 def generic_jacobian_rank(n: int, nc: int, rng: random.Random | None = None, tries: int = 3) -> dict:
     """Generic rank of ``ds/dnu``, certified when a point reaches the bound ``min(n, 2 Nc)``.
 
     The rank at any point is at most the generic rank, which is at most ``min(n, 2 Nc)``; so one
-    exact point of rank ``min(n, 2 Nc)`` certifies the generic rank.  Returns a dict with
-    ``rank``, ``upper_bound``, ``certified`` and the ``point`` (``"p/q"`` strings).
+    exact point of rank ``min(n, 2 Nc)`` certifies the generic rank.  The points are integers in
+    ``[-60, 60]``; the rank is first taken modulo a large prime (:func:`jacobian_rank_mod_p`, a
+    lower bound of the rank over ``Q``), and over ``Q`` (:func:`jacobian_rank_at`) when that falls
+    short.  Returns a dict with ``rank``, ``upper_bound``, ``certified``, ``method`` and the
+    ``point`` (``"p/q"`` strings).
 
     Examples
     --------
@@ -257,17 +422,23 @@ def generic_jacobian_rank(n: int, nc: int, rng: random.Random | None = None, tri
     upper = min(n, 2 * nc)
     best = -1
     best_point: list = []
+    method = ""
     for _ in range(tries):
-        point = [Fraction(rng.randint(-60, 60), rng.randint(1, 9)) for _ in range(2 * nc)]
-        r = jacobian_rank_at(n, point[:nc], point[nc:])
+        point = [rng.randint(-60, 60) for _ in range(2 * nc)]
+        r = jacobian_rank_mod_p(n, point[:nc], point[nc:])
+        how = f"rank mod {JACOBIAN_PRIME} (a lower bound of the rank over Q) at an integer point"
+        if r < upper:
+            r = jacobian_rank_at(n, point[:nc], point[nc:])
+            how = "exact rank over Q at an integer point"
         if r > best:
-            best, best_point = r, point
+            best, best_point, method = r, point, how
         if best == upper:
             break
     return {
         "rank": best,
         "upper_bound": upper,
         "certified": best == upper,
+        "method": method,
         "point": {"v": [str(x) for x in best_point[:nc]], "w": [str(x) for x in best_point[nc:]]},
     }
 
@@ -285,13 +456,16 @@ def w_matrix(vs: Sequence, n: int) -> list[list[Fraction]]:
     >>> w_matrix([1, -1], 3)
     [[Fraction(1, 1), Fraction(1, 1)], [Fraction(-1, 2), Fraction(-1, 2)]]
     """
+    import flint
+
     vs = [to_fraction(v) for v in vs]
     nc = len(vs)
+    fv = [flint.fmpq(v.numerator, v.denominator) for v in vs]  # flint rationals: ~7x faster than Fraction
     cols = []
     for j in range(nc):
-        e = [Fraction(0)] * nc
-        e[j] = Fraction(1)
-        cols.append([to_fraction(x) for x in endpoint(vs, e, n=n)[1:]])
+        e = [flint.fmpq(0)] * nc
+        e[j] = flint.fmpq(1)
+        cols.append([Fraction(int(x.p), int(x.q)) for x in (flint.fmpq(c) for c in endpoint(fv, e, n=n)[1:])])
     return [[cols[j][i] for j in range(nc)] for i in range(n - 1)]
 
 
@@ -387,16 +561,43 @@ def surjectivity_witness(n: int, nc: int, rng: random.Random | None = None, trie
     return found
 
 
-def _homogeneity_holds(n: int, nc: int) -> bool:
-    """Every monomial of ``s_k`` (k >= 2) has degree ``k-2`` in ``v`` and 1 in ``w``; ``s_1 = sum v``."""
-    R, vs, ws, s = endpoint_polys(n, nc)
-    if s[0] != sum(vs, R.zero):
+@lru_cache(maxsize=None)
+def _homogeneity_holds(n: int, nc: int | None = None) -> bool:
+    """``s_1 = sum v``; ``s_k`` (k >= 2) is linear in ``w`` and homogeneous of degree ``k-2`` in ``v``.
+
+    Checked once per ``n`` for every ``Nc`` at once, on small identities in ``Q[l, x, y, v, w]``:
+    the dilation ``d_l(x) = (l x_1, x_2, l x_3, ..., l^{n-2} x_n)`` is an automorphism of the group
+    law (A.16), ``d_l(e^{Y(v, w)}(0)) = e^{Y(l v, w)}(0)``, and ``e^{Y(v, 0)}(0) = (v, 0, ..., 0)``.
+    Hence ``s(l v, w) = d_l(s(v, w))`` for any number of moves (a product of images), the degree
+    ``k-2`` in ``v``.  Linearity in ``w``: every monomial of components ``2..n`` of ``x . y``
+    has degree 1 jointly in ``x_2..x_n, y_2..y_n`` (coefficients in ``y_1``), and those
+    of ``e^{Y(v, w)}(0)`` are linear in ``w``, so by induction on the moves ``(s_2..s_n)`` is
+    linear in ``(w_1..w_Nc)``; and ``s_1 = sum v`` since the first component adds.  ``nc`` is
+    accepted for compatibility and ignored.
+    """
+    from .group import exp_point, group_product
+
+    names = ["l", "v", "w"] + [f"x{k}" for k in range(1, n + 1)] + [f"y{k}" for k in range(1, n + 1)]
+    R, *g = ring(",".join(names), QQ)
+    lam, v, w, x, y = g[0], g[1], g[2], g[3:3 + n], g[3 + n:]
+
+    def dil(p):
+        return [lam * p[0]] + [p[k] * (lam ** (k - 1) if k > 1 else 1) for k in range(1, n)]
+
+    if dil(group_product(list(x), list(y))) != group_product(dil(list(x)), dil(list(y))):
         return False
-    for k in range(1, n):  # 0-based k is s_{k+1}: v-degree k-1
-        for monom in s[k].monoms():
-            if sum(monom[:nc]) != k - 1 or sum(monom[nc:]) != 1:
+    if dil(exp_point(v, w, n)) != exp_point(lam * v, w, n):
+        return False
+    if exp_point(v, R.zero, n) != [v] + [R.zero] * (n - 1):
+        return False
+    prod = group_product(list(x), list(y))
+    if prod[0] != x[0] + y[0]:
+        return False
+    for k in range(1, n):
+        for monom in prod[k].monoms():
+            if sum(monom[3 + i] for i in range(1, n)) + sum(monom[3 + n + i] for i in range(1, n)) != 1:
                 return False
-    return True
+    return all(m[2] == 1 for k in range(1, n) for m in exp_point(v, w, n)[k].monoms())
 
 
 # ---------------------------------------------------------------------------------------------
@@ -429,39 +630,21 @@ def groebner_certificate(n: int, nc: int, method: str = "buchberger", eliminate:
     return [str(g.as_expr()) for g in basis]
 
 
-def _node_polynomial(R, vs, nc: int):
-    """Coefficients (low to high) of ``omega(x) = prod_{i=0}^{Nc-1} (x - S_i)`` with ``S_0 = 0``.
-
-    For ``Nc = 1`` the only move is zero on ``s_1 = 0``, and ``omega = x^2`` is used instead.
-    """
-    if nc == 1:
-        return [R.zero, R.zero, R.one]
-    coeffs = [R.one]  # polynomial in x with coefficients in R
-    partial = R.zero
-    for i in range(nc):
-        root = partial  # S_i
-        new = [R.zero] * (len(coeffs) + 1)
-        for d, c in enumerate(coeffs):
-            new[d + 1] += c
-            new[d] -= root * c
-        coeffs = new
-        partial = partial + vs[i]
-    return coeffs
-
-
 def nullstellensatz_certificate(n: int, nc: int):
-    """Cofactors ``c_1..c_{n-1}`` in ``Q[v, w]`` with ``s_n = sum_k c_k s_k`` (Nc <= n-1, n >= 3).
+    """Cofactors ``c_1..c_{n-1}`` in ``Q[v, w]`` with ``s_n = sum_k c_k s_k`` (Nc <= n-1, n >= 3), by sympy.
 
     Hence ``1 = sum_k c_k s_k - (s_n - 1)``: a Nullstellensatz certificate that
-    ``s_1 = ... = s_{n-1} = 0, s_n = 1`` has no solution.  The cofactors come from the general
-    argument: on ``s_1 = 0``, ``s_k = (-1)^k/(k-1)! mu(x^{k-1})`` with
-    ``mu(G) = sum_j w_j G[S_{j-1}, S_j]``, and ``mu(x^{n-1-Nc} omega) = 0`` for the node
-    polynomial ``omega`` (it vanishes at every node), which expresses ``s_n`` through
-    ``s_2..s_{n-1}``; the remainder is divisible by ``s_1``, giving ``c_1``.  The identity is
-    *checked* by :func:`check_nullstellensatz` (expansion), independently of this derivation.
+    ``s_1 = ... = s_{n-1} = 0, s_n = 1`` has no solution.  This is the *derivation* route, in the
+    ring of :func:`endpoint_polys` (variables ``v, w``): ``c_2..c_{n-1}`` are the Taylor
+    coefficients of the node polynomial ``g(t) = (Y_0 - t)^{n-1-Nc} prod_{i<Nc} (Y_i - t)``,
+    ``Y_i = s_1 - S_i`` (:func:`liealg.certificate.node_polynomial`, computed here in sympy), and
+    ``c_1`` is obtained by exact division of ``s_n - sum_{k>=2} c_k s_k`` by ``s_1`` (it must
+    divide: the general argument).  :mod:`liealg.certificate` gives ``c_1`` in closed form instead
+    and checks the identity in flint or at points; the identity is *checked* by
+    :func:`check_nullstellensatz` (expansion), independently of either derivation.
 
     Returns ``(R, cofactors)``; raises ``ValueError`` when the sizes are outside the argument
-    (``Nc >= n``, or ``n = 2``) or a division is not exact.
+    (``Nc >= n``, or ``n = 2``) or the division is not exact.
 
     Examples
     --------
@@ -469,29 +652,27 @@ def nullstellensatz_certificate(n: int, nc: int):
     >>> check_nullstellensatz(4, 3, c, R)
     True
     """
-    deg = 2 if nc == 1 else nc
-    if n < 3 or deg > n - 1:
+    from .certificate import node_polynomial
+
+    if n < 3 or not 1 <= nc <= n - 1:
         raise ValueError(f"no node-polynomial certificate for n = {n}, Nc = {nc} (needs n >= 3 and Nc <= n-1)")
     R, vs, ws, s = endpoint_polys(n, nc)
-    omega = _node_polynomial(R, vs, nc)
-    shift = n - 1 - deg  # multiply omega by x^shift: degree n-1
-    # mu(x^m) = (-1)^(m+1) m! s_{m+1} on s_1 = 0 (m >= 1); mu(1) = 0.
-    lead = Fraction((-1) ** n * factorial(n - 1))  # coefficient of s_n (omega is monic)
-    cof = [R.zero] * n  # cof[k] multiplies s_{k+1}
-    for i, om in enumerate(omega[:-1]):
-        m = shift + i
-        if m == 0 or not om:
-            continue
-        cof[m] += om * ((-1) ** (m + 1) * factorial(m))
-    # r = lead*s_n + sum cof[k] s_{k+1} vanishes on s_1 = 0, so r = q * s_1
-    r = s[n - 1] * QQ(lead.numerator, lead.denominator) + sum((cof[k] * s[k] for k in range(n - 1)), R.zero)
+    X = s[0]
+    Y, acc = [], R.zero
+    for j in range(nc):
+        Y.append(X - acc)
+        acc = acc + vs[j]
+    g = node_polynomial(n, nc, Y, R.one)
+    lead = QQ((-1) ** n, factorial(n - 1))
+    cof = [R.zero] * (n - 1)
+    for m in range(1, n - 1):
+        cof[m] = g[m] * QQ(factorial(m)) * lead
+    r = s[n - 1] - sum((cof[k] * s[k] for k in range(1, n - 1)), R.zero)
     q, rem = r.div([s[0]])
     if rem:
         raise ValueError("the remainder is not divisible by s_1: the derivation does not apply")
-    cof[0] -= q[0]
-    # now lead*s_n + sum cof[k] s_{k+1} = 0, i.e. s_n = sum (-cof[k]/lead) s_{k+1}
-    inv = QQ(-1, 1) / QQ(lead.numerator, lead.denominator)
-    return R, [c * inv for c in cof[: n - 1]]
+    cof[0] = q[0]
+    return R, cof
 
 
 def check_nullstellensatz(n: int, nc: int, cofactors: Sequence, R=None) -> bool:
@@ -515,6 +696,19 @@ def check_nullstellensatz(n: int, nc: int, cofactors: Sequence, R=None) -> bool:
     return total == R0.zero
 
 
+def sympy_route_terms(n: int, nc: int) -> int:
+    """Terms of ``s_n`` in ``Q[v, w]``, ``C(n+Nc-3, Nc-1) Nc``: the size of the sympy route.
+
+    Examples
+    --------
+    >>> sympy_route_terms(16, 15)
+    601749000
+    """
+    from math import comb
+
+    return comb(n + nc - 3, nc - 1) * nc if n >= 3 else 1
+
+
 def _pow(p, e: int, R):
     """``p**e`` in a sympy ring, with ``0**0 = 1`` (the ring raises on it)."""
     return R.one if e == 0 else p**e
@@ -527,24 +721,29 @@ def moment_identity_holds(n: int, nc: int) -> bool:
     with ``S_j = v_1 + ... + v_j`` and ``X = S_Nc = s_1``; the quotient is the polynomial
     ``-sum_{i<k-1} a^i b^{k-2-i}`` with ``a = X - S_j``, ``b = X - S_{j-1}`` (so ``v_j = 0`` is
     included: it is ``G'(S_j)``).  Equivalently ``s_k = int w(t) (X - x_1(t))^{k-2}/(k-2)! dt``.
+    Checked in python-flint in the variables ``Y_j = X - S_j`` (``v_j = Y_{j-1} - Y_j``, an
+    invertible linear change, so the identity transfers to ``Q[v, w]``), where it reads
+    ``s_k = 1/(k-1)! sum_j w_j h_{k-2}(Y_{j-1}, Y_j)``; ``s`` is the group law's.
 
     Examples
     --------
     >>> moment_identity_holds(5, 3)
     True
     """
-    R, vs, ws, s = endpoint_polys(n, nc)
-    S = [R.zero]
-    for v in vs:
-        S.append(S[-1] + v)
-    X = S[-1]
+    import flint
+
+    from .certificate import endpoint_flint
+
+    ctx, Y, w, s = endpoint_flint(n, nc)
+    if s[0] != Y[0]:
+        return False
     for k in range(2, n + 1):
-        total = R.zero
+        total = ctx.from_dict({})
         for j in range(1, nc + 1):
-            a, b = X - S[j], X - S[j - 1]
-            quotient = -sum((_pow(a, i, R) * _pow(b, k - 2 - i, R) for i in range(k - 1)), R.zero)  # (a^{k-1}-b^{k-1})/(a-b), a-b = -v_j
-            total += ws[j - 1] * quotient
-        if s[k - 1] != total * QQ(-1, factorial(k - 1)):
+            a, b = Y[j - 1], Y[j]
+            h = sum((a ** i * b ** (k - 2 - i) for i in range(k - 1)), ctx.from_dict({}))
+            total = total + w[j - 1] * h
+        if s[k - 1] != total * flint.fmpq(1, factorial(k - 1)):
             return False
     return True
 
@@ -601,7 +800,9 @@ class HorizonRow:
     surjective: bool | None
     """Whether every target is reached (``None``: undecided)."""
     certificate: dict
-    """``{"kind": ..., ...}``: ``"groebner+nullstellensatz"``, ``"full-rank-in-w"``, or ``"none"``."""
+    """``{"kind": ..., "strength": ..., ...}``: kind ``"groebner+nullstellensatz"``, ``"nullstellensatz"``
+    (Groebner route skipped), ``"full-rank-in-w"`` or ``"none"``; strength ``"exact"``,
+    ``"probabilistic"`` or ``None`` (undecided)."""
     witness: dict | None = None
     """Exact controls reaching ``e_n`` (``"p/q"`` strings), or ``None``."""
     seconds: float = 0.0
@@ -623,36 +824,177 @@ class HorizonRow:
         }
 
 
-def estimate_seconds(n: int, nc_max: int | None = None) -> float:
-    """A rough wall-time estimate of :func:`horizon_table` on a 2-core machine (for budgets).
+#: Largest ``n`` for which the Groebner route (a second, independent certificate) runs by default;
+#: beyond it its cost grows about 12x per ``n`` (69 s at n = 9, Nc = 8) and it is reported as skipped.
+GROEBNER_MAX_N = 8
+#: Largest size (terms of ``s_n`` in ``Q[v, w]``, :func:`sympy_route_terms`) of the sympy derivation route.
+SYMPY_TERM_LIMIT = 7000
 
-    Measured: the Groebner rows dominate, the row ``Nc = n-1`` most (about 0.2 s at n = 6,
-    1.3 s at n = 7, 18 s at n = 8, both algorithms), each row below it about 4x cheaper; growth
-    is about 12x per ``n`` beyond 8 (extrapolated, not measured).
-    """
-    nc_max = n + 1 if nc_max is None else nc_max
+
+def _groebner_seconds(n: int, nc: int) -> float:
+    """Both Groebner algorithms for one row (measured to n = 8, Nc = 7: about 20 s; 4x cheaper per Nc below)."""
     top = {2: 0.05, 3: 0.05, 4: 0.05, 5: 0.15, 6: 0.3, 7: 1.5, 8: 20.0}
     top_cost = top.get(n, top[8] * 12.0 ** (n - 8))
-    total = 0.0
-    for nc in range(1, nc_max + 1):
-        if nc <= n - 1:
-            total += top_cost / 4.0 ** (n - 1 - nc)
-        else:
-            total += 0.02 * n * n
-    return total + 0.1
+    return top_cost / 4.0 ** (n - 1 - nc)
 
 
-def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method: bool = True) -> HorizonRow:
+def row_estimate_seconds(n: int, nc: int, groebner: bool | None = None) -> float:
+    """A conservative wall-time estimate of :func:`horizon_row` (2-core machine, measured, noisy).
+
+    Examples
+    --------
+    >>> row_estimate_seconds(16, 15) < 10
+    True
+    """
+    from .certificate import estimate_seconds as cert_seconds
+
+    jac = 0.01 + 1e-4 * n * n * nc
+    if n < 3 or nc >= n:
+        return jac + 0.05 + 2e-5 * n * n * nc * nc
+    groebner = n <= GROEBNER_MAX_N if groebner is None else groebner
+    total = jac + 1.5 * cert_seconds(n, nc)
+    if groebner:
+        total += _groebner_seconds(n, nc)
+    if sympy_route_terms(n, nc) <= SYMPY_TERM_LIMIT:
+        total += 1e-4 * sympy_route_terms(n, nc)
+    if nc == n - 1:
+        total += 4e-5 * n * n * nc * nc
+    return total
+
+
+def estimate_seconds(n: int, nc_max: int | None = None, groebner: bool | None = None) -> float:
+    """A conservative wall-time estimate of :func:`horizon_table` (for budgets): the sum of the rows.
+
+    The node-polynomial certificate (:mod:`liealg.certificate`) costs its term products; the
+    Groebner route, where it runs (``n <= GROEBNER_MAX_N``), dominates up to n = 8.
+
+    Examples
+    --------
+    >>> estimate_seconds(16) < 60
+    True
+    """
+    nc_max = n + 1 if nc_max is None else nc_max
+    return 0.1 + sum(row_estimate_seconds(n, nc, groebner) for nc in range(1, nc_max + 1))
+
+
+def _witness_row(n, nc, jac, notes, rng) -> "HorizonRow | None":
+    from .steering import steer
+
+    wit = surjectivity_witness(n, nc, rng)
+    if wit is None:
+        return None
+    vs, ws = steer([0] * n, hardest_target(n), nc=nc)
+    reached = endpoint(vs, ws, n=n) == hardest_target(n)
+    return HorizonRow(
+        nc=nc,
+        jacobian_rank=jac["rank"],
+        jacobian=jac,
+        hardest_reachable=reached,
+        surjective=True,
+        certificate={
+            "kind": "full-rank-in-w",
+            "strength": "exact",
+            "argument": "for fixed v, (s_2..s_n) = A(v) w; A(v0) (sum v0 = 0) and A(v1) (sum v1 = 1) have "
+            "rank n-1 (nonzero maximal minors below); s_k is homogeneous of degree k-2 in v, so "
+            "A(l v1) = diag(l^(k-2)) A(v1) keeps rank n-1 for l != 0: every target (y_1 = 0 with v0, "
+            "y_1 != 0 with v = y_1 v1) is reached",
+            **wit,
+        },
+        witness={"v": [str(x) for x in vs], "w": [str(x) for x in ws], "replayed": reached},
+        notes=notes,
+    )
+
+
+def _unreachable_row(n, nc, jac, notes, rng, groebner, second_method, term_limit) -> "HorizonRow":
+    from .certificate import FORMULA, check_certificate
+
+    cert = {"kind": "nullstellensatz", "ideal": "(s_1, ..., s_{n-1}, s_n - 1) in Q[v, w]"}
+    # route 1: the node-polynomial identity, expanded in flint or at exact random points
+    ns = check_certificate(n, nc, "auto", rng=rng, term_limit=term_limit, seed=f"rng of row Nc = {nc}")
+    null = {"identity": "s_n = sum_{k<n} c_k s_k in Q[v_1..v_Nc, w_1..w_Nc], so 1 = sum c_k s_k - (s_n - 1)",
+            "formula": FORMULA, "route": ns["route"], "strength": ns["strength"], "holds": ns["holds"],
+            "check": {k: v for k, v in ns.items() if k not in ("formula", "holds", "route", "strength")}}
+    if ns["route"] == "exact":
+        null["expanded_to_zero"] = ns["holds"]
+    strengths = [ns["strength"]] if ns["holds"] else []
+    ok = ns["holds"]
+    # route 2 (small sizes): the sympy derivation in Q[v, w], c_1 by exact division, expanded
+    if sympy_route_terms(n, nc) <= SYMPY_TERM_LIMIT:
+        try:
+            R, cof = nullstellensatz_certificate(n, nc)
+            expanded = check_nullstellensatz(n, nc, cof, R)
+            null["sympy_route"] = {"method": "c_2..c_(n-1) from the node polynomial, c_1 by exact division by s_1 "
+                                             "in Q[v, w] (sympy), identity expanded", "expanded_to_zero": expanded}
+            null["cofactors"] = [str(c) for c in cof]
+            if "expanded_to_zero" not in null:
+                null["expanded_to_zero"] = expanded
+            ok = ok and expanded
+            if expanded:
+                strengths.append("exact")
+        except ValueError as exc:
+            null["sympy_route"] = {"error": str(exc)}
+            ok = False
+    else:
+        null["sympy_route"] = {"skipped": f"s_n has {sympy_route_terms(n, nc)} terms in Q[v, w] (> {SYMPY_TERM_LIMIT})"}
+    cert["nullstellensatz"] = null
+    # route 3 (n <= GROEBNER_MAX_N by default): Groebner bases by two algorithms
+    groebner = n <= GROEBNER_MAX_N if groebner is None else groebner
+    if groebner:
+        basis = groebner_certificate(n, nc, "buchberger")
+        cert.update({"kind": "groebner+nullstellensatz",
+                     "eliminated": "v_Nc = -(v_1+...+v_{Nc-1}), w_Nc = -(w_1+...+w_{Nc-1}) (from s_1, s_2)",
+                     "groebner_basis": basis, "method": "buchberger"})
+        gb_ok = basis == ["1"]
+        if second_method:
+            cert["groebner_basis_f5b"] = groebner_certificate(n, nc, "f5b")
+            gb_ok = gb_ok and cert["groebner_basis_f5b"] == ["1"]
+        ok = ok and gb_ok
+        if gb_ok:
+            strengths.append("exact")
+    else:
+        cert["groebner"] = {"skipped": f"n = {n} > {GROEBNER_MAX_N}: the Groebner route costs about "
+                                       f"{_groebner_seconds(n, nc):.0f} s here (12x per n beyond 8)"}
+    strength = "exact" if "exact" in strengths else ("probabilistic" if strengths else None)
+    cert["strength"] = strength if ok else None
+    row = HorizonRow(nc=nc, jacobian_rank=jac["rank"], jacobian=jac, hardest_reachable=False if ok else None,
+                     surjective=False if ok else None, certificate=cert, notes=notes)
+    if not ok:
+        notes.append("a certificate route did not confirm: undecided")
+        return row
+    if ns["strength"] == "probabilistic" and strength == "probabilistic":
+        notes.append(f"the identity is checked at {ns['points']} exact random points (Schwartz-Zippel error <= "
+                     f"{ns['error_bound']:.1e}); its full expansion ({ns['expansion_terms']} term products) is over the "
+                     f"limit {term_limit}")
+    if jac["rank"] == n:
+        notes.append("rank = n although e_n is unreachable: a rank count proves nothing here")
+    if nc == n - 1:  # for Nc <= n-2, A(v) has Nc < n-1 columns: never rank n-1
+        off = full_rank_v(n, nc, 1, rng)
+        if off is not None:
+            cert["onto_off_s1_zero"] = {
+                "statement": "every target with s_1 != 0 is reached (A(v) has rank n-1 at this v with sum v = 1; "
+                "dilation v -> s_1 v)",
+                **off,
+            }
+            notes.append("reaches every target with s_1 != 0: the image misses only part of the hyperplane s_1 = 0")
+    return row
+
+
+def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method: bool = True,
+                groebner: bool | None = None, term_limit: int | None = None) -> HorizonRow:
     """Decide reachability of ``e_n`` and surjectivity for one horizon, with a certificate.
 
-    Order of work (the verdict is computed, not assumed): first look for exact surjectivity
-    witnesses (:func:`surjectivity_witness`); if none is found, compute the Groebner basis of
-    ``(s_1..s_{n-1}, s_n - 1)``, recompute it with the second algorithm, and add the expanded
-    Nullstellensatz identity; if the basis is not ``{1}`` the row stays undecided.
+    For ``n >= 3`` and ``Nc <= n-1``, the node-polynomial identity ``s_n = sum c_k s_k``
+    (:mod:`liealg.certificate`) is checked by the route that fits: expanded in flint (``exact``)
+    or at exact random points (``probabilistic``, Schwartz-Zippel bound in the row); for small
+    sizes also derived and expanded in sympy (:func:`nullstellensatz_certificate`), and for
+    ``n <= GROEBNER_MAX_N`` (or ``groebner=True``) the Groebner basis of ``(s_1..s_{n-1}, s_n - 1)``
+    is computed by two algorithms.  Every route that runs must confirm.  Otherwise exact
+    surjectivity witnesses are searched (:func:`surjectivity_witness`) and ``e_n`` is reached by
+    exact steering, replayed.  ``certificate["strength"]`` is the strongest route that confirmed.
     """
     import time
 
-    from .steering import steer
+    from .certificate import EXACT_TERM_LIMIT
 
     rng = rng or random.Random(f"horizon:{n}:{nc}")
     start = time.perf_counter()
@@ -660,72 +1002,26 @@ def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method
     notes = []
     if jac["rank"] < n:
         notes.append("rank < n: the image has measure zero, so s is not onto (Sard)")
-    wit = surjectivity_witness(n, nc, rng)
-    if wit is not None:
-        vs, ws = steer([0] * n, hardest_target(n), nc=nc)
-        reached = endpoint(vs, ws, n=n) == hardest_target(n)
-        row = HorizonRow(
-            nc=nc,
-            jacobian_rank=jac["rank"],
-            jacobian=jac,
-            hardest_reachable=reached,
-            surjective=True,
-            certificate={
-                "kind": "full-rank-in-w",
-                "argument": "for fixed v, (s_2..s_n) = A(v) w; A(v0) (sum v0 = 0) and A(v1) (sum v1 = 1) have "
-                "rank n-1 (nonzero maximal minors below); s_k is homogeneous of degree k-2 in v, so "
-                "A(l v1) = diag(l^(k-2)) A(v1) keeps rank n-1 for l != 0: every target (y_1 = 0 with v0, "
-                "y_1 != 0 with v = y_1 v1) is reached",
-                **wit,
-            },
-            witness={"v": [str(x) for x in vs], "w": [str(x) for x in ws], "replayed": reached},
-            notes=notes,
-        )
+    if n >= 3 and nc <= n - 1:
+        row = _unreachable_row(n, nc, jac, notes, rng, groebner, second_method,
+                               EXACT_TERM_LIMIT if term_limit is None else term_limit)
     else:
-        basis = groebner_certificate(n, nc, "buchberger")
-        if basis == ["1"]:
-            cert = {"kind": "groebner+nullstellensatz", "ideal": "(s_1, ..., s_{n-1}, s_n - 1) in Q[v, w]",
-                    "eliminated": "v_Nc = -(v_1+...+v_{Nc-1}), w_Nc = -(w_1+...+w_{Nc-1}) (from s_1, s_2)",
-                    "groebner_basis": basis, "method": "buchberger"}
-            if second_method:
-                cert["groebner_basis_f5b"] = groebner_certificate(n, nc, "f5b")
-            try:
-                R, cof = nullstellensatz_certificate(n, nc)
-                cert["nullstellensatz"] = {
-                    "identity": "s_n = sum_{k<n} c_k s_k in Q[v_1..v_Nc, w_1..w_Nc], so 1 = sum c_k s_k - (s_n - 1)",
-                    "cofactors": [str(c) for c in cof],
-                    "expanded_to_zero": check_nullstellensatz(n, nc, cof, R),
-                }
-            except ValueError as exc:
-                cert["nullstellensatz"] = {"error": str(exc)}
-            unreachable = basis == ["1"] and (not second_method or cert["groebner_basis_f5b"] == ["1"])
-            row = HorizonRow(nc=nc, jacobian_rank=jac["rank"], jacobian=jac,
-                             hardest_reachable=False if unreachable else None,
-                             surjective=False if unreachable else None, certificate=cert, notes=notes)
-            if jac["rank"] == n:
-                notes.append("rank = n although e_n is unreachable: a rank count proves nothing here")
-            off = full_rank_v(n, nc, 1, rng)
-            if off is not None:
-                cert["onto_off_s1_zero"] = {
-                    "statement": "every target with s_1 != 0 is reached (A(v) has rank n-1 at this v with sum v = 1; "
-                    "dilation v -> s_1 v)",
-                    **off,
-                }
-                notes.append("reaches every target with s_1 != 0: the image misses only part of the hyperplane s_1 = 0")
-        else:
+        row = _witness_row(n, nc, jac, notes, rng)
+        if row is None:
             row = HorizonRow(nc=nc, jacobian_rank=jac["rank"], jacobian=jac, hardest_reachable=None,
-                             surjective=None, certificate={"kind": "none", "groebner_basis": basis[:5]},
-                             notes=notes + ["no witness found and the Groebner basis is not {1}: undecided"])
+                             surjective=None, certificate={"kind": "none", "strength": None},
+                             notes=notes + ["no surjectivity witness found: undecided"])
     row.seconds = time.perf_counter() - start
     return row
 
 
-def horizon_table(n: int, nc_max: int | None = None, rng: random.Random | None = None, progress=None) -> list[HorizonRow]:
+def horizon_table(n: int, nc_max: int | None = None, rng: random.Random | None = None, progress=None,
+                  groebner: bool | None = None, term_limit: int | None = None) -> list[HorizonRow]:
     """:func:`horizon_row` for ``Nc = 1 .. nc_max`` (default ``n + 1``)."""
     nc_max = n + 1 if nc_max is None else nc_max
     rows = []
     for nc in range(1, nc_max + 1):
         if progress is not None:
             progress(f"n = {n}, Nc = {nc}")
-        rows.append(horizon_row(n, nc, rng))
+        rows.append(horizon_row(n, nc, rng, groebner=groebner, term_limit=term_limit))
     return rows

@@ -1,9 +1,10 @@
 """Which control horizons Nc reach what, for the (2,n) chained system, with a certificate per row.
 
 For Nc = 1..n+1: the generic rank of the Jacobian of the endpoint map, whether the hardest target
-e_n = (0,...,0,1) is reachable, whether the map is onto, and the certificate (Groebner basis {1}
-plus an expanded Nullstellensatz identity when unreachable; exact full-rank witnesses and an
-exact control sequence reaching e_n, replayed, when onto).
+e_n = (0,...,0,1) is reachable, whether the map is onto, and the certificate with its strength
+(unreachable: the node-polynomial identity s_n = sum c_k s_k expanded exactly in python-flint, or
+at exact random points with the Schwartz-Zippel bound when too large, plus Groebner bases {1} for
+n <= 8; onto: exact full-rank witnesses and an exact control sequence reaching e_n, replayed).
 """
 from __future__ import annotations
 
@@ -29,17 +30,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _certificate_text(row) -> str:
     cert = row.certificate
-    if cert["kind"] == "groebner+nullstellensatz":
+    if cert["kind"] in ("groebner+nullstellensatz", "nullstellensatz"):
         ns = cert.get("nullstellensatz", {})
-        f5b = cert.get("groebner_basis_f5b")
-        parts = ["GB={" + ",".join(cert["groebner_basis"]) + "}"]
-        if f5b is not None:
-            parts.append("F5B={" + ",".join(f5b) + "}")
-        parts.append("Nullstellensatz " + ("expanded to 0" if ns.get("expanded_to_zero") else "NOT checked"))
-        return ", ".join(parts)
+        parts = []
+        if "groebner_basis" in cert:
+            parts.append("GB={" + ",".join(cert["groebner_basis"]) + "}")
+            f5b = cert.get("groebner_basis_f5b")
+            if f5b is not None:
+                parts.append("F5B={" + ",".join(f5b) + "}")
+        if ns.get("route") == "points":
+            chk = ns.get("check", {})
+            parts.append(f"s_n = sum c_k s_k at {chk.get('points')} random points "
+                         + ("holds" if ns.get("holds") else "FAILS") + f" (error <= {chk.get('error_bound', 0):.0e})")
+        else:
+            parts.append("s_n = sum c_k s_k " + ("expanded to 0" if ns.get("expanded_to_zero") else "NOT checked"))
+        if "groebner_basis" not in cert:
+            parts.append("GB skipped")
+        return ", ".join(parts) + f" [{cert.get('strength') or 'undecided'}]"
     if cert["kind"] == "full-rank-in-w":
         return (f"A(v) rank n-1 at sum v = 0 and 1 (minors {cert['sum0']['minor']['det']}, "
-                f"{cert['sum1']['minor']['det']}) + dilation")
+                f"{cert['sum1']['minor']['det']}) + dilation [exact]")
     return "none: undecided"
 
 
