@@ -168,7 +168,7 @@ def partial_sum_ring(nc: int):
     return ctx, Y, w, v
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=32)
 def endpoint_flint(n: int, nc: int):
     """The endpoint map ``s`` from the group law (A.16)-(A.18), in :func:`partial_sum_ring` variables.
 

@@ -18,6 +18,7 @@ the endpoint map as exact polynomials in the controls.  Indices are 0-based in c
 from __future__ import annotations
 
 from fractions import Fraction
+from functools import lru_cache
 from math import factorial
 from typing import Sequence
 
@@ -38,6 +39,7 @@ def _is_flint(*xs) -> bool:
     return any(type(x).__module__.startswith("flint") for x in xs)
 
 
+@lru_cache(maxsize=None)
 def _inv_fact(m: int, flint_scalar: bool = False):
     """``1/m!``: a Fraction, or a ``flint.fmpq`` for python-flint numbers (which refuse Fractions)."""
     if flint_scalar:

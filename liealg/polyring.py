@@ -285,8 +285,24 @@ def evaluate(p, point: dict):
     return total
 
 
+def fmpq_matrix(M: Sequence[Sequence]):
+    """A rational matrix (Fractions, ints) as a python-flint ``fmpq_mat``."""
+    import flint
+
+    rows = [[Fraction(x) for x in row] for row in M]
+    ncols = len(rows[0]) if rows else 0
+    return flint.fmpq_mat(len(rows), ncols, [flint.fmpq(x.numerator, x.denominator) for r in rows for x in r])
+
+
+def _frac(q) -> Fraction:
+    return Fraction(int(q.p), int(q.q))
+
+
 def det_fraction(M: Sequence[Sequence[Fraction]]) -> Fraction:
-    """Determinant of a rational matrix by Gaussian elimination with pivoting.
+    """Determinant of a rational matrix (python-flint ``fmpq_mat``, exact).
+
+    The points routes check it against :func:`berkowitz_det` over Fractions (another algorithm,
+    another library).
 
     Examples
     --------
@@ -294,40 +310,20 @@ def det_fraction(M: Sequence[Sequence[Fraction]]) -> Fraction:
     >>> det_fraction([[Q(1), Q(2)], [Q(3), Q(4)]])
     Fraction(-2, 1)
     """
-    A = [[Fraction(x) for x in row] for row in M]
-    m = len(A)
-    det = Fraction(1)
-    for k in range(m):
-        piv = next((i for i in range(k, m) if A[i][k] != 0), None)
-        if piv is None:
-            return Fraction(0)
-        if piv != k:
-            A[k], A[piv] = A[piv], A[k]
-            det = -det
-        det *= A[k][k]
-        for i in range(k + 1, m):
-            f = A[i][k] / A[k][k]
-            if f:
-                for j in range(k, m):
-                    A[i][j] -= f * A[k][j]
-    return det
+    if not M:
+        return Fraction(1)
+    return _frac(fmpq_matrix(M).det())
 
 
 def solve_fraction(M: Sequence[Sequence[Fraction]], b: Sequence[Fraction]) -> list:
-    """Solve the square rational system ``M x = b`` exactly (raises if singular)."""
-    m = len(M)
-    A = [[Fraction(x) for x in row] + [Fraction(bi)] for row, bi in zip(M, b)]
-    for k in range(m):
-        piv = next((i for i in range(k, m) if A[i][k] != 0), None)
-        if piv is None:
-            raise ZeroDivisionError("singular system")
-        A[k], A[piv] = A[piv], A[k]
-        for i in range(m):
-            if i != k and A[i][k] != 0:
-                f = A[i][k] / A[k][k]
-                for j in range(k, m + 1):
-                    A[i][j] -= f * A[k][j]
-    return [A[i][m] / A[i][i] for i in range(m)]
+    """Solve the square rational system ``M x = b`` exactly (python-flint; raises if singular)."""
+    if not M:
+        return []
+    A = fmpq_matrix(M)
+    if A.det() == 0:
+        raise ZeroDivisionError("singular system")
+    x = A.solve(fmpq_matrix([[bi] for bi in b]))
+    return [_frac(x[i, 0]) for i in range(len(M))]
 
 
 def row_echelon_fraction(rows: Sequence[Sequence[Fraction]]) -> tuple[list[list[Fraction]], list[int]]:
@@ -371,7 +367,7 @@ def nullspace_fraction(M: Sequence[Sequence[Fraction]], ncols: int) -> list:
 
 
 def rank_fraction(M: Sequence[Sequence[Fraction]]) -> int:
-    """Rank of a rational matrix (exact Gaussian elimination).
+    """Rank of a rational matrix (python-flint ``fmpq_mat``, exact).
 
     Examples
     --------
@@ -379,4 +375,6 @@ def rank_fraction(M: Sequence[Sequence[Fraction]]) -> int:
     >>> rank_fraction([[Q(1), Q(2)], [Q(2), Q(4)]])
     1
     """
-    return len(row_echelon_fraction(M)[1])
+    if not M or not len(M[0]):
+        return 0
+    return fmpq_matrix(M).rank()

@@ -5,7 +5,9 @@ The truth is never the printed formula: it is the group product of exact flows
 (:mod:`liealg.appendix`).  Two exact routes decide each identity:
 
 ring
-    for ``Nc <= RING_LIMIT`` the objects are expanded polynomials over ``QQ`` (sympy ring) and the
+    where the expansion is small (:func:`_use_ring`: ``Nc <= RING_LIMIT`` and ``s_n`` has at most
+    ``RING_TERMS`` terms in ``Q[v, w]``, i.e. ``C(n+Nc-3, Nc-1) Nc``; every ``Nc <= 6`` for ``n <= 8``,
+    ``Nc <= 4`` at ``n = 12``) the objects are expanded polynomials over ``QQ`` (sympy ring) and the
     identity is decided by comparing polynomials; determinants by Bareiss (sympy ring) *and*
     Berkowitz (python-flint ``fmpq_mpoly``);
 points
@@ -40,6 +42,9 @@ from .claim import Claim, Context, NotApplicable, check
 
 #: Largest ``Nc`` decided by full expansion in the polynomial ring (above: exact random points).
 RING_LIMIT = 6
+#: Largest number of terms of ``s_n`` in ``Q[v, w]`` (``C(n+Nc-3, Nc-1) Nc``) for the ring route: the
+#: derivation costs about 0.6 ms per term (1.7 s at n = 8, Nc = 6; 32 s at n = 12, Nc = 6 under load).
+RING_TERMS = 3000
 #: Random points per size on the points route (and on the constraint set).
 POINTS = 3
 #: Coordinates of random points are integers in ``[-BOUND, BOUND]``.
@@ -54,6 +59,18 @@ REF = "Appendix, eq. "
 def _q(x) -> str:
     x = Fraction(x)
     return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+
+
+def ring_terms(n: int, Nc: int) -> int:
+    """Terms of ``s_n`` in ``Q[v_1..v_Nc, w_1..w_Nc]``: ``C(n+Nc-3, Nc-1) Nc`` (the size of the ring route)."""
+    from math import comb
+
+    return comb(n + Nc - 3, Nc - 1) * Nc if n >= 3 else Nc
+
+
+def _use_ring(n: int, Nc: int) -> bool:
+    """The ring route where the expansion is small, exact random points beyond (see the module docstring)."""
+    return Nc <= RING_LIMIT and ring_terms(n, Nc) <= RING_TERMS
 
 
 def _sizes(ctx: Context, extend: bool = False) -> list[tuple[int, list[int]]]:
@@ -107,6 +124,27 @@ def _generic_vbar(rng, Nc: int, bound: int = BOUND) -> list[Fraction]:
             bad.append(ap.Q_sum(Nc, C))
         if all(x != 0 for x in bad):
             return vb
+
+
+_SAMPLES: dict = {}
+
+
+def _point_samples(rng, n: int, Nc: int) -> list:
+    """``POINTS`` random ``(vbar, D at vbar)``, drawn once per ``(rng, n, Nc)`` and shared by every ``q``.
+
+    Each identity (one ``(Nc, q)``) is still decided at ``POINTS`` independent uniform points, so its
+    Schwartz-Zippel bound is unchanged; only the draws are shared between the identities.
+    """
+    key = (id(rng), n, Nc)
+    if key not in _SAMPLES:
+        out = []
+        for _ in range(POINTS):
+            vb = _rand(rng, Nc - 1)
+            out.append((vb, ap.D_at(n, vb)))
+        if len(_SAMPLES) > 64:
+            _SAMPLES.clear()
+        _SAMPLES[key] = (rng, out)  # the stream is kept alive, so its id is not reused
+    return _SAMPLES[key][1]
 
 
 def _sz(d: int, k: int = POINTS) -> str:
@@ -305,12 +343,12 @@ def check_a18(ctx: Context) -> Claim:
 # --------------------------------------------------------------------------- (A.19)-(A.23)
 
 def _ring_or_points(ctx, claim_id, ring_test, point_test, extend=False):
-    """Run ``ring_test(Nc)`` for Nc <= RING_LIMIT and ``point_test(Nc, rng)`` beyond; collect results."""
+    """Run ``ring_test(Nc)`` where :func:`_use_ring` and ``point_test(Nc, rng)`` beyond; collect results."""
     rng = ctx.rng(claim_id)
     ring_ok, pts_ok, ring_ncs, pts_ncs, fails = True, True, [], [], []
     for Nc in _nc_list(ctx, extend):
         ctx.progress(f"{claim_id}: Nc = {Nc}")
-        if Nc <= RING_LIMIT:
+        if _use_ring(ctx.n, Nc):
             r = ring_test(Nc)
             ring_ncs.append(Nc)
             ring_ok &= r
@@ -349,7 +387,7 @@ def check_a19(ctx: Context) -> Claim:
 
     def point_test(Nc, rng):
         vs, ws = _rand(rng, Nc), _rand(rng, Nc)
-        s = endpoint(vs, ws, n=n)
+        s = ap.endpoint_at(n, vs, ws)
         B = ap.B_at(n, vs)
         return s[0] == sum(vs) and s[1] == sum(ws) and all(s[i + 2] == sum(B[i][j] * ws[j] for j in range(Nc)) for i in range(n - 2))
 
@@ -417,7 +455,7 @@ def check_a21(ctx: Context) -> Claim:
         vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
         vs = ap.close_chain(vb)
         ws = wb + [-sum(wb)]
-        s = endpoint(vs, ws, n=n)
+        s = ap.endpoint_at(n, vs, ws)
         Bb = ap.Bbar_at(n, vb)
         return s[0] == 0 and s[1] == 0 and all(s[i + 2] == sum(Bb[i][j] * wb[j] for j in range(Nc - 1)) for i in range(n - 2))
 
@@ -491,7 +529,7 @@ def check_a22_sum(ctx: Context) -> Claim:
     ring_ncs, pts_ncs = [], []
     for Nc in ncs:
         rows = max(n, Nc + 1)
-        if Nc <= RING_LIMIT:
+        if _use_ring(rows, Nc):
             C = control_ring(Nc)
             Bp = ap.Bbar_printed(rows, Nc, C, -1)
             ok &= all(sum((C.v[j] * Bp[i][j] for j in range(Nc - 1)), C.zero) == 0 for i in range(rows - 2))
@@ -536,7 +574,7 @@ def check_a23(ctx: Context) -> Claim:
     def point_test(Nc, rng):
         vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
         vs = ap.close_chain(vb)
-        s = endpoint(vs, wb + [-sum(wb)], n=n)
+        s = ap.endpoint_at(n, vs, wb + [-sum(wb)])
         lam = ap.lambdas(vs, wb)
         D = ap.D_at(n, vb)
         return all(s[i + 2] == sum(D[i][j] * lam[j] for j in range(Nc - 2)) for i in range(n - 2))
@@ -571,7 +609,7 @@ def _constraint_samples(ctx, claim_id, n, Nc, k=POINTS, small=False):
         vb = _generic_vbar(rng, Nc, 9 if small else BOUND)
         a, b = (Fraction(rng.randint(1, 3)), Fraction(rng.randint(1, 3))) if small else _rand(rng, 2)
         vs, ws = ap.constraint_point(vb, a, b)
-        s = endpoint(vs, ws, n=n)
+        s = ap.endpoint_at(n, vs, ws)
         if any(s[i] != 0 for i in range(Nc - 1)):
             raise ArithmeticError("constraint point is not on s_1 = ... = s_{Nc-1} = 0")
         if n >= Nc and s[Nc - 1] == 0:
@@ -725,7 +763,7 @@ def check_a27(ctx: Context) -> Claim:
                 dE = det_fraction(ap.E_matrix(D, Nc)) if Nc > 3 else Fraction(1)
                 ok &= s[Nc + q - 1] * (-1) ** (Nc - 3) * dE == dF * lam[0]
                 ok_nosign &= s[Nc + q - 1] * dE == dF * lam[0]
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 routes &= _det(n, Nc, "F", q)[1] and _det(n, Nc, "E")[1]
                 C, _, _, _, D, _ = _derived(n, Nc)
                 schur &= ap.schur_numerator(D, Nc, q, C.one) == _det(n, Nc, "F", q)[0] * (-1) ** (Nc - 3)
@@ -774,14 +812,12 @@ def check_a28(ctx: Context) -> Claim:
     for Nc, qs in _sizes(ctx):
         ctx.progress(f"A.28: Nc = {Nc}")
         for q in qs:
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 C, _, _, _, D, _ = _derived(n, Nc)
                 ok &= compare(ap.leading_minors(ap.F_matrix(D, Nc, q)), ap.U_printed(Nc, q, C))
                 rn.append((Nc, q))
             else:
-                for _ in range(POINTS):
-                    vb = _rand(rng, Nc - 1)
-                    D = ap.D_at(n, vb)
+                for vb, D in _point_samples(rng, n, Nc):  # the same POINTS points for every q of this Nc
                     F = ap.F_matrix(D, Nc, q)
                     mins = [det_fraction([r[:k] for r in F[:k]]) for k in range(1, Nc - 1)]
                     ok &= compare(mins, ap.U_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))))
@@ -811,16 +847,14 @@ def check_a29(ctx: Context) -> Claim:
     ok, rn, pn, p0 = True, [], [], True
     for Nc, qs in _sizes(ctx):
         for q in qs:
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 C, _, _, _, D, _ = _derived(n, Nc)
                 dq, d0 = _det(n, Nc, "F", q)[0], _det(n, Nc, "F", 0)[0]
                 quo, rem = dq.div(d0)
                 ok &= not rem and quo == ap.P_printed(Nc, q, C)
                 rn.append((Nc, q))
             else:
-                for _ in range(POINTS):
-                    vb = _rand(rng, Nc - 1)
-                    D = ap.D_at(n, vb)
+                for vb, D in _point_samples(rng, n, Nc):  # the same POINTS points for every q of this Nc
                     ok &= _det_at(D, Nc, q) == ap.P_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))) * _det_at(D, Nc, 0)
                 pn.append((Nc, q))
     for Nc in _nc_list(ctx, extend=True):
@@ -854,8 +888,10 @@ def check_p_closed(ctx: Context) -> Claim:
             pairs.append((Nc, q))
     # against the derived P (through A.29's derivation) for the ring sizes
     ok_derived = True
+    ring_ncs = []
     for Nc, qs in _sizes(ctx):
-        if Nc <= RING_LIMIT:
+        if _use_ring(n, Nc):
+            ring_ncs.append(Nc)
             C = _derived(n, Nc)[0]
             for q in qs:
                 quo, rem = _det(n, Nc, "F", q)[0].div(_det(n, Nc, "F", 0)[0])
@@ -870,7 +906,7 @@ def check_p_closed(ctx: Context) -> Claim:
         status=_verdict(ok),
         strength="exact",
         method="identity in QQ[v] (sympy ring) with the printed multinomial sum for all (Nc, q) listed, and with "
-               f"det F_(Nc+q)/det F_Nc for Nc <= {RING_LIMIT}",
+               f"det F_(Nc+q)/det F_Nc for Nc = {ring_ncs}",
         sizes={"n": n, "Nc_q": pairs},
         evidence={"summary": f"closed form equals printed (A.29): {ok_printed}; equals derived ratio: {ok_derived}",
                   "formula": "P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1,...,S_{Nc-1})"},
@@ -884,18 +920,16 @@ def _det_route_check(ctx, claim_id, which, printed):
     for Nc, qs in _sizes(ctx, extend=(which == "E")):
         if which == "E" and Nc == 3:
             continue
-        nn = n if Nc <= n else Nc
+        nn = Nc if which == "E" else (n if Nc <= n else Nc)  # E does not depend on n: derive it at n = Nc
         for q in (qs if which == "F" else [0]):
             ctx.progress(f"{claim_id}: Nc = {Nc}, q = {q}")
-            if Nc <= RING_LIMIT:
+            if _use_ring(nn, Nc):
                 d, agree = _det(nn, Nc, which, q)
                 routes &= agree
                 ok &= d == printed(Nc, q, _derived(nn, Nc)[0])
                 rn.append((Nc, q))
             else:
-                for _ in range(POINTS):
-                    vb = _rand(rng, Nc - 1)
-                    D = ap.D_at(nn, vb)
+                for vb, D in _point_samples(rng, nn, Nc):  # the same POINTS points for every q of this Nc
                     M = ap.F_matrix(D, Nc, q) if which == "F" else ap.E_matrix(D, Nc)
                     d = det_fraction(M)
                     routes &= d == berkowitz_det(M, Fraction(0), Fraction(1))
@@ -976,9 +1010,9 @@ def check_dete_factored(ctx: Context) -> Claim:
         return _too_small(ctx, "detE-factored")
     n = ctx.n
     ok, info = True, {}
-    ncs = [Nc for Nc in _nc_list(ctx, extend=True) if 4 <= Nc <= RING_LIMIT]
+    ncs = [Nc for Nc in _nc_list(ctx, extend=True) if 4 <= Nc and _use_ring(Nc, Nc)]
     for Nc in ncs:
-        nn = max(n, Nc)
+        nn = Nc  # E (rows s_3..s_(Nc-1)) does not depend on n
         C = _derived(nn, Nc)[0]
         d = _det(nn, Nc, "E")[0]
         _, got = _factor_flint(d, C)
@@ -1036,10 +1070,10 @@ def check_detf_factored(ctx: Context) -> Claim:
         return _too_small(ctx, "detF-factored")
     n = ctx.n
     ok, info = True, {}
-    ncs = [Nc for Nc in range(3, n + 1) if Nc <= RING_LIMIT]
-    for Nc in ncs:
-        C = _derived(n, Nc)[0]
-        _, got = _factor_flint(_det(n, Nc, "F", 0)[0], C)
+    ncs = [Nc for Nc in range(3, n + 1) if _use_ring(Nc, Nc)]
+    for Nc in ncs:  # F_Nc (rows s_3..s_Nc) does not depend on n: derive it at n = Nc
+        C = _derived(Nc, Nc)[0]
+        _, got = _factor_flint(_det(Nc, Nc, "F", 0)[0], C)
         want = _expected_factors(C, [C.v[Nc - 2]] + [C.run(a, b) for a, b in ap.genericity_factors(Nc)])
         ok &= got == want
         info[str(Nc)] = len(got)
@@ -1110,7 +1144,7 @@ def check_a32(ctx: Context) -> Claim:
                         cex = {"Nc": Nc, "q": q, "v": [_q(x) for x in vs], "w": [_q(x) for x in ws],
                                "s": _q(s[Nc + q - 1]), "products_reading": _q(num / den)}
                     res[reading] &= good
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 C = _derived(n, Nc)[0]
                 num, den = ap.s_A32_printed(Nc, q, C, "sums")
                 dF, dE = _det(n, Nc, "F", q)[0], _det(n, Nc, "E")[0]
@@ -1238,7 +1272,7 @@ def check_a33(ctx: Context) -> Claim:
                 ok &= s[Nc + q - 1] == s[Nc - 1] * ap.P_printed(Nc, q, Cp)
         for q in qs:
             pairs.append((Nc, q))
-            if Nc <= RING_LIMIT and nn == n:
+            if _use_ring(n, Nc) and nn == n:
                 C = _derived(n, Nc)[0]
                 ring_ok &= _det(n, Nc, "F", q)[0] == _det(n, Nc, "F", 0)[0] * ap.P_printed(Nc, q, C)
                 ring_pairs.append((Nc, q))

@@ -3,10 +3,13 @@
 Two claims, both decided for the ``n`` of the run, for every ``Nc`` they speak about:
 
 - ``P1-necessary``: with ``Nc <= n - 1`` the endpoint map ``s`` (10) is not onto.  Certificate for
-  each ``Nc``: the hardest target ``e_n`` is unreachable, because the reduced Groebner basis of
-  ``(s_1, ..., s_{n-1}, s_n - 1)`` is ``{1}`` (Buchberger, recomputed by F5B), and because the
-  explicit identity ``s_n = sum_{k<n} c_k s_k`` in ``Q[v, w]`` expands to zero (a Nullstellensatz
-  certificate whose cofactors come from the general argument).
+  each ``Nc``: the hardest target ``e_n`` is unreachable, because the explicit identity
+  ``s_n = sum_{k<n} c_k s_k`` in ``Q[v, w]`` holds (a Nullstellensatz certificate whose cofactors
+  come from the node polynomial, :mod:`liealg.certificate`), expanded in python-flint where the
+  expansion fits (``exact``) and else at exact random points (``probabilistic``, Schwartz-Zippel
+  bound in the evidence); for ``n <= 8`` also because the reduced Groebner basis of
+  ``(s_1, ..., s_{n-1}, s_n - 1)`` is ``{1}`` (Buchberger, recomputed by F5B).  The claim's strength
+  is the weakest of its rows.
 - ``P1-sufficient``: with ``Nc = n`` the map is onto.  Certificate: exact ``v`` with ``sum v = 0``
   and ``sum v = 1`` where ``w -> (s_2..s_n)`` has rank ``n - 1`` (a nonzero maximal minor), plus
   the dilation ``v -> l v``; and an exact control sequence reaching ``e_n``, replayed with the
@@ -22,8 +25,9 @@ from fractions import Fraction
 
 from liealg.group import endpoint
 from liealg.reachability import (
+    GROEBNER_MAX_N,
     RANK_EXPLANATION,
-    estimate_seconds,
+    row_estimate_seconds,
     generating_function_holds,
     hardest_target,
     horizon_row,
@@ -42,8 +46,10 @@ STATEMENT = (
 _ROWS: dict = {}
 
 
-def _rows(ctx: Context, ncs) -> dict:
-    ctx.require(estimate_seconds(ctx.n, max(ncs)), f"Proposition 1 certificates for n = {ctx.n}")
+def _rows(ctx: Context, ncs, extra: float = 0.0) -> dict:
+    todo = [nc for nc in ncs if (ctx.n, nc, ctx.seed) not in _ROWS]
+    ctx.require(extra + sum(row_estimate_seconds(ctx.n, nc) for nc in todo),
+                f"Proposition 1 certificates for n = {ctx.n}, Nc = {ncs[0]}..{ncs[-1]}")
     out = {}
     for nc in ncs:
         key = (ctx.n, nc, ctx.seed)
@@ -88,24 +94,39 @@ def _degenerate_families(n: int, nc: int, rng) -> dict:
     return families
 
 
+def _necessary_extra_seconds(n: int, ncs) -> float:
+    """The moment-form checks and the degenerate families, beyond the rows (conservative)."""
+    return sum(0.01 + 3e-5 * n * n * nc * (1 + nc // 4) + 8e-5 * n * n * nc * nc for nc in ncs) + 0.02 * n * n
+
+
 @check("P1-necessary")
 def check_p1_necessary(ctx: Context) -> Claim:
     """Nc <= n-1 => s not surjective."""
     n = ctx.n
     ncs = list(range(1, n))
-    rows = _rows(ctx, ncs) if ncs else {}
+    rows = _rows(ctx, ncs, _necessary_extra_seconds(n, ncs)) if ncs else {}
     per_nc = {}
     onto = []
     undecided = []
+    strengths = set()
     for nc, row in rows.items():
         cert = row.certificate
         entry = {"jacobian_rank": row.jacobian_rank, "hardest_reachable": row.hardest_reachable,
-                 "surjective": row.surjective, "kind": cert["kind"]}
-        if cert["kind"] == "groebner+nullstellensatz":
-            entry["groebner_basis"] = cert["groebner_basis"]
-            entry["groebner_basis_f5b"] = cert.get("groebner_basis_f5b")
-            entry["nullstellensatz_expanded_to_zero"] = cert["nullstellensatz"].get("expanded_to_zero")
-            entry["nullstellensatz_cofactors"] = cert["nullstellensatz"].get("cofactors")
+                 "surjective": row.surjective, "kind": cert["kind"], "strength": cert.get("strength")}
+        if "nullstellensatz" in cert:
+            ns = cert["nullstellensatz"]
+            entry["nullstellensatz"] = {k: ns[k] for k in ("route", "strength", "holds", "expanded_to_zero") if k in ns}
+            entry["nullstellensatz"]["evidence"] = ns.get("check")
+            if "sympy_route" in ns:
+                entry["nullstellensatz"]["sympy_route"] = ns["sympy_route"]
+            if ns.get("cofactors") is not None:
+                entry["nullstellensatz_cofactors"] = ns["cofactors"]
+            entry["nullstellensatz_expanded_to_zero"] = ns.get("expanded_to_zero")
+            if "groebner_basis" in cert:
+                entry["groebner_basis"] = cert["groebner_basis"]
+                entry["groebner_basis_f5b"] = cert.get("groebner_basis_f5b")
+            else:
+                entry["groebner"] = cert.get("groebner")
             entry["degenerate_families"] = _degenerate_families(n, nc, ctx.rng(f"P1-degenerate:{nc}"))
         elif row.witness is not None:
             entry["witness"] = row.witness
@@ -113,16 +134,21 @@ def check_p1_necessary(ctx: Context) -> Claim:
         per_nc[str(nc)] = entry
         if row.surjective is True:
             onto.append(nc)
-        elif row.surjective is None or (
-            cert["kind"] == "groebner+nullstellensatz" and cert["nullstellensatz"].get("expanded_to_zero") is not True
-        ):
+        elif row.surjective is None or cert.get("strength") is None:
             undecided.append(nc)
+        else:
+            strengths.add(cert["strength"])
     general = {
         "moment_form (s_k = -1/(k-1)! sum_j w_j Delta_j[(X-x)^(k-1)])": all(moment_identity_holds(n, nc) for nc in ncs),
         "group law in generating-function form": generating_function_holds(n),
     }
+    exact_ncs = [nc for nc in ncs if per_nc[str(nc)].get("strength") == "exact"]
+    prob_ncs = [nc for nc in ncs if per_nc[str(nc)].get("strength") == "probabilistic"]
+    gb_ncs = [nc for nc in ncs if "groebner_basis" in per_nc[str(nc)]]
+    strength = "probabilistic" if "probabilistic" in strengths else "exact"
     if onto:
         status = "fails"
+        strength = "exact"
         summary = (f"n = {n}: Nc = {onto} < n already reaches every target (exact witness); "
                    "the claim holds only for n >= 3")
     elif undecided or not ncs:
@@ -130,8 +156,17 @@ def check_p1_necessary(ctx: Context) -> Claim:
         summary = f"n = {n}: undecided for Nc = {undecided}"
     else:
         status = "holds"
-        summary = (f"n = {n}: for every Nc = 1..{n - 1}, GB(s_1..s_{n-1}, s_n - 1) = {{1}} (Buchberger and F5B) and "
-                   f"s_n = sum c_k s_k expands to 0: e_n is unreachable, degenerate controls included")
+        parts = []
+        if exact_ncs:
+            parts.append(f"s_n = sum c_k s_k (node polynomial) expanded to 0 in Q[Y, w] for Nc = {exact_ncs}")
+        if prob_ncs:
+            worst = max(per_nc[str(nc)]["nullstellensatz"]["evidence"]["error_bound"] for nc in prob_ncs)
+            parts.append(f"holds at exact random points for Nc = {prob_ncs} (Schwartz-Zippel error <= {worst:.1e} each)")
+        if gb_ncs:
+            parts.append(f"GB(s_1..s_{{n-1}}, s_n - 1) = {{1}} (Buchberger and F5B) for Nc = {gb_ncs}")
+        else:
+            parts.append(f"Groebner route skipped (n > {GROEBNER_MAX_N})")
+        summary = f"n = {n}: e_n is unreachable for every Nc = 1..{n - 1}, degenerate controls included: " + "; ".join(parts)
     return Claim(
         id="P1-necessary",
         ref="Proposition 1 and Remark 1 (necessity); Appendix (A.33)",
@@ -139,21 +174,24 @@ def check_p1_necessary(ctx: Context) -> Claim:
         reading="necessity: for every Nc <= n-1 = p the endpoint map s of Nc held moves (Te = 1) is not onto; "
         "shown by the hardest target e_n = (0,...,0,1) having no preimage in C^(2 Nc)",
         status=status,
-        strength="exact",
-        method="exact Groebner bases over QQ (sympy buchberger, recomputed by f5b) after the linear eliminations "
-        "from s_1, s_2; an explicit Nullstellensatz identity expanded in Q[v, w]; generic Jacobian rank at an "
-        "exact point; surjectivity witnesses searched first",
-        sizes={"n": n, "Nc": ncs},
+        strength=strength,
+        method="Nullstellensatz identity s_n = sum_k c_k s_k with closed-form cofactors from the node polynomial, "
+        "s from the group law: expanded in python-flint over Q[Y_0..Y_(Nc-1), w] (Y_j = s_1 - S_j) where it fits, "
+        "else at exact random integer points (Schwartz-Zippel); for small sizes also derived in sympy (c_1 by exact "
+        f"division) and expanded; exact Groebner bases over QQ (buchberger, recomputed by f5b) for n <= {GROEBNER_MAX_N}; "
+        "generic Jacobian rank at an exact point",
+        sizes={"n": n, "Nc": ncs, "Nc_exact": exact_ncs, "Nc_probabilistic": prob_ncs, "Nc_groebner": gb_ncs},
         evidence={
             "summary": summary,
             "per_nc": per_nc,
-            "degenerate_cases": "covered without case split: the Groebner basis {1} says the complex variety "
-            "{s_1 = ... = s_{n-1} = 0, s_n = 1} is empty, so every control sequence (v_{Nc-1} = 0, vanishing or "
-            "equal partial sums, zero moves) is excluded; the Nullstellensatz identity is a polynomial identity "
-            "valid at every point; per_nc[..]['degenerate_families'] replays one exact point of each family",
+            "degenerate_cases": "covered without case split: the Nullstellensatz identity is a polynomial identity "
+            "valid at every (complex) point, so every control sequence (v_{Nc-1} = 0, vanishing or equal partial sums, "
+            "zero moves) is excluded; so does a Groebner basis {1} where computed; "
+            "per_nc[..]['degenerate_families'] replays one exact point of each family",
             "general_argument_checks": general,
             "rank_note": RANK_EXPLANATION,
-            "not_covered": f"other n than {n} (run with --n); Nc >= n is P1-sufficient",
+            "not_covered": f"other n than {n} (run with --n); Nc >= n is P1-sufficient"
+            + (f"; for Nc = {prob_ncs} the identity is checked at random points only (probabilistic)" if prob_ncs else ""),
         },
     )
 
@@ -191,9 +229,9 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         "invariance, every initial configuration is steered to every final one)",
         status=status,
         strength="exact",
-        method="s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, Fraction "
-        "arithmetic) at witnesses v with sum 0 and sum 1, homogeneity of s_k in v checked on the polynomials "
-        "(dilation covers every s_1); e_n witness replayed with the group law (A.16)",
+        method="s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, python-flint fmpq_mat) "
+        "at witnesses v with sum 0 and sum 1; homogeneity of s_k in v from the dilation automorphism of the group "
+        "law, checked in Q[l, x, y, v, w] (it covers every s_1 and every Nc); e_n witness replayed with the group law (A.16)",
         sizes={"n": n, "Nc": [n, n + 1]},
         evidence={
             "summary": summary,
