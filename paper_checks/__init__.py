@@ -8,7 +8,8 @@ from __future__ import annotations
 import importlib
 import traceback
 
-from .claim import REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Timer, apply_strength_rule, check
+from .claim import (ESTIMATES, REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Timer, TooLarge,
+                    apply_strength_rule, check, plan)
 
 #: The modules holding checks, in the order of the paper.
 SECTIONS = (
@@ -22,7 +23,8 @@ SECTIONS = (
 for _name in SECTIONS:
     importlib.import_module(_name)
 
-__all__ = ["Claim", "Context", "NotApplicable", "STATUSES", "STRENGTHS", "REGISTRY", "check", "run_check", "run_all"]
+__all__ = ["Claim", "Context", "NotApplicable", "TooLarge", "STATUSES", "STRENGTHS", "REGISTRY", "ESTIMATES", "check",
+           "plan", "run_check", "run_all"]
 
 
 def run_check(claim_id: str, ctx: Context) -> Claim:

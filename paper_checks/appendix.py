@@ -38,7 +38,7 @@ from liealg.polyring import evaluate as ap_eval
 from liealg.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
                              det_ring, to_flint)
 
-from .claim import Claim, Context, NotApplicable, check
+from .claim import ESTIMATES, Claim, Context, NotApplicable, check
 
 #: Largest ``Nc`` decided by full expansion in the polynomial ring (above: exact random points).
 RING_LIMIT = 6
@@ -187,6 +187,71 @@ def _verdict(all_ok: bool, corrected: bool = False) -> str:
     return "corrected" if corrected else "holds"
 
 
+# --------------------------------------------------------------------------- budgets
+
+#: Measured cost of each check at n = 12 (seconds, 2 shared cores under load, so on the high side) and
+#: how it grows: ``"nc"`` with the points work sum_{Nc} n^2 Nc^2, ``"ncq"`` with sum_{Nc, q} n^2 Nc^2,
+#: ``"n3"`` with n^3 (symbolic identities in 3n variables), ``"const"`` not at all.  Integer sizes
+#: grow too: a further factor (n/12)^2.
+COSTS = {
+    "A.16": (0.6, "n3"), "A.16-left-invariance": (0.3, "n3"), "A.17": (4.0, "nc"), "A.18": (0.05, "n3"),
+    "A.19": (12.0, "nc"), "A.20": (8.0, "nc"), "A.21": (12.0, "nc"), "A.22": (16.0, "nc"),
+    "A.22-sum": (10.0, "nc"), "A.23": (5.0, "nc"), "A.24": (18.0, "nc"), "A.25": (9.0, "ncq"),
+    "A.26": (0.05, "ncq"), "A.27": (30.0, "ncq"), "A.28": (20.0, "ncq"), "A.29": (14.0, "ncq"),
+    "P-closed-form": (6.0, "ncq"), "A.30": (13.0, "ncq"), "A.31": (4.0, "nc"), "detE-factored": (2.0, "const"),
+    "detF-factored": (12.0, "nc"), "A.32": (20.0, "ncq"), "A.32-numerator": (6.0, "nc"), "A.33": (20.0, "ncq"),
+}
+#: Seconds per term of ``s_n`` to derive the ring objects of one ``(n, Nc)`` (measured, loaded machine).
+RING_SECONDS_PER_TERM = 1e-3
+
+
+def _work(n: int, family: str) -> float:
+    if family == "const":
+        return 1.0
+    if family == "n3":
+        return float(n ** 3)
+    if family == "nc":
+        return float(sum(n * n * Nc * Nc for Nc in range(3, n + 1))) * (n / 12) ** 2
+    return float(sum((n - Nc + 1) * n * n * Nc * Nc for Nc in range(3, n + 1))) * (n / 12) ** 2
+
+
+def estimate_seconds(claim_id: str, n: int, nc_max: int | None = None) -> float:
+    """A conservative wall-time estimate of an Appendix check at this size (for the budget).
+
+    The measured cost at n = 12 scaled by the growth of its work (:data:`COSTS`), plus the ring
+    derivations (``RING_SECONDS_PER_TERM`` per term of ``s_n``) of the sizes on the ring route;
+    ``nc_max`` beyond ``n`` adds the extended sizes.
+
+    Examples
+    --------
+    >>> estimate_seconds("A.27", 12) < estimate_seconds("A.27", 16) < estimate_seconds("A.27", 20)
+    True
+    """
+    t12, family = COSTS[claim_id]
+    m = max(n, nc_max or 0)
+    est = t12 * _work(max(m, 3), family) / _work(12, family)
+    if family in ("nc", "ncq"):
+        est += sum(RING_SECONDS_PER_TERM * ring_terms(n, Nc) for Nc in range(3, n + 1) if _use_ring(n, Nc))
+    return 0.05 + est
+
+
+def _budgeted(claim_id: str):
+    """Decorator: refuse the check (``TooLarge``, reported as unresolved) when its estimate exceeds the budget."""
+    import functools
+
+    ESTIMATES[claim_id] = lambda ctx: estimate_seconds(claim_id, ctx.n, ctx.nc_max)
+
+    def deco(check_func):
+        @functools.wraps(check_func)
+        def wrapped(ctx: Context) -> Claim:
+            ctx.require(estimate_seconds(claim_id, ctx.n, ctx.nc_max), f"{claim_id} for n = {ctx.n}")
+            return check_func(ctx)
+
+        return wrapped
+
+    return deco
+
+
 # --------------------------------------------------------------------------- (A.16)-(A.18)
 
 def _state_ring(n: int, extra: str = ""):
@@ -212,6 +277,7 @@ def _group_product_reading_i1(x, y):
 
 
 @check("A.16")
+@_budgeted("A.16")
 def check_a16(ctx: Context) -> Claim:
     """Group law (A.16): x.y = exp(A y1) x + y; its exponentials are the flows of (6)."""
     n = ctx.n
@@ -241,6 +307,7 @@ def check_a16(ctx: Context) -> Claim:
 
 
 @check("A.16-left-invariance")
+@_budgeted("A.16-left-invariance")
 def check_a16_left(ctx: Context) -> Claim:
     """X1, X2 are left-invariant for (A.16): dL_sigma(tau) X(tau) = X(sigma tau)."""
     n = ctx.n
@@ -278,6 +345,7 @@ def check_a16_left(ctx: Context) -> Claim:
 
 
 @check("A.17")
+@_budgeted("A.17")
 @_random_points
 def check_a17(ctx: Context) -> Claim:
     """s(nu) = x0 e^{Y1}(0) ... e^{YNc}(0); with x0 = 0 WLOG, s = x(1) ... x(Nc)."""
@@ -321,6 +389,7 @@ def check_a17(ctx: Context) -> Claim:
 
 
 @check("A.18")
+@_budgeted("A.18")
 def check_a18(ctx: Context) -> Claim:
     """x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)."""
     n = ctx.n
@@ -371,6 +440,7 @@ def _method(ring_ncs, pts_ncs, what, d):
 
 
 @check("A.19")
+@_budgeted("A.19")
 @_random_points
 def check_a19(ctx: Context) -> Claim:
     """s = [[1^T, 0], [0, 1^T], [0, B]] nu."""
@@ -406,6 +476,7 @@ def check_a19(ctx: Context) -> Claim:
 
 
 @check("A.20")
+@_budgeted("A.20")
 @_random_points
 def check_a20(ctx: Context) -> Claim:
     """b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_r (sum_{q>j} v_q)^{i-r} v_j^r/((i-r)!(r+1)!)."""
@@ -435,6 +506,7 @@ def check_a20(ctx: Context) -> Claim:
 
 
 @check("A.21")
+@_budgeted("A.21")
 @_random_points
 def check_a21(ctx: Context) -> Claim:
     """If s_1 = s_2 = 0: (s_3, ..., s_n) = Bbar(nu) wbar."""
@@ -473,6 +545,7 @@ def check_a21(ctx: Context) -> Claim:
 
 
 @check("A.22")
+@_budgeted("A.22")
 @_random_points
 def check_a22(ctx: Context) -> Claim:
     """bbar_{i,j} = (-1)^{i+1}/(i+1)! [S_{Nc-1}^i - sum_q C(i+1,q) v_j^{i-q} S_{j-1}^q]."""
@@ -517,6 +590,7 @@ def check_a22(ctx: Context) -> Claim:
 
 
 @check("A.22-sum")
+@_budgeted("A.22-sum")
 @_random_points
 def check_a22_sum(ctx: Context) -> Claim:
     """sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i."""
@@ -560,6 +634,7 @@ def check_a22_sum(ctx: Context) -> Claim:
 
 
 @check("A.23")
+@_budgeted("A.23")
 @_random_points
 def check_a23(ctx: Context) -> Claim:
     """(s_3..s_n) = D lambda, D the first Nc-2 columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}."""
@@ -642,6 +717,7 @@ def _nc_q_pairs(ctx):
 
 
 @check("A.24")
+@_budgeted("A.24")
 @_random_points
 def check_a24(ctx: Context) -> Claim:
     """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
@@ -686,6 +762,7 @@ def check_a24(ctx: Context) -> Claim:
 
 
 @check("A.25")
+@_budgeted("A.25")
 @_random_points
 def check_a25(ctx: Context) -> Claim:
     """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
@@ -721,6 +798,7 @@ def _solve(E, c):
 
 
 @check("A.26")
+@_budgeted("A.26")
 def check_a26(ctx: Context) -> Claim:
     """F_{Nc+q} = [[C, E], [bbar_{Nc+q,1}, R_{Nc+q}]]."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -747,6 +825,7 @@ def check_a26(ctx: Context) -> Claim:
 
 
 @check("A.27")
+@_budgeted("A.27")
 @_random_points
 def check_a27(ctx: Context) -> Claim:
     """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
@@ -793,6 +872,7 @@ def _det_at(D, Nc, q):
 
 
 @check("A.28")
+@_budgeted("A.28")
 @_random_points
 def check_a28(ctx: Context) -> Claim:
     """F = L U; U_ii as printed."""
@@ -837,6 +917,7 @@ def check_a28(ctx: Context) -> Claim:
 
 
 @check("A.29")
+@_budgeted("A.29")
 @_random_points
 def check_a29(ctx: Context) -> Claim:
     """P_{Nc,q} as the multinomial sum; P_{Nc,0} = 1."""
@@ -874,6 +955,7 @@ def check_a29(ctx: Context) -> Claim:
 
 
 @check("P-closed-form")
+@_budgeted("P-closed-form")
 def check_p_closed(ctx: Context) -> Claim:
     """P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -939,6 +1021,7 @@ def _det_route_check(ctx, claim_id, which, printed):
 
 
 @check("A.30")
+@_budgeted("A.30")
 @_random_points
 def check_a30(ctx: Context) -> Claim:
     """det F_{Nc+q} as printed."""
@@ -961,6 +1044,7 @@ def check_a30(ctx: Context) -> Claim:
 
 
 @check("A.31")
+@_budgeted("A.31")
 @_random_points
 def check_a31(ctx: Context) -> Claim:
     """det E as printed."""
@@ -1004,6 +1088,7 @@ def _expected_factors(C, polys):
 
 
 @check("detE-factored")
+@_budgeted("detE-factored")
 def check_dete_factored(ctx: Context) -> Claim:
     """det E factors into interior sums of successive controls and the irreducible sum Q of (A.31)."""
     if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1063,6 +1148,7 @@ def check_dete_factored(ctx: Context) -> Claim:
 
 
 @check("detF-factored")
+@_budgeted("detF-factored")
 @_random_points
 def check_detf_factored(ctx: Context) -> Claim:
     """det F_{Nc} factors into v_{Nc-1} and the sums of 2..Nc-2 successive controls; what they mean for Step 4."""
@@ -1123,6 +1209,7 @@ def check_detf_factored(ctx: Context) -> Claim:
 
 
 @check("A.32")
+@_budgeted("A.32")
 @_random_points
 def check_a32(ctx: Context) -> Claim:
     """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
@@ -1178,6 +1265,7 @@ def _numerator_factors(Nc, C):
 
 
 @check("A.32-numerator")
+@_budgeted("A.32-numerator")
 def check_a32_numerator(ctx: Context) -> Claim:
     """Step 4: the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1254,6 +1342,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
 
 
 @check("A.33")
+@_budgeted("A.33")
 @_random_points
 def check_a33(ctx: Context) -> Claim:
     """s_{Nc+q} = s_{Nc} P_{Nc,q} for q = 1..n-Nc."""

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
 __all__ = ["STATUSES", "STRENGTHS", "RIGOROUS", "SCOPES", "Claim", "Context", "TooLarge", "NotApplicable",
-           "check", "Timer", "apply_strength_rule"]
+           "check", "estimate", "ESTIMATES", "RUN_BUDGET", "plan", "Timer", "apply_strength_rule"]
 
 #: The four verdicts, in the order the summary line lists them.
 STATUSES = ("holds", "corrected", "fails", "unresolved")
@@ -160,6 +160,48 @@ class NotApplicable(Exception):
 
 #: id -> check function, in registration order.
 REGISTRY: dict[str, Callable[[Context], Claim]] = {}
+
+#: id -> ``estimate(ctx) -> seconds``, a conservative cost of the check at ``ctx``'s size (checks
+#: whose cost grows with ``n``; the others are cheap or fixed-size and have none).
+ESTIMATES: dict[str, Callable[[Context], float]] = {}
+
+#: Default budget of a whole main run (seconds): :func:`plan` refuses a run estimated above it.
+RUN_BUDGET = 1800.0
+
+
+def estimate(claim_id: str) -> Callable:
+    """Register ``func(ctx) -> seconds`` as the cost estimate of ``claim_id`` (see :func:`plan`)."""
+
+    def register(func: Callable[[Context], float]) -> Callable[[Context], float]:
+        ESTIMATES[claim_id] = func
+        return func
+
+    return register
+
+
+def plan(ctx: "Context", ids, run_budget: float = RUN_BUDGET) -> dict:
+    """Estimate a run up front: ``{id: seconds}`` for the checks that have an estimate.
+
+    Raises :class:`TooLarge` when the total exceeds ``run_budget`` (the run is refused before any
+    work, naming the largest checks).  A check over ``ctx.budget`` counts 0 s: it will be refused
+    at once when it runs (``unresolved`` with the reason, see :meth:`Context.require`).
+    """
+    est = {}
+    for cid in ids:
+        if cid in ESTIMATES:
+            try:
+                est[cid] = float(ESTIMATES[cid](ctx))
+            except NotApplicable:
+                continue
+    total = sum(v for v in est.values() if v <= ctx.budget)
+    if total > run_budget:
+        top = sorted(((k, v) for k, v in est.items() if v <= ctx.budget), key=lambda kv: -kv[1])[:4]
+        raise TooLarge(
+            f"the run for n = {ctx.n} is estimated at {total:.0f} s (checks within the per-check budget of "
+            f"{ctx.budget:.0f} s), over the run budget of {run_budget:.0f} s; the largest: "
+            + ", ".join(f"{k} {v:.0f} s" for k, v in top)
+            + " (choose a smaller --n, a subset with --only, or raise --run-budget / lower --budget)")
+    return est
 
 
 def check(claim_id: str) -> Callable:

@@ -36,7 +36,7 @@ from liealg.reachability import (
     exact_rank,
 )
 
-from .claim import Claim, Context, check
+from .claim import Claim, Context, check, estimate
 
 STATEMENT = (
     "Proposition 1: Solving Problem 1 for any (2,n) chained system (6) generically requires a control "
@@ -97,6 +97,17 @@ def _degenerate_families(n: int, nc: int, rng) -> dict:
 def _necessary_extra_seconds(n: int, ncs) -> float:
     """The moment-form checks and the degenerate families, beyond the rows (conservative)."""
     return sum(0.01 + 3e-5 * n * n * nc * (1 + nc // 4) + 8e-5 * n * n * nc * nc for nc in ncs) + 0.02 * n * n
+
+
+@estimate("P1-necessary")
+def _estimate_necessary(ctx: Context) -> float:
+    ncs = list(range(1, ctx.n))
+    return _necessary_extra_seconds(ctx.n, ncs) + sum(row_estimate_seconds(ctx.n, nc) for nc in ncs)
+
+
+@estimate("P1-sufficient")
+def _estimate_sufficient(ctx: Context) -> float:
+    return sum(row_estimate_seconds(ctx.n, nc) for nc in (ctx.n, ctx.n + 1))
 
 
 @check("P1-necessary")

@@ -8,13 +8,20 @@ from liealg.feedback import singular_factors, transformation_residual
 from liealg.fields import jacobian
 from liealg.filtration import filtration_at, generic_filtration, growth_everywhere, lie_algebra_span
 
-from .claim import Claim, Context, check
+from .claim import Claim, Context, check, estimate
+
+
+@estimate("D2")
+def _estimate_d2(ctx: Context) -> float:
+    """Measured about 2-8 s at n = 12 on 2 loaded cores; brackets, jets and minors grow about like n^4."""
+    return 0.5 + 8.0 * (ctx.n / 12) ** 4
 
 
 @check("D2")
 def check_d2(ctx: Context) -> Claim:
     """Definition 2: the (2,n) chained system has growth vector (2, 3, ..., n) and p = n - 1."""
     n = ctx.n
+    ctx.require(_estimate_d2(ctx), f"D2 for n = {n}")
     system = models.chained(n)
     expected = tuple(range(2, n + 1))
     ctx.progress(f"generic filtration of the (2,{n}) chained system")

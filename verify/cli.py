@@ -54,6 +54,8 @@ def _main_parser() -> argparse.ArgumentParser:
     parser.add_argument("--nc-max", type=positive_int(1, "--nc-max"), default=None,
                         help="largest control horizon for the identities that do not depend on n (default n)")
     parser.add_argument("--budget", type=float, default=600.0, help="seconds one check may plan to take (default 600)")
+    parser.add_argument("--run-budget", type=float, default=1800.0,
+                        help="seconds the whole run may plan to take; a larger estimate is refused up front (default 1800)")
     parser.add_argument("--only", default=None, help="comma-separated claim ids to run")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the results as JSON (- for stdout)")
     parser.add_argument("--strict", action="store_true", help="also exit 1 when a claim fails")
@@ -91,6 +93,10 @@ def _run_claims(args: argparse.Namespace) -> int:
             print(f"[{index}/{total}] {claim_id}", file=sys.stderr, flush=True)
 
     ctx = Context(n=args.n, seed=args.seed, nc_max=args.nc_max, progress=progress, budget=args.budget)
+    try:
+        paper_checks.plan(ctx, only or list(REGISTRY), args.run_budget)
+    except paper_checks.TooLarge as exc:
+        raise UsageError(str(exc)) from None
     start = time.perf_counter()
     skipped: list = []
     claims = paper_checks.run_all(ctx, only=only, on_start=on_start, skipped=skipped)
