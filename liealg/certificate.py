@@ -32,8 +32,8 @@ recomputed from the group law (:func:`liealg.group.endpoint`):
     variables ``s_k`` has at most ``Nc (k-1)`` terms (against ``C(n+Nc-3, Nc-1) Nc`` in ``v, w``), and
     the work is the sum of the term products ``|c_k| |s_k|`` (:func:`expansion_terms`);
 ``probabilistic``
-    the identity at ``K`` exact random integer points ``(v, w)`` (``s`` by the group law in
-    Fractions, the cofactors at the point): the difference ``P = sum c_k s_k - s_n`` has total degree
+    the identity at ``K`` exact random integer points ``(v, w)`` (``s`` by the group law in exact
+    rationals, python-flint ``fmpq``, the cofactors at the point): the difference ``P = sum c_k s_k - s_n`` has total degree
     ``<= n-1`` in ``(v, w)`` (``deg c_k = n-k``, ``deg s_k = k-1``, ``deg c_1 = n-2``), so a nonzero
     ``P`` vanishes at all ``K`` independent uniform points of ``{-B..B}^{2 Nc}`` with probability at
     most ``((n-1)/(2B+1))^K`` (Schwartz-Zippel).  Exact rationals throughout: no modular reduction.
@@ -262,23 +262,27 @@ def check_points(n: int, nc: int, rng: random.Random, points: int = POINTS, boun
     >>> check_points(5, 4, random.Random(1), bound=9)["holds"]
     True
     """
+    import flint
+
     _check_sizes(n, nc)
     start = time.perf_counter()
     holds = True
     shown = []
+    zero, one = flint.fmpq(0), flint.fmpq(1)
     for _ in range(points):
-        vs = [Fraction(rng.randint(-bound, bound)) for _ in range(nc)]
-        ws = [Fraction(rng.randint(-bound, bound)) for _ in range(nc)]
+        vi = [rng.randint(-bound, bound) for _ in range(nc)]
+        wi = [rng.randint(-bound, bound) for _ in range(nc)]
+        vs, ws = [flint.fmpq(x) for x in vi], [flint.fmpq(x) for x in wi]  # exact rationals (flint, fast)
         s = endpoint(vs, ws, n=n)
-        X = sum(vs, Fraction(0))
-        Y, acc = [], Fraction(0)
+        X = sum(vs, zero)
+        Y, acc = [], zero
         for j in range(nc):
             Y.append(X - acc)
             acc += vs[j]
-        cof = (cofactors or _default_cofactors)(n, nc, Y, ws, Fraction(1), lambda q: q)
-        holds &= sum((c * sk for c, sk in zip(cof, s)), Fraction(0)) == s[n - 1]
+        cof = (cofactors or _default_cofactors)(n, nc, Y, ws, one, lambda q: flint.fmpq(q.numerator, q.denominator))
+        holds &= sum((c * sk for c, sk in zip(cof, s)), zero) == s[n - 1]
         if len(shown) < 1:
-            shown.append({"v": [str(x) for x in vs], "w": [str(x) for x in ws]})
+            shown.append({"v": [str(x) for x in vi], "w": [str(x) for x in wi]})
     values = 2 * bound + 1
     return {"route": "points", "strength": "probabilistic", "holds": holds, "points": points,
             "coordinates": f"integers uniform in [-{bound}, {bound}] for v_1..v_Nc, w_1..w_Nc",

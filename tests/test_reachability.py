@@ -237,7 +237,7 @@ def test_horizon_cli_json_shape(tmp_path, capsys):
 def test_horizon_cli_refuses_a_too_large_n(capsys):
     from verify.cli import main
 
-    assert main(["horizon", "--n", "12"]) == 2
+    assert main(["horizon", "--n", "40"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--budget" in err
 
