@@ -1266,6 +1266,7 @@ def _numerator_factors(Nc, C):
 
 @check("A.32-numerator")
 @_budgeted("A.32-numerator")
+@_random_points
 def check_a32_numerator(ctx: Context) -> Claim:
     """Step 4: the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1274,14 +1275,26 @@ def check_a32_numerator(ctx: Context) -> Claim:
     rng = ctx.rng("A.32-numerator")
     ncs = list(range(4, n + 1))
     exact_ok, cex, necessity = True, None, None
+    ring_ncs, pts_ncs = [], []
     for Nc in ncs:
-        C = control_ring(Nc)
-        num, _ = ap.s_A32_printed(Nc, 0, C, "sums")
-        num = num.diff(C.lam[0]) * (-1) ** (Nc - 1)
-        prod = C.one
-        for f in _numerator_factors(Nc, C):
-            prod *= f
-        exact_ok &= num == prod  # the numerator is exactly this product (P_{Nc,0} = 1)
+        if _use_ring(Nc, Nc):
+            C = control_ring(Nc)
+            num, _ = ap.s_A32_printed(Nc, 0, C, "sums")
+            num = num.diff(C.lam[0]) * (-1) ** (Nc - 1)
+            prod = C.one
+            for f in _numerator_factors(Nc, C):
+                prod *= f
+            exact_ok &= num == prod  # the numerator is exactly this product (P_{Nc,0} = 1)
+            ring_ncs.append(Nc)
+        else:  # the expansion has ~C(3 Nc, Nc) terms: compare at exact random points instead
+            for _ in range(POINTS):
+                Cp = ControlPoint(Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))), lam=(Fraction(1),) + (Fraction(0),) * (Nc - 3))
+                num, _ = ap.s_A32_printed(Nc, 0, Cp, "sums")
+                prod = Fraction(1)
+                for f in _numerator_factors(Nc, Cp):
+                    prod *= f
+                exact_ok &= num * (-1) ** (Nc - 1) == prod
+            pts_ncs.append(Nc)
     # a counterexample to sufficiency: the paper's condition holds, the numerator is 0 (S_{Nc-2} = 0)
     Nc = n
     for _ in range(200):
@@ -1325,12 +1338,14 @@ def check_a32_numerator(ctx: Context) -> Claim:
         reading="'successive controls' among v_1..v_{Nc-1}; the numerator is v_{Nc-1} prod_{i=2}^{Nc-2} S_i T_i (P_{Nc,0} = 1), "
                 "reading 'sums' of (A.32)",
         status="corrected" if corrected else ("fails" if not exact_ok else "unresolved"),
-        strength="exact",
+        strength=_strength(exact_ok, pts_ncs),
         correction="numerator != 0 iff v_{Nc-1} != 0 and S_i = v_1+...+v_i != 0 and T_i = v_{Nc-1}+...+v_{Nc-i} != 0 for "
                    "2 <= i <= Nc-2 (sums of up to Nc-2 successive controls that start at v_1 or end at v_{Nc-1}); the top "
                    "direction itself is reachable with given v iff no sum of 2..Nc-2 successive controls among v_1..v_{Nc-1} "
                    "vanishes (claim detF-factored, exact rank tests at points)",
-        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ncs}; counterexamples with small "
+        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}"
+               + (f", exact at {POINTS} random integer points for Nc = {pts_ncs} ({_sz(3 * n)})" if pts_ncs else "")
+               + "; counterexamples with small "
                "integer controls, decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
         sizes={"n": n, "Nc": ncs, "counterexample_Nc": n},
         evidence={"summary": (f"the paper's condition holds at v = {cex['v']} but S_(Nc-2) = 0 makes the numerator 0 and s_n "
