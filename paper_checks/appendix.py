@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 from functools import lru_cache
-from math import factorial
+from math import comb, factorial
 
 from sympy import QQ, ring
 
@@ -45,6 +45,8 @@ RING_LIMIT = 6
 #: Largest number of terms of ``s_n`` in ``Q[v, w]`` (``C(n+Nc-3, Nc-1) Nc``) for the ring route: the
 #: derivation costs about 0.6 ms per term (1.7 s at n = 8, Nc = 6; 32 s at n = 12, Nc = 6 under load).
 RING_TERMS = 3000
+#: Largest number of monomials of ``P_{Nc,q}`` (``C(q+Nc-2, Nc-2)``) compared in the ring by ``P-closed-form``.
+P_RING_TERMS = 300
 #: Random points per size on the points route (and on the constraint set).
 POINTS = 3
 #: Coordinates of random points are integers in ``[-BOUND, BOUND]``.
@@ -189,17 +191,18 @@ def _verdict(all_ok: bool, corrected: bool = False) -> str:
 
 # --------------------------------------------------------------------------- budgets
 
-#: Measured cost of each check at n = 12 (seconds, 2 shared cores under load, so on the high side) and
+#: Measured cost of each check at n = 12 (4x the wall time of ``verify --n 12`` on 2 shared cores under
+#: load; n = 16 measured 1.3-5x below the scaled estimates) and
 #: how it grows: ``"nc"`` with the points work sum_{Nc} n^2 Nc^2, ``"ncq"`` with sum_{Nc, q} n^2 Nc^2,
 #: ``"n3"`` with n^3 (symbolic identities in 3n variables), ``"const"`` not at all.  Integer sizes
 #: grow too: a further factor (n/12)^2.
 COSTS = {
-    "A.16": (0.6, "n3"), "A.16-left-invariance": (0.3, "n3"), "A.17": (4.0, "nc"), "A.18": (0.05, "n3"),
-    "A.19": (12.0, "nc"), "A.20": (8.0, "nc"), "A.21": (12.0, "nc"), "A.22": (16.0, "nc"),
-    "A.22-sum": (10.0, "nc"), "A.23": (5.0, "nc"), "A.24": (18.0, "nc"), "A.25": (9.0, "ncq"),
-    "A.26": (0.05, "ncq"), "A.27": (30.0, "ncq"), "A.28": (20.0, "ncq"), "A.29": (14.0, "ncq"),
-    "P-closed-form": (6.0, "ncq"), "A.30": (13.0, "ncq"), "A.31": (4.0, "nc"), "detE-factored": (2.0, "const"),
-    "detF-factored": (12.0, "nc"), "A.32": (20.0, "ncq"), "A.32-numerator": (6.0, "nc"), "A.33": (20.0, "ncq"),
+    "A.16": (0.1, "n3"), "A.16-left-invariance": (0.1, "n3"), "A.17": (6.0, "nc"), "A.18": (0.1, "n3"),
+    "A.19": (5.3, "nc"), "A.20": (3.0, "nc"), "A.21": (3.0, "nc"), "A.22": (4.8, "nc"),
+    "A.22-sum": (4.4, "nc"), "A.23": (1.7, "nc"), "A.24": (10.6, "nc"), "A.25": (4.0, "ncq"),
+    "A.26": (0.1, "ncq"), "A.27": (3.8, "ncq"), "A.28": (2.6, "ncq"), "A.29": (3.6, "ncq"),
+    "P-closed-form": (6.2, "ncq"), "A.30": (7.9, "ncq"), "A.31": (3.2, "nc"), "detE-factored": (0.2, "const"),
+    "detF-factored": (9.5, "nc"), "A.32": (15.4, "ncq"), "A.32-numerator": (0.7, "nc"), "A.33": (4.8, "ncq"),
 }
 #: Seconds per term of ``s_n`` to derive the ring objects of one ``(n, Nc)`` (measured, loaded machine).
 RING_SECONDS_PER_TERM = 1e-3
@@ -956,17 +959,26 @@ def check_a29(ctx: Context) -> Claim:
 
 @check("P-closed-form")
 @_budgeted("P-closed-form")
+@_random_points
 def check_p_closed(ctx: Context) -> Claim:
     """P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "P-closed-form")
     n = ctx.n
     ok_printed = True
-    pairs = []
+    pairs, ring_pairs, pts_pairs = [], [], []
+    rng = ctx.rng("P-closed-form")
     for Nc in _nc_list(ctx, extend=True):
         C = control_ring(Nc)
         for q in range(0, max(n - Nc, 1) + 1):
-            ok_printed &= ap.P_printed(Nc, q, C) == ap.P_closed_form_poly(Nc, q, C)
+            if comb(q + Nc - 2, Nc - 2) <= P_RING_TERMS:  # monomials of degree q in v_1..v_{Nc-1}
+                ok_printed &= ap.P_printed(Nc, q, C) == ap.P_closed_form_poly(Nc, q, C)
+                ring_pairs.append((Nc, q))
+            else:
+                for _ in range(POINTS):
+                    Cp = ControlPoint(Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))))
+                    ok_printed &= ap.P_printed(Nc, q, Cp) == ap.P_closed_form_poly(Nc, q, Cp)
+                pts_pairs.append((Nc, q))
             pairs.append((Nc, q))
     # against the derived P (through A.29's derivation) for the ring sizes
     ok_derived = True
@@ -986,9 +998,10 @@ def check_p_closed(ctx: Context) -> Claim:
                 "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
                 "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})",
         status=_verdict(ok),
-        strength="exact",
-        method="identity in QQ[v] (sympy ring) with the printed multinomial sum for all (Nc, q) listed, and with "
-               f"det F_(Nc+q)/det F_Nc for Nc = {ring_ncs}",
+        strength=_strength(ok, pts_pairs),
+        method=f"identity in QQ[v] (sympy ring) with the printed multinomial sum for (Nc, q) = {ring_pairs}"
+               + (f", exact at {POINTS} random integer points for (Nc, q) = {pts_pairs} ({_sz(n)})" if pts_pairs else "")
+               + f"; and with det F_(Nc+q)/det F_Nc for Nc = {ring_ncs}",
         sizes={"n": n, "Nc_q": pairs},
         evidence={"summary": f"closed form equals printed (A.29): {ok_printed}; equals derived ratio: {ok_derived}",
                   "formula": "P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1,...,S_{Nc-1})"},
