@@ -286,7 +286,8 @@ def check_points(n: int, nc: int, rng: random.Random, points: int = POINTS, boun
     values = 2 * bound + 1
     return {"route": "points", "strength": "probabilistic", "holds": holds, "points": points,
             "coordinates": f"integers uniform in [-{bound}, {bound}] for v_1..v_Nc, w_1..w_Nc",
-            "seed": seed, "first_point": shown[0] if shown else None,
+            "seed": seed, "replay": "liealg.certificate.check_points(n, nc, random.Random(seed))" if seed is not None else None,
+            "first_point": shown[0] if shown else None,
             "schwartz_zippel": f"P = sum c_k s_k - s_n has total degree <= {n - 1}; a nonzero P vanishes at {points} "
                                f"independent points with probability <= ({n - 1}/{values})^{points} "
                                f"= {float(Fraction(n - 1, values) ** points):.1e}",

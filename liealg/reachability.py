@@ -910,7 +910,8 @@ def _unreachable_row(n, nc, jac, notes, rng, groebner, second_method, term_limit
 
     cert = {"kind": "nullstellensatz", "ideal": "(s_1, ..., s_{n-1}, s_n - 1) in Q[v, w]"}
     # route 1: the node-polynomial identity, expanded in flint or at exact random points
-    ns = check_certificate(n, nc, "auto", rng=rng, term_limit=term_limit, seed=f"rng of row Nc = {nc}")
+    sub = rng.getrandbits(64)  # a seed of its own: the points replay with check_points(n, nc, random.Random(sub))
+    ns = check_certificate(n, nc, "auto", rng=random.Random(sub), term_limit=term_limit, seed=sub)
     null = {"identity": "s_n = sum_{k<n} c_k s_k in Q[v_1..v_Nc, w_1..w_Nc], so 1 = sum c_k s_k - (s_n - 1)",
             "formula": FORMULA, "route": ns["route"], "strength": ns["strength"], "holds": ns["holds"],
             "check": {k: v for k, v in ns.items() if k not in ("formula", "holds", "route", "strength")}}

@@ -201,6 +201,13 @@ def check_p1_necessary(ctx: Context) -> Claim:
             "per_nc[..]['degenerate_families'] replays one exact point of each family",
             "general_argument_checks": general,
             "rank_note": RANK_EXPLANATION,
+            "random_points": {
+                "seed": ctx.seed,
+                "streams": f"random.Random('{ctx.seed}:P1:<Nc>') per row; the row draws the 64-bit seed of its points "
+                           "(per_nc[Nc]['nullstellensatz']['evidence']['seed'], replay in its 'replay')",
+                "points_per_row": {str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["points"] for nc in prob_ncs},
+                "schwartz_zippel": {str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["schwartz_zippel"] for nc in prob_ncs},
+            } if prob_ncs else None,
             "not_covered": f"other n than {n} (run with --n); Nc >= n is P1-sufficient"
             + (f"; for Nc = {prob_ncs} the identity is checked at random points only (probabilistic)" if prob_ncs else ""),
         },

@@ -96,3 +96,23 @@ def test_horizon_row_on_the_points_route_is_probabilistic():
     row = horizon_row(10, 9, random.Random(0), term_limit=0)
     assert row.certificate["strength"] == "probabilistic" and row.surjective is False
     assert row.certificate["nullstellensatz"]["check"]["points"] == cert.POINTS
+
+
+def test_the_points_of_a_probabilistic_row_replay_from_its_seed():
+    row = horizon_row(12, 11, random.Random(3), term_limit=0)
+    ev = row.certificate["nullstellensatz"]["check"]
+    again = cert.check_points(12, 11, random.Random(ev["seed"]))
+    assert again["holds"] and again["first_point"] == ev["first_point"]
+
+
+def test_p1_necessary_is_as_strong_as_its_weakest_row(monkeypatch):
+    import paper_checks
+    from paper_checks import proposition1
+    from paper_checks.claim import Context
+
+    monkeypatch.setattr(cert, "EXACT_TERM_LIMIT", 0)
+    monkeypatch.setattr(proposition1, "_ROWS", {})
+    claim = paper_checks.run_check("P1-necessary", Context(n=10, seed=7))
+    assert claim.status == "holds" and claim.strength == "probabilistic"
+    assert claim.sizes["Nc_probabilistic"] and claim.evidence["random_points"]["seed"] == 7
+    assert all("(9/4294967297)^3" in b for b in claim.evidence["random_points"]["schwartz_zippel"].values())
