@@ -261,11 +261,11 @@ class _Jet:
         self.val, self.grad = val, grad
 
     @staticmethod
-    def _lift(x, size):
+    def _lift(x):
         return x if isinstance(x, _Jet) else _Jet(x, None)
 
     def __add__(self, o):
-        o = self._lift(o, 0)
+        o = self._lift(o)
         if o.grad is None:
             return _Jet(self.val + o.val, self.grad)
         if self.grad is None:
@@ -278,13 +278,13 @@ class _Jet:
         return _Jet(-self.val, None if self.grad is None else [-a for a in self.grad])
 
     def __sub__(self, o):
-        return self + (-self._lift(o, 0))
+        return self + (-self._lift(o))
 
     def __rsub__(self, o):
         return (-self) + o
 
     def __mul__(self, o):
-        o = self._lift(o, 0)
+        o = self._lift(o)
         if o.grad is None:
             return _Jet(self.val * o.val, None if self.grad is None else [a * o.val for a in self.grad])
         if self.grad is None:
