@@ -16,7 +16,7 @@ Routes (all for the hardest row ``Nc = n - 1``, where each is most expensive):
 - ``horizon-table``: the whole ``verify horizon`` table (Nc = 1..n+1) for a few n.
 
 Each time is the median of ``--repeat`` runs (one run above 2 s).  Growth: least-squares fits of
-``log t`` against ``n`` (rate per unit of n) and against ``log n`` (power), over the times above 5 ms.
+``log t`` against ``n`` (rate per unit of n) and against ``log n`` (power), over the times above 1 ms.
 """
 from __future__ import annotations
 
@@ -44,8 +44,8 @@ def median_time(func, repeat: int) -> float:
 
 
 def fit(points: list[tuple[int, float]]) -> dict | None:
-    """Least squares of log t on n (exponential rate) and on log n (power law), for t > 5 ms."""
-    pts = [(n, t) for n, t in points if t > 0.005]
+    """Least squares of log t on n (exponential rate) and on log n (power law), for t > 1 ms."""
+    pts = [(n, t) for n, t in points if t > 0.001]
     if len(pts) < 3:
         return None
 
@@ -111,7 +111,7 @@ def main() -> None:
         routes["horizon-table"].append((n, seconds))
         print(f"  n = {n:>2}: {seconds:7.2f} s, every row decided: {decided}, strengths {strengths}", flush=True)
 
-    print("\n== fitted growth of the time (least squares over the times above 5 ms)")
+    print("\n== fitted growth of the time (least squares over the times above 1 ms)")
     fits = {}
     for key, pts in routes.items():
         f = fit(pts)
