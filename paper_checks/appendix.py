@@ -5,7 +5,9 @@ The truth is never the printed formula: it is the group product of exact flows
 (:mod:`liealg.appendix`).  Two exact routes decide each identity:
 
 ring
-    for ``Nc <= RING_LIMIT`` the objects are expanded polynomials over ``QQ`` (sympy ring) and the
+    where the expansion is small (:func:`_use_ring`: ``Nc <= RING_LIMIT`` and ``s_n`` has at most
+    ``RING_TERMS`` terms in ``Q[v, w]``, i.e. ``C(n+Nc-3, Nc-1) Nc``; every ``Nc <= 6`` for ``n <= 8``,
+    ``Nc <= 4`` at ``n = 12``) the objects are expanded polynomials over ``QQ`` (sympy ring) and the
     identity is decided by comparing polynomials; determinants by Bareiss (sympy ring) *and*
     Berkowitz (python-flint ``fmpq_mpoly``);
 points
@@ -26,7 +28,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 from functools import lru_cache
-from math import factorial
+from math import comb, factorial
 
 from sympy import QQ, ring
 
@@ -36,10 +38,15 @@ from liealg.polyring import evaluate as ap_eval
 from liealg.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
                              det_ring, to_flint)
 
-from .claim import Claim, Context, NotApplicable, check
+from .claim import ESTIMATES, Claim, Context, NotApplicable, check
 
 #: Largest ``Nc`` decided by full expansion in the polynomial ring (above: exact random points).
 RING_LIMIT = 6
+#: Largest number of terms of ``s_n`` in ``Q[v, w]`` (``C(n+Nc-3, Nc-1) Nc``) for the ring route: the
+#: derivation costs about 0.6 ms per term (1.7 s at n = 8, Nc = 6; 32 s at n = 12, Nc = 6 under load).
+RING_TERMS = 3000
+#: Largest number of monomials of ``P_{Nc,q}`` (``C(q+Nc-2, Nc-2)``) compared in the ring by ``P-closed-form``.
+P_RING_TERMS = 300
 #: Random points per size on the points route (and on the constraint set).
 POINTS = 3
 #: Coordinates of random points are integers in ``[-BOUND, BOUND]``.
@@ -54,6 +61,18 @@ REF = "Appendix, eq. "
 def _q(x) -> str:
     x = Fraction(x)
     return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+
+
+def ring_terms(n: int, Nc: int) -> int:
+    """Terms of ``s_n`` in ``Q[v_1..v_Nc, w_1..w_Nc]``: ``C(n+Nc-3, Nc-1) Nc`` (the size of the ring route)."""
+    from math import comb
+
+    return comb(n + Nc - 3, Nc - 1) * Nc if n >= 3 else Nc
+
+
+def _use_ring(n: int, Nc: int) -> bool:
+    """The ring route where the expansion is small, exact random points beyond (see the module docstring)."""
+    return Nc <= RING_LIMIT and ring_terms(n, Nc) <= RING_TERMS
 
 
 def _sizes(ctx: Context, extend: bool = False) -> list[tuple[int, list[int]]]:
@@ -109,6 +128,27 @@ def _generic_vbar(rng, Nc: int, bound: int = BOUND) -> list[Fraction]:
             return vb
 
 
+_SAMPLES: dict = {}
+
+
+def _point_samples(rng, n: int, Nc: int) -> list:
+    """``POINTS`` random ``(vbar, D at vbar)``, drawn once per ``(rng, n, Nc)`` and shared by every ``q``.
+
+    Each identity (one ``(Nc, q)``) is still decided at ``POINTS`` independent uniform points, so its
+    Schwartz-Zippel bound is unchanged; only the draws are shared between the identities.
+    """
+    key = (id(rng), n, Nc)
+    if key not in _SAMPLES:
+        out = []
+        for _ in range(POINTS):
+            vb = _rand(rng, Nc - 1)
+            out.append((vb, ap.D_at(n, vb)))
+        if len(_SAMPLES) > 64:
+            _SAMPLES.clear()
+        _SAMPLES[key] = (rng, out)  # the stream is kept alive, so its id is not reused
+    return _SAMPLES[key][1]
+
+
 def _sz(d: int, k: int = POINTS) -> str:
     return f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= ({d}/{_N_VALUES})^{k}"
 
@@ -149,6 +189,72 @@ def _verdict(all_ok: bool, corrected: bool = False) -> str:
     return "corrected" if corrected else "holds"
 
 
+# --------------------------------------------------------------------------- budgets
+
+#: Measured cost of each check at n = 12 (4x the wall time of ``verify --n 12`` on 2 shared cores under
+#: load; n = 16 measured 1.3-5x below the scaled estimates) and
+#: how it grows: ``"nc"`` with the points work sum_{Nc} n^2 Nc^2, ``"ncq"`` with sum_{Nc, q} n^2 Nc^2,
+#: ``"n3"`` with n^3 (symbolic identities in 3n variables), ``"const"`` not at all.  Integer sizes
+#: grow too: a further factor (n/12)^2.
+COSTS = {
+    "A.16": (0.1, "n3"), "A.16-left-invariance": (0.1, "n3"), "A.17": (6.0, "nc"), "A.18": (0.1, "n3"),
+    "A.19": (5.3, "nc"), "A.20": (3.0, "nc"), "A.21": (3.0, "nc"), "A.22": (4.8, "nc"),
+    "A.22-sum": (4.4, "nc"), "A.23": (1.7, "nc"), "A.24": (10.6, "nc"), "A.25": (4.0, "ncq"),
+    "A.26": (0.1, "ncq"), "A.27": (3.8, "ncq"), "A.28": (2.6, "ncq"), "A.29": (3.6, "ncq"),
+    "P-closed-form": (6.2, "ncq"), "A.30": (7.9, "ncq"), "A.31": (3.2, "nc"), "detE-factored": (0.2, "const"),
+    "detF-factored": (9.5, "nc"), "A.32": (15.4, "ncq"), "A.32-numerator": (0.7, "nc"), "A.33": (4.8, "ncq"),
+}
+#: Seconds per term of ``s_n`` to derive the ring objects of one ``(n, Nc)`` (measured, loaded machine).
+RING_SECONDS_PER_TERM = 1e-3
+
+
+def _work(n: int, family: str) -> float:
+    if family == "const":
+        return 1.0
+    if family == "n3":
+        return float(n ** 3)
+    if family == "nc":
+        return float(sum(n * n * Nc * Nc for Nc in range(3, n + 1))) * (n / 12) ** 2
+    return float(sum((n - Nc + 1) * n * n * Nc * Nc for Nc in range(3, n + 1))) * (n / 12) ** 2
+
+
+def estimate_seconds(claim_id: str, n: int, nc_max: int | None = None) -> float:
+    """A conservative wall-time estimate of an Appendix check at this size (for the budget).
+
+    The measured cost at n = 12 scaled by the growth of its work (:data:`COSTS`), plus the ring
+    derivations (``RING_SECONDS_PER_TERM`` per term of ``s_n``) of the sizes on the ring route;
+    ``nc_max`` beyond ``n`` adds the extended sizes.
+
+    Examples
+    --------
+    >>> estimate_seconds("A.27", 12) < estimate_seconds("A.27", 16) < estimate_seconds("A.27", 20)
+    True
+    """
+    t12, family = COSTS[claim_id]
+    m = max(n, nc_max or 0)
+    est = t12 * _work(max(m, 3), family) / _work(12, family)
+    if family in ("nc", "ncq"):
+        est += sum(RING_SECONDS_PER_TERM * ring_terms(n, Nc) for Nc in range(3, n + 1) if _use_ring(n, Nc))
+    return 0.05 + est
+
+
+def _budgeted(claim_id: str):
+    """Decorator: refuse the check (``TooLarge``, reported as unresolved) when its estimate exceeds the budget."""
+    import functools
+
+    ESTIMATES[claim_id] = lambda ctx: estimate_seconds(claim_id, ctx.n, ctx.nc_max)
+
+    def deco(check_func):
+        @functools.wraps(check_func)
+        def wrapped(ctx: Context) -> Claim:
+            ctx.require(estimate_seconds(claim_id, ctx.n, ctx.nc_max), f"{claim_id} for n = {ctx.n}")
+            return check_func(ctx)
+
+        return wrapped
+
+    return deco
+
+
 # --------------------------------------------------------------------------- (A.16)-(A.18)
 
 def _state_ring(n: int, extra: str = ""):
@@ -174,6 +280,7 @@ def _group_product_reading_i1(x, y):
 
 
 @check("A.16")
+@_budgeted("A.16")
 def check_a16(ctx: Context) -> Claim:
     """Group law (A.16): x.y = exp(A y1) x + y; its exponentials are the flows of (6)."""
     n = ctx.n
@@ -203,6 +310,7 @@ def check_a16(ctx: Context) -> Claim:
 
 
 @check("A.16-left-invariance")
+@_budgeted("A.16-left-invariance")
 def check_a16_left(ctx: Context) -> Claim:
     """X1, X2 are left-invariant for (A.16): dL_sigma(tau) X(tau) = X(sigma tau)."""
     n = ctx.n
@@ -240,6 +348,7 @@ def check_a16_left(ctx: Context) -> Claim:
 
 
 @check("A.17")
+@_budgeted("A.17")
 @_random_points
 def check_a17(ctx: Context) -> Claim:
     """s(nu) = x0 e^{Y1}(0) ... e^{YNc}(0); with x0 = 0 WLOG, s = x(1) ... x(Nc)."""
@@ -283,6 +392,7 @@ def check_a17(ctx: Context) -> Claim:
 
 
 @check("A.18")
+@_budgeted("A.18")
 def check_a18(ctx: Context) -> Claim:
     """x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)."""
     n = ctx.n
@@ -305,12 +415,12 @@ def check_a18(ctx: Context) -> Claim:
 # --------------------------------------------------------------------------- (A.19)-(A.23)
 
 def _ring_or_points(ctx, claim_id, ring_test, point_test, extend=False):
-    """Run ``ring_test(Nc)`` for Nc <= RING_LIMIT and ``point_test(Nc, rng)`` beyond; collect results."""
+    """Run ``ring_test(Nc)`` where :func:`_use_ring` and ``point_test(Nc, rng)`` beyond; collect results."""
     rng = ctx.rng(claim_id)
     ring_ok, pts_ok, ring_ncs, pts_ncs, fails = True, True, [], [], []
     for Nc in _nc_list(ctx, extend):
         ctx.progress(f"{claim_id}: Nc = {Nc}")
-        if Nc <= RING_LIMIT:
+        if _use_ring(ctx.n, Nc):
             r = ring_test(Nc)
             ring_ncs.append(Nc)
             ring_ok &= r
@@ -333,6 +443,7 @@ def _method(ring_ncs, pts_ncs, what, d):
 
 
 @check("A.19")
+@_budgeted("A.19")
 @_random_points
 def check_a19(ctx: Context) -> Claim:
     """s = [[1^T, 0], [0, 1^T], [0, B]] nu."""
@@ -349,7 +460,7 @@ def check_a19(ctx: Context) -> Claim:
 
     def point_test(Nc, rng):
         vs, ws = _rand(rng, Nc), _rand(rng, Nc)
-        s = endpoint(vs, ws, n=n)
+        s = ap.endpoint_at(n, vs, ws)
         B = ap.B_at(n, vs)
         return s[0] == sum(vs) and s[1] == sum(ws) and all(s[i + 2] == sum(B[i][j] * ws[j] for j in range(Nc)) for i in range(n - 2))
 
@@ -368,6 +479,7 @@ def check_a19(ctx: Context) -> Claim:
 
 
 @check("A.20")
+@_budgeted("A.20")
 @_random_points
 def check_a20(ctx: Context) -> Claim:
     """b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_r (sum_{q>j} v_q)^{i-r} v_j^r/((i-r)!(r+1)!)."""
@@ -397,6 +509,7 @@ def check_a20(ctx: Context) -> Claim:
 
 
 @check("A.21")
+@_budgeted("A.21")
 @_random_points
 def check_a21(ctx: Context) -> Claim:
     """If s_1 = s_2 = 0: (s_3, ..., s_n) = Bbar(nu) wbar."""
@@ -417,7 +530,7 @@ def check_a21(ctx: Context) -> Claim:
         vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
         vs = ap.close_chain(vb)
         ws = wb + [-sum(wb)]
-        s = endpoint(vs, ws, n=n)
+        s = ap.endpoint_at(n, vs, ws)
         Bb = ap.Bbar_at(n, vb)
         return s[0] == 0 and s[1] == 0 and all(s[i + 2] == sum(Bb[i][j] * wb[j] for j in range(Nc - 1)) for i in range(n - 2))
 
@@ -435,6 +548,7 @@ def check_a21(ctx: Context) -> Claim:
 
 
 @check("A.22")
+@_budgeted("A.22")
 @_random_points
 def check_a22(ctx: Context) -> Claim:
     """bbar_{i,j} = (-1)^{i+1}/(i+1)! [S_{Nc-1}^i - sum_q C(i+1,q) v_j^{i-q} S_{j-1}^q]."""
@@ -479,6 +593,7 @@ def check_a22(ctx: Context) -> Claim:
 
 
 @check("A.22-sum")
+@_budgeted("A.22-sum")
 @_random_points
 def check_a22_sum(ctx: Context) -> Claim:
     """sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i."""
@@ -491,7 +606,7 @@ def check_a22_sum(ctx: Context) -> Claim:
     ring_ncs, pts_ncs = [], []
     for Nc in ncs:
         rows = max(n, Nc + 1)
-        if Nc <= RING_LIMIT:
+        if _use_ring(rows, Nc):
             C = control_ring(Nc)
             Bp = ap.Bbar_printed(rows, Nc, C, -1)
             ok &= all(sum((C.v[j] * Bp[i][j] for j in range(Nc - 1)), C.zero) == 0 for i in range(rows - 2))
@@ -522,6 +637,7 @@ def check_a22_sum(ctx: Context) -> Claim:
 
 
 @check("A.23")
+@_budgeted("A.23")
 @_random_points
 def check_a23(ctx: Context) -> Claim:
     """(s_3..s_n) = D lambda, D the first Nc-2 columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}."""
@@ -536,7 +652,7 @@ def check_a23(ctx: Context) -> Claim:
     def point_test(Nc, rng):
         vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
         vs = ap.close_chain(vb)
-        s = endpoint(vs, wb + [-sum(wb)], n=n)
+        s = ap.endpoint_at(n, vs, wb + [-sum(wb)])
         lam = ap.lambdas(vs, wb)
         D = ap.D_at(n, vb)
         return all(s[i + 2] == sum(D[i][j] * lam[j] for j in range(Nc - 2)) for i in range(n - 2))
@@ -571,7 +687,7 @@ def _constraint_samples(ctx, claim_id, n, Nc, k=POINTS, small=False):
         vb = _generic_vbar(rng, Nc, 9 if small else BOUND)
         a, b = (Fraction(rng.randint(1, 3)), Fraction(rng.randint(1, 3))) if small else _rand(rng, 2)
         vs, ws = ap.constraint_point(vb, a, b)
-        s = endpoint(vs, ws, n=n)
+        s = ap.endpoint_at(n, vs, ws)
         if any(s[i] != 0 for i in range(Nc - 1)):
             raise ArithmeticError("constraint point is not on s_1 = ... = s_{Nc-1} = 0")
         if n >= Nc and s[Nc - 1] == 0:
@@ -604,6 +720,7 @@ def _nc_q_pairs(ctx):
 
 
 @check("A.24")
+@_budgeted("A.24")
 @_random_points
 def check_a24(ctx: Context) -> Claim:
     """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
@@ -650,6 +767,7 @@ def check_a24(ctx: Context) -> Claim:
 
 
 @check("A.25")
+@_budgeted("A.25")
 @_random_points
 def check_a25(ctx: Context) -> Claim:
     """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
@@ -687,6 +805,7 @@ def _solve(E, c):
 
 
 @check("A.26")
+@_budgeted("A.26")
 def check_a26(ctx: Context) -> Claim:
     """F_{Nc+q} = [[C, E], [bbar_{Nc+q,1}, R_{Nc+q}]]."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -713,6 +832,7 @@ def check_a26(ctx: Context) -> Claim:
 
 
 @check("A.27")
+@_budgeted("A.27")
 @_random_points
 def check_a27(ctx: Context) -> Claim:
     """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
@@ -731,7 +851,7 @@ def check_a27(ctx: Context) -> Claim:
                 dE = det_fraction(ap.E_matrix(D, Nc)) if Nc > 3 else Fraction(1)
                 ok &= s[Nc + q - 1] * (-1) ** (Nc - 3) * dE == dF * lam[0]
                 ok_nosign &= s[Nc + q - 1] * dE == dF * lam[0]
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 routes &= _det(n, Nc, "F", q)[1] and _det(n, Nc, "E")[1]
                 C, _, _, _, D, _ = _derived(n, Nc)
                 schur &= ap.schur_numerator(D, Nc, q, C.one) == _det(n, Nc, "F", q)[0] * (-1) ** (Nc - 3)
@@ -761,6 +881,7 @@ def _det_at(D, Nc, q):
 
 
 @check("A.28")
+@_budgeted("A.28")
 @_random_points
 def check_a28(ctx: Context) -> Claim:
     """F = L U; U_ii as printed."""
@@ -780,14 +901,12 @@ def check_a28(ctx: Context) -> Claim:
     for Nc, qs in _sizes(ctx):
         ctx.progress(f"A.28: Nc = {Nc}")
         for q in qs:
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 C, _, _, _, D, _ = _derived(n, Nc)
                 ok &= compare(ap.leading_minors(ap.F_matrix(D, Nc, q)), ap.U_printed(Nc, q, C))
                 rn.append((Nc, q))
             else:
-                for _ in range(POINTS):
-                    vb = _rand(rng, Nc - 1)
-                    D = ap.D_at(n, vb)
+                for vb, D in _point_samples(rng, n, Nc):  # the same POINTS points for every q of this Nc
                     F = ap.F_matrix(D, Nc, q)
                     mins = [det_fraction([r[:k] for r in F[:k]]) for k in range(1, Nc - 1)]
                     ok &= compare(mins, ap.U_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))))
@@ -807,6 +926,7 @@ def check_a28(ctx: Context) -> Claim:
 
 
 @check("A.29")
+@_budgeted("A.29")
 @_random_points
 def check_a29(ctx: Context) -> Claim:
     """P_{Nc,q} as the multinomial sum; P_{Nc,0} = 1."""
@@ -817,16 +937,14 @@ def check_a29(ctx: Context) -> Claim:
     ok, rn, pn, p0 = True, [], [], True
     for Nc, qs in _sizes(ctx):
         for q in qs:
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 C, _, _, _, D, _ = _derived(n, Nc)
                 dq, d0 = _det(n, Nc, "F", q)[0], _det(n, Nc, "F", 0)[0]
                 quo, rem = dq.div(d0)
                 ok &= not rem and quo == ap.P_printed(Nc, q, C)
                 rn.append((Nc, q))
             else:
-                for _ in range(POINTS):
-                    vb = _rand(rng, Nc - 1)
-                    D = ap.D_at(n, vb)
+                for vb, D in _point_samples(rng, n, Nc):  # the same POINTS points for every q of this Nc
                     ok &= _det_at(D, Nc, q) == ap.P_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))) * _det_at(D, Nc, 0)
                 pn.append((Nc, q))
     for Nc in _nc_list(ctx, extend=True):
@@ -846,22 +964,34 @@ def check_a29(ctx: Context) -> Claim:
 
 
 @check("P-closed-form")
+@_budgeted("P-closed-form")
+@_random_points
 def check_p_closed(ctx: Context) -> Claim:
     """P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "P-closed-form")
     n = ctx.n
     ok_printed = True
-    pairs = []
+    pairs, ring_pairs, pts_pairs = [], [], []
+    rng = ctx.rng("P-closed-form")
     for Nc in _nc_list(ctx, extend=True):
         C = control_ring(Nc)
         for q in range(0, max(n - Nc, 1) + 1):
-            ok_printed &= ap.P_printed(Nc, q, C) == ap.P_closed_form_poly(Nc, q, C)
+            if comb(q + Nc - 2, Nc - 2) <= P_RING_TERMS:  # monomials of degree q in v_1..v_{Nc-1}
+                ok_printed &= ap.P_printed(Nc, q, C) == ap.P_closed_form_poly(Nc, q, C)
+                ring_pairs.append((Nc, q))
+            else:
+                for _ in range(POINTS):
+                    Cp = ControlPoint(Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))))
+                    ok_printed &= ap.P_printed(Nc, q, Cp) == ap.P_closed_form_poly(Nc, q, Cp)
+                pts_pairs.append((Nc, q))
             pairs.append((Nc, q))
     # against the derived P (through A.29's derivation) for the ring sizes
     ok_derived = True
+    ring_ncs = []
     for Nc, qs in _sizes(ctx):
-        if Nc <= RING_LIMIT:
+        if _use_ring(n, Nc):
+            ring_ncs.append(Nc)
             C = _derived(n, Nc)[0]
             for q in qs:
                 quo, rem = _det(n, Nc, "F", q)[0].div(_det(n, Nc, "F", 0)[0])
@@ -874,9 +1004,10 @@ def check_p_closed(ctx: Context) -> Claim:
                 "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
                 "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})",
         status=_verdict(ok),
-        strength="exact",
-        method="identity in QQ[v] (sympy ring) with the printed multinomial sum for all (Nc, q) listed, and with "
-               f"det F_(Nc+q)/det F_Nc for Nc <= {RING_LIMIT}",
+        strength=_strength(ok, pts_pairs),
+        method=f"identity in QQ[v] (sympy ring) with the printed multinomial sum for (Nc, q) = {ring_pairs}"
+               + (f", exact at {POINTS} random integer points for (Nc, q) = {pts_pairs} ({_sz(n)})" if pts_pairs else "")
+               + f"; and with det F_(Nc+q)/det F_Nc for Nc = {ring_ncs}",
         sizes={"n": n, "Nc_q": pairs},
         evidence={"summary": f"closed form equals printed (A.29): {ok_printed}; equals derived ratio: {ok_derived}",
                   "formula": "P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1,...,S_{Nc-1})"},
@@ -890,18 +1021,16 @@ def _det_route_check(ctx, claim_id, which, printed):
     for Nc, qs in _sizes(ctx, extend=(which == "E")):
         if which == "E" and Nc == 3:
             continue
-        nn = n if Nc <= n else Nc
+        nn = Nc if which == "E" else (n if Nc <= n else Nc)  # E does not depend on n: derive it at n = Nc
         for q in (qs if which == "F" else [0]):
             ctx.progress(f"{claim_id}: Nc = {Nc}, q = {q}")
-            if Nc <= RING_LIMIT:
+            if _use_ring(nn, Nc):
                 d, agree = _det(nn, Nc, which, q)
                 routes &= agree
                 ok &= d == printed(Nc, q, _derived(nn, Nc)[0])
                 rn.append((Nc, q))
             else:
-                for _ in range(POINTS):
-                    vb = _rand(rng, Nc - 1)
-                    D = ap.D_at(nn, vb)
+                for vb, D in _point_samples(rng, nn, Nc):  # the same POINTS points for every q of this Nc
                     M = ap.F_matrix(D, Nc, q) if which == "F" else ap.E_matrix(D, Nc)
                     d = det_fraction(M)
                     routes &= d == berkowitz_det(M, Fraction(0), Fraction(1))
@@ -911,6 +1040,7 @@ def _det_route_check(ctx, claim_id, which, printed):
 
 
 @check("A.30")
+@_budgeted("A.30")
 @_random_points
 def check_a30(ctx: Context) -> Claim:
     """det F_{Nc+q} as printed."""
@@ -935,6 +1065,7 @@ def check_a30(ctx: Context) -> Claim:
 
 
 @check("A.31")
+@_budgeted("A.31")
 @_random_points
 def check_a31(ctx: Context) -> Claim:
     """det E as printed."""
@@ -978,15 +1109,16 @@ def _expected_factors(C, polys):
 
 
 @check("detE-factored")
+@_budgeted("detE-factored")
 def check_dete_factored(ctx: Context) -> Claim:
     """det E factors into interior sums of successive controls and the irreducible sum Q of (A.31)."""
     if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
         return _too_small(ctx, "detE-factored")
     n = ctx.n
     ok, info = True, {}
-    ncs = [Nc for Nc in _nc_list(ctx, extend=True) if 4 <= Nc <= RING_LIMIT]
+    ncs = [Nc for Nc in _nc_list(ctx, extend=True) if 4 <= Nc and _use_ring(Nc, Nc)]
     for Nc in ncs:
-        nn = max(n, Nc)
+        nn = Nc  # E (rows s_3..s_(Nc-1)) does not depend on n
         C = _derived(nn, Nc)[0]
         d = _det(nn, Nc, "E")[0]
         _, got = _factor_flint(d, C)
@@ -1037,6 +1169,7 @@ def check_dete_factored(ctx: Context) -> Claim:
 
 
 @check("detF-factored")
+@_budgeted("detF-factored")
 @_random_points
 def check_detf_factored(ctx: Context) -> Claim:
     """det F_{Nc} factors into v_{Nc-1} and the sums of 2..Nc-2 successive controls; what they mean for Step 4."""
@@ -1044,10 +1177,10 @@ def check_detf_factored(ctx: Context) -> Claim:
         return _too_small(ctx, "detF-factored")
     n = ctx.n
     ok, info = True, {}
-    ncs = [Nc for Nc in range(3, n + 1) if Nc <= RING_LIMIT]
-    for Nc in ncs:
-        C = _derived(n, Nc)[0]
-        _, got = _factor_flint(_det(n, Nc, "F", 0)[0], C)
+    ncs = [Nc for Nc in range(3, n + 1) if _use_ring(Nc, Nc)]
+    for Nc in ncs:  # F_Nc (rows s_3..s_Nc) does not depend on n: derive it at n = Nc
+        C = _derived(Nc, Nc)[0]
+        _, got = _factor_flint(_det(Nc, Nc, "F", 0)[0], C)
         want = _expected_factors(C, [C.v[Nc - 2]] + [C.run(a, b) for a, b in ap.genericity_factors(Nc)])
         ok &= got == want
         info[str(Nc)] = len(got)
@@ -1097,6 +1230,7 @@ def check_detf_factored(ctx: Context) -> Claim:
 
 
 @check("A.32")
+@_budgeted("A.32")
 @_random_points
 def check_a32(ctx: Context) -> Claim:
     """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
@@ -1120,7 +1254,7 @@ def check_a32(ctx: Context) -> Claim:
                         cex = {"Nc": Nc, "q": q, "v": [_q(x) for x in vs], "w": [_q(x) for x in ws],
                                "s": _q(s[Nc + q - 1]), "products_reading": _q(num / den)}
                     res[reading] &= good
-            if Nc <= RING_LIMIT:
+            if _use_ring(n, Nc):
                 C = _derived(n, Nc)[0]
                 num, den = ap.s_A32_printed(Nc, q, C, "sums")
                 dF, dE = _det(n, Nc, "F", q)[0], _det(n, Nc, "E")[0]
@@ -1154,6 +1288,8 @@ def _numerator_factors(Nc, C):
 
 
 @check("A.32-numerator")
+@_budgeted("A.32-numerator")
+@_random_points
 def check_a32_numerator(ctx: Context) -> Claim:
     """Step 4: the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null."""
     if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
@@ -1162,14 +1298,26 @@ def check_a32_numerator(ctx: Context) -> Claim:
     rng = ctx.rng("A.32-numerator")
     ncs = list(range(4, n + 1))
     exact_ok, cex, necessity = True, None, None
+    ring_ncs, pts_ncs = [], []
     for Nc in ncs:
-        C = control_ring(Nc)
-        num, _ = ap.s_A32_printed(Nc, 0, C, "sums")
-        num = num.diff(C.lam[0]) * (-1) ** (Nc - 1)
-        prod = C.one
-        for f in _numerator_factors(Nc, C):
-            prod *= f
-        exact_ok &= num == prod  # the numerator is exactly this product (P_{Nc,0} = 1)
+        if _use_ring(Nc, Nc):
+            C = control_ring(Nc)
+            num, _ = ap.s_A32_printed(Nc, 0, C, "sums")
+            num = num.diff(C.lam[0]) * (-1) ** (Nc - 1)
+            prod = C.one
+            for f in _numerator_factors(Nc, C):
+                prod *= f
+            exact_ok &= num == prod  # the numerator is exactly this product (P_{Nc,0} = 1)
+            ring_ncs.append(Nc)
+        else:  # the expansion has ~C(3 Nc, Nc) terms: compare at exact random points instead
+            for _ in range(POINTS):
+                Cp = ControlPoint(Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))), lam=(Fraction(1),) + (Fraction(0),) * (Nc - 3))
+                num, _ = ap.s_A32_printed(Nc, 0, Cp, "sums")
+                prod = Fraction(1)
+                for f in _numerator_factors(Nc, Cp):
+                    prod *= f
+                exact_ok &= num * (-1) ** (Nc - 1) == prod
+            pts_ncs.append(Nc)
     # a counterexample to sufficiency: the paper's condition holds, the numerator is 0 (S_{Nc-2} = 0)
     Nc = n
     for _ in range(200):
@@ -1213,13 +1361,15 @@ def check_a32_numerator(ctx: Context) -> Claim:
         reading="'successive controls' among v_1..v_{Nc-1}; the numerator is v_{Nc-1} prod_{i=2}^{Nc-2} S_i T_i (P_{Nc,0} = 1), "
                 "reading 'sums' of (A.32)",
         status="corrected" if corrected else ("fails" if not exact_ok else "unresolved"),
-        strength="exact",
+        strength=_strength(exact_ok, pts_ncs),
         correction="the numerator is not 0 iff $v_{N_c-1} \\ne 0$, $S_i = v_1 + \\dots + v_i \\ne 0$ and "
                    "$T_i = v_{N_c-1} + \\dots + v_{N_c-i} \\ne 0$ for $2 \\le i \\le N_c - 2$ (sums of up to $N_c - 2$ "
                    "successive controls that start at $v_1$ or end at $v_{N_c-1}$); the top direction itself is reachable "
                    "with given $v$ iff no sum of $2, \\dots, N_c - 2$ successive controls among $v_1, \\dots, v_{N_c-1}$ "
                    "vanishes (claim detF-factored, exact rank tests at points)",
-        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ncs}; counterexamples with small "
+        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}"
+               + (f", exact at {POINTS} random integer points for Nc = {pts_ncs} ({_sz(3 * n)})" if pts_ncs else "")
+               + "; counterexamples with small "
                "integer controls, decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
         sizes={"n": n, "Nc": ncs, "counterexample_Nc": n},
         evidence={"summary": (f"the paper's condition holds at v = {cex['v']} but S_(Nc-2) = 0 makes the numerator 0 and s_n "
@@ -1231,6 +1381,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
 
 
 @check("A.33")
+@_budgeted("A.33")
 @_random_points
 def check_a33(ctx: Context) -> Claim:
     """s_{Nc+q} = s_{Nc} P_{Nc,q} for q = 1..n-Nc."""
@@ -1249,7 +1400,7 @@ def check_a33(ctx: Context) -> Claim:
                 ok &= s[Nc + q - 1] == s[Nc - 1] * ap.P_printed(Nc, q, Cp)
         for q in qs:
             pairs.append((Nc, q))
-            if Nc <= RING_LIMIT and nn == n:
+            if _use_ring(n, Nc) and nn == n:
                 C = _derived(n, Nc)[0]
                 ring_ok &= _det(n, Nc, "F", q)[0] == _det(n, Nc, "F", 0)[0] * ap.P_printed(Nc, q, C)
                 ring_pairs.append((Nc, q))

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
 __all__ = ["STATUSES", "STRENGTHS", "RIGOROUS", "SCOPES", "Claim", "Context", "TooLarge", "NotApplicable",
-           "check", "Timer", "apply_strength_rule"]
+           "check", "estimate", "ESTIMATES", "plan", "Timer", "apply_strength_rule"]
 
 #: The four verdicts, in the order the summary line lists them.
 STATUSES = ("holds", "corrected", "fails", "unresolved")
@@ -162,6 +162,52 @@ class NotApplicable(Exception):
 
 #: id -> check function, in registration order.
 REGISTRY: dict[str, Callable[[Context], Claim]] = {}
+
+#: id -> ``estimate(ctx) -> seconds``, a conservative cost of the check at ``ctx``'s size (checks
+#: whose cost grows with ``n``; the others are cheap or fixed-size and have none).
+ESTIMATES: dict[str, Callable[[Context], float]] = {}
+
+#: What :func:`plan` counts for a check without an estimate: the checks whose size does not depend on
+#: n (Remark 3, the simulations) take 1-12 s each on the reference machine under load.
+FIXED_SIZE_SECONDS = 12.0
+
+
+def estimate(claim_id: str) -> Callable:
+    """Register ``func(ctx) -> seconds`` as the cost estimate of ``claim_id`` (see :func:`plan`)."""
+
+    def register(func: Callable[[Context], float]) -> Callable[[Context], float]:
+        ESTIMATES[claim_id] = func
+        return func
+
+    return register
+
+
+def plan(ctx: "Context", ids, budget: float | None = None) -> dict:
+    """Estimate a run up front: ``{id: seconds}`` for the checks that have an estimate.
+
+    Raises :class:`TooLarge` when the estimates add up to more than ``budget`` (default
+    ``ctx.budget``), so that the run is refused before any work, naming its largest checks.  A check
+    estimated above ``ctx.budget`` on its own counts 0 s: it refuses itself when it runs
+    (``unresolved`` with the reason, see :meth:`Context.require`).
+    """
+    budget = ctx.budget if budget is None else budget
+    est = {}
+    for cid in ids:
+        if cid in ESTIMATES:
+            try:
+                est[cid] = float(ESTIMATES[cid](ctx))
+            except NotApplicable:
+                continue
+        else:  # a check of fixed size (Remark 3 at n = 4, the simulations at n = 5)
+            est[cid] = FIXED_SIZE_SECONDS
+    total = sum(v for v in est.values() if v <= ctx.budget)
+    if total > budget:
+        top = sorted(((k, v) for k, v in est.items() if v <= ctx.budget), key=lambda kv: -kv[1])[:4]
+        raise TooLarge(
+            f"the run for n = {ctx.n} is estimated at {total:.0f} s, over the budget of {budget:.0f} s; the largest "
+            "checks: " + ", ".join(f"{k} {v:.0f} s" for k, v in top)
+            + " (raise it with --budget, or choose a smaller --n, or fewer claims with --only)")
+    return est
 
 
 def check(claim_id: str) -> Callable:

@@ -14,7 +14,7 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from verify.budget import BudgetExceeded, Deadline, main_run_estimate
+from verify.budget import BudgetExceeded, Deadline
 from verify.cli import main
 from verify.errors import UsageError
 from verify.paths import check_output
@@ -276,11 +276,14 @@ def test_a_deadline_stops_pure_python_work_even_through_broad_excepts():
     assert deadline.expired and time.perf_counter() - start < 3.0
 
 
-def test_the_main_run_estimate_grows_with_n_and_nc_max():
-    assert main_run_estimate(5)[0] < main_run_estimate(9)[0] < main_run_estimate(20)[0]
-    assert main_run_estimate(3, 10)[0] < main_run_estimate(3, 16)[0]
-    assert main_run_estimate(10 ** 6)[0] == float("inf")
+def test_the_main_run_plan_grows_with_n_and_nc_max():
+    import paper_checks
+    from paper_checks.claim import Context, plan
 
+    ids = list(paper_checks.REGISTRY)
+    total = lambda n, nc=None: sum(plan(Context(n=n, nc_max=nc, budget=1e12), ids, budget=1e12).values())
+    assert total(5) < total(9) < total(20)
+    assert total(3, 10) < total(3, 16)
 
 def test_n2_with_nc_max_4_skips_the_appendix_identities_that_need_n_at_least_3():
     code, out, err, _ = invoke(["--n", "2", "--nc-max", "4", "-q", "--only", "A.24,A.25,A.27,A.32,A.31"])

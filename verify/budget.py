@@ -3,8 +3,9 @@
 Each command
 
 1. validates the budget (:func:`check_budget`: finite and positive, else a usage error);
-2. estimates its cost *before* starting, from its sizes (:func:`main_run_estimate`,
-   :func:`horizon_estimate`, :func:`nmpc_estimate`; ``growth`` by the degree and size limits of
+2. estimates its cost *before* starting, from its sizes (the main run: the estimate of each check,
+   :func:`paper_checks.claim.plan`, and :data:`MAIN_N_LIMIT`; :func:`horizon_estimate`,
+   :func:`nmpc_estimate`; ``growth`` by the degree and size limits of
    :mod:`verify.safe_expr` and on the numbers of variables and fields), and refuses with the estimate and
    the flag that raises it (:func:`refuse_over`);
 3. runs under a wall-clock :class:`Deadline` of the same budget, a safety net for estimates that are
@@ -24,7 +25,7 @@ import time
 
 from .errors import UsageError
 
-__all__ = ["BudgetExceeded", "Deadline", "check_budget", "refuse_over", "main_run_estimate", "horizon_estimate",
+__all__ = ["BudgetExceeded", "Deadline", "check_budget", "refuse_over", "horizon_estimate",
            "nmpc_estimate", "MAIN_N_LIMIT", "HORIZON_N_LIMIT", "NC_LIMIT"]
 
 #: Largest n the main run accepts at all (beyond it every estimate is astronomically over any budget).
@@ -79,51 +80,6 @@ def _exp(base: float, power: float) -> float:
 
 
 # --------------------------------------------------------------------------- estimates
-
-#: Seconds of the checks whose size does not depend on n (Remark 3 at n = 4, the simulations at n = 5).
-MAIN_FIXED_SECONDS = 60.0
-
-
-def appendix_estimate(n: int, nc_max: int | None) -> float:
-    """Seconds of the Appendix checks: measured 0.4 s at n = 5, 4 s at n = 7, 12-15 s at n = 8-9,
-    about 2x per n (taken as 2.2x, times 2 for a loaded machine); the identities extended to Nc beyond n
-    (``--nc-max``) measured 1.7 s at nc-max 8, 4.5 s at 10, 24 s at 12 (n = 3): 2.3x per Nc, times 2."""
-    t = 2.0 * 0.4 * _exp(2.2, max(n, 5) - 5)
-    top = max(n, nc_max or n)
-    if top > 7:
-        t += 2.0 * 0.37 * _exp(2.3, top - 7)
-    return t
-
-
-def main_run_estimate(n: int, nc_max: int | None = None, only: list | None = None,
-                      budget: float | None = None) -> tuple[float, str]:
-    """Conservative wall-time estimate of ``python -m verify --n N [--nc-max M]`` and its largest part.
-
-    Returns ``(seconds, part)``.  Parts: Section 2 (chained growth, fast), the Appendix
-    (:func:`appendix_estimate`), Proposition 1 (the horizon certificates,
-    :func:`liealg.reachability.estimate_seconds` for Nc up to n+1; not counted when over ``budget``, since
-    the check then refuses itself and is reported ``unresolved``), and the checks of fixed size.
-
-    >>> main_run_estimate(5)[0] < 600 < main_run_estimate(20)[0]
-    True
-    """
-    parts = {}
-    selected = (lambda prefix: True) if only is None else (lambda prefixes: any(c.startswith(prefixes) for c in only))
-    if selected(("D2", "E1")):
-        parts["Section 2 (D2, E1)"] = 2.0 + 0.002 * n ** 3
-    if selected(("A.", "P-closed", "detE", "detF")):
-        parts["the Appendix (A.16-A.33)"] = appendix_estimate(n, nc_max)
-    if selected(("P1",)):
-        # Proposition 1 refuses itself (ctx.require) when its estimate is over the budget: then it costs nothing
-        p1 = horizon_estimate(n, n + 1)
-        parts["Proposition 1 (P1-*)"] = p1 if budget is None or p1 <= budget else 0.0
-    if selected(("R3", "S1", "S2", "S3", "S4", "R4", "IV.")):
-        parts["Remark 3 and the simulations"] = MAIN_FIXED_SECONDS
-    if not parts:
-        return 0.0, "nothing"
-    part = max(parts, key=parts.get)
-    return sum(parts.values()), part
-
 
 def horizon_estimate(n: int, nc_max: int) -> float:
     """Seconds of the horizon table: :func:`liealg.reachability.estimate_seconds` (overflow-safe) for the rows

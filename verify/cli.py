@@ -95,13 +95,11 @@ def _run_claims(args: argparse.Namespace) -> int:
         unknown = [c for c in only if c not in REGISTRY]
         if unknown:
             raise UsageError(f"unknown claim id(s): {', '.join(unknown)} (see --list)")
-    from .budget import check_budget, main_run_estimate, refuse_over
+    from .budget import MAIN_N_LIMIT, check_budget, refuse_over
 
     budget = check_budget(args.budget)
-    estimate, part = main_run_estimate(args.n, args.nc_max, only, budget)
-    sizes = f"--n {args.n}" + (f" --nc-max {args.nc_max}" if args.nc_max else "")
-    refuse_over(estimate, budget, f"python -m verify {sizes} (mostly {part})",
-                "a smaller --n" + (" or --nc-max" if args.nc_max else "") + ", or fewer claims with --only")
+    if args.n > MAIN_N_LIMIT:  # every estimate is astronomically over any budget there
+        refuse_over(float("inf"), budget, f"python -m verify --n {args.n}", f"--n <= {MAIN_N_LIMIT}")
 
     def progress(message: str) -> None:
         if not args.quiet:
@@ -112,6 +110,10 @@ def _run_claims(args: argparse.Namespace) -> int:
             print(f"[{index}/{total}] {claim_id}", file=sys.stderr, flush=True)
 
     ctx = Context(n=args.n, seed=args.seed, nc_max=args.nc_max, progress=progress, budget=budget)
+    try:  # every check's own estimate, added up: the run is refused up front when over the budget
+        paper_checks.plan(ctx, only or list(REGISTRY), budget)
+    except paper_checks.TooLarge as exc:
+        raise UsageError(str(exc)) from None
     start = time.perf_counter()
     skipped: list = []
     claims = _run_within_budget(ctx, only, on_start, skipped, budget)
