@@ -25,6 +25,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="refuse a table estimated to take longer than this many seconds (default 120)")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the table as JSON (- for stdout)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
+    # your own system (verify/horizon_system.py): given as `growth` takes it
+    parser.add_argument("--vars", default=None, help="your system: comma-separated coordinate names (then --field)")
+    parser.add_argument("--field", action="append", default=None,
+                        help="your system: a vector field as comma-separated components (repeat for each field)")
+    parser.add_argument("--at", default=None, help='your system: start point, e.g. "theta=0,x=1" (default: the origin)')
+    parser.add_argument("--target", action="append", default=None,
+                        help='your system: a target state, e.g. "0,0.5,0,0" (repeatable; default: the top layer of the filtration)')
 
 
 def _certificate_text(row) -> str:
@@ -48,6 +55,10 @@ def _yes_no(value) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.vars is not None or args.field:
+        from .horizon_system import run_system
+
+        return run_system(args)
     from liealg.reachability import RANK_EXPLANATION, estimate_seconds, horizon_table
 
     n = args.n

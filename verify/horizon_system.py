@@ -1,0 +1,157 @@
+"""``verify horizon --vars ... --field ...``: the horizon profile of the user's own driftless system.
+
+Reads the system as ``growth`` does, the point (``--at``, default the origin; coordinates not
+given are 0) and the targets (``--target``, full states), asks :mod:`liealg.horizon_profile` for
+the rows and prints them (no mathematics here).
+
+Exit status: 0 when the smallest Nc reaching every target is found with certified witnesses
+(exact or validated), 1 otherwise (some target stays undecided or only numerical), 2 on bad input.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+import sympy as sp
+
+from .errors import UsageError
+from .parsing import parse_expression, parse_field, parse_point, parse_vars
+from .report import table, write_json
+
+
+def _split(text: str) -> list:
+    parts, depth, cur = [], 0, []
+    for ch in text:
+        depth += ch in "(["
+        depth -= ch in ")]"
+        if ch == "," and depth == 0:
+            parts.append("".join(cur))
+            cur = []
+        else:
+            cur.append(ch)
+    parts.append("".join(cur))
+    return [p.strip() for p in parts]
+
+
+def _number(expr: sp.Expr, what: str) -> sp.Expr:
+    expr = sp.nsimplify(expr) if expr.is_Float else expr
+    if expr.free_symbols or expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan) or not expr.is_finite:
+        raise UsageError(f"{what}: {expr} is not a finite number")
+    if sp.im(sp.N(expr)) != 0:
+        raise UsageError(f"{what}: {expr} is not real")
+    return expr
+
+
+def parse_target(text: str, n: int, index: int) -> list:
+    """``"0,0.5,0,0"`` -> exact numbers (decimals read as rationals); length must be ``n``."""
+    parts = _split(text)
+    if len(parts) != n:
+        raise UsageError(f"--target {index}: {len(parts)} component(s) but --vars names {n} variable(s)")
+    return [_number(parse_expression(p, (), f"--target {index}, component {k}"), f"--target {index}, component {k}")
+            for k, p in enumerate(parts, 1)]
+
+
+def _cell(result) -> str:
+    if result.reached is None:
+        return "? (searched)"
+    strength = result.strength or "-"
+    return f"{'yes' if result.reached else 'no'} ({strength})"
+
+
+def _evidence(result) -> str:
+    if result.reached and result.witness is not None:
+        u = "; ".join("(" + ", ".join(m) + ")" for m in result.witness["u"])
+        extra = f" ±{result.witness['radius']:g}" if "radius" in result.witness else ""
+        extra += f" res {result.witness['residual']}" if "residual" in result.witness else ""
+        return f"u = {u}{extra}"
+    if result.reached is False:
+        kind = result.certificate.get("kind", "")
+        if "groebner_basis" in result.certificate:
+            return f"{kind}: GB = {{{', '.join(result.certificate['groebner_basis'])}}}"
+        return kind
+    return result.coverage or "-"
+
+
+def run_system(args) -> int:
+    from liealg.fields import DriftlessSystem
+    from liealg.horizon_profile import ProfileSettings, estimate_seconds, horizon_profile
+    from liealg.flows import held_flow
+    from liealg.horizon_profile import as_chained
+
+    if not args.field:
+        raise UsageError("--vars needs at least one --field")
+    if args.vars is None:
+        raise UsageError("--field needs --vars")
+    coords = parse_vars(args.vars)
+    fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
+    given = parse_point(args.at, coords) if args.at else {}
+    point = {c: _number(sp.sympify(given.get(c, 0)), f"--at {c}") for c in coords}
+    targets = [parse_target(t, len(coords), k) for k, t in enumerate(args.target or [], 1)]
+    if not (args.budget > 0) or args.budget == float("inf"):
+        raise UsageError(f"--budget must be a finite positive number of seconds, got {args.budget}")
+    try:
+        system = DriftlessSystem(coords, tuple(fields), name="user system")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+    flow, _ = held_flow(system, [point[c] for c in coords])
+    chained_n = as_chained(system) if all(v == 0 for v in point.values()) else None
+    n, m = system.dimension, system.inputs
+    planned = args.nc_max if args.nc_max is not None else min(2 * n, n + 1)
+    estimate = estimate_seconds(flow.kind, n, m, planned, chained_n)
+    if estimate > args.budget:
+        raise UsageError(f"the profile to Nc = {planned} ({flow.kind} flows) is estimated at {estimate:.0f} s, over the "
+                         f"budget of {args.budget:.0f} s: raise --budget or lower --nc-max")
+
+    def progress(message: str) -> None:
+        if not args.quiet:
+            print(f"  … {message}", file=sys.stderr, flush=True)
+
+    start = time.perf_counter()
+    settings = ProfileSettings(seed=args.seed)
+    prof = horizon_profile(system, point, targets, nc_max=args.nc_max, settings=settings, progress=progress,
+                           deadline=start + args.budget)
+    total = time.perf_counter() - start
+
+    names = ", ".join(map(str, coords))
+    where = ", ".join(f"{c}={v}" for c, v in point.items())
+    print(f"system: {m} field(s) on ({names}), held moves of Te = 1 from ({where})")
+    print(f"flows: {prof.flow_kind} ({prof.flow_reason})")
+    for k, t in enumerate(prof.targets, 1):
+        print(f"  target {k}: ({', '.join(t)})")
+    headers = ["Nc", f"rank (<= m Nc, n = {n})"] + [f"target {k}" for k in range(1, len(prof.targets) + 1)] + ["evidence", "time"]
+    lines = []
+    for r in prof.rows:
+        rank = f"{r.jacobian_rank} {r.rank_kind}" + ("" if r.rank.get("certified") else " (lower bound)")
+        if r.rank_kind == "numerical" and r.rank.get("margin") is not None:
+            rank += f" margin {r.rank['margin']:.3g}"
+        evidence = " | ".join(f"{k}: {_evidence(t)}" for k, t in enumerate(r.targets, 1))
+        lines.append([r.nc, rank] + [_cell(t) for t in r.targets] + [evidence, f"{r.seconds:.2f}s"])
+    print(table(headers, lines, max_width=[4, 34] + [16] * len(prof.targets) + [110, 9]))
+    mn = prof.minimal_nc
+    growth = "(" + ", ".join(map(str, prof.growth)) + ")" if prof.growth else "?"
+    print(f"\nsmallest Nc of full rank n = {n}: {mn['full_rank'] if mn['full_rank'] is not None else '?'}; "
+          f"smallest Nc reaching every target (certified): {mn['all_targets'] if mn['all_targets'] is not None else '?'}"
+          + (f" (numerically: {mn['all_targets_numerical']})" if mn["all_targets"] is None and mn["all_targets_numerical"] else "")
+          + f"; growth vector {growth}, degree of nonholonomy {prof.degree if prof.degree is not None else '?'}; "
+          f"{len(prof.rows)} rows in {total:.1f} s")
+    if prof.chained_n is not None:
+        print(f"(the (2,{prof.chained_n}) chained system: ranks, reached and onto as in verify horizon --n {prof.chained_n})")
+    for note in prof.notes:
+        print(f"note: {note}")
+    if args.json:
+        write_json(args.json, {
+            "vars": [str(c) for c in coords],
+            "point": [str(point[c]) for c in coords],
+            "flows": {"kind": prof.flow_kind, "reason": prof.flow_reason},
+            "targets": prof.targets,
+            "rows": [r.to_json() for r in prof.rows],
+            "minimal_nc": mn,
+            "growth": list(prof.growth) if prof.growth else None,
+            "degree": prof.degree,
+            "chained_n": prof.chained_n,
+            "seed": args.seed,
+            "notes": prof.notes,
+            "seconds": round(total, 3),
+        })
+    return 0 if mn["all_targets"] is not None else 1
