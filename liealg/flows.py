@@ -604,19 +604,18 @@ class NumericalFlow:
         self.point = tuple(float(sp.N(c)) for c in point)
         self.method = method
         coords = list(system.coords)
+        n, m = self.n, self.m
         Zm = sp.Matrix.hstack(*system.fields)
-        self._Z = sp.lambdify(coords, Zm, "numpy")
-        self._DZ = [sp.lambdify(coords, Z.jacobian(coords), "numpy") for Z in system.fields]
+        u = sp.symbols(f"u_1:{m + 1}", real=True)
+        S = sp.Matrix(n, n + m, sp.symbols(f"s_0:{n * (n + m)}", real=True))
+        A = sum((u[i] * system.fields[i].jacobian(coords) for i in range(m)), sp.zeros(n, n))
+        dS = A * S + sp.Matrix.hstack(sp.zeros(n, n), Zm)
+        flat = list(Zm * sp.Matrix(u)) + list(dS)
+        # one compiled right-hand side for the state and its sensitivities
+        self._f = sp.lambdify([list(coords) + list(S), list(u)], flat, "math", cse=True)
 
     def _rhs(self, t, y, u):
-        n, m = self.n, self.m
-        z = y[:n]
-        Z = np.array(self._Z(*z), dtype=float).reshape(n, m)
-        A = sum(u[i] * np.array(self._DZ[i](*z), dtype=float).reshape(n, n) for i in range(m))
-        S = y[n:].reshape(n, n + m)
-        dS = A @ S
-        dS[:, n:] += Z
-        return np.concatenate([Z @ u, dS.ravel()])
+        return self._f(y, u)
 
     def move(self, z, u, sensitivities: bool = True):
         from scipy.integrate import solve_ivp

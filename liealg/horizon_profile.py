@@ -64,6 +64,13 @@ class ProfileSettings:
     """Time limit of one Groebner basis (in a child process)."""
     tolerance: float = 1e-11
     """Residual (max-norm) under which a numerical solve counts as converged."""
+    numerical_starts: int = 6
+    """Starts for numerical flows (each evaluation integrates the variational equations)."""
+    homotopies: int = 6
+    search_seconds: float = 60.0
+    """Wall-time cap of the witness search for one target in one row (stated in the coverage)."""
+    """Target homotopies ``s(U0) -> target`` tried when the direct starts fail (3 for numerical flows, none when
+    the rank is below ``n``: the image is then a null set and a homotopy has no path to follow)."""
 
 
 @dataclass
@@ -376,7 +383,7 @@ def _rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: Profile
 # ---------------------------------------------------------------------------------------------
 
 
-def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int = 60, tol: float = 1e-13):
+def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int = 40, tol: float = 1e-13):
     """Min-norm Gauss-Newton with backtracking on ``s(u) = target``; returns ``(u, residual)``."""
     nc, m = U0.shape
     x = U0.ravel().copy()
@@ -395,7 +402,7 @@ def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int = 60, tol
         step = np.linalg.lstsq(J, target - z, rcond=None)[0]
         lam = 1.0
         improved = False
-        while lam > 1e-4:
+        while lam > 1e-3:
             xn = x + lam * step
             g = flow.evaluate(xn.reshape(nc, m))
             if g is not None:
@@ -409,12 +416,16 @@ def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int = 60, tol
     return x.reshape(nc, m), res
 
 
-def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings, extra_starts=()):
+def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings, extra_starts=(), deficient=False):
     target = np.array([float(c) for c in target])
     best_u, best_res = None, np.inf
     tried = 0
+    stop = time.perf_counter() + settings.search_seconds
     starts = list(extra_starts)
-    for k in range(settings.starts):
+    count = settings.numerical_starts if flow.kind == "numerical" else settings.starts
+    if deficient:
+        count = min(count, 4)
+    for k in range(count):
         scale = (0.5, 1.0, 2.0)[k % 3]
         starts.append(np.array(_random_controls(rng, nc, flow.m, scale)))
     for U0 in starts:
@@ -422,9 +433,28 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
         U, res = _gauss_newton(flow, target, np.asarray(U0, float))
         if U is not None and res < best_res:
             best_u, best_res = U, res
+        if time.perf_counter() > stop:
+            return best_u, best_res, (f"Gauss-Newton from {tried} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2),"
+                                      f" stopped by the {settings.search_seconds:g} s search cap")
         if best_res < settings.tolerance:
+            return best_u, best_res, f"Gauss-Newton from {tried} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2)"
+    # Newton homotopy: from s(U0) (reached by U0) to the target, in steps
+    homotopies = 0
+    limit = 0 if deficient else 3 if flow.kind == "numerical" else settings.homotopies
+    for U0 in starts[len(extra_starts):][:limit]:
+        got = flow.evaluate(U0)
+        if got is None:
+            continue
+        homotopies += 1
+        U, res = _continuation(flow, U0, got[0], target, steps=8 if flow.kind == "numerical" else 12)
+        if U is not None:
+            U, res = _gauss_newton(flow, target, U)
+            if res < best_res:
+                best_u, best_res = U, res
+        if best_res < settings.tolerance or time.perf_counter() > stop:
             break
-    return best_u, best_res, tried
+    return best_u, best_res, (f"Gauss-Newton from {tried} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2) and target homotopies "
+                              f"s(U0) -> target from {homotopies} of them")
 
 
 def _continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, steps: int = 10):
@@ -434,7 +464,7 @@ def _continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, steps
     X = np.asarray(U, float)
     for k in range(1, steps + 1):
         lam = k / steps
-        X, res = _gauss_newton(flow, (1 - lam) * a + lam * b, X)
+        X, res = _gauss_newton(flow, (1 - lam) * a + lam * b, X, iters=12, tol=1e-9)
         if X is None or res > 1e-6:
             return None, np.inf
     return X, res
@@ -686,7 +716,7 @@ def _target_exact(flow, target, nc, rng, settings, rank) -> TargetResult:
                                              "replayed": "s(u) == target exactly (rational arithmetic)"},
                                 witness={"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact"})
     # rank < n: Sard, not a certificate for one target; try the numerical search + Krawczyk
-    U, res, tried = _search(flow, target, nc, rng, settings)
+    U, res, tried = _search(flow, target, nc, rng, settings, deficient=rank["rank"] < flow.n)
     if U is not None and res < 1e-8:
         cert = krawczyk(flow, target, U)
         if cert is not None:
@@ -704,13 +734,12 @@ def _target_exact(flow, target, nc, rng, settings, rank) -> TargetResult:
                             witness={"u": [[_dec(c) for c in u] for u in U], "strength": "numerical", "residual": f"{res:.3g}"})
     gb_text = ("the Groebner basis is not {1} (complex solutions exist)" if gb else
                f"no Groebner basis within {settings.groebner_seconds:g} s" if rational else "the target is not rational")
-    return TargetResult(strs, None, coverage=(f"no exact affine witness; Gauss-Newton from {tried} seeded starts, best "
-                                              f"residual {res:.3g}; {gb_text}"))
+    return TargetResult(strs, None, coverage=(f"no exact affine witness; {tried}, best residual {res:.3g}; {gb_text}"))
 
 
-def _target_search(flow, target, nc, rng, settings, extra_starts=()) -> TargetResult:
+def _target_search(flow, target, nc, rng, settings, rank) -> TargetResult:
     strs = [str(c) for c in target]
-    U, res, tried = _search(flow, target, nc, rng, settings, extra_starts)
+    U, res, tried = _search(flow, target, nc, rng, settings, deficient=rank["rank"] < flow.n)
     if U is not None and res < 1e-8 and flow.kind == "validated":
         cert = krawczyk(flow, target, U)
         if cert is not None:
@@ -722,8 +751,7 @@ def _target_search(flow, target, nc, rng, settings, extra_starts=()) -> TargetRe
                                          "method": where + "Gauss-Newton on the flow, residual max |s(u) - target|"},
                             witness={"u": [[_dec(c) for c in u] for u in U], "strength": "numerical",
                                      "residual": f"{res:.3g}"})
-    return TargetResult(strs, None, coverage=f"Gauss-Newton from {tried} seeded starts (scales 0.5, 1, 2), best residual "
-                                             f"{res:.3g}; no certificate of unreachability for these flows")
+    return TargetResult(strs, None, coverage=f"{tried}, best residual {res:.3g}; no certificate of unreachability for these flows")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -749,7 +777,7 @@ def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, t
                 results.append(TargetResult([str(c) for c in target], hr.hardest_reachable, certificate=cert,
                                             coverage=None if hr.hardest_reachable is not None else "undecided"))
         else:
-            results.append(_target_exact(flow, target, nc, trng, settings, None))
+            results.append(_target_exact(flow, target, nc, trng, settings, {"rank": hr.jacobian_rank}))
     rank = dict(hr.jacobian)
     rank.update({"strength": "exact", "source": "liealg.reachability.horizon_row (as verify horizon --n)"})
     return ProfileRow(nc, hr.jacobian_rank, "exact", rank, results, onto=hr.surjective, notes=list(hr.notes))
@@ -804,7 +832,7 @@ def profile_row(flow, nc: int, targets: list, settings: ProfileSettings, chained
             if flow.kind == "exact":
                 results.append(_target_exact(flow, target, nc, rng, settings, rank))
             else:
-                results.append(_target_search(flow, target, nc, rng, settings))
+                results.append(_target_search(flow, target, nc, rng, settings, rank))
         _continue_from_reached(flow, targets, results, settings)
         notes = []
         if rank["rank"] < flow.n and rank.get("certified"):

@@ -1,0 +1,289 @@
+"""``verify horizon --vars/--field``: the horizon profile of any driftless system (issue 11, points 1 and 6).
+
+Witnesses are replayed by an integrator independent of the flow that found them (``solve_ivp``
+for the enclosed and numerical flows, hand-derived exact formulas for the polynomial ones), and
+the profile of the chained system given as fields is compared with ``verify horizon --n``.
+"""
+from __future__ import annotations
+
+import json
+import random
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from liealg.fields import DriftlessSystem
+from liealg.flows import ClosedFormFlow, NumericalFlow, PolynomialFlow, held_flow, triangular_order
+from liealg.horizon_profile import ProfileSettings, as_chained, horizon_profile, profile_row, top_layer_directions
+from liealg.models import car, chained, trailers, unicycle
+from liealg.reachability import horizon_table
+from verify.cli import main
+
+
+def _origin(system):
+    return {c: sp.Integer(0) for c in system.coords}
+
+
+def brockett() -> DriftlessSystem:
+    x, y, z = sp.symbols("x y z", real=True)
+    return DriftlessSystem((x, y, z), (sp.Matrix([1, 0, -y]), sp.Matrix([0, 1, x])), name="Brockett")
+
+
+def hilbert_cartan() -> DriftlessSystem:
+    x, y, p, q, z = sp.symbols("x y p q z", real=True)
+    return DriftlessSystem((x, y, p, q, z), (sp.Matrix([1, p, q, 0, q**2]), sp.Matrix([0, 0, 0, 1, 0])), name="HC")
+
+
+def three_inputs() -> DriftlessSystem:
+    x = sp.symbols("x1:6", real=True)
+    return DriftlessSystem(x, (sp.Matrix([1, 0, 0, 0, 0]), sp.Matrix([0, 1, 0, x[0], 0]), sp.Matrix([0, 0, 1, 0, x[0]])),
+                           name="3 inputs")
+
+
+def replay_ivp(system, point, U, method="Radau"):
+    """Integrate the held moves with scipy (an implicit method: not the flow that found them)."""
+    f = sp.lambdify([list(system.coords)], list(sum((sp.Matrix(Z) * sp.Symbol(f"w{i}") for i, Z in enumerate(system.fields)),
+                                                    sp.zeros(system.dimension, 1))), "numpy")
+    ws = [sp.Symbol(f"w{i}") for i in range(system.inputs)]
+    expr = sum((sp.Matrix(Z) * ws[i] for i, Z in enumerate(system.fields)), sp.zeros(system.dimension, 1))
+    f = sp.lambdify([list(system.coords), ws], list(expr), "numpy")
+    z = np.array([float(c) for c in point], float)
+    for u in U:
+        uu = [float(c) for c in u]
+        sol = solve_ivp(lambda t, y: np.array(f(y, uu), float), (0, 1), z, method=method, rtol=1e-12, atol=1e-13)
+        assert sol.success
+        z = sol.y[:, -1]
+    return z
+
+
+# ---------------------------------------------------------------------------------------------
+# the chained system given as fields is the chained system of verify horizon --n
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n", [3, 4, 5])
+def test_chained_fields_profile_equals_horizon_n(n):
+    system = chained(n)
+    assert as_chained(system) == n
+    prof = horizon_profile(system, _origin(system), nc_max=n + 1)
+    ref = horizon_table(n, n + 1, random.Random(f"0:horizon:{n}"))
+    assert prof.targets == [["0"] * (n - 1) + ["1"]]  # the top layer of the filtration at 0 is e_n
+    assert [r.jacobian_rank for r in prof.rows] == [r.jacobian_rank for r in ref]
+    assert [r.targets[0].reached for r in prof.rows] == [r.hardest_reachable for r in ref]
+    assert [r.onto for r in prof.rows] == [r.surjective for r in ref]
+    assert prof.minimal_nc["all_targets"] == n  # Proposition 1: Nc = p + 1 = n
+
+
+def test_chained_cli_matches_horizon_n(tmp_path):
+    mine, theirs = tmp_path / "fields.json", tmp_path / "n.json"
+    assert main(["horizon", "--n", "4", "-q", "--json", str(theirs)]) == 0
+    args = ["horizon", "--vars", "a,b,c,d", "--field", "1,0,b,c", "--field", "0,1,0,0", "--nc-max", "5", "-q",
+            "--json", str(mine)]
+    assert main(args) == 0
+    a, b = json.loads(mine.read_text()), json.loads(theirs.read_text())
+    assert [r["jacobian_rank"] for r in a["rows"]] == [r["jacobian_rank"] for r in b["rows"]]
+    assert [r["targets"][0]["reached"] for r in a["rows"]] == [r["hardest_reachable"] for r in b["rows"]]
+    assert [r["onto"] for r in a["rows"]] == [r["surjective"] for r in b["rows"]]
+    assert a["minimal_nc"]["all_targets"] == 4 and a["growth"] == [2, 3, 4]
+
+
+# ---------------------------------------------------------------------------------------------
+# exact flows
+# ---------------------------------------------------------------------------------------------
+
+
+def _brockett_exact(U):
+    """Brockett's integrator by hand: within a move z' = x0 b - y0 a is constant."""
+    x = y = z = Fraction(0)
+    for a, b in U:
+        a, b = Fraction(a), Fraction(b)
+        z += x * b - y * a
+        x, y = x + a, y + b
+    return [x, y, z]
+
+
+def test_brockett_exact_flows_and_smallest_horizon():
+    system = brockett()
+    flow, _ = held_flow(system, (0, 0, 0))
+    assert isinstance(flow, PolynomialFlow)
+    R, s = flow.polys(2)
+    a1, b1, a2, b2, _t = R.gens  # generators move-major: u1_1, u2_1, u1_2, u2_2, t
+    assert s == [a1 + a2, b1 + b2, a1 * b2 - b1 * a2]
+    prof = horizon_profile(system, _origin(system))
+    assert prof.targets == [["0", "0", "1"]]
+    assert prof.growth == (2, 3) and prof.degree == 2
+    ranks = [(r.jacobian_rank, r.rank_kind, r.rank["certified"]) for r in prof.rows]
+    assert ranks == [(2, "exact", True), (3, "exact", True), (3, "exact", True)]
+    for r in prof.rows[:2]:  # Nc = 1, 2: no control sequence reaches (0, 0, 1), over C
+        t = r.targets[0]
+        assert t.reached is False and t.certificate["kind"] == "groebner" and t.certificate["groebner_basis"] == ["1"]
+    hit = prof.rows[2].targets[0]
+    assert hit.reached and hit.witness["strength"] == "exact"
+    assert _brockett_exact([[Fraction(c) for c in u] for u in hit.witness["u"]]) == [0, 0, 1]
+    assert prof.minimal_nc == {"full_rank": 2, "all_targets": 3, "full_rank_numerical": 2, "all_targets_numerical": 3}
+
+
+def test_three_input_system_exact():
+    system = three_inputs()
+    prof = horizon_profile(system, _origin(system))
+    assert prof.flow_kind == "exact" and prof.growth == (3, 5)
+    assert prof.targets == [["0", "0", "0", "1", "0"], ["0", "0", "0", "0", "1"]]
+    assert [r.jacobian_rank for r in prof.rows] == [3, 5, 5]
+    assert [[t.reached for t in r.targets] for r in prof.rows] == [[False, False], [False, False], [True, True]]
+    for t in prof.rows[2].targets:  # replay by hand: x4 += x1 b + a b / 2, x5 += x1 c + a c / 2
+        x = [Fraction(0)] * 5
+        for a, b, c in ([Fraction(v) for v in u] for u in t.witness["u"]):
+            x = [x[0] + a, x[1] + b, x[2] + c, x[3] + x[0] * b + a * b / 2, x[4] + x[0] * c + a * c / 2]
+        assert x == [Fraction(v) for v in t.target]
+
+
+def test_hilbert_cartan_exact_flows():
+    system = hilbert_cartan()
+    flow, _ = held_flow(system, (0, 0, 0, 0, 0))
+    assert isinstance(flow, PolynomialFlow)
+    z, _ = flow.evaluate_exact([[Fraction(2), Fraction(3)]])  # x = a, q = b, p = ab/2, y = a^2 b/6, z = a b^2/3
+    assert z == [2, Fraction(2 * 2 * 3, 6), Fraction(2 * 3, 2), 3, Fraction(2 * 9, 3)]
+
+
+@pytest.mark.slow
+def test_hilbert_cartan_profile_and_replay():
+    system = hilbert_cartan()
+    prof = horizon_profile(system, _origin(system))
+    assert prof.growth == (2, 3, 5) and prof.targets == [["0", "1", "0", "0", "0"], ["0", "0", "0", "0", "1"]]
+    assert [r.jacobian_rank for r in prof.rows] == [2, 4, 5, 5]
+    for r in prof.rows[:3]:
+        assert all(t.reached is False and t.certificate["groebner_basis"] == ["1"] for t in r.targets)
+    for t in prof.rows[3].targets:
+        assert t.reached and t.witness["strength"] in ("exact", "validated")
+        end = replay_ivp(system, [0] * 5, t.witness["u"])
+        assert np.max(np.abs(end - [float(sp.Rational(c)) for c in t.target])) < 1e-9
+
+
+# ---------------------------------------------------------------------------------------------
+# enclosed flows: the unicycle and the car
+# ---------------------------------------------------------------------------------------------
+
+
+def test_car_flow_is_closed_form_with_quadratures():
+    flow = ClosedFormFlow(car(), (0, 0, 0, 0))
+    assert triangular_order(car()) == [3, 2, 0, 1]
+    assert set(flow.closed) == {2, 3} and set(flow.quad) == {0, 1}
+    U = [[1.0, 0.3], [-0.5, 0.2], [0.7, -0.4]]
+    z, J = flow.evaluate(U)
+    zn, Jn = NumericalFlow(car(), (0, 0, 0, 0)).evaluate(U)
+    assert np.allclose(z, zn, atol=1e-11) and np.allclose(J, Jn, atol=1e-10)
+    from flint import arb
+
+    zb, Jb = flow.evaluate_ball([[arb(repr(c)) for c in u] for u in U])
+    assert all(abs(float(zb[k].mid()) - zn[k]) < 1e-11 for k in range(4))
+    assert all(float(zb[k].rad()) < 1e-10 for k in range(4))
+
+
+def test_unicycle_profile():
+    system = unicycle()
+    prof = horizon_profile(system, _origin(system))
+    assert prof.flow_kind == "validated" and prof.targets == [["0", "1", "0"]]
+    r1, r2 = prof.rows
+    assert (r1.jacobian_rank, r1.rank_kind, r1.rank["certified"]) == (2, "validated", True)
+    assert r1.targets[0].reached is None and "best residual" in r1.targets[0].coverage
+    assert (r2.jacobian_rank, r2.rank_kind) == (3, "validated")
+    t = r2.targets[0]
+    assert t.reached and t.certificate["kind"] == "krawczyk" and t.witness["strength"] == "validated"
+    end = replay_ivp(system, [0, 0, 0], t.witness["u"])
+    assert np.max(np.abs(end - [0, 1, 0])) < 1e-8
+    assert prof.minimal_nc["all_targets"] == 2
+
+
+def test_car_lateral_target_reached_at_nc3_and_replayed():
+    """Remark 3: the lateral move 0,0.5,0,0 is feasible with Nc = 3 in natural coordinates."""
+    system = car()
+    flow, _ = held_flow(system, (0, 0, 0, 0))
+    target = [0, sp.Rational(1, 2), 0, 0]
+    row = profile_row(flow, 3, [target], ProfileSettings())
+    assert (row.jacobian_rank, row.rank_kind, row.rank["certified"]) == (4, "validated", True)
+    t = row.targets[0]
+    assert t.reached is True and t.certificate["kind"] == "krawczyk" and t.certificate["strength"] == "validated"
+    U = t.witness["u"]
+    assert len(U) == 3 and all(len(u) == 2 for u in U) and all(isinstance(c, str) for u in U for c in u)
+    phis = np.cumsum([float(u[1]) for u in U])
+    assert np.max(np.abs(phis)) < np.pi / 2  # the model (7) is defined along the path
+    end = replay_ivp(system, [0, 0, 0, 0], U)  # an integrator independent of the closed forms
+    radius = t.witness["radius"]
+    assert np.max(np.abs(end - [0, 0.5, 0, 0])) < 1e-8 + 100 * radius
+
+
+def test_car_top_layer_is_lateral():
+    dirs, filt = top_layer_directions(car(), _origin(car()))
+    assert dirs == [[0, 1, 0, 0]] and filt.growth == (2, 3, 4)
+
+
+# ---------------------------------------------------------------------------------------------
+# numerical flows
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_one_trailer_numerical_profile():
+    system = trailers(1)
+    flow, reason = held_flow(system, (0, 0, 0, 0))
+    assert flow.kind == "numerical" and "not triangular" in reason
+    prof = horizon_profile(system, _origin(system), nc_max=3)
+    assert all(r.rank_kind == "numerical" for r in prof.rows)
+    assert prof.rows[0].jacobian_rank == 2
+    for r in prof.rows:
+        for t in r.targets:
+            assert (t.reached is None and t.coverage) or (t.reached and t.witness["strength"] == "numerical")
+            if t.reached:
+                end = replay_ivp(system, [0] * 4, t.witness["u"])
+                assert np.max(np.abs(end - [float(sp.Rational(c)) for c in t.target])) < 1e-8
+
+
+# ---------------------------------------------------------------------------------------------
+# the command line
+# ---------------------------------------------------------------------------------------------
+
+
+def test_cli_json_shape(tmp_path, capsys):
+    out = tmp_path / "b.json"
+    code = main(["horizon", "--vars", "x,y,z", "--field", "1,0,-y", "--field", "0,1,x", "--target", "1,0,0",
+                 "-q", "--json", str(out)])
+    assert code == 0
+    data = json.loads(out.read_text())
+    assert data["vars"] == ["x", "y", "z"] and data["point"] == ["0", "0", "0"]
+    assert set(data["minimal_nc"]) >= {"full_rank", "all_targets"}
+    for row in data["rows"]:
+        assert {"nc", "jacobian_rank", "rank_kind", "targets"} <= set(row)
+        for t in row["targets"]:
+            assert {"target", "reached", "certificate", "witness"} <= set(t)
+            assert all(isinstance(c, str) for c in t["target"])
+            if t["reached"]:
+                assert all(isinstance(c, str) for u in t["witness"]["u"] for c in u)
+                assert t["witness"]["strength"] in ("exact", "validated", "numerical")
+            elif t["reached"] is False:
+                assert t["certificate"]["kind"] and t["certificate"]["strength"] == "exact"
+            else:
+                assert t["coverage"]
+    assert data["rows"][0]["targets"][1]["reached"] is True  # (1, 0, 0): one move
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--target", "0,0"], "component(s)"),
+    (["--target", "0,0,1/0"], "finite"),
+    (["--target", "0,0,w"], "unknown symbol"),
+    (["--at", "q=1"], "not one of the variables"),
+    (["--budget", "0"], "budget"),
+    (["--budget", "inf"], "budget"),
+])
+def test_cli_bad_input_is_one_line(capsys, argv, message):
+    base = ["horizon", "--vars", "x,y,z", "--field", "1,0,-y", "--field", "0,1,x", "-q"]
+    assert main(base + argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and message in err[0]
+
+
+def test_cli_field_needs_vars(capsys):
+    assert main(["horizon", "--field", "1,0", "-q"]) == 2
+    assert "--vars" in capsys.readouterr().err
