@@ -383,8 +383,14 @@ def _rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: Profile
 # ---------------------------------------------------------------------------------------------
 
 
-def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int = 40, tol: float = 1e-13):
-    """Min-norm Gauss-Newton with backtracking on ``s(u) = target``; returns ``(u, residual)``."""
+def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int | None = None, tol: float = 1e-13):
+    """Min-norm Gauss-Newton with backtracking on ``s(u) = target``; returns ``(u, residual)``.
+
+    ``iters`` defaults to 40 (20 for numerical flows, whose evaluations integrate ODEs)."""
+    cheap = flow.kind != "numerical"
+    if iters is None:
+        iters = 40 if cheap else 20
+    lam_min = 1e-3 if cheap else 0.04
     nc, m = U0.shape
     x = U0.ravel().copy()
     got = flow.evaluate(x.reshape(nc, m))
@@ -397,12 +403,12 @@ def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int = 40, tol
         if res < tol:
             break
         history.append(res)
-        if it >= 8 and res > 0.5 * history[-6]:
+        if it >= (8 if cheap else 5) and res > 0.5 * history[-(6 if cheap else 4)]:
             break  # stagnating: not converging to a solution
         step = np.linalg.lstsq(J, target - z, rcond=None)[0]
         lam = 1.0
         improved = False
-        while lam > 1e-3:
+        while lam > lam_min:
             xn = x + lam * step
             g = flow.evaluate(xn.reshape(nc, m))
             if g is not None:

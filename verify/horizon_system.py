@@ -61,14 +61,23 @@ def _cell(result) -> str:
 def _evidence(result) -> str:
     if result.reached and result.witness is not None:
         u = "; ".join("(" + ", ".join(m) + ")" for m in result.witness["u"])
-        extra = f" ±{result.witness['radius']:g}" if "radius" in result.witness else ""
-        extra += f" res {result.witness['residual']}" if "residual" in result.witness else ""
-        return f"u = {u}{extra}"
+        cert = result.certificate or {}
+        if cert.get("kind") == "krawczyk":
+            how = f"Krawczyk: one exact solution within {cert['radius']:g} of these moves"
+        elif result.witness.get("strength") == "exact":
+            how = "exact rational moves, replayed exactly"
+        else:
+            how = f"residual {result.witness.get('residual')}, no existence proof"
+        return f"u = {u}  [{how}]"
     if result.reached is False:
-        kind = result.certificate.get("kind", "")
-        if "groebner_basis" in result.certificate:
-            return f"{kind}: GB = {{{', '.join(result.certificate['groebner_basis'])}}}"
-        return kind
+        cert = result.certificate or {}
+        if "groebner_basis" in cert:
+            extra = ""
+            ns = cert.get("nullstellensatz")
+            if isinstance(ns, dict) and ns.get("expanded_to_zero"):
+                extra = " + Nullstellensatz identity expanded to 0"
+            return f"{cert.get('kind')}: Groebner basis {{{', '.join(cert['groebner_basis'])}}}{extra}"
+        return str(cert.get("kind"))
     return result.coverage or "-"
 
 
@@ -119,15 +128,21 @@ def run_system(args) -> int:
     print(f"flows: {prof.flow_kind} ({prof.flow_reason})")
     for k, t in enumerate(prof.targets, 1):
         print(f"  target {k}: ({', '.join(t)})")
-    headers = ["Nc", f"rank (<= m Nc, n = {n})"] + [f"target {k}" for k in range(1, len(prof.targets) + 1)] + ["evidence", "time"]
+    headers = ["Nc", f"rank of ds/du (<= m Nc; n = {n})"] + [f"target {k}" for k in range(1, len(prof.targets) + 1)] + (["onto"] if any(r.onto is not None for r in prof.rows) else []) + ["time"]
+    show_onto = any(r.onto is not None for r in prof.rows)
     lines = []
     for r in prof.rows:
         rank = f"{r.jacobian_rank} {r.rank_kind}" + ("" if r.rank.get("certified") else " (lower bound)")
-        if r.rank_kind == "numerical" and r.rank.get("margin") is not None:
-            rank += f" margin {r.rank['margin']:.3g}"
-        evidence = " | ".join(f"{k}: {_evidence(t)}" for k, t in enumerate(r.targets, 1))
-        lines.append([r.nc, rank] + [_cell(t) for t in r.targets] + [evidence, f"{r.seconds:.2f}s"])
-    print(table(headers, lines, max_width=[4, 34] + [16] * len(prof.targets) + [110, 9]))
+        if r.rank_kind == "numerical" and r.rank.get("singular_values"):
+            margin = r.rank.get("margin")
+            rank += " full" if margin is None else f" margin {margin:.3g}"
+        onto = [{True: "yes", False: "no", None: "?"}[r.onto]] if show_onto else []
+        lines.append([r.nc, rank] + [_cell(t) for t in r.targets] + onto + [f"{r.seconds:.2f}s"])
+    print(table(headers, lines, max_width=[4, 44] + [18] * len(prof.targets) + [4] * show_onto + [9]))
+    print("\nevidence:")
+    for r in prof.rows:
+        for k, t in enumerate(r.targets, 1):
+            print(f"  Nc = {r.nc}, target {k}: {_evidence(t)}")
     mn = prof.minimal_nc
     growth = "(" + ", ".join(map(str, prof.growth)) + ")" if prof.growth else "?"
     print(f"\nsmallest Nc of full rank n = {n}: {mn['full_rank'] if mn['full_rank'] is not None else '?'}; "
