@@ -628,14 +628,17 @@ def _exact_affine_witness(flow: PolynomialFlow, target: Sequence, nc: int, rng: 
             for k, v in values.items():
                 point[k] = v
             free = [k for k in range(len(gens)) if k not in Fset]
-            A, b, ok = [], [], True
+            A, b, ok, special = [], [], True, []
             for p in rest:
                 q = p
                 for k, v in values.items():
                     q = q.subs(gens[k], sp.QQ(v.numerator, v.denominator))
                 if _tdeg(q) > 1:
-                    ok = False
-                    break
+                    special.append(p)
+                    if len(special) > 1 or not values:
+                        ok = False
+                        break
+                    continue
                 row = [Fraction(0)] * len(free)
                 const = Fraction(0)
                 for monom, coeff in q.terms():
@@ -652,12 +655,35 @@ def _exact_affine_witness(flow: PolynomialFlow, target: Sequence, nc: int, rng: 
             sol = solve_exact(A, b) if A else [Fraction(0)] * len(free)
             if sol is None:
                 continue
+            if special:
+                # one equation is not affine: move along the solutions of the affine ones, then dilate the
+                # fixed moves so that it holds (exact when it is homogeneous of degree 1 in them; checked below)
+                from .polyring import nullspace_fraction
+
+                null = nullspace_fraction(A, len(free)) if A else [[Fraction(int(i == j)) for j in range(len(free))]
+                                                                  for i in range(len(free))]
+                if not null:
+                    continue
+                coef = [Fraction(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in null]
+                sol = [x + sum(c * v[i] for c, v in zip(coef, null)) for i, x in enumerate(sol)]
+                k_eq = eqs.index(special[0])
+                full = dict(values)
+                full.update(zip(free, sol))
+                args = [sp.QQ(full[k].numerator, full[k].denominator) for k in range(len(gens))] + [sp.QQ(0)]
+                val = s[k_eq](*args)
+                if val == 0 or tgt[k_eq] == 0:
+                    continue
+                kappa = tgt[k_eq] / Fraction(int(val.numerator), int(val.denominator))
+                for k in values:
+                    point[k] = values[k] * kappa
             for k, v in zip(free, sol):
                 point[k] = v
             U = [[point[j * m + i] for i in range(m)] for j in range(nc)]
             z, _ = flow.evaluate_exact(U)
             if z == tgt:
                 return U, inputs
+            for k, v in values.items():
+                point[k] = v
     return None
 
 
@@ -715,7 +741,8 @@ def _target_exact(flow, target, nc, rng, settings, rank) -> TargetResult:
         if hit is not None:
             U, inputs = hit
             how = ("fixed the moves of input(s) " + ", ".join(str(i + 1) for i in inputs) + " (random rationals on the linear "
-                   "equations they alone enter), solved the remaining affine equations exactly") if inputs else \
+                   "equations they alone enter), solved the remaining affine equations exactly (and, when one equation "
+                   "is not affine, dilated the fixed moves to satisfy it)") if inputs else \
                 "s - target is affine in the controls: solved exactly"
             return TargetResult(strs, True,
                                 certificate={"kind": "exact-witness", "strength": "exact", "method": how,
