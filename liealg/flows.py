@@ -161,7 +161,7 @@ class PolynomialFlow:
     >>> flow = PolynomialFlow(brockett, (0, 0, 0))
     >>> R, s = flow.polys(1)
     >>> s
-    [u1_1, u1_2, 0]
+    [u1_1, u2_1, 0]
     """
 
     kind = "exact"
@@ -419,7 +419,7 @@ class ClosedFormFlow:
     >>> from liealg.models import unicycle
     >>> flow = ClosedFormFlow(unicycle(), (0, 0, 0))
     >>> z, J = flow.evaluate([[1.0, 1e-3]])
-    >>> [round(c, 6) for c in z]
+    >>> [round(float(c), 6) for c in z]
     [1.0, 0.0005, 0.001]
     """
 
@@ -590,7 +590,7 @@ class NumericalFlow:
     >>> from liealg.models import trailers
     >>> flow = NumericalFlow(trailers(1), (0, 0, 0, 0))
     >>> z, J = flow.evaluate([[1.0, 0.0]])
-    >>> [round(c, 9) for c in z]
+    >>> [round(float(c), 9) for c in z]
     [1.0, 0.0, 0.0, 0.0]
     """
 
