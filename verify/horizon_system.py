@@ -132,10 +132,15 @@ def run_system(args) -> int:
     show_onto = any(r.onto is not None for r in prof.rows)
     lines = []
     for r in prof.rows:
-        rank = f"{r.jacobian_rank} {r.rank_kind}" + ("" if r.rank.get("certified") else " (lower bound)")
+        rank = f"{r.jacobian_rank} {r.rank_kind}"
         if r.rank_kind == "numerical" and r.rank.get("singular_values"):
-            margin = r.rank.get("margin")
-            rank += " full" if margin is None else f" margin {margin:.3g}"
+            sv, margin = r.rank["singular_values"], r.rank.get("margin")
+            if r.jacobian_rank:
+                rank += f", s_r/s_1 = {sv[r.jacobian_rank - 1] / sv[0]:.2g}"
+            if margin is not None:
+                rank += f", s_r/s_(r+1) = {margin:.3g}"
+        elif not r.rank.get("certified"):
+            rank += " (lower bound)"
         onto = [{True: "yes", False: "no", None: "?"}[r.onto]] if show_onto else []
         lines.append([r.nc, rank] + [_cell(t) for t in r.targets] + onto + [f"{r.seconds:.2f}s"])
     print(table(headers, lines, max_width=[4, 44] + [18] * len(prof.targets) + [4] * show_onto + [9]))
