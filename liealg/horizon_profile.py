@@ -383,7 +383,8 @@ def _rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: Profile
 # ---------------------------------------------------------------------------------------------
 
 
-def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int | None = None, tol: float = 1e-13):
+def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int | None = None, tol: float = 1e-13,
+                  clip: float | None = None):
     """Min-norm Gauss-Newton with backtracking on ``s(u) = target``; returns ``(u, residual)``.
 
     ``iters`` defaults to 40 (20 for numerical flows, whose evaluations integrate ODEs)."""
@@ -406,6 +407,9 @@ def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int | None = 
         if it >= (8 if cheap else 5) and res > 0.5 * history[-(6 if cheap else 4)]:
             break  # stagnating: not converging to a solution
         step = np.linalg.lstsq(J, target - z, rcond=None)[0]
+        big = np.max(np.abs(step))
+        if clip is not None and big > clip:  # a trust region: stay near the start (small moves)
+            step = step * (clip / big)
         lam = 1.0
         improved = False
         while lam > lam_min:
@@ -434,16 +438,19 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
     for k in range(count):
         scale = (0.5, 1.0, 2.0)[k % 3]
         starts.append(np.array(_random_controls(rng, nc, flow.m, scale)))
-    for U0 in starts:
+    passes = [(U0, 1.0) for U0 in starts] if flow.kind != "numerical" else []  # small steps first: small moves
+    passes += [(U0, None) for U0 in starts]
+    runs = "steps capped at 1, then free" if flow.kind != "numerical" else "free steps"
+    for U0, clip in passes:
         tried += 1
-        U, res = _gauss_newton(flow, target, np.asarray(U0, float))
+        U, res = _gauss_newton(flow, target, np.asarray(U0, float), clip=clip)
         if U is not None and res < best_res:
             best_u, best_res = U, res
         if time.perf_counter() > stop:
-            return best_u, best_res, (f"Gauss-Newton from {tried} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2),"
+            return best_u, best_res, (f"{tried} Gauss-Newton runs from {len(starts)} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2; {runs}),"
                                       f" stopped by the {settings.search_seconds:g} s search cap")
         if best_res < settings.tolerance:
-            return best_u, best_res, f"Gauss-Newton from {tried} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2)"
+            return best_u, best_res, f"{tried} Gauss-Newton runs from {len(starts)} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2; {runs})"
     # Newton homotopy: from s(U0) (reached by U0) to the target, in steps
     homotopies = 0
     limit = 0 if deficient else 3 if flow.kind == "numerical" else settings.homotopies
@@ -459,7 +466,7 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
                 best_u, best_res = U, res
         if best_res < settings.tolerance or time.perf_counter() > stop:
             break
-    return best_u, best_res, (f"Gauss-Newton from {tried} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2) and target homotopies "
+    return best_u, best_res, (f"{tried} Gauss-Newton runs from {len(starts)} seeded starts (uniform in [-s, s]^(m Nc), s = 0.5, 1, 2; {runs}) and target homotopies "
                               f"s(U0) -> target from {homotopies} of them")
 
 
