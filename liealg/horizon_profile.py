@@ -905,7 +905,8 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
 
     ``point`` maps every coordinate to an exact sympy number; ``extra_targets`` are full states.
     The default targets are ``z0 + d`` for the top-layer directions ``d`` of the filtration at the
-    point (:func:`top_layer_directions`).  With ``nc_max`` given, every row up to it is computed.
+    point (:func:`top_layer_directions`).  With ``nc_max`` given, every row up to it is computed;
+    for the (2,n) chained system at the origin the default is ``n + 1`` rows, as ``verify horizon --n``.
     """
     notes = []
     z0 = [point[c] for c in system.coords]
@@ -926,7 +927,9 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
     flow, reason = held_flow(system, z0)
     if chained_n is not None:
         reason = f"the (2,{chained_n}) chained system (6) at the origin: rows of verify horizon --n {chained_n}; " + reason
-    stop_when_reached = nc_max is None
+    stop_when_reached = nc_max is None and chained_n is None
+    if nc_max is None and chained_n is not None:
+        nc_max = chained_n + 1  # the rows of verify horizon --n: Nc = 1..n+1
     limit = nc_max if nc_max is not None else 2 * system.dimension
     rows = []
     chained_rng = random.Random(f"{settings.seed}:horizon:{chained_n}") if chained_n else None

@@ -80,13 +80,13 @@ def test_chained_fields_profile_equals_horizon_n(n):
 def test_chained_cli_matches_horizon_n(tmp_path):
     mine, theirs = tmp_path / "fields.json", tmp_path / "n.json"
     assert main(["horizon", "--n", "4", "-q", "--json", str(theirs)]) == 0
-    args = ["horizon", "--vars", "a,b,c,d", "--field", "1,0,b,c", "--field", "0,1,0,0", "--nc-max", "5", "-q",
-            "--json", str(mine)]
+    args = ["horizon", "--vars", "a,b,c,d", "--field", "1,0,b,c", "--field", "0,1,0,0", "-q", "--json", str(mine)]
     assert main(args) == 0
     a, b = json.loads(mine.read_text()), json.loads(theirs.read_text())
     assert [r["jacobian_rank"] for r in a["rows"]] == [r["jacobian_rank"] for r in b["rows"]]
     assert [r["targets"][0]["reached"] for r in a["rows"]] == [r["hardest_reachable"] for r in b["rows"]]
     assert [r["onto"] for r in a["rows"]] == [r["surjective"] for r in b["rows"]]
+    assert len(a["rows"]) == len(b["rows"]) == 5  # the default rows are those of --n: Nc = 1..n+1
     assert a["minimal_nc"]["all_targets"] == 4 and a["growth"] == [2, 3, 4]
 
 
@@ -276,6 +276,7 @@ def test_cli_json_shape(tmp_path, capsys):
     (["--at", "q=1"], "not one of the variables"),
     (["--budget", "0"], "budget"),
     (["--budget", "inf"], "budget"),
+    (["--budget", "0.5"], "over the budget"),
 ])
 def test_cli_bad_input_is_one_line(capsys, argv, message):
     base = ["horizon", "--vars", "x,y,z", "--field", "1,0,-y", "--field", "0,1,x", "-q"]

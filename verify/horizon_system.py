@@ -106,7 +106,7 @@ def run_system(args) -> int:
     flow, _ = held_flow(system, [point[c] for c in coords])
     chained_n = as_chained(system) if all(v == 0 for v in point.values()) else None
     n, m = system.dimension, system.inputs
-    planned = args.nc_max if args.nc_max is not None else min(2 * n, n + 1)
+    planned = args.nc_max if args.nc_max is not None else n + 1
     estimate = estimate_seconds(flow.kind, n, m, planned, chained_n)
     if estimate > args.budget:
         raise UsageError(f"the profile to Nc = {planned} ({flow.kind} flows) is estimated at {estimate:.0f} s, over the "
