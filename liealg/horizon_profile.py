@@ -384,7 +384,7 @@ def _rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: Profile
 
 
 def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int | None = None, tol: float = 1e-13,
-                  clip: float | None = None):
+                  clip: float | None = None, deadline: float | None = None):
     """Min-norm Gauss-Newton with backtracking on ``s(u) = target``; returns ``(u, residual)``.
 
     ``iters`` defaults to 40 (20 for numerical flows, whose evaluations integrate ODEs)."""
@@ -401,7 +401,7 @@ def _gauss_newton(flow, target: np.ndarray, U0: np.ndarray, iters: int | None = 
     res = np.max(np.abs(z - target))
     history = []
     for it in range(iters):
-        if res < tol:
+        if res < tol or (deadline is not None and time.perf_counter() > deadline):
             break
         history.append(res)
         if it >= (8 if cheap else 5) and res > 0.5 * history[-(6 if cheap else 4)]:
@@ -443,7 +443,7 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
     runs = "steps capped at 1, then free" if flow.kind != "numerical" else "free steps"
     for U0, clip in passes:
         tried += 1
-        U, res = _gauss_newton(flow, target, np.asarray(U0, float), clip=clip)
+        U, res = _gauss_newton(flow, target, np.asarray(U0, float), clip=clip, deadline=stop)
         if U is not None and res < best_res:
             best_u, best_res = U, res
         if time.perf_counter() > stop:
@@ -459,9 +459,9 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
         if got is None:
             continue
         homotopies += 1
-        U, res = _continuation(flow, U0, got[0], target, steps=8 if flow.kind == "numerical" else 12)
+        U, res = _continuation(flow, U0, got[0], target, steps=8 if flow.kind == "numerical" else 12, deadline=stop)
         if U is not None:
-            U, res = _gauss_newton(flow, target, U)
+            U, res = _gauss_newton(flow, target, U, deadline=stop)
             if res < best_res:
                 best_u, best_res = U, res
         if best_res < settings.tolerance or time.perf_counter() > stop:
@@ -470,14 +470,15 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
                               f"s(U0) -> target from {homotopies} of them")
 
 
-def _continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, steps: int = 10):
+def _continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, steps: int = 10,
+                  deadline: float | None = None):
     """Follow solutions of ``s(u) = (1 - l) source + l target`` from a solution ``U`` for ``source``."""
     a = np.array([float(c) for c in source])
     b = np.array([float(c) for c in target])
     X = np.asarray(U, float)
     for k in range(1, steps + 1):
         lam = k / steps
-        X, res = _gauss_newton(flow, (1 - lam) * a + lam * b, X, iters=12, tol=1e-9)
+        X, res = _gauss_newton(flow, (1 - lam) * a + lam * b, X, iters=12, tol=1e-9, deadline=deadline)
         if X is None or res > 1e-6:
             return None, np.inf
     return X, res
