@@ -891,7 +891,9 @@ def estimate_seconds(flow_kind: str, n: int, m: int, nc_max: int, chained_n: int
         from .reachability import estimate_seconds as chained_estimate
 
         return chained_estimate(chained_n, nc_max) + 0.5 * nc_max
-    per = {"exact": 0.3, "validated": 3.0, "numerical": 4.0}[flow_kind]
+    # measured on the examples (2 shared cores): exact rows < 2 s, the car's rows 1-8 s, the trailers' rows
+    # 2-100 s (each witness search is capped by ProfileSettings.search_seconds)
+    per = {"exact": 0.3, "validated": 3.0, "numerical": 6.0}[flow_kind]
     return sum(per * nc * (n / 4.0) for nc in range(1, nc_max + 1)) + 1.0
 
 
