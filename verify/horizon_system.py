@@ -150,7 +150,9 @@ def run_system(args) -> int:
             print(f"  Nc = {r.nc}, target {k}: {_evidence(t)}")
     mn = prof.minimal_nc
     growth = "(" + ", ".join(map(str, prof.growth)) + ")" if prof.growth else "?"
-    print(f"\nsmallest Nc of full rank n = {n}: {mn['full_rank'] if mn['full_rank'] is not None else '?'}; "
+    full = mn["full_rank"] if mn["full_rank"] is not None else "?" + (
+        f" (numerically: {mn['full_rank_numerical']})" if mn["full_rank_numerical"] else "")
+    print(f"\nsmallest Nc of full rank n = {n}: {full}; "
           f"smallest Nc reaching every target (certified): {mn['all_targets'] if mn['all_targets'] is not None else '?'}"
           + (f" (numerically: {mn['all_targets_numerical']})" if mn["all_targets"] is None and mn["all_targets_numerical"] else "")
           + f"; growth vector {growth}, degree of nonholonomy {prof.degree if prof.degree is not None else '?'}; "
