@@ -4,8 +4,9 @@ The engine of chained-nmpc: pure functions over plain data (sympy column vectors
 symbols, tuples of exact numbers).  It never prints and never parses command lines.
 
 The names below are the ones a user calls; everything else lives in the submodules
-(``liealg.appendix`` for the objects of the paper's proof, ``liealg.qq`` for exact linear
-algebra, ...).
+(``liealg.models`` for the paper's systems -- the car (7) is ``liealg.models.car()``, since
+``liealg.car`` is the module of the car's flows --, ``liealg.appendix`` for the objects of the
+paper's proof, ``liealg.qq`` for exact linear algebra, ...).
 
 Examples
 --------
@@ -20,7 +21,8 @@ from .fields import DriftlessSystem, bracket, jacobian
 from .filtration import (Filtration, degree_of_nonholonomy, filtration_at, generic_filtration, growth_vector,
                          is_regular, rank_condition)
 from .group import endpoint, flow, group_inverse, group_product, trajectory
-from .models import car, chained, trailers, unicycle
+from . import models
+from .models import chained, trailers, unicycle
 from .nmpc import NMPCSettings, paper_settings, simulate
 from .reachability import horizon_row, horizon_table
 from .steering import steer, steer_float
@@ -33,8 +35,8 @@ __all__ = [
     "DriftlessSystem",
     "bracket",
     "jacobian",
+    "models",
     "chained",
-    "car",
     "unicycle",
     "trailers",
     # the filtration of Definition 1

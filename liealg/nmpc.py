@@ -77,6 +77,55 @@ __all__ = [
 class NMPCSettings:
     """Settings of the NMPC of Section IV (defaults: the (2,5) simulations of Section V).
 
+    Parameters
+    ----------
+    n : int
+        Dimension of the (2,n) chained system (the paper simulates n = 5).
+    Te : float
+        Sampling period ``T_e`` in seconds; each move is held for ``T_e`` (12).
+    Np : int
+        Prediction horizon ``N_p`` (number of predicted samples in the cost).
+    Nc : int
+        Control horizon ``N_c``: number of free moves, ``1 <= Nc <= Np``.
+    alpha : float
+        Growth of the weights (14): ``Q(j) = alpha Q(j-1)``, ``alpha >= 1``.
+    q1 : tuple, optional
+        Diagonal of ``Q(1)`` (length n); ``None`` is the identity, as in Section V.
+    u_max : tuple, optional
+        Bounds ``(v_max, w_max)``: ``|v| <= v_max``, ``|w| <= w_max``; ``None``: no bound.
+    x_max : float | tuple, optional
+        Bound on the states over the prediction, ``|x_i(t)| <= x_max[i]`` (a number for all i);
+        ``None``: no state bound. Imposed at the samples and at ``substeps`` points inside each
+        interval; the closed-loop trajectory is then checked exactly between samples
+        (:func:`interval_max_abs`).
+    substeps : int
+        Points per interval (the sample included) where state bounds are imposed in the solver.
+    tail : str
+        Moves after the ``Nc`` free ones: ``"hold"`` (the paper: equal to the last free move) or
+        ``"zero"``.
+    max_iter : int
+        Iteration limit of each solve (Levenberg-Marquardt or SLSQP).
+    tol : float
+        Relative tolerance on the cost decrease / projected gradient / step of a solve.
+    multistart : int
+        Seeded random plans of the first-step search of a closed loop (:func:`first_search`), besides
+        the zero plan and the exact-steering plans (24: the fewest of the ladder 4, 8, 12, 16, 24 that
+        find the best first plan of every simulation of Section V and Nc in 1..6, 10 on seeds 0..4; 16
+        misses it once, simulation 4 with Nc = 6; benchmarks/bench_first_search.py).
+    seed : int
+        Seed of the random plans of the first-step search.
+    first_explore : int
+        Most Levenberg-Marquardt iterations that explore each start of the first-step search.
+    first_tol : float
+        Relative tolerance that stops the exploration of a start (near the bottom of its basin).
+    first_refine : int
+        Lowest explored plans of the first-step search that are solved to convergence (from the random
+        starts, and as many from the structured ones: zero, continuation, steering).
+    first_continuation : bool
+        First-step search with continuation in Nc (the best plan for ``Nc - 1``, padded, as a start).
+    first_steering : bool
+        First-step search with the exact-steering starts of :func:`steering_starts` (when Nc >= n).
+
     Examples
     --------
     >>> s = NMPCSettings(u_max=(2.0, 2.0), x_max=4.0)
@@ -192,6 +241,18 @@ def paper_settings(sim: int, **changes) -> NMPCSettings:
 
     1: no constraints; 2: ``|v|, |w| <= 2``; 3 and 4: also ``|x_i| <= 4``.  ``Te = 1``,
     ``Np = 10``, ``Nc = 5``, ``alpha = 5``, ``Q(1) = I``, n = 5.
+
+    Parameters
+    ----------
+    sim : int
+        The simulation, 1..4.
+    **changes
+        Fields of :class:`NMPCSettings` to change (e.g. ``Nc=3``).
+
+    Returns
+    -------
+    NMPCSettings
+        The settings of that simulation, with the changes applied.
 
     Examples
     --------
@@ -1514,27 +1575,40 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     Parameters
     ----------
     s : NMPCSettings
-    x0 : initial process state (the model starts there too).
-    steps : number of sampling periods.
-    y_ref : constant reference (default: the origin, as in Section V).
+        The controller's settings.
+    x0 : sequence of float
+        Initial process state (the model starts there too).
+    steps : int
+        Number of sampling periods.
+    y_ref : sequence of float, optional
+        Constant reference (default: the origin, as in Section V).
     process : callable ``(x, v, w, Te) -> x_next``, optional
         The process; default the exact model (then ``eps = 0`` up to the disturbance).
     output_disturbance : array (n,) or callable ``k -> array``, optional
         Added to the process state to make the measured output ``y_p``.
-    imc : ``"parallel"`` (Fig. 1: the model runs in parallel from ``x0``, ``eps = y_p - y_m``),
+    imc : {"parallel", "reset", "off"}
+        ``"parallel"`` (Fig. 1: the model runs in parallel from ``x0``, ``eps = y_p - y_m``),
         ``"reset"`` (the model is re-initialised with ``y_p`` each step, ``eps`` is the one-step
         prediction error) or ``"off"`` (parallel model, ``eps`` ignored: no IMC correction).
-    warm : ``"shift"`` (the last plan shifted by one, last move repeated) or ``"zero"``.
-    guess : initial plan of the first step; default: the first-step search of :func:`first_search`
-        (the zero plan, ``multistart`` seeded random plans, continuation in Nc), whose record is
+    warm : {"shift", "zero"}
+        ``"shift"`` (the last plan shifted by one, last move repeated) or ``"zero"``.
+    guess : array (Nc, 2), optional
+        Initial plan of the first step; default: the first-step search of :func:`first_search`
+        (the zero plan, exact-steering plans, ``multistart`` seeded random plans), whose record is
         :attr:`ClosedLoop.first_search`.
-    multistart : random plans of the first-step search (default ``s.multistart``).
+    multistart : int, optional
+        Random plans of the first-step search (default ``s.multistart``).
     finish : float, optional
         The fix of the residual floor (a terminal ingredient, dual mode): once the error
         ``||y_p - y_ref||`` is below ``finish`` (and ``Nc >= n``), the exact n-move steering of
         :func:`liealg.steering.steer_float` from the model state to ``y_d`` is applied open loop
         (moves of size ``homogeneous_norm(error)``), then the NMPC resumes.  ``None``: the paper's
         NMPC alone.
+
+    Returns
+    -------
+    ClosedLoop
+        States, moves, the report of every solve and the first-step search.
     """
     n = s.n
     x0 = np.asarray(x0, dtype=float)

@@ -992,6 +992,26 @@ def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method
     is computed by two algorithms.  Every route that runs must confirm.  Otherwise exact
     surjectivity witnesses are searched (:func:`surjectivity_witness`) and ``e_n`` is reached by
     exact steering, replayed.  ``certificate["strength"]`` is the strongest route that confirmed.
+
+    Parameters
+    ----------
+    n : int
+        Dimension of the (2,n) chained system, ``n >= 2``.
+    nc : int
+        The control horizon (number of held moves), ``nc >= 1``.
+    rng : random.Random, optional
+        Source of the exact random points (default: seeded by ``n`` and ``nc``).
+    second_method : bool
+        Recompute the Groebner basis with a second algorithm (F5B) where it runs.
+    groebner : bool, optional
+        Force the Groebner route on or off (default: on for ``n <= GROEBNER_MAX_N``).
+    term_limit : int, optional
+        Largest expansion (term products) of the exact flint route; above it the random-point route.
+
+    Returns
+    -------
+    HorizonRow
+        The row: Jacobian rank, whether ``e_n`` is reached, whether ``s`` is onto, the certificate.
     """
     import time
 
@@ -1018,7 +1038,26 @@ def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method
 
 def horizon_table(n: int, nc_max: int | None = None, rng: random.Random | None = None, progress=None,
                   groebner: bool | None = None, term_limit: int | None = None) -> list[HorizonRow]:
-    """:func:`horizon_row` for ``Nc = 1 .. nc_max`` (default ``n + 1``)."""
+    """:func:`horizon_row` for ``Nc = 1 .. nc_max`` (default ``n + 1``).
+
+    Parameters
+    ----------
+    n : int
+        Dimension of the (2,n) chained system.
+    nc_max : int, optional
+        Largest control horizon (default ``n + 1``).
+    rng : random.Random, optional
+        Source of the exact random points, shared by the rows.
+    progress : callable, optional
+        Called with a short message before each row.
+    groebner, term_limit
+        As for :func:`horizon_row`.
+
+    Returns
+    -------
+    list of HorizonRow
+        One row per control horizon, ``Nc = 1 .. nc_max``.
+    """
     nc_max = n + 1 if nc_max is None else nc_max
     rows = []
     for nc in range(1, nc_max + 1):

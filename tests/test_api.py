@@ -8,7 +8,9 @@ import liealg
 
 numpydoc_validate = pytest.importorskip("numpydoc.validate", reason="numpydoc is in the docs extra")
 
-PUBLIC = [name for name in liealg.__all__ if not name.startswith("__")]
+import inspect
+
+PUBLIC = [name for name in liealg.__all__ if not name.startswith("__") and not inspect.ismodule(getattr(liealg, name))]
 #: numpydoc checks that every user-facing name must pass: every parameter documented (PR01) and
 #: described (PR07), a Returns section (RT01) with a description (RT03), no unknown parameter (PR02).
 REQUIRED = {"PR01", "PR02", "PR07", "RT01", "RT03", "GL08"}
@@ -22,6 +24,17 @@ def test_version_is_the_one_pyproject_declares():
 def test_every_public_name_exists():
     missing = [name for name in PUBLIC if not hasattr(liealg, name)]
     assert not missing
+
+
+def test_no_public_name_is_shadowed_by_a_submodule():
+    # importing liealg.X sets the attribute X of the package: a function of that name would be lost
+    import importlib
+    import pkgutil
+
+    for info in pkgutil.iter_modules(liealg.__path__):
+        importlib.import_module(f"liealg.{info.name}")
+    for name in PUBLIC:
+        assert not inspect.ismodule(getattr(liealg, name)), name
 
 
 @pytest.mark.parametrize("name", PUBLIC)
