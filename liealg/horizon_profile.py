@@ -666,9 +666,9 @@ def _exact_affine_witness(flow: PolynomialFlow, target: Sequence, nc: int, rng: 
             if special:
                 # one equation is not affine: move along the solutions of the affine ones, then dilate the
                 # fixed moves so that it holds (exact when it is homogeneous of degree 1 in them; checked below)
-                from .polyring import nullspace_fraction
+                from .qq import nullspace
 
-                null = nullspace_fraction(A, len(free)) if A else [[Fraction(int(i == j)) for j in range(len(free))]
+                null = nullspace(A, len(free)) if A else [[Fraction(int(i == j)) for j in range(len(free))]
                                                                   for i in range(len(free))]
                 if not null:
                     continue

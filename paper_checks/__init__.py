@@ -40,6 +40,16 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
             claim = func(ctx)
         except NotApplicable:
             raise
+        except TooLarge as exc:  # refused before any work: its estimate is over the budget
+            claim = Claim(
+                id=claim_id,
+                ref=getattr(func, "ref", ""),
+                statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
+                reading="",
+                status="unresolved",
+                method="not run: refused before any work, its estimated time is over the budget",
+                evidence={"summary": f"refused: {exc}", "refused_for_budget": True},
+            )
         except Exception as exc:  # a crashed check is reported, never hidden
             claim = Claim(
                 id=claim_id,

@@ -271,7 +271,7 @@ def test_cli_json_shape(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--target", "0,0"], "component(s)"),
-    (["--target", "0,0,1/0"], "finite"),
+    (["--target", "0,0,1/0"], "division by zero"),
     (["--target", "0,0,w"], "unknown symbol"),
     (["--at", "q=1"], "not one of the variables"),
     (["--budget", "0"], "budget"),

@@ -224,14 +224,13 @@ def test_json_to_stdout_is_only_json(command):
 # --------------------------------------------------------------------------- budgets and sizes
 
 @pytest.mark.parametrize("argv, message", [
-    (["--n", "20"], "exceeds the budget of 600 s"),
+    (["--n", "20"], "over the budget of 600 s"),
     (["--n", "1000000"], "exceeds the budget"),
-    (["--n", "3", "--nc-max", "100"], "raise it with --budget"),
     (["--n", "3", "--nc-max", "1000"], "--nc-max must be <= 200"),
     (["--budget", "nan"], "--budget must be a finite number"),
     (["--budget", "inf"], "--budget must be a finite number"),
     (["--budget", "0"], "--budget must be a finite number of seconds > 0"),
-    (["--n", "5", "--budget", "1"], "exceeds the budget of 1.0 s"),
+    (["--n", "5", "--budget", "1"], "over the budget of 1 s"),
     (["--seed", "-1"], "--seed must be >= 0"),
     (["--seed", "1e3"], "--seed must be an integer"),
     (["horizon", "--n", "300"], "exceeds the budget"),
@@ -274,6 +273,21 @@ def test_a_deadline_stops_pure_python_work_even_through_broad_excepts():
                 except Exception:  # a broad except swallows the first alarm, not the next ones
                     pass
     assert deadline.expired and time.perf_counter() - start < 3.0
+
+
+def test_checks_over_the_budget_are_refused_alone_and_the_run_finishes(capsys):
+    # --n 3 --nc-max 100: the identities extended to Nc = 100 are each far over the budget; they are
+    # refused before any work (unresolved, with the reason), and the rest of the run is decided
+    import time
+
+    from verify.cli import main
+
+    start = time.perf_counter()
+    assert main(["--n", "3", "--nc-max", "100", "-q", "--only", "A.17,A.22-sum,D2"]) == 1
+    assert time.perf_counter() - start < 60
+    out = capsys.readouterr().out
+    assert "refused: " in out and "over the budget" in out.replace("exceeds the budget", "over the budget")
+    assert "D2 " in out and "holds" in out
 
 
 def test_the_main_run_plan_grows_with_n_and_nc_max():

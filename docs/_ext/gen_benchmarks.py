@@ -84,6 +84,48 @@ def _stale(record: dict, script: Path) -> str:
             "the numbers are those of the code as it was then. Re-record to refresh them.\n")
 
 
+#: Routes of ``bench_certificates`` drawn against n, with their labels.
+_ROUTES = (("flint-exact", "identity expanded in flint (exact)"), ("points", "exact random points (probabilistic)"),
+           ("sympy-derivation", "sympy derivation and expansion"), ("groebner", "Groebner basis (Buchberger)"))
+
+
+def certificate_figure(record: dict, path: Path) -> bool:
+    """Time of the unreachability certificate against n, route by route (log scale), with the fitted
+    growth in the legend; from the recorded JSON (nothing is measured during the build)."""
+    data = record.get("data") or {}
+    rows, fits = data.get("rows") or [], data.get("fits") or {}
+    if not rows:
+        return False
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for key, label in _ROUTES:
+        pts = [(r["n"], r[key]) for r in rows if isinstance(r.get(key), (int, float)) and r[key] > 0]
+        if not pts:
+            continue
+        fit = fits.get(key) or {}
+        if fit.get("factor_per_n"):
+            label += f": x{fit['factor_per_n']:.2f} per n"
+        ax.plot(*zip(*pts), marker="o", ms=3, label=label)
+    table = data.get("horizon_table") or []
+    if table:
+        fit = fits.get("horizon-table") or {}
+        ax.plot([t["n"] for t in table], [t["seconds"] for t in table], "k--", marker="s", ms=3,
+                label="whole horizon table" + (f": x{fit['factor_per_n']:.2f} per n" if fit.get("factor_per_n") else ""))
+    ax.set_yscale("log")
+    ax.set_xlabel("n (row Nc = n - 1)")
+    ax.set_ylabel("seconds (median)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
 def render(config, context):
     found = files()
     if not found:
@@ -105,6 +147,13 @@ def render(config, context):
         stale = _stale(record, script)
         if stale:
             out.append(stale)
+        if path.stem == "bench_certificates":
+            figures = context["figures"]
+            figures.mkdir(parents=True, exist_ok=True)
+            if certificate_figure(record, figures / "bench-certificates.png"):
+                out.append(".. figure:: /_generated/fig/bench-certificates.png\n   :width: 85%\n   :alt: certificate time "
+                           "against n\n\n   The cost of the unreachability certificate against n, route by route, "
+                           "from this recording (drawn by the build).\n")
         table = _rows_table(record.get("data"))
         if table:
             out.append(table)

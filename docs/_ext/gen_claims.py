@@ -163,7 +163,9 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
                        if scope == "instance" else "a continuum: it is decided only on a proof, exact, "
                        "probabilistic or validated check, never on numerics alone"))
     for name, body in fields:
-        if body:
+        if body and "\n" in body.strip():  # a directive (a displayed formula) goes on its own lines
+            out.append(f":{name}:\n\n" + "\n".join(("   " + l) if l.strip() else "" for l in body.strip().splitlines()) + "\n")
+        elif body:
             out.append(f":{name}: {body}")
     out.append("")
     fixed = one_size(per_n)

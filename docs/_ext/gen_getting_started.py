@@ -13,9 +13,14 @@ from render import code_block, escape, heading
 
 #: An example invocation of each tool (arguments after ``python -m verify``), when it is registered.
 EXAMPLES = {
-    "growth": ("growth", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1"),
-    "horizon": ("horizon", "--n", "4"),
-    "nmpc": ("nmpc", "--sim", "1", "--steps", "15"),
+    "growth": [("growth", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1")],
+    "chained": [("chained", "--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0",
+                 "--field", "0,0,0,1")],
+    "horizon": [("horizon", "--n", "4"),
+                ("horizon", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1")],
+    "nmpc": [("nmpc", "--sim", "1", "--steps", "15")],
+    "sweep": [("sweep", "--sim", "1", "--nc", "3,5", "--x0-random", "4", "--seed", "0", "--steps", "12",
+               "--engine", "serial", "-q")],
 }
 
 
@@ -29,8 +34,8 @@ def runs(config):
     out = [Run(("--help",)), claims_run(5)]
     for name in subcommands():
         out.append(Run((name, "--help")))
-        if name in EXAMPLES:
-            out.append(Run(EXAMPLES[name], ok=(0, 1), timeout=300))
+        for example in EXAMPLES.get(name, []):
+            out.append(Run(example, ok=(0, 1), timeout=600))
     return out
 
 
@@ -63,8 +68,8 @@ def render(config, context):
         if doc:
             tools.append(escape(doc.split("\n\n")[0]) + "\n")
         tools.append(code_block(f"$ python -m verify {name} --help\n" + results[Run((name, '--help'))].stdout))
-        if name in EXAMPLES:
-            run = next(r for r in results if r.argv == EXAMPLES[name])
+        for example in EXAMPLES.get(name, []):
+            run = next(r for r in results if r.argv == example)
             res = results[run]
             tools.append("Example (run during this build):\n")
             tools.append(code_block(f"$ {run.shown()}\n" + res.stdout))

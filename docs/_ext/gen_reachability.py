@@ -17,7 +17,7 @@ GENERAL_N = (3, 4, 5, 6, 7, 8)
 #: The size whose certificate is printed in full.
 SHOWN = (4, 3)
 
-P1_CLAIMS = ("P1-necessary", "P1-sufficient", "P1-general", "R3-lateral", "R3-rotation")
+P1_CLAIMS = ("P1-necessary", "P1-sufficient", "R3-lateral", "R3-rotation", "R3-why")
 
 
 def horizon_run(n: int) -> Run:
