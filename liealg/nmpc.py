@@ -181,6 +181,18 @@ class NMPCSettings:
     """First-step search with the exact-steering starts of :func:`steering_starts` (when Nc >= n)."""
 
     def __post_init__(self) -> None:
+        # lists and arrays are accepted and stored as tuples of floats (the settings are hashable)
+        for name in ("q1", "u_max"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, tuple):
+                object.__setattr__(self, name, tuple(float(v) for v in np.ravel(np.asarray(value, dtype=float))))
+        if self.x_max is not None and not isinstance(self.x_max, (int, float, tuple)):
+            xm = np.asarray(self.x_max, dtype=float)
+            object.__setattr__(self, "x_max", float(xm) if xm.ndim == 0 else tuple(float(v) for v in xm.ravel()))
+        for name in ("q1", "u_max", "x_max"):
+            value = getattr(self, name)
+            if value is not None and not np.all(np.isfinite(np.asarray(value, dtype=float))):
+                raise ValueError(f"{name} must be finite, got {value}")
         if self.n < 2:
             raise ValueError(f"a (2,n) chained system needs n >= 2, got n = {self.n}")
         if not self.Te > 0:

@@ -505,3 +505,19 @@ def test_r4_has_a_cold_and_a_warm_reading_with_ratios():
     assert r4_verdict({"cold": {"holds": True}, "warm": {"holds": False}}) == ("corrected", ["cold"])
     assert r4_verdict({"cold": {"holds": False}, "warm": {"holds": False}}) == ("fails", [])
     assert r4_verdict({"cold": {"holds": True}, "warm": {"holds": True}}) == ("holds", ["cold", "warm"])
+
+
+@pytest.mark.parametrize("changes", [dict(u_max=[2, 2]), dict(u_max=np.array([2.0, 2.0])),
+                                     dict(x_max=np.array([4.0] * 5)), dict(x_max=[4, 4, 4, 4, 4]),
+                                     dict(q1=[1, 2, 1, 1, 1]), dict(x_max=np.float64(4.0))])
+def test_settings_accept_lists_and_arrays_and_stay_hashable(changes):
+    s = NMPCSettings(**changes)
+    hash(s)
+    for name, value in changes.items():
+        assert np.allclose(np.asarray(getattr(s, name), dtype=float), np.asarray(value, dtype=float))
+
+
+@pytest.mark.parametrize("changes", [dict(u_max=[2, float("nan")]), dict(x_max=float("inf")), dict(q1=[1, 1, 1, 1, float("nan")])])
+def test_settings_refuse_non_finite_bounds(changes):
+    with pytest.raises(ValueError):
+        NMPCSettings(**changes)
