@@ -140,8 +140,8 @@ class Context:
         """Refuse work estimated to take longer than :attr:`budget`."""
         if estimate_seconds > self.budget:
             raise TooLarge(
-                f"{what}: estimated {estimate_seconds:.0f} s exceeds the budget of "
-                f"{self.budget:.0f} s (raise it with --budget, or choose a smaller size)"
+                f"{what}: estimated {estimate_seconds:.3g} s exceeds the budget of "
+                f"{self.budget:.3g} s (raise it with --budget, or choose a smaller size)"
             )
 
     def rng(self, claim_id: str) -> random.Random:

@@ -24,7 +24,8 @@ def test_a_tiny_budget_refuses_the_check_before_any_work(claim_id):
     claim = paper_checks.run_check(claim_id, ctx)
     assert time.perf_counter() - start < 2.0
     assert claim.status == "unresolved"
-    assert "TooLarge" in claim.evidence["summary"] and "budget" in claim.evidence["summary"]
+    assert claim.evidence["summary"].startswith("refused: ") and "budget" in claim.evidence["summary"]
+    assert claim.evidence["refused_for_budget"] is True
 
 
 @pytest.mark.parametrize("claim_id", LONG_CHECKS)
