@@ -35,34 +35,24 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
     a claim over a continuum decided on numerical evidence alone is reported ``unresolved``.
     """
     func = REGISTRY[claim_id]
+
+    def undecided(method: str, evidence: dict) -> Claim:
+        return Claim(id=claim_id, ref=getattr(func, "ref", ""),
+                     statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
+                     reading="", status="unresolved", method=method, evidence=evidence)
+
     with Timer() as timer:
         try:
             claim = func(ctx)
         except NotApplicable:
             raise
         except TooLarge as exc:  # refused before any work: its estimate is over the budget
-            claim = Claim(
-                id=claim_id,
-                ref=getattr(func, "ref", ""),
-                statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
-                reading="",
-                status="unresolved",
-                method="not run: refused before any work, its estimated time is over the budget",
-                evidence={"summary": f"refused: {exc}", "refused_for_budget": True},
-            )
+            claim = undecided("not run: refused before any work, its estimated time is over the budget",
+                              {"summary": f"refused: {exc}", "refused_for_budget": True})
         except Exception as exc:  # a crashed check is reported, never hidden
-            claim = Claim(
-                id=claim_id,
-                ref=getattr(func, "ref", ""),
-                statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
-                reading="",
-                status="unresolved",
-                method="the check raised an exception",
-                evidence={
-                    "summary": f"error: {type(exc).__name__}: {exc}",
-                    "traceback": traceback.format_exc(limit=6),
-                },
-            )
+            claim = undecided("the check raised an exception",
+                              {"summary": f"error: {type(exc).__name__}: {exc}",
+                               "traceback": traceback.format_exc(limit=6)})
     claim.seconds = round(timer.seconds, 4)
     if claim.statement_tex is None:
         claim.statement_tex = printed_tex(claim_id)
