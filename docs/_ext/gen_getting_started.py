@@ -54,8 +54,9 @@ def render(config, context):
     out["quickstart.rst"] = code_block(quick_start(), "bash")
     help_run = results[Run(("--help",))]
     main = results[claims_run(5)]
-    out["verify-help.rst"] = code_block("$ python -m verify --help\n" + help_run.stdout, "text")
-    out["verify-n5.rst"] = (code_block("$ python -m verify --n 5\n" + main.stdout, "text")
+    # terminal output keeps its columns: it scrolls inside its block instead of wrapping (language "none")
+    out["verify-help.rst"] = code_block("$ python -m verify --help\n" + help_run.stdout, "none")
+    out["verify-n5.rst"] = (code_block("$ python -m verify --n 5\n" + main.stdout, "none")
                             + f"\n(Run during this build; exit status {main.returncode}.)\n")
     tools = []
     for name in subcommands():
@@ -67,11 +68,11 @@ def render(config, context):
         doc = (import_module(SUBCOMMANDS[name]).__doc__ or "").strip()
         if doc:
             tools.append(escape(doc.split("\n\n")[0]) + "\n")
-        tools.append(code_block(f"$ python -m verify {name} --help\n" + results[Run((name, '--help'))].stdout))
+        tools.append(code_block(f"$ python -m verify {name} --help\n" + results[Run((name, '--help'))].stdout, "none"))
         for example in EXAMPLES.get(name, []):
             run = next(r for r in results if r.argv == example)
             res = results[run]
             tools.append("Example (run during this build):\n")
-            tools.append(code_block(f"$ {run.shown()}\n" + res.stdout))
+            tools.append(code_block(f"$ {run.shown()}\n" + res.stdout, "none"))
     out["tools.rst"] = "\n".join(tools)
     return out
