@@ -48,6 +48,24 @@ __all__ = [
 ]
 
 
+
+def _compose_moves(z, U, m, move):
+    """Endpoint and Jacobian of a sequence of held moves, by the chain rule.
+
+    ``move(z, u)`` returns the state after one move and its derivative ``[d/dz | d/du]``
+    (``n x (n + m)``), or ``None`` where the flow is undefined (then ``None`` here too).
+    """
+    n = len(z)
+    J = np.zeros((n, len(U) * m))
+    for j, u in enumerate(U):
+        got = move(z, u)
+        if got is None:
+            return None
+        z, D = got
+        J = D[:, :n] @ J
+        J[:, j * m : (j + 1) * m] = D[:, n:]
+    return z, J
+
 class NotEnclosable(ValueError):
     """The held-input flow has no closed form / quadrature description known to this module."""
 
@@ -494,18 +512,8 @@ class ClosedFormFlow:
         return new, D
 
     def evaluate(self, U):
-        n, m = self.n, self.m
         z = np.array([float(c) for c in self.point])
-        nc = len(U)
-        J = np.zeros((n, nc * m))
-        for j, u in enumerate(U):
-            got = self._move_float(z, [float(c) for c in u])
-            if got is None:
-                return None
-            z, D = got
-            J = D[:, :n] @ J
-            J[:, j * m : (j + 1) * m] = D[:, n:]
-        return z, J
+        return _compose_moves(z, U, self.m, lambda z, u: self._move_float(z, [float(c) for c in u]))
 
     def _ball_functions(self):
         if self._ball is None:
@@ -631,17 +639,7 @@ class NumericalFlow:
         return y[:n], y[n:].reshape(n, n + m)
 
     def evaluate(self, U):
-        n, m = self.n, self.m
-        z = np.array(self.point, float)
-        J = np.zeros((n, len(U) * m))
-        for j, u in enumerate(U):
-            got = self.move(z, u)
-            if got is None:
-                return None
-            z, D = got
-            J = D[:, :n] @ J
-            J[:, j * m : (j + 1) * m] = D[:, n:]
-        return z, J
+        return _compose_moves(np.array(self.point, float), U, self.m, self.move)
 
 
 def held_flow(system: DriftlessSystem, point: Sequence):

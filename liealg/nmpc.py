@@ -1191,18 +1191,9 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
     if len(candidates) > 1:
         # multistart: each start explores (15 LM iterations, bounds on u only); the lowest
         # cost is then refined (LM, then SLSQP if it violates the state bounds)
-        z, f, status, it = _lm(prob, z, lb, ub, 3 * s.max_iter, s.tol)
+        z, c, status, viol, refined, it = _refine(prob, z, s)
         iters += it
-        viol = _violation(prob, z)
-        if viol > 1e-9:
-            stage = "lm+slsqp"
-            z, res, it2 = _slsqp(prob, z, lb, ub, s.max_iter, s.tol)
-            iters += it2
-            viol = _violation(prob, z)
-            status = "converged" if res.success else f"slsqp: {res.message}"
-            if viol > 1e-6 and res.success:
-                status = "infeasible"
-        c = prob.cost_of(z)
+        stage = refined if refined != "lm" else stage
     method = stage if len(candidates) == 1 else f"{stage}, multistart({len(candidates)})"
     return SolveReport(u=z.reshape(s.Nc, 2), cost=c, status=status,
                        success=(status == "converged" and viol <= 1e-6), iterations=iters,

@@ -15,22 +15,8 @@ import time
 import sympy as sp
 
 from .errors import UsageError
-from .parsing import parse_expression, parse_field, parse_point, parse_vars
+from .parsing import _split_top_level, parse_expression, parse_field, parse_point, parse_vars
 from .report import table, write_json
-
-
-def _split(text: str) -> list:
-    parts, depth, cur = [], 0, []
-    for ch in text:
-        depth += ch in "(["
-        depth -= ch in ")]"
-        if ch == "," and depth == 0:
-            parts.append("".join(cur))
-            cur = []
-        else:
-            cur.append(ch)
-    parts.append("".join(cur))
-    return [p.strip() for p in parts]
 
 
 def _number(expr: sp.Expr, what: str) -> sp.Expr:
@@ -44,7 +30,7 @@ def _number(expr: sp.Expr, what: str) -> sp.Expr:
 
 def parse_target(text: str, n: int, index: int) -> list:
     """``"0,0.5,0,0"`` -> exact numbers (decimals read as rationals); length must be ``n``."""
-    parts = _split(text)
+    parts = _split_top_level(text)
     if len(parts) != n:
         raise UsageError(f"--target {index}: {len(parts)} component(s) but --vars names {n} variable(s)")
     return [_number(parse_expression(p, (), f"--target {index}, component {k}"), f"--target {index}, component {k}")
