@@ -1,6 +1,6 @@
 """How many starts the NMPC's first-step search needs to find the best first plan (issue 10, point 6).
 
-Run by hand: ``python benchmarks/bench_first_search.py [--sims 1,2,3,4] [--ncs 1,2,3,4,5,6,10]
+Run by hand: ``python benchmarks/bench_first_search.py [--sims 1,2,3,4] [--ncs 1,2,3,4,5,6,8,10]
 [--ref-starts M] [--ref-seeds R] [--ladder 8,16,32,64] [--seeds S] [--json FILE]``; recorded for the
 docs with ``python docs/_measurements/record.py benchmarks/bench_first_search.py``.
 
@@ -24,6 +24,13 @@ the ladder, seeds 0..S-1: its best cost, whether it matches the reference (relat
 number of distinct minima it refined, and its wall and CPU seconds (the machine is shared: CPU
 time is what one first step costs on an idle core; wall time is printed beside it).  "needed" is
 the smallest K of the ladder that matches the reference on every seed.
+
+# ---- the default ----------------------------------------------------------------------------
+The first-step search with the settings' defaults (random starts by
+:meth:`liealg.nmpc.NMPCSettings.random_starts`: 24 while Nc < n + 3, 8 from Nc = n + 3 = 8 on,
+where the exact-steering starts of every length are there), seeds 0..S-1: whether it matches the
+reference on every seed, and its CPU seconds (median and largest: the first step must take at most
+a second).
 """
 from __future__ import annotations
 
@@ -76,8 +83,9 @@ def old_default(sim: int, nc: int, seed: int) -> tuple:
     return rep.cost, time.process_time() - c0
 
 
-def new_default(sim: int, nc: int, starts: int, seed: int) -> tuple:
-    """(cost, distinct minima, wall seconds, CPU seconds) of the new search with ``starts`` random starts."""
+def new_default(sim: int, nc: int, starts: int | None, seed: int) -> tuple:
+    """(cost, distinct minima, wall seconds, CPU seconds) of the new search with ``starts`` random starts
+    (``None``: the settings' default)."""
     s = paper_settings(sim, Nc=nc, seed=seed)
     t0, c0 = time.perf_counter(), time.process_time()
     rep, fs = first_search(PAPER_X0[sim], np.zeros(5), s, starts=starts)
@@ -92,7 +100,7 @@ def _rel(c: float, ref: float) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sims", type=_ints, default=(1, 2, 3, 4))
-    parser.add_argument("--ncs", type=_ints, default=(1, 2, 3, 4, 5, 6, 10))
+    parser.add_argument("--ncs", type=_ints, default=(1, 2, 3, 4, 5, 6, 8, 10))
     parser.add_argument("--ref-starts", type=int, default=200, help="random starts per reference seed (default 200)")
     parser.add_argument("--ref-seeds", type=int, default=2, help="reference seeds (default 2)")
     parser.add_argument("--ladder", type=_ints, default=(4, 8, 16, 32, 64), help="numbers of starts tried")
@@ -107,7 +115,8 @@ def main() -> None:
           f"continuation from the smaller Nc); match := relative difference <= {MATCH:g}; ladder {args.ladder}, "
           f"seeds 0..{args.seeds - 1}; seconds = median CPU seconds of one first step (wall in brackets)")
     print(f"{'sim':>3} {'Nc':>3} {'reference':>14} {'old worst':>14} {'old x ref':>9} {'old ok':>6} "
-          f"{'needed':>6} {'new worst':>14} {'minima':>6} {'cpu s':>6} {'(wall)':>7}")
+          f"{'needed':>6} {'new worst':>14} {'minima':>6} {'cpu s':>6} {'(wall)':>7} "
+          f"{'default':>7} {'ok':>5} {'cpu s':>6} {'max':>6}")
     for sim in args.sims:
         ref = reference(sim, args.ncs, args.ref_starts, args.ref_seeds)
         for nc in args.ncs:
@@ -125,25 +134,39 @@ def main() -> None:
                              "cpu_seconds_median": statistics.median(run[3] for run in runs),
                              "cpu_seconds_max": max(run[3] for run in runs)}
             needed = next((k for k in args.ladder if all(ladder[k]["matches"])), None)
+            runs = [new_default(sim, nc, None, seed) for seed in range(args.seeds)]
+            default = {"random_starts": paper_settings(sim, Nc=nc).random_starts(),
+                       "costs": [run[0] for run in runs],
+                       "matches": [abs(_rel(run[0], r)) <= MATCH for run in runs],
+                       "cpu_seconds_median": statistics.median(run[3] for run in runs),
+                       "cpu_seconds_max": max(run[3] for run in runs),
+                       "wall_seconds_median": statistics.median(run[2] for run in runs)}
             row = {"sim": sim, "nc": nc, "reference": ref[nc],
                    "old_default": {"costs": old_costs, "worst_over_reference": max(old_costs) / r,
                                    "matches": [abs(_rel(c, r)) <= MATCH for c in old_costs],
                                    "cpu_seconds_median": statistics.median(t for _, t in old)},
-                   "ladder": {str(k): v for k, v in ladder.items()}, "needed": needed}
+                   "ladder": {str(k): v for k, v in ladder.items()}, "needed": needed, "default": default}
             rows.append(row)
             shown = ladder[needed] if needed is not None else ladder[args.ladder[-1]]
             print(f"{sim:>3} {nc:>3} {r:>14.8g} {max(old_costs):>14.8g} {max(old_costs) / r:>9.3f} "
                   f"{sum(row['old_default']['matches']):>4}/{args.seeds} {str(needed):>6} "
                   f"{max(shown['costs']):>14.8g} {max(shown['distinct_minima']):>6} "
-                  f"{shown['cpu_seconds_median']:>6.3f} {shown['wall_seconds_median']:>7.3f}", flush=True)
+                  f"{shown['cpu_seconds_median']:>6.3f} {shown['wall_seconds_median']:>7.3f} "
+                  f"{default['random_starts']:>7} {sum(default['matches']):>3}/{args.seeds} "
+                  f"{default['cpu_seconds_median']:>6.3f} {default['cpu_seconds_max']:>6.3f}", flush=True)
     needed_all = [row["needed"] for row in rows]
     overall = None if None in needed_all else max(needed_all)
     print(f"starts needed on every pair and seed: {overall}")
+    default_ok = all(all(row["default"]["matches"]) for row in rows)
+    slowest = max(row["default"]["cpu_seconds_max"] for row in rows)
+    print(f"default search matches the reference on every pair and seed: {default_ok}; "
+          f"slowest default first step: {slowest:.3f} CPU s")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump({"match_relative": MATCH, "ref_starts": args.ref_starts, "ref_seeds": args.ref_seeds,
                        "ladder": list(args.ladder), "seeds": args.seeds, "rows": rows,
-                       "starts_needed_everywhere": overall}, fh, indent=1)
+                       "starts_needed_everywhere": overall, "default_matches_everywhere": default_ok,
+                       "default_cpu_seconds_max": slowest}, fh, indent=1)
 
 
 if __name__ == "__main__":

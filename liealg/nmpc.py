@@ -48,6 +48,8 @@ import numpy as np
 
 __all__ = [
     "NMPCSettings",
+    "MULTISTART",
+    "MULTISTART_STEERED",
     "SolveReport",
     "ClosedLoop",
     "paper_settings",
@@ -73,6 +75,16 @@ __all__ = [
 # --------------------------------------------------------------------------------------------
 # Settings
 # --------------------------------------------------------------------------------------------
+#: Random plans of the first-step search while ``Nc < n + 3``: the fewest of the ladder 4, 8, 12,
+#: 16, 24 that find the best first plan of every simulation of Section V and Nc in 1..6 on seeds
+#: 0..4 (16 misses it once, simulation 4 with Nc = 6; benchmarks/bench_first_search.py).
+MULTISTART = 24
+#: Random plans of the first-step search when ``Nc >= n + 3``: the exact-steering starts of every
+#: length n..n+3 find the best plan alone there (Nc = 8, 10), 4 random plans on every seed; 8 keep
+#: a margin and hold the first step under a second (benchmarks/bench_first_search.py).
+MULTISTART_STEERED = 8
+
+
 @dataclass(frozen=True)
 class NMPCSettings:
     """Settings of the NMPC of Section IV (defaults: the (2,5) simulations of Section V).
@@ -107,11 +119,10 @@ class NMPCSettings:
         Iteration limit of each solve (Levenberg-Marquardt or SLSQP).
     tol : float
         Relative tolerance on the cost decrease / projected gradient / step of a solve.
-    multistart : int
+    multistart : int or None
         Seeded random plans of the first-step search of a closed loop (:func:`first_search`), besides
-        the zero plan and the exact-steering plans (24: the fewest of the ladder 4, 8, 12, 16, 24 that
-        find the best first plan of every simulation of Section V and Nc in 1..6, 10 on seeds 0..4; 16
-        misses it once, simulation 4 with Nc = 6; benchmarks/bench_first_search.py).
+        the zero plan and the exact-steering plans; ``None`` (default): :meth:`random_starts`'s
+        schedule, 24 or 8 by the control horizon.
     seed : int
         Seed of the random plans of the first-step search.
     first_explore : int
@@ -161,11 +172,9 @@ class NMPCSettings:
     """Iteration limit of each solve (Levenberg-Marquardt or SLSQP)."""
     tol: float = 1e-10
     """Relative tolerance on the cost decrease / projected gradient / step of a solve."""
-    multistart: int = 24
+    multistart: int | None = None
     """Seeded random plans of the first-step search of a closed loop (:func:`first_search`), besides
-    the zero plan and the exact-steering plans (24: the fewest of the ladder 4, 8, 12, 16, 24 that
-    find the best first plan of every simulation of Section V and Nc in 1..6, 10 on seeds 0..4;
-    16 misses it once, simulation 4 with Nc = 6; benchmarks/bench_first_search.py)."""
+    the zero plan and the exact-steering plans; ``None``: the schedule of :meth:`random_starts`."""
     seed: int = 0
     """Seed of the random plans of the first-step search."""
     first_explore: int = 40
@@ -215,9 +224,27 @@ class NMPCSettings:
             raise ValueError(f"tail must be 'hold' or 'zero', got {self.tail!r}")
         if self.substeps < 1:
             raise ValueError(f"substeps must be >= 1, got {self.substeps}")
-        if self.multistart < 0 or self.first_explore < 0 or self.first_refine < 1:
+        if (self.multistart is not None and self.multistart < 0) or self.first_explore < 0 or self.first_refine < 1:
             raise ValueError(f"the first-step search needs multistart >= 0, first_explore >= 0 and first_refine >= 1, "
                              f"got {self.multistart}, {self.first_explore}, {self.first_refine}")
+
+    def random_starts(self) -> int:
+        """Seeded random plans of the first-step search: ``multistart``, or by default
+        :data:`MULTISTART` (24) when ``Nc < n + 3`` and :data:`MULTISTART_STEERED` (8) when the
+        exact-steering starts of every length ``n..n+3`` are there (``Nc >= n + 3``).
+
+        Examples
+        --------
+        >>> NMPCSettings(Nc=5).random_starts(), NMPCSettings(Nc=10).random_starts()
+        (24, 8)
+        >>> NMPCSettings(Nc=10, multistart=24).random_starts()
+        24
+        """
+        if self.multistart is not None:
+            return int(self.multistart)
+        if self.first_steering and self.Nc >= self.n + 3:
+            return MULTISTART_STEERED
+        return MULTISTART
 
     def weights(self) -> np.ndarray:
         """``alpha^{j-1}``, ``j = 1..Np`` (eq. (14))."""
@@ -1414,7 +1441,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     """
     _dposv()
     t0 = time.perf_counter()
-    count = s.multistart if starts is None else int(starts)
+    count = s.random_starts() if starts is None else int(starts)
     explore = s.first_explore if explore is None else int(explore)
     refine = s.first_refine if refine is None else max(int(refine), 1)
     seed = s.seed if seed is None else int(seed)
@@ -1600,7 +1627,7 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
         (the zero plan, exact-steering plans, ``multistart`` seeded random plans), whose record is
         :attr:`ClosedLoop.first_search`.
     multistart : int, optional
-        Random plans of the first-step search (default ``s.multistart``).
+        Random plans of the first-step search (default ``s.random_starts()``).
     finish : float, optional
         The fix of the residual floor (a terminal ingredient, dual mode): once the error
         ``||y_p - y_ref||`` is below ``finish`` (and ``Nc >= n``), the exact n-move steering of
@@ -1634,7 +1661,7 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     us = []
     reports = []
     plan = guess
-    ms = s.multistart if multistart is None else multistart
+    ms = s.random_starts() if multistart is None else multistart
     searched = None
     prev_pred = None
     queue: list = []

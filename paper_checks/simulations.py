@@ -3,8 +3,8 @@
 Every claim here is about the (2,5) chained system of Section V (``n = 5`` whatever ``--n`` is;
 the sizes say so).  The closed loops are run by :func:`liealg.nmpc.simulate` on the exact
 discrete model (perfect model, so the IMC correction is zero), 40 sampling periods, first step
-by the first-step search of :func:`liealg.nmpc.first_search` (``MULTISTART`` seeded random
-plans, the zero plan and the exact-steering plans, the lowest refined; it finds the best first
+by the first-step search of :func:`liealg.nmpc.first_search` (the settings' seeded random
+plans, 24, or 8 when Nc >= n + 3, the zero plan and the exact-steering plans, the lowest refined; it finds the best first
 plan of every simulation and Nc of the table, benchmarks/bench_first_search.py), then warm
 starts by shifting.  The runs
 are shared by the claims of one process (kept in memory, never on disk).
@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 from liealg.nmpc import PAPER_X0, NMPCSettings, paper_settings, simulate, solve, stationary_zero_plan
+from liealg import nmpc as liealg_nmpc
 
 from .claim import Claim, Context, check
 
@@ -37,10 +38,13 @@ CHECKPOINTS = (10, 20, 40)
 REACHED = 1e-4
 #: Largest violation counted as "met".
 MET = 1e-9
-#: Random starts of the first-step search (the settings' default, see liealg.nmpc.first_search).
+#: Random starts of the first-step search: ``None``, the settings' schedule
+#: (:meth:`liealg.nmpc.NMPCSettings.random_starts`: 24, or 8 when Nc >= n + 3).
 MULTISTART = NMPCSettings().multistart
 
 _RUNS: dict = {}
+MULTISTART_TEXT = (str(MULTISTART) if MULTISTART is not None else
+                   f"{liealg_nmpc.MULTISTART} (Nc < n + 3) or {liealg_nmpc.MULTISTART_STEERED} (Nc >= n + 3)")
 
 #: Axis ranges of the panels of Fig. 2 (read from the paper text): states (a-d), controls (e-h).
 FIG2_RANGES = {1: ((-2, 8), (-4, 6)), 2: ((-5, 20), (-2, 2)), 3: ((-4, 4), (-2, 2)), 4: ((-4, 4), (-2, 2))}
@@ -85,7 +89,7 @@ _METHOD = ("closed loop of the NMPC (liealg.nmpc.simulate) on the exact discrete
            "Levenberg-Marquardt with analytic Jacobian (steps exact on the box of the bounds on v, w), "
            "SLSQP with analytic gradients where state bounds "
            f"bind; first step by the first-step search (liealg.nmpc.first_search: zero plan, exact-steering plans "
-           f"when Nc >= 5, {MULTISTART} seeded random plans, the lowest refined); residual ||x(k)||_2")
+           f"when Nc >= 5, {MULTISTART_TEXT} seeded random plans, the lowest refined); residual ||x(k)||_2")
 
 
 def _reading(sim: int) -> str:

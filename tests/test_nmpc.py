@@ -426,7 +426,7 @@ def test_first_search_finds_the_reference_best_plan_of_s1_nc5(seed):
     assert rep.cost == pytest.approx(S1_NC5_BEST, rel=1e-8)
     # the cost is the plan's, evaluated independently of the solver
     assert cost(PAPER_X0[1], rep.u, np.zeros(5), s) == pytest.approx(rep.cost, rel=1e-12)
-    assert fs.distinct_minima >= 2 and fs.starts > s.multistart
+    assert fs.distinct_minima >= 2 and fs.starts > s.random_starts()
     assert min(fs.minima) == pytest.approx(rep.cost, rel=1e-12)
 
 

@@ -104,7 +104,7 @@ def run(args) -> int:
 
     budget = check_budget(args.budget)
     s, x0 = _settings(args)
-    estimate = nmpc_estimate(args.steps, s.n, s.Np, s.Nc, s.multistart)
+    estimate = nmpc_estimate(args.steps, s.n, s.Np, s.Nc, s.random_starts())
     refuse_over(estimate, budget, f"nmpc --steps {args.steps} (Np = {s.Np}, Nc = {s.Nc}, n = {s.n})",
                 "fewer --steps or a smaller --np/--nc")
     deadline = Deadline(budget, f"nmpc --steps {args.steps}")
