@@ -3,9 +3,10 @@
 Run by hand: ``python benchmarks/bench_nmpc.py [--problems K] [--repeat R] [--baseline-problems B] [--sims 1,2,3,4]
 [--skip sqp,sqp-tight] [--sqp-sims 1,2] [--before FILE] [--json FILE]``.
 
-``--before FILE`` adds a column for an earlier version of the solver, e.g. the one of the last
-commit: ``git show HEAD:liealg/nmpc.py > /tmp/nmpc_before.py`` then ``--before /tmp/nmpc_before.py``
-(the file is imported as a module of its own; it imports nothing else from the package).
+``--before PATH`` adds a column for an earlier version of the solver, e.g. the one of the last
+commit: ``git worktree add /tmp/before HEAD`` then ``--before /tmp/before`` (a checkout, whose
+``liealg`` is imported apart from this one), or a single-file ``liealg/nmpc.py`` of before the
+package ``liealg.nmpc`` (``git show <commit>:liealg/nmpc.py > /tmp/nmpc_before.py``).
 
 # ---- the problems ---------------------------------------------------------------------------
 Each simulation is run once in closed loop with this controller; the NMPC problems of steps
@@ -85,17 +86,39 @@ def ours(problem, solver=solve):
     return time.perf_counter() - t, rep.u
 
 
-def load_before(path: str):
-    """``solve`` of an earlier copy of liealg/nmpc.py, imported from ``path`` as a separate module."""
-    import importlib.util
+def _import_checkout(root: str):
+    """``liealg.nmpc`` of the checkout ``root``, imported beside this one (``sys.modules`` restored)."""
+    import importlib
 
-    spec = importlib.util.spec_from_file_location("nmpc_before", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["nmpc_before"] = mod          # dataclasses look their module up there
-    spec.loader.exec_module(mod)
+    saved = {k: v for k, v in sys.modules.items() if k == "liealg" or k.startswith("liealg.")}
+    for k in saved:
+        del sys.modules[k]
+    sys.path.insert(0, root)
+    try:
+        return importlib.import_module("liealg.nmpc")
+    finally:
+        sys.path.remove(root)
+        for k in [k for k in sys.modules if k == "liealg" or k.startswith("liealg.")]:
+            del sys.modules[k]
+        sys.modules.update(saved)
+
+
+def load_before(path: str):
+    """``solve`` of an earlier version: a checkout directory, or a single-file liealg/nmpc.py."""
+    import importlib.util
+    import os
+
+    if os.path.isdir(path):
+        mod = _import_checkout(path)
+    else:
+        spec = importlib.util.spec_from_file_location("nmpc_before", path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules["nmpc_before"] = mod          # dataclasses look their module up there
+        spec.loader.exec_module(mod)
 
     def run(x0, yd, s, guess=None):
-        fields = {k: getattr(s, k) for k in s.__dataclass_fields__}
+        known = mod.NMPCSettings.__dataclass_fields__       # an earlier version may lack newer fields
+        fields = {k: getattr(s, k) for k in s.__dataclass_fields__ if k in known and getattr(s, k) is not None}
         return mod.solve(x0, yd, mod.NMPCSettings(**fields), guess=guess)
 
     return run
@@ -260,7 +283,7 @@ def main() -> None:
                     "sqpmethod can take tens of seconds on a simulation-3 problem)")
     ap.add_argument("--sqp-sims", default="1,2", help="simulations on which CasADi's sqpmethod rows run (default 1,2: "
                     "on simulation 3 a trial run took 35-50 s per solve and diverged)")
-    ap.add_argument("--before", default=None, help="a copy of an earlier liealg/nmpc.py to time side by side")
+    ap.add_argument("--before", default=None, help="an earlier checkout (or single-file liealg/nmpc.py) to time side by side")
     ap.add_argument("--json", default=None, help="write the rows of the table to this file")
     args = ap.parse_args()
     try:

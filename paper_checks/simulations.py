@@ -220,7 +220,7 @@ def _bfgs_fd(nc: int, x, plan):
     """One paper-like solve: scipy BFGS with 2-point finite differences on the exact discrete model."""
     from scipy.optimize import minimize
 
-    from liealg.nmpc import _Problem
+    from liealg.nmpc.solver import _Problem
 
     s = paper_settings(1, Nc=nc)
     scale = float(s.weights()[-1])

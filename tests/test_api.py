@@ -44,3 +44,16 @@ def test_public_name_has_numpydoc_parameters_and_returns(name):
     errors = [f"{code}: {msg}" for code, msg in result["errors"]
               if code in REQUIRED and not (code in ("RT01", "RT03") and isinstance(obj, type))]
     assert not errors, errors
+
+
+def test_every_package_is_installed_by_pyproject():
+    # setuptools installs the packages listed in pyproject.toml only: a subpackage left out is
+    # missing from a non-editable install (``pip install .``) while the tests pass in a checkout
+    import pathlib
+
+    tomllib = pytest.importorskip("tomllib")   # Python >= 3.11
+    root = pathlib.Path(__file__).resolve().parent.parent
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(root).parts) for top in ("liealg", "paper_checks", "verify")
+             for p in (root / top).rglob("__init__.py")}
+    assert found == listed

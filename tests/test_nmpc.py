@@ -163,7 +163,7 @@ def test_cli_json_has_the_documented_keys(tmp_path, capsys):
 def test_lm_reaches_scipy_least_squares_cost_with_bounds():
     from scipy.optimize import least_squares
 
-    from liealg.nmpc import _Problem
+    from liealg.nmpc.solver import _Problem
 
     s = paper_settings(2)
     x0 = np.array([0.3, -0.2, 0.1, 0.05, -0.02])
@@ -259,7 +259,7 @@ def test_paper_checks_simulations_claims_are_computed():
        st.sampled_from(["hold", "zero"]), st.sampled_from([Fraction(1), Fraction(1, 2)]))
 def test_eq11_two_product_samples_match_exact_group_law(x0, u, tail, te):
     """The solver's evaluation (_samples) against the exact group law (Fractions) and predict_with_jacobian."""
-    from liealg.nmpc import _samples
+    from liealg.nmpc.samples import _samples
 
     s = NMPCSettings(n=5, Np=6, Nc=3, tail=tail, Te=float(te))
     moves = [min(j, 2) if (j < 3 or tail == "hold") else None for j in range(6)]
@@ -282,7 +282,7 @@ def test_two_product_jacobian_matches_exact_polynomial_derivative(n, Np, Nc, tai
     from sympy import QQ
     from sympy.polys.rings import ring
 
-    from liealg.nmpc import _samples
+    from liealg.nmpc.samples import _samples
 
     names = [f"{c}{i}" for i in range(Nc) for c in "vw"]
     R, *gens = ring(",".join(names), QQ)
@@ -307,7 +307,7 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
     least_squares (trf, tight tolerances) from the same start; the reported cost is the recomputed one."""
     from scipy.optimize import least_squares
 
-    from liealg.nmpc import _Problem
+    from liealg.nmpc.solver import _Problem
 
     s = paper_settings(sim)
     cl = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 7)
@@ -330,7 +330,7 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
 
 def test_residual_jacobian_is_consistent_with_the_cost():
     """r^T r is the cost over alpha^(Np-1), and J is the derivative of r (central differences)."""
-    from liealg.nmpc import _Problem
+    from liealg.nmpc.solver import _Problem
 
     s = paper_settings(1, q1=(1, 2, 3, 4, 5))
     rng = np.random.default_rng(5)
@@ -346,7 +346,7 @@ def test_residual_jacobian_is_consistent_with_the_cost():
 
 def test_early_exit_loses_at_most_the_stated_relative_tolerance():
     """The solve that stops on the Gauss-Newton predicted decrease is within tol of a long tight run."""
-    from liealg.nmpc import _lm, _Problem
+    from liealg.nmpc.solver import _lm, _Problem
 
     s = paper_settings(1)
     cl = simulate(paper_settings(1, multistart=4), PAPER_X0[1], 6)
@@ -383,7 +383,7 @@ def _box_qp_by_faces(A, g, lo, hi):
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 5), st.integers(0, 2 ** 32 - 1))
 def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
-    from liealg.nmpc import _box_qp, _dposv
+    from liealg.nmpc.solver import _box_qp, _dposv
 
     rng = np.random.default_rng(seed)
     M = rng.normal(size=(n + 2, n))
