@@ -7,7 +7,9 @@ N = 10 held moves (Te = 1, ``|u1| <= 2``, ``|u2| <= 1``; for the car ``|phi| <= 
 seeded) are predicted by each candidate and compared with ``solve_ivp`` (DOP853,
 ``rtol = atol = 1e-13``) move by move: the largest absolute error over all states of all cases.
 Then one ``predict_jacobian`` call (states at the 10 move ends and the 40 x 20 Jacobian) is timed
-R times (median), and the build (construction and first call, which compiles) once.  Candidates:
+R times (median; in rounds, every candidate once per round in turn, so that the load of a shared
+machine falls on all alike), and the build (construction and first call, which compiles) once.
+Candidates:
 
 - ``casadi-dop853 kK``: :class:`liealg.field_model.FieldModel` (the DOP853 tableau in K fixed
   substeps per move, one CasADi SX function, each move's Jacobian by AD and the chain rule);
@@ -87,7 +89,7 @@ class _Casadi:
         import casadi as ca
 
         base = FieldModel(system, method="casadi")
-        x, u, s, z, _, _ = base._move_sx
+        x, u, s, z = base._move_sx[:4]
         n, m = base.n, base.m
         if how == "full-AD":
             step = ca.Function("step", [x, u, s], [z])
@@ -121,21 +123,28 @@ class _Casadi:
         return np.array(X).T, np.array(J)
 
 
-def measure(label, build, cases, refs, repeat):
+def build_and_check(label, build, cases, refs):
+    """Build a candidate (and its first call), its largest error against the references, its Jacobian check."""
     start = time.perf_counter()
     model = build()
     model.predict_jacobian(*cases[0])
     build_s = time.perf_counter() - start
     err = max(float(np.max(np.abs(model.predict(x0, U) - R))) for (x0, U), R in zip(cases, refs))
-    times = []
-    for r in range(repeat):
-        x0, U = cases[r % len(cases)]
-        t0 = time.perf_counter()
-        model.predict_jacobian(x0, U)
-        times.append(time.perf_counter() - t0)
     fd = fd_error(model, *cases[0]) if isinstance(model, FieldModel) else None
-    return {"candidate": label, "max_error": err, "call_ms": 1e3 * statistics.median(times), "build_s": build_s,
-            "jacobian_vs_fd": fd}
+    return model, {"candidate": label, "max_error": err, "build_s": build_s, "jacobian_vs_fd": fd}
+
+
+def interleaved_medians(models, repeats, cases):
+    """Median time of one predict_jacobian call per model, timed in rounds (each model once per round, in turn)."""
+    times = [[] for _ in models]
+    for r in range(max(repeats)):
+        x0, U = cases[r % len(cases)]
+        for i, model in enumerate(models):
+            if r < repeats[i]:
+                t0 = time.perf_counter()
+                model.predict_jacobian(x0, U)
+                times[i].append(time.perf_counter() - t0)
+    return [1e3 * statistics.median(t) for t in times]
 
 
 def main() -> None:
@@ -158,19 +167,15 @@ def main() -> None:
                            ("casadi simpleRK4 k160", lambda: _Casadi(system, "simpleRK4"), max(5, args.repeat // 10)),
                            ("casadi cvodes", lambda: _Casadi(system, "cvodes"), 5),
                            ("scipy", lambda: FieldModel(system, method="scipy"), 5)]
-        default = None
-        for label, build, repeat in candidates:
-            row = measure(label, build, cases, refs, repeat)
-            row["system"] = name
-            if label in (f"casadi-dop853 k{DEFAULT_SUBSTEPS}", "exact") and default is None:
-                default = row["call_ms"]
+        built = [build_and_check(label, build, cases, refs) for label, build, _ in candidates]
+        medians = interleaved_medians([model for model, _ in built], [repeat for _, _, repeat in candidates], cases)
+        default = medians[0] if name == "chained(4)" else medians[[label for label, _, _ in candidates].index(f"casadi-dop853 k{DEFAULT_SUBSTEPS}")]
+        for (_, row), ms in zip(built, medians):
+            row.update(system=name, call_ms=ms, ratio_to_default=ms / default)
             rows.append(row)
-        for row in rows:
-            if row["system"] == name:
-                row["ratio_to_default"] = row["call_ms"] / default
-                fd = "n/a" if row["jacobian_vs_fd"] is None else f"{row['jacobian_vs_fd']:.1e}"
-                print(f"{name:12s} {row['candidate']:28s} max error {row['max_error']:8.1e}   call {row['call_ms']:9.3f} ms "
-                      f"({row['ratio_to_default']:7.1f}x default)   build {row['build_s']:6.2f} s   J vs FD {fd}", flush=True)
+            fd = "n/a" if row["jacobian_vs_fd"] is None else f"{row['jacobian_vs_fd']:.1e}"
+            print(f"{name:12s} {row['candidate']:28s} max error {row['max_error']:8.1e}   call {ms:9.3f} ms "
+                  f"({row['ratio_to_default']:7.1f}x default)   build {row['build_s']:6.2f} s   J vs FD {fd}", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"cases": args.cases, "repeat": args.repeat, "N": N, "rows": rows}, fh, indent=2)

@@ -13,18 +13,28 @@ in double precision, one call per solver iteration.  Three routes (``kind``):
   move, built as one CasADi ``SX`` function of ``(x0, U)`` for the ``N`` moves with the Jacobian by
   automatic differentiation (each move's ``d x_next / d(x, u)`` composed by the chain rule).  The
   fields are turned into CasADi expressions by a walk over the sympy tree (no text is evaluated).
-  With the default 8 substeps the states agree with ``solve_ivp`` (DOP853, ``rtol = atol = 1e-13``)
-  to about ``1e-10`` on the car and the one-trailer system for ``|u_1| <= 2``, ``|u_2| <= 1``,
-  ``|phi| <= 1.2`` (``benchmarks/bench_model_flow.py`` measures it).
-- ``"scipy-dop853"`` (fallback when CasADi is not installed, or ``method="scipy"``):
-  :class:`liealg.flows.NumericalFlow` (``solve_ivp`` with the variational equations, tolerance
-  ``1e-12``), per move; accurate and about a hundred times slower.
+  With the default 10 substeps the states agree with ``solve_ivp`` (DOP853, ``rtol = atol = 1e-13``)
+  to 6e-11 on the car and 5e-12 on the one-trailer system (20 random sequences of 10 moves,
+  ``|u_1| <= 2``, ``|u_2| <= 1``, ``|phi| <= 1.2``), about 1 ms per call with the Jacobian;
+  ``benchmarks/bench_model_flow.py`` measures it against CasADi's RK4 and CVODES and scipy.
+  Larger moves need more substeps (the error of one move grows like ``(|u| Te / substeps)^8``);
+  DOP853's own error estimate guards against gross failures (:class:`ModelAccuracyError`).
+- ``"scipy-dop853"`` (fallback when CasADi is not installed, or ``method="scipy"``): ``solve_ivp``
+  (DOP853, tolerance ``1e-12``) on the state and its variational equations (the right-hand side
+  of :class:`liealg.flows.NumericalFlow`), per move, stopped where a guard vanishes; accurate
+  and about a hundred times slower.
 
 Where the fields are undefined (a denominator vanishes, ``tan`` or ``sec`` at a pole, ``log`` or
 ``sqrt`` of a non-positive number, ``asin``/``acos`` outside ``[-1, 1]``) the model raises
 :class:`ModelDomainError`, and it raises it too for any non-finite result: a controller catches it
-and shortens its step.  The check is made at every substep end: a *guard* (each such denominator
-or argument) must keep the sign it has at ``x0`` (be positive, for ``log``/``sqrt``/``asin``).
+and shortens its step.  The check is made at every substep end (``"casadi"``; by events of
+``solve_ivp`` for ``"scipy"``): a *guard* (each such denominator or argument) must keep the sign it
+has at ``x0`` (be positive, for ``log``/``sqrt``/``asin``).  A guard that changes sign twice
+between two substep ends is missed (never on the car, whose ``phi`` is linear in a move); next to a
+pole the error estimate still fires.
+
+CasADi is the optional extra ``model`` (``pip install 'chained-nmpc[model]'``); without it
+``method="auto"`` falls back to scipy.
 """
 from __future__ import annotations
 
@@ -119,15 +129,10 @@ def to_casadi(expr, env: Mapping):
             for p in parts[1:]:
                 out = out + p if e.is_Add else out * p
             return out
-        if e.is_Pow:
-            base, ex = e.args
-            b = walk(base)
-            if ex.is_Integer:
-                k = int(ex)
-                return ca.constpow(b, k) if k >= 0 else 1 / ca.constpow(b, -k)
-            if ex == sp.Rational(1, 2):
-                return ca.sqrt(b)
-            return ca.power(b, walk(ex))
+        if e.is_Pow:  # integer powers of negative bases too (constpow), sqrt, else b^x
+            if e.exp.is_Integer:
+                return ca.constpow(walk(e.base), int(e.exp))
+            return ca.sqrt(walk(e.base)) if e.exp == sp.Rational(1, 2) else ca.power(walk(e.base), walk(e.exp))
         name = type(e).__name__
         if len(e.args) == 1:
             inner = walk(e.args[0])

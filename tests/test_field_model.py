@@ -134,3 +134,31 @@ def test_attributes_and_shapes():
         CAR.predict([0, 0, 0, 0], [1, 0])
     with pytest.raises(ValueError, match="finite"):
         CAR.predict([0, 0, 0, np.nan], [[1, 0]])
+
+
+def test_without_casadi_auto_falls_back_to_scipy(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "casadi", None)  # import casadi raises ImportError
+    assert FieldModel(car()).kind == "scipy-dop853"
+    assert FieldModel(chained(3)).kind == "exact"
+    with pytest.raises(ImportError, match="chained-nmpc\\[model\\]"):
+        FieldModel(car(), method="casadi")
+
+
+def test_to_casadi_agrees_with_sympy_and_refuses_the_unknown():
+    import casadi as ca
+
+    from liealg.field_model import to_casadi
+
+    x, y = sp.symbols("x y")
+    X, Y = ca.SX.sym("x"), ca.SX.sym("y")
+    exprs = [x ** -2 * y ** 3, sp.sqrt(x) + x ** sp.Rational(3, 2), sp.sec(y) + sp.csc(y) + sp.cot(y), sp.asin(y / 2),
+             sp.atan(x) * sp.tanh(y) - sp.acos(y / 3) + sp.log(x) * sp.exp(-y) + sp.sinh(x) / sp.cosh(y), sp.pi * x + sp.E]
+    for e in exprs:
+        f = ca.Function("f", [X, Y], [to_casadi(e, {x: X, y: Y})])
+        assert abs(float(f(1.3, -0.7)) - float(e.subs({x: 1.3, y: -0.7}))) <= 1e-13
+    with pytest.raises(ValueError, match="gamma"):
+        to_casadi(sp.gamma(x), {x: X})
+    with pytest.raises(ValueError, match="unknown symbol y"):
+        to_casadi(x + y, {x: X})
