@@ -23,7 +23,8 @@ from .filtration import (Filtration, degree_of_nonholonomy, filtration_at, gener
 from .group import endpoint, flow, group_inverse, group_product, trajectory
 from . import models
 from .models import chained, trailers, unicycle
-from .nmpc import NMPCSettings, paper_settings, simulate
+from .field_model import FieldModel
+from .nmpc import NMPCSettings, model_settings, paper_settings, simulate
 from .reachability import horizon_row, horizon_table
 from .steering import steer, steer_float
 
@@ -58,8 +59,10 @@ __all__ = [
     "steer_float",
     "horizon_row",
     "horizon_table",
-    # the NMPC of Sections IV-V
+    # the NMPC of Sections IV-V, on the chained system or on a user's model
     "NMPCSettings",
     "paper_settings",
     "simulate",
+    "FieldModel",
+    "model_settings",
 ]

@@ -517,7 +517,8 @@ def test_settings_accept_lists_and_arrays_and_stay_hashable(changes):
         assert np.allclose(np.asarray(getattr(s, name), dtype=float), np.asarray(value, dtype=float))
 
 
-@pytest.mark.parametrize("changes", [dict(u_max=[2, float("nan")]), dict(x_max=float("inf")), dict(q1=[1, 1, 1, 1, float("nan")])])
+@pytest.mark.parametrize("changes", [dict(u_max=[2, float("nan")]), dict(x_max=float("nan")), dict(x_max=-float("inf")),
+                                     dict(u_max=[2, float("inf")]), dict(q1=[1, 1, 1, 1, float("nan")])])
 def test_settings_refuse_non_finite_bounds(changes):
     with pytest.raises(ValueError):
         NMPCSettings(**changes)

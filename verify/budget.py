@@ -112,6 +112,28 @@ def nmpc_estimate(steps: int, n: int, Np: int, Nc: int, multistart: int) -> floa
     return 1.0 + steps * per_step + multistart * per_step
 
 
+#: Seconds of one prediction with its Jacobian (Np = 10 moves) of a user's model, by route, and of
+#: building the model (measured on the car and the trailers, benchmarks/bench_model_flow.py, with
+#: a margin); the scipy route integrates every move with solve_ivp.
+MODEL_EVAL_SECONDS = {"exact": 2e-4, "casadi-dop853": 2e-3, "scipy-dop853": 0.3}
+MODEL_BUILD_SECONDS = {"exact": 1.0, "casadi-dop853": 3.0, "scipy-dop853": 1.0}
+
+
+def model_nmpc_estimate(steps: int, kind: str, n: int, m: int, Np: int, Nc: int, starts: int | None) -> float:
+    """Seconds of ``verify nmpc`` on a user's model: the first-step search (zero plan and ``starts``
+    random plans, 40 exploring iterations each, the lowest refined) and about 30 evaluations a step.
+
+    >>> round(model_nmpc_estimate(40, "casadi-dop853", 4, 2, 10, 4, None), 1)
+    8.4
+    """
+    from liealg.nmpc import MULTISTART
+
+    per = MODEL_EVAL_SECONDS.get(kind, 0.3) * (Np / 10) * max(1.0, n * m * Nc / 32)
+    starts = MULTISTART if starts is None else starts
+    first = (starts + 1) * 40 + 8 * 60
+    return MODEL_BUILD_SECONDS.get(kind, 1.0) + per * (first + 30 * steps)
+
+
 # --------------------------------------------------------------------------- the wall-clock net
 
 class Deadline:

@@ -1,8 +1,11 @@
-"""Run one of the four NMPC simulations of Section V (closed loop on the exact discrete model).
+"""Run one of the four NMPC simulations of Section V, or the same NMPC on the user's own model.
 
 Examples: ``python -m verify nmpc --sim 1``, ``python -m verify nmpc --sim 3 --nc 4 --steps 20
 --plot s3.png --json s3.json``.  The default settings are the paper's (n = 5, Te = 1, Np = 10,
 Nc = 5, alpha = 5, Q(1) = I; simulation 2 adds |v|, |w| <= 2, simulations 3-4 also |x_i| <= 4).
+
+The user's model (:mod:`verify.nmpc_model`): ``python -m verify nmpc --vars x,y,theta,phi --field
+'cos(theta),sin(theta),tan(phi),0' --field '0,0,0,1' --x0 0,0.5,0,0 --xmax phi=1.2``.
 """
 from __future__ import annotations
 
@@ -22,7 +25,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from .budget import NC_LIMIT
     from .numbers import MAGNITUDE, SEED_LIMIT, integer, real, vector
 
-    parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), required=True, help="simulation of Section V (1..4)")
+    parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), default=None,
+                        help="simulation of Section V (1..4); or give your own model with --vars and --field")
+    parser.add_argument("--vars", default=None, help="your model: comma-separated state names (then --field, --x0)")
+    parser.add_argument("--field", action="append", default=None, metavar="EXPRS",
+                        help="one input field of your model, comma-separated components (repeat per input)")
+    parser.add_argument("--target", default=None, metavar="T",
+                        help="your model: the reference state, comma-separated numbers (default the origin)")
     parser.add_argument("--n", type=integer("--n", 2, N_LIMIT), default=None,
                         help="dimension of the chained system (default 5; other n need --x0)")
     parser.add_argument("--nc", type=integer("--nc", 1, NC_LIMIT), default=None, help="control horizon Nc (default 5)")
@@ -32,10 +41,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="weight growth alpha >= 1 of eq. (14) (default 5)")
     parser.add_argument("--x0", type=vector("--x0", MAGNITUDE, N_LIMIT), default=None,
                         help=f"initial state, comma-separated finite numbers, |x_i| <= {MAGNITUDE:g} (default: the paper's)")
-    parser.add_argument("--umax", type=real("--umax", 0.0, MAGNITUDE, strict_low=True), default=None,
-                        help="bound on |v| and |w| (default: the simulation's)")
-    parser.add_argument("--xmax", type=real("--xmax", 0.0, MAGNITUDE, strict_low=True), default=None,
-                        help="bound on every |x_i| (default: the simulation's)")
+    parser.add_argument("--umax", type=bounds("--umax"), default=None,
+                        help="bound on every |u_i| (|v| and |w|), or one per input, comma-separated "
+                             "(default: the simulation's; none for your model)")
+    parser.add_argument("--xmax", type=bounds("--xmax", named=True), default=None,
+                        help="bound on every |x_i|, or NAME=VALUE pairs for some states (e.g. phi=1.2), "
+                             "comma-separated (default: the simulation's; none for your model)")
     parser.add_argument("--steps", type=integer("--steps", 1, STEPS_LIMIT), default=40,
                         help="sampling periods (default 40; the budget bounds it)")
     parser.add_argument("--multistart", type=integer("--multistart", 0, MULTISTART_LIMIT), default=None,
@@ -51,10 +62,48 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", metavar="FILE", default=None, help="write the run as JSON (- for stdout)")
 
 
+def bounds(name: str, named: bool = False):
+    """argparse type: one positive number, one per component (comma-separated), or, with ``named``,
+    ``NAME=VALUE`` pairs; each finite, ``0 < value <= MAGNITUDE``.  Returns a tuple of floats or a
+    dict ``{name: float}``."""
+    from .numbers import MAGNITUDE, real
+
+    one = real(name, 0.0, MAGNITUDE, strict_low=True)
+
+    def parse(text: str):
+        import argparse
+
+        items = [t.strip() for t in text.split(",")]
+        if not text.strip() or any(t == "" for t in items) or len(items) > 1000:
+            raise argparse.ArgumentTypeError(f"{name}: expected a number, numbers or NAME=VALUE pairs, got {text!r}")
+        if named and any("=" in t for t in items):
+            out = {}
+            for t in items:
+                key, eq, value = (u.strip() for u in t.partition("="))
+                if not eq or not key.isidentifier():
+                    raise argparse.ArgumentTypeError(f"{name}: expected NAME=VALUE pairs, got {t!r}")
+                if key in out:
+                    raise argparse.ArgumentTypeError(f"{name}: {key!r} is given twice")
+                out[key] = one(value)
+            return out
+        return tuple(one(t) for t in items)
+
+    return parse
+
+
 def _settings(args):
     import numpy as np
 
     from liealg.nmpc import PAPER_X0, paper_settings
+
+    for option in ("field", "target"):
+        if getattr(args, option) is not None:
+            raise UsageError(f"--{option} needs --vars (your model); --sim runs the paper's chained system")
+    if isinstance(args.xmax, dict):
+        raise UsageError("--xmax NAME=VALUE needs --vars (your model); with --sim give one number")
+    for option, value in (("--umax", args.umax), ("--xmax", args.xmax)):
+        if value is not None and len(value) not in (1, 2 if option == "--umax" else len(value)):
+            raise UsageError(f"{option}: give one number or one per input (v, w), got {len(value)}")
 
     n = args.n if args.n is not None else 5
     x0 = args.x0 if args.x0 is not None else (PAPER_X0[args.sim] if n == 5 else None)
@@ -72,9 +121,9 @@ def _settings(args):
     if args.alpha is not None:
         changes["alpha"] = args.alpha
     if args.umax is not None:
-        changes["u_max"] = (args.umax, args.umax)
+        changes["u_max"] = args.umax * 2 if len(args.umax) == 1 else args.umax
     if args.xmax is not None:
-        changes["x_max"] = args.xmax
+        changes["x_max"] = args.xmax[0] if len(args.xmax) == 1 else args.xmax
     if args.multistart is not None and args.multistart < 0:
         raise UsageError(f"--multistart must be >= 0, got {args.multistart}")
     try:
@@ -97,6 +146,15 @@ def run(args) -> int:
     import numpy as np
 
     from liealg.nmpc import simulate
+
+    if args.vars is not None:
+        if args.sim is not None:
+            raise UsageError("give --sim (the paper's simulations) or --vars/--field (your model), not both")
+        from .nmpc_model import run_model
+
+        return run_model(args)
+    if args.sim is None:
+        raise UsageError("nmpc needs --sim 1..4 (the paper's simulations) or --vars and --field (your model)")
 
     from .report import table, write_json
 
@@ -152,11 +210,17 @@ def run(args) -> int:
     if args.plot:
         from .plots import plot_closed_loop
 
-        try:
-            plot_closed_loop(cl, args.plot, title=f"Simulation {args.sim} (Nc = {s.Nc})", sim=args.sim if s.n == 5 else None)
-        except ImportError as exc:
-            raise UsageError(f"--plot needs matplotlib (pip install chained-nmpc[plot]): {exc}") from None
-        except OSError as exc:
-            raise UsageError(f"--plot: cannot write {args.plot!r}: {exc.strerror or type(exc).__name__}") from None
-        print(f"figure written to {args.plot}", file=out)
+        write_plot(lambda: plot_closed_loop(cl, args.plot, title=f"Simulation {args.sim} (Nc = {s.Nc})",
+                                            sim=args.sim if s.n == 5 else None), args.plot, out)
     return 0
+
+
+def write_plot(draw, path: str, out) -> None:
+    """Run ``draw()`` (which writes ``path``), turning a missing matplotlib or an unwritable file into one line."""
+    try:
+        draw()
+    except ImportError as exc:
+        raise UsageError(f"--plot needs matplotlib (pip install chained-nmpc[plot]): {exc}") from None
+    except OSError as exc:
+        raise UsageError(f"--plot: cannot write {path!r}: {exc.strerror or type(exc).__name__}") from None
+    print(f"figure written to {path}", file=out)

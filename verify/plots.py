@@ -62,8 +62,17 @@ def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_m
             lo, hi = min(lo, *edges), max(hi, *edges)
         pad = 0.06 * (hi - lo or 1.0)
         ax.set_ylim(lo - pad, hi + pad)
+    _finish(fig, ax1, ax2, "controls", t_max, title, path)
+
+
+def _finish(fig, ax1, ax2, input_label: str, t_max: float, title: str, path: str) -> None:
+    """Labels, legends, title, and the file (its format from the extension)."""
+    import os
+
+    import matplotlib.pyplot as plt
+
     ax1.set_ylabel("states")
-    ax2.set_ylabel("controls")
+    ax2.set_ylabel(input_label)
     ax2.set_xlabel("time (s)")
     ax2.set_xlim(0, t_max)
     ax1.legend(loc="upper right", fontsize=7, ncol=3, framealpha=0.9)
@@ -71,7 +80,46 @@ def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_m
     if title:
         ax1.set_title(title, fontsize=9)
     fig.tight_layout()
-    import os
-
     fig.savefig(path, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)
+
+
+def plot_model_loop(cl, path: str, names, title: str = "", points: int = 16) -> None:
+    """States and held moves of a closed loop on a user's model (``cl.model``), over the whole run.
+
+    The states between samples are the model's flow of the applied moves at ``points`` points a
+    period; each finite state bound is a dashed line in its state's colour, named in the legend.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from liealg.nmpc.model_problem import with_period
+
+    Te = cl.settings.Te
+    fine = with_period(cl.model, Te / points)
+    ts, xs = [0.0], [cl.x[0]]
+    for k, u in enumerate(cl.u):
+        X = fine.predict(cl.x[k], np.repeat(np.asarray(u)[None, :], points, axis=0))
+        ts += [k * Te + (j + 1) * Te / points for j in range(points)]
+        xs += list(X)
+    ts, xs = np.array(ts), np.array(xs)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    xm = cl.settings.x_max_vector()
+    for i, name in enumerate(names):
+        (line,) = ax1.plot(ts, xs[:, i], label=f"${name}$" if name.isidentifier() else name)
+        if xm is not None and np.isfinite(xm[i]):
+            for sgn in (-1, 1):
+                ax1.axhline(sgn * xm[i], color=line.get_color(), lw=0.9, ls="--",
+                            label=f"bound $|{name}| \\leq {xm[i]:g}$" if sgn > 0 else None)
+    tu = np.arange(len(cl.u) + 1) * Te
+    uu = np.vstack([cl.u, cl.u[-1:]])
+    for i in range(uu.shape[1]):
+        ax2.step(tu, uu[:, i], where="post", label=f"$u_{i + 1}$")
+    if cl.settings.u_max is not None:
+        for i, b in enumerate(cl.settings.u_max):
+            ax2.axhline(b, color="k", lw=0.9, ls="--", label=f"bound $|u_{i + 1}| \\leq {b:g}$")
+            ax2.axhline(-b, color="k", lw=0.9, ls="--")
+    _finish(fig, ax1, ax2, "moves (held inputs)", tu[-1], title, path)

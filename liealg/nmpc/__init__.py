@@ -40,7 +40,9 @@ loses nothing.  Every solve returns a :class:`SolveReport`; a failed solve is re
 The rooms: :mod:`.settings` (the settings and the simulations' data), :mod:`.reference` (the float
 reference evaluator, one move at a time, and the exact extrema between samples),
 :mod:`.prediction` (states at any times with the Jacobian, and the cost), :mod:`.samples` (the
-solver's fast evaluation of the samples), :mod:`.solver` (one optimisation), :mod:`.first_step`
+solver's fast evaluation of the samples), :mod:`.model_problem` (the same problem on a user's
+model, :class:`liealg.field_model.FieldModel`: ``simulate(..., model=...)``), :mod:`.solver`
+(one optimisation), :mod:`.first_step`
 (the first step's search over many starts), :mod:`.closed_loop` (Fig. 1).  Every public name is
 re-exported here: ``from liealg.nmpc import simulate`` is the way to import.
 """
@@ -50,7 +52,8 @@ from .closed_loop import ClosedLoop, simulate
 from .first_step import STEERING_STEPS, FirstSearch, first_search, search_starts, steering_starts
 from .prediction import cost, expand_moves, predict, predict_with_jacobian, stationary_zero_plan, zero_plan_gradient
 from .reference import flow_float, homogeneous_norm, interval_max_abs
-from .settings import MULTISTART, MULTISTART_STEERED, PAPER_X0, NMPCSettings, paper_settings
+from .model_problem import ModelProblem, move_matrix
+from .settings import MULTISTART, MULTISTART_STEERED, PAPER_X0, NMPCSettings, model_settings, paper_settings
 from .solver import SolveReport, solve
 
 __all__ = [
@@ -60,6 +63,9 @@ __all__ = [
     "SolveReport",
     "ClosedLoop",
     "paper_settings",
+    "model_settings",
+    "ModelProblem",
+    "move_matrix",
     "PAPER_X0",
     "flow_float",
     "predict",

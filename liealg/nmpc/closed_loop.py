@@ -8,6 +8,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .first_step import FirstSearch, first_search
+from .model_problem import accurate_flow, with_period
 from .reference import flow_float, homogeneous_norm, interval_max_abs
 from .settings import NMPCSettings
 from .solver import SolveReport, solve
@@ -26,13 +27,18 @@ class ClosedLoop:
     y: np.ndarray
     """Process outputs ``y_p(0..steps)`` (state plus output disturbance)."""
     u: np.ndarray
-    """Applied moves, shape ``(steps, 2)``."""
+    """Applied moves, shape ``(steps, m)`` (``(v, w)`` for the chained system)."""
     reports: list = field(default_factory=list)
     """One :class:`SolveReport` per step."""
     y_ref: np.ndarray | None = None
     """The reference (constant)."""
     first_search: "FirstSearch | None" = None
     """What the first-step search tried (:func:`first_search`); ``None`` when the first plan was given."""
+    model: object = None
+    """The user's model (a :class:`~liealg.field_model.FieldModel`), or ``None``: the chained system."""
+
+    #: Points per sampling period where :meth:`between_samples_max_abs` samples a user's model.
+    CHECK_POINTS = 32
 
     def costs(self) -> list:
         """The optimal cost of each solve, in order (``nan`` for a step of the steering terminal mode)."""
@@ -48,8 +54,16 @@ class ClosedLoop:
                 for i, r in enumerate(self.reports) if not r.success]
 
     def between_samples_max_abs(self) -> np.ndarray:
-        """Exact (root-based) ``max |x_k(t)|`` of the process over the whole run, per component."""
+        """``max |x_k(t)|`` of the process over the whole run, per component: exact (root-based) on the
+        chained system; on a user's model, at :attr:`CHECK_POINTS` points per sampling period (the
+        model's flow of the applied moves)."""
         m = np.abs(self.x[0]).copy()
+        if self.model is not None:
+            fine = with_period(self.model, self.model.Te / self.CHECK_POINTS)
+            for i, u in enumerate(self.u):
+                X = fine.predict(self.x[i], np.repeat(u[None, :], self.CHECK_POINTS, axis=0))
+                m = np.maximum(m, np.abs(X).max(axis=0))
+            return m
         for i, (v, w) in enumerate(self.u):
             m = np.maximum(m, interval_max_abs(self.x[i], v, w, self.settings.Te))
         return m
@@ -68,7 +82,7 @@ class ClosedLoop:
 def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
              process: Callable | None = None, output_disturbance=None, imc: str = "parallel",
              warm: str = "shift", guess=None, multistart: int | None = None,
-             finish: float | None = None) -> ClosedLoop:
+             finish: float | None = None, model=None) -> ClosedLoop:
     """Closed loop of Fig. 1 for ``steps`` sampling periods.
 
     Parameters
@@ -82,7 +96,8 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     y_ref : sequence of float, optional
         Constant reference (default: the origin, as in Section V).
     process : callable ``(x, v, w, Te) -> x_next``, optional
-        The process; default the exact model (then ``eps = 0`` up to the disturbance).
+        The process; default the exact model (then ``eps = 0`` up to the disturbance).  With a
+        user's ``model``: ``(x, u) -> x_next``, default the model's flow.
     output_disturbance : array (n,) or callable ``k -> array``, optional
         Added to the process state to make the measured output ``y_p``.
     imc : {"parallel", "reset", "off"}
@@ -103,6 +118,12 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
         :func:`liealg.steering.steer_float` from the model state to ``y_d`` is applied open loop
         (moves of size ``homogeneous_norm(error)``), then the NMPC resumes.  ``None``: the paper's
         NMPC alone.
+    model : FieldModel, optional
+        A user's model (:class:`liealg.field_model.FieldModel`; ``s.n``, ``s.m``, ``s.Te`` its
+        dimensions and move length, e.g. from :func:`liealg.nmpc.model_settings`): the same
+        controller predicts with it; the process and the parallel model are its flow made accurate
+        to about 1e-12 (:func:`liealg.nmpc.model_problem.accurate_flow`).
+        Default: the exact chained model.
 
     Returns
     -------
@@ -114,8 +135,18 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     if len(x0) != n:
         raise ValueError(f"x0 has {len(x0)} components, the system has n = {n}")
     y_ref = np.zeros(n) if y_ref is None else np.asarray(y_ref, dtype=float)
-    if process is None:
-        process = flow_float
+    if model is not None:
+        if finish is not None:
+            raise ValueError("the terminal mode (finish) steers the chained system; it has no user-model version")
+        def step(x, u):                 # the parallel model: the model's flow, made accurate
+            return accurate_flow(model, x, u)
+
+        if process is None:
+            process = step
+    else:
+        if process is None:
+            process = flow_float
+        step = None
     if imc not in ("parallel", "reset", "off"):
         raise ValueError(f"imc must be 'parallel', 'reset' or 'off', got {imc!r}")
 
@@ -130,7 +161,8 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     us = []
     reports = []
     plan = guess
-    ms = s.random_starts() if multistart is None else multistart
+    # a user's model has no steering starts: first_search then takes the full count
+    ms = multistart if multistart is not None else (s.random_starts() if model is None else None)
     searched = None
     prev_pred = None
     queue: list = []
@@ -149,22 +181,27 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
             queue = _steering_reports(start, y_d, s)
             rep = queue.pop(0)
         elif k == 0 and plan is None:
-            rep, searched = first_search(start, y_d, s, starts=ms)
+            rep, searched = first_search(start, y_d, s, starts=ms, model=model)
         else:
-            rep = solve(start, y_d, s, guess=plan)
+            rep = solve(start, y_d, s, guess=plan, model=model)
         reports.append(rep)
-        v, w = rep.u[0]
-        us.append((v, w))
-        xs.append(np.asarray(process(xs[-1], v, w, s.Te), dtype=float))
+        u = np.array(rep.u[0], dtype=float)
+        us.append(u)
+        base = start if imc == "reset" else xm
+        if step is None:
+            xs.append(np.asarray(process(xs[-1], u[0], u[1], s.Te), dtype=float))
+            xm = flow_float(base, u[0], u[1], s.Te)
+        else:
+            xs.append(np.asarray(process(xs[-1], u), dtype=float))
+            xm = np.asarray(step(base, u), dtype=float)
         ys.append(xs[-1] + dist(k + 1))
-        xm = flow_float(start if imc == "reset" else xm, v, w, s.Te)
         prev_pred = xm
         if warm == "shift":
             plan = np.vstack([rep.u[1:], rep.u[-1:]]) if s.Nc > 1 else rep.u.copy()
         else:
             plan = None
-    return ClosedLoop(settings=s, x=np.array(xs), y=np.array(ys), u=np.array(us), reports=reports, y_ref=y_ref,
-                      first_search=searched)
+    return ClosedLoop(settings=s, x=np.array(xs), y=np.array(ys), u=np.array(us).reshape(len(us), s.m),
+                      reports=reports, y_ref=y_ref, first_search=searched, model=model)
 
 
 def _steering_reports(start, y_d, s: NMPCSettings) -> list:

@@ -8,8 +8,8 @@ from typing import Sequence
 import numpy as np
 
 from .reference import flow_float, homogeneous_norm
-from .settings import NMPCSettings, paper_settings  # noqa: F401  (the doctests)
-from .solver import SolveReport, _dposv, _lm, _Problem, _refine, _violation
+from .settings import MULTISTART, NMPCSettings, paper_settings  # noqa: F401  (paper_settings: the doctests)
+from .solver import SolveReport, _dposv, _lm, _Problem, _refine, _violation, make_problem
 
 __all__ = ["FirstSearch", "first_search", "search_starts", "steering_starts", "STEERING_STEPS"]
 
@@ -32,15 +32,18 @@ class FirstSearch:
 
 
 def _search_scales(s: NMPCSettings, e: np.ndarray) -> np.ndarray:
-    """Move scales of the random starts: ``(v, w)`` bounds, or multiples of the homogeneous norm of the error."""
+    """Move scales of the random starts: the input bounds, or multiples of the homogeneous norm of
+    the error (chained system), or 1 (a user's model without input bounds)."""
     if s.u_max is not None:
         return np.asarray(s.u_max, dtype=float)
+    if s.m != 2:
+        return np.ones(s.m)
     a = max(homogeneous_norm(e), 1e-3) / s.Te
     return np.array([2.0 * a, 2.0 * a])
 
 
 def search_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, count: int, seed: int) -> list:
-    """``count`` seeded random initial plans (shape ``(Nc, 2)``) for the first-step search.
+    """``count`` seeded random initial plans (shape ``(Nc, m)``) for the first-step search.
 
     A move along the chained system needs a size ``~ |e_k|^{1/(k-1)}`` to correct an error ``e_k``
     (homogeneity, :func:`homogeneous_norm`); the scale is the bound on ``(v, w)`` if any, else twice
@@ -62,9 +65,9 @@ def search_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, co
     for i in range(count):
         kind = i % 4
         if kind == 3:       # near a corner: every move near a bound (bang-bang), random signs
-            out.append(rng.choice((-0.9, 0.9), size=(s.Nc, 2)) * lim)
+            out.append(rng.choice((-0.9, 0.9), size=(s.Nc, s.m)) * lim)
         else:
-            out.append(rng.uniform(-1, 1, size=(s.Nc, 2)) * lim * (1.0, 0.5, 0.25)[kind])
+            out.append(rng.uniform(-1, 1, size=(s.Nc, s.m)) * lim * (1.0, 0.5, 0.25)[kind])
     return out
 
 
@@ -159,7 +162,7 @@ def _steer_moves(x0, y_d, m: int, a: float):
 
 def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, starts: int | None = None,
                  explore: int | None = None, refine: int | None = None, seed: int | None = None,
-                 continuation: bool | None = None, extra: Sequence | None = None):
+                 continuation: bool | None = None, extra: Sequence | None = None, model=None):
     """The first NMPC optimisation of a closed loop, searched over many starts (issue 10, point 6).
 
     The first problem is nonconvex with several local minima (there is no previous plan to
@@ -192,6 +195,9 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     extra : sequence of plans, optional
         Further starts, each of at most ``Nc`` moves (a shorter plan is padded with its last
         move, which keeps its cost).
+    model : FieldModel, optional
+        A user's model (as for :func:`solve`); the exact-steering starts are the chained system's
+        and are left out.
 
     Returns
     -------
@@ -207,26 +213,31 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     """
     _dposv()
     t0 = time.perf_counter()
-    count = s.random_starts() if starts is None else int(starts)
+    if starts is not None:
+        count = int(starts)
+    elif model is None:
+        count = s.random_starts()
+    else:                              # no steering starts on a user's model: the full count
+        count = MULTISTART if s.multistart is None else int(s.multistart)
     explore = s.first_explore if explore is None else int(explore)
     refine = s.first_refine if refine is None else max(int(refine), 1)
     seed = s.seed if seed is None else int(seed)
     continuation = s.first_continuation if continuation is None else bool(continuation)
-    prob = _Problem(x0, y_d, s)
+    prob = make_problem(x0, y_d, s, model)
     lb, ub = prob.bounds
-    candidates = [np.zeros(2 * s.Nc)]
+    candidates = [np.zeros(s.m * s.Nc)]
     inner = None
     if continuation and s.Nc >= 2:
         from dataclasses import replace
 
         inner = first_search(x0, y_d, replace(s, Nc=s.Nc - 1), starts=count, explore=explore, refine=refine,
-                             seed=seed, continuation=True)
+                             seed=seed, continuation=True, model=model)
         u = inner[0].u
         candidates.append(np.vstack([u, u[-1:]]).ravel())
     for plan in extra or []:
-        plan = np.asarray(plan, dtype=float).reshape(-1, 2)
+        plan = np.asarray(plan, dtype=float).reshape(-1, s.m)
         candidates.append(np.vstack([plan] + [plan[-1:]] * (s.Nc - len(plan))).ravel())
-    if s.first_steering:
+    if s.first_steering and model is None:
         candidates += [p.ravel() for p in steering_starts(x0, y_d, s)]
     structured = len(candidates)
     candidates += [p.ravel() for p in search_starts(x0, y_d, s, count, seed)]
@@ -260,7 +271,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
         nfev, njev, flops = nfev + rep_in.nfev, njev + rep_in.njev, flops + rep_in.flops
         ntried += fs_in.starts
     seconds = time.perf_counter() - t0
-    rep = SolveReport(u=z.reshape(s.Nc, 2), cost=c, status=status, success=(status == "converged" and viol <= 1e-6),
+    rep = SolveReport(u=z.reshape(s.Nc, s.m), cost=c, status=status, success=(status == "converged" and viol <= 1e-6),
                       iterations=iters, nfev=nfev, njev=njev, seconds=seconds,
                       method=f"{stage}, first-step search({ntried} starts)", flops=flops, violation=viol)
     return rep, FirstSearch(starts=ntried, distinct_minima=len(minima), best_cost=c, seconds=seconds,

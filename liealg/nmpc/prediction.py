@@ -213,6 +213,12 @@ def cost(x0, u, y_d, s: NMPCSettings) -> float:
     return float(np.sum(s.weights()[:, None] * s.q1_vector()[None, :] * e * e))
 
 
+def _residual_scale(s: NMPCSettings) -> np.ndarray:
+    """sqrt of the weights, normalised so that the last weight is 1 (shape (Np, n))."""
+    w = s.weights() / s.weights()[-1]
+    return np.sqrt(w[:, None] * s.q1_vector()[None, :])
+
+
 # --------------------------------------------------------------------------------------------
 # Why zero plans stall: the gradient of J at u = 0
 # --------------------------------------------------------------------------------------------

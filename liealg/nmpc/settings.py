@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["NMPCSettings", "MULTISTART", "MULTISTART_STEERED", "PAPER_X0", "paper_settings"]
+__all__ = ["NMPCSettings", "MULTISTART", "MULTISTART_STEERED", "PAPER_X0", "paper_settings", "model_settings"]
 
 
 #: Random plans of the first-step search while ``Nc < n + 3``: the fewest of the ladder 4, 8, 12,
@@ -37,7 +37,8 @@ class NMPCSettings:
     q1 : tuple, optional
         Diagonal of ``Q(1)`` (length n); ``None`` is the identity, as in Section V.
     u_max : tuple, optional
-        Bounds ``(v_max, w_max)``: ``|v| <= v_max``, ``|w| <= w_max``; ``None``: no bound.
+        Bounds ``(v_max, w_max)``: ``|v| <= v_max``, ``|w| <= w_max`` (one per input, ``m`` of
+        them); ``None``: no bound.
     x_max : float | tuple, optional
         Bound on the states over the prediction, ``|x_i(t)| <= x_max[i]`` (a number for all i);
         ``None``: no state bound. Imposed at the samples and at ``substeps`` points inside each
@@ -69,6 +70,9 @@ class NMPCSettings:
         First-step search with continuation in Nc (the best plan for ``Nc - 1``, padded, as a start).
     first_steering : bool
         First-step search with the exact-steering starts of :func:`steering_starts` (when Nc >= n).
+    m : int
+        Inputs of the model: 2, ``(v, w)``, for the chained system; a user's model's own
+        (:func:`liealg.nmpc.model_loop.model_settings`).
 
     Examples
     --------
@@ -92,8 +96,8 @@ class NMPCSettings:
     u_max: tuple | None = None
     """Bounds ``(v_max, w_max)``: ``|v| <= v_max``, ``|w| <= w_max``; ``None``: no bound."""
     x_max: float | tuple | None = None
-    """Bound on the states over the prediction, ``|x_i(t)| <= x_max[i]`` (a number for all i);
-    ``None``: no state bound.  Imposed at the samples and at ``substeps`` points inside each
+    """Bound on the states over the prediction, ``|x_i(t)| <= x_max[i]`` (a number for all i;
+    ``inf`` leaves a state unbounded); ``None``: no state bound.  Imposed at the samples and at ``substeps`` points inside each
     interval; the closed-loop trajectory is then checked exactly between samples
     (:func:`interval_max_abs`)."""
     substeps: int = 4
@@ -121,6 +125,8 @@ class NMPCSettings:
     """First-step search with continuation in Nc (the best plan for ``Nc - 1``, padded, as a start)."""
     first_steering: bool = True
     """First-step search with the exact-steering starts of :func:`steering_starts` (when Nc >= n)."""
+    m: int = 2
+    """Inputs of the model: 2, ``(v, w)``, for the chained system; a user's model's own."""
 
     def __post_init__(self) -> None:
         # lists and arrays are accepted and stored as tuples of floats (the settings are hashable)
@@ -133,10 +139,14 @@ class NMPCSettings:
             object.__setattr__(self, "x_max", float(xm) if xm.ndim == 0 else tuple(float(v) for v in xm.ravel()))
         for name in ("q1", "u_max", "x_max"):
             value = getattr(self, name)
-            if value is not None and not np.all(np.isfinite(np.asarray(value, dtype=float))):
+            # x_max may leave a state unbounded (+inf), as --xmax NAME=VALUE does
+            ok = np.isfinite if name != "x_max" else (lambda a: ~np.isnan(a) & (a != -np.inf))
+            if value is not None and not np.all(ok(np.asarray(value, dtype=float))):
                 raise ValueError(f"{name} must be finite, got {value}")
-        if self.n < 2:
+        if self.m == 2 and self.n < 2:
             raise ValueError(f"a (2,n) chained system needs n >= 2, got n = {self.n}")
+        if self.n < 1 or self.m < 1:
+            raise ValueError(f"the model needs n >= 1 states and m >= 1 inputs, got n = {self.n}, m = {self.m}")
         if not self.Te > 0:
             raise ValueError(f"the sampling period Te must be positive, got {self.Te}")
         if self.Nc < 1:
@@ -147,8 +157,9 @@ class NMPCSettings:
             raise ValueError(f"alpha must be >= 1 (eq. (14)), got {self.alpha}")
         if self.q1 is not None and (len(self.q1) != self.n or min(self.q1) <= 0):
             raise ValueError(f"q1 must be {self.n} positive numbers, got {self.q1}")
-        if self.u_max is not None and (len(self.u_max) != 2 or min(self.u_max) <= 0):
-            raise ValueError(f"u_max must be two positive bounds (v_max, w_max), got {self.u_max}")
+        if self.u_max is not None and (len(self.u_max) != self.m or min(self.u_max) <= 0):
+            what = "two positive bounds (v_max, w_max)" if self.m == 2 else f"{self.m} positive bounds, one per input"
+            raise ValueError(f"u_max must be {what}, got {self.u_max}")
         if self.x_max is not None:
             xm = self.x_max_vector()
             if len(xm) != self.n or xm.min() <= 0:
@@ -195,9 +206,9 @@ class NMPCSettings:
         return np.full(self.n, float(xm)) if xm.ndim == 0 else xm
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper bounds of the decision vector ``(v_1, w_1, ..., v_Nc, w_Nc)``."""
+        """Lower and upper bounds of the decision vector ``(v_1, w_1, ..., v_Nc, w_Nc)`` (``m`` inputs a move)."""
         if self.u_max is None:
-            ub = np.full(2 * self.Nc, np.inf)
+            ub = np.full(self.m * self.Nc, np.inf)
         else:
             ub = np.tile(np.asarray(self.u_max, dtype=float), self.Nc)
         return -ub, ub
@@ -238,5 +249,37 @@ def paper_settings(sim: int, **changes) -> NMPCSettings:
         base["u_max"] = (2.0, 2.0)
     if sim >= 3:
         base["x_max"] = 4.0
+    base.update(changes)
+    return NMPCSettings(**base)
+
+
+def model_settings(model, **changes) -> NMPCSettings:
+    """Settings of the NMPC on a user's model: its ``n``, ``m`` and move length, the paper's weights.
+
+    Defaults as in Section V (``Np = 10``, ``alpha = 5``, ``Q(1) = I``, no bounds) with ``Nc = n``
+    (the paper's necessary horizon for a (2,n) chained system; ``python -m verify horizon`` gives the
+    smallest one for the user's system), at most ``Np``.
+
+    Parameters
+    ----------
+    model : FieldModel
+        The model (anything with ``n``, ``m`` and ``Te``).
+    **changes
+        Fields of :class:`NMPCSettings` to change (e.g. ``Nc=3``, ``x_max=(inf, inf, inf, 1.2)``).
+
+    Returns
+    -------
+    NMPCSettings
+        The settings for the model, with the changes applied.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> s = model_settings(SimpleNamespace(n=4, m=2, Te=1.0), x_max=(float("inf"),) * 3 + (1.2,))
+    >>> s.n, s.m, s.Nc, s.x_max_vector().tolist()
+    (4, 2, 4, [inf, inf, inf, 1.2])
+    """
+    base = dict(n=int(model.n), m=int(model.m), Te=float(model.Te), Np=10, alpha=5.0)
+    base["Nc"] = min(base["n"], changes.get("Np", base["Np"]))
     base.update(changes)
     return NMPCSettings(**base)

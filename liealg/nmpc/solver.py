@@ -8,8 +8,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .prediction import predict_with_jacobian, _evaluate
+from .prediction import _evaluate, _residual_scale, predict_with_jacobian
 from .samples import _SampleLayout, _fill, _samples_t
+from .model_problem import ModelProblem
 from .settings import NMPCSettings
 
 __all__ = ["SolveReport", "solve"]
@@ -20,7 +21,7 @@ class SolveReport:
     """What one NMPC optimisation returned."""
 
     u: np.ndarray
-    """The plan: ``Nc`` moves, shape ``(Nc, 2)``."""
+    """The plan: ``Nc`` moves, shape ``(Nc, m)`` (``(Nc, 2)``: ``(v, w)``, for the chained system)."""
     cost: float
     """Its cost ``J`` (1) with the weights (14) (not normalised)."""
     status: str
@@ -43,12 +44,6 @@ class SolveReport:
     """Largest state-bound violation of the plan at the constraint points."""
 
 
-def _residual_scale(s: NMPCSettings) -> np.ndarray:
-    """sqrt of the weights, normalised so that the last weight is 1 (shape (Np, n))."""
-    w = s.weights() / s.weights()[-1]
-    return np.sqrt(w[:, None] * s.q1_vector()[None, :])
-
-
 _SCALES: dict = {}
 
 
@@ -56,6 +51,9 @@ class _Problem:
     """The least-squares problem of one NMPC step, counting its evaluations."""
 
     def __init__(self, x0, y_d, s: NMPCSettings):
+        if s.m != 2:
+            raise ValueError(f"the chained system has two inputs (v, w), the settings have m = {s.m}: "
+                             "give the model (model=FieldModel(...)) for another system")
         self.x0 = np.array(x0, dtype=float)     # own copy: the layout caches the start state by identity
         self.y_d = np.asarray(y_d, dtype=float)
         self.s = s
@@ -346,9 +344,13 @@ def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_i
     def fg(z):
         key = z.tobytes()
         if key not in cache:
-            r, J = prob.residual_jac(z)
+            got = prob.residual_jac(z)
             cache.clear()
-            cache[key] = (r @ r, 2.0 * (J.T @ r))
+            if got is None:                 # off a user's model's domain
+                cache[key] = (np.inf, np.zeros(len(z)))
+            else:
+                r, J = got
+                cache[key] = (r @ r, 2.0 * (J.T @ r))
         return cache[key]
 
     ccache = {}
@@ -363,7 +365,8 @@ def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_i
     bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lb, ub)]
     z = np.clip(z0, lb, ub)
     c0, _ = cons(z)
-    xm2 = np.concatenate([np.tile(prob.s.x_max_vector(), len(c0) // (2 * prob.s.n))] * 2)
+    # an unbounded state (x_max = inf) is never selected: its rows are +inf
+    xm2 = np.concatenate([np.tile(np.minimum(prob.s.x_max_vector(), 1e300), len(c0) // (2 * prob.s.n))] * 2)
     rows = np.flatnonzero(c0 <= 0.25 * xm2)       # |x| >= 0.75 x_max on that side
     nit = 0
     res = None
@@ -387,13 +390,21 @@ def _violation(prob: _Problem, z) -> float:
     return prob.violation(z)
 
 
+def make_problem(x0, y_d, s: NMPCSettings, model=None):
+    """The least-squares problem of one NMPC step: on the exact chained model (``model=None``) or
+    on a user's model (a :class:`liealg.field_model.FieldModel`, :class:`.model_problem.ModelProblem`)."""
+    if model is None:
+        return _Problem(x0, y_d, s)
+    return ModelProblem(model, x0, y_d, s)
+
+
 def _refine(prob: _Problem, z: np.ndarray, s: NMPCSettings):
     """Full solve from an explored plan: LM to convergence, then SLSQP if a state bound is violated."""
     lb, ub = prob.bounds
     z, f, status, it = _lm(prob, z, lb, ub, 3 * s.max_iter, s.tol)
     viol = _violation(prob, z)
     stage = "lm"
-    if viol > 1e-9:
+    if viol > 1e-9 and np.isfinite(f):      # (f = inf: off a user's model's domain, nothing to repair)
         stage = "lm+slsqp"
         z, res, it2 = _slsqp(prob, z, lb, ub, s.max_iter, s.tol)
         it += it2
@@ -404,7 +415,8 @@ def _refine(prob: _Problem, z: np.ndarray, s: NMPCSettings):
     return z, prob.cost_of(z), status, viol, stage, it
 
 
-def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None) -> SolveReport:
+def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None,
+          model=None) -> SolveReport:
     """One NMPC optimisation (2): the plan of ``Nc`` moves minimising (1) from the model state ``x0``.
 
     Parameters
@@ -418,6 +430,14 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
         Initial plan (e.g. the shifted last plan); default zero.
     starts : list of arrays (Nc, 2), optional
         Further initial plans (multistart); the lowest final cost wins (feasible first).
+    model : FieldModel, optional
+        A user's model (``s.n``, ``s.m`` its dimensions, plans of shape ``(Nc, m)``); default the
+        exact chained model.
+
+    Returns
+    -------
+    SolveReport
+        The plan, its cost, the solver's status and counts.
 
     Examples
     --------
@@ -429,9 +449,9 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
     """
     _dposv()                          # a one-time import is not solve time
     t0 = time.perf_counter()
-    prob = _Problem(x0, y_d, s)
+    prob = make_problem(x0, y_d, s, model)
     lb, ub = prob.bounds
-    candidates = [np.zeros(2 * s.Nc) if guess is None else np.asarray(guess, dtype=float).ravel()]
+    candidates = [np.zeros(s.m * s.Nc) if guess is None else np.asarray(guess, dtype=float).ravel()]
     for extra in starts or []:
         candidates.append(np.asarray(extra, dtype=float).ravel())
     best = None
@@ -444,6 +464,11 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
         z, f, status, it = _lm(prob, z0, lb, ub, explore, s.tol)
         iters += it
         viol = _violation(prob, z)
+        if status == "max_iter" and explore < s.max_iter and viol <= 1e-9 and len(candidates) == 1:
+            # the cap under state bounds is for plans that violate them: a feasible one goes on
+            z, f, status, it = _lm(prob, z, lb, ub, s.max_iter - explore, s.tol)
+            iters += it
+            viol = _violation(prob, z)
         stage = "lm"
         if viol > 1e-9 and len(candidates) == 1:
             stage = "lm+slsqp"
@@ -466,7 +491,7 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
         iters += it
         stage = refined if refined != "lm" else stage
     method = stage if len(candidates) == 1 else f"{stage}, multistart({len(candidates)})"
-    return SolveReport(u=z.reshape(s.Nc, 2), cost=c, status=status,
+    return SolveReport(u=z.reshape(s.Nc, s.m), cost=c, status=status,
                        success=(status == "converged" and viol <= 1e-6), iterations=iters,
                        nfev=prob.nfev, njev=prob.njev, seconds=time.perf_counter() - t0,
                        method=method, flops=prob.flops, violation=viol)
