@@ -3,7 +3,7 @@
 Why it holds.  Write ``S_j = v_1 + ... + v_j``, ``X = S_Nc = s_1`` and ``Y_j = X - S_j`` (so
 ``Y_0 = s_1``, ``Y_Nc = 0``, ``v_j = Y_{j-1} - Y_j``: a linear change of variables, invertible, so an
 identity in ``Q[Y, w]`` is one in ``Q[v, w]``).  The moment form of the endpoint map
-(:func:`liealg.reachability.moment_identity_holds`) reads, for ``k = 2..n``,
+(:func:`liealg.unreachability.moment_identity_holds`) reads, for ``k = 2..n``,
 
     s_k = 1/(k-1)! sum_j w_j h_{k-2}(Y_{j-1}, Y_j),        h_m(a, b) = sum_{i=0}^m a^i b^{m-i},
 
@@ -39,8 +39,8 @@ recomputed from the group law (:func:`liealg.group.endpoint`):
     most ``((n-1)/(2B+1))^K`` (Schwartz-Zippel).  Exact rationals throughout: no modular reduction.
 
 A third, independent route for small sizes is the sympy derivation by exact division
-(:func:`liealg.reachability.nullstellensatz_certificate`), and the Groebner basis ``{1}``
-(:func:`liealg.reachability.groebner_certificate`) a fourth.
+(:func:`liealg.unreachability.nullstellensatz_certificate`), and the Groebner basis ``{1}``
+(:func:`liealg.unreachability.groebner_certificate`) a fourth.
 
 Examples
 --------

@@ -1,7 +1,7 @@
 """Exact linear algebra over QQ, in one place, on python-flint's ``fmpq_mat``.
 
-Matrices are lists of rows of exact rationals (``int``, :class:`fractions.Fraction`, or anything
-with ``numerator``/``denominator``); results are :class:`~fractions.Fraction` s.  Every exact
+Matrices are lists of rows of exact rationals (``int``, :class:`fractions.Fraction`, ``"p/q"``
+strings, or anything with ``numerator``/``denominator``); results are :class:`~fractions.Fraction` s.  Every exact
 rank, determinant, solve, null space and echelon form of the engine at a rational point goes
 through here.  (Determinants *over polynomial rings* stay in :mod:`liealg.polyring`, where
 Bareiss and Berkowitz are the two independent routes the Appendix checks compare;
@@ -18,7 +18,30 @@ from typing import Sequence
 
 import flint
 
-__all__ = ["to_fmpq_mat", "rank", "det", "solve", "rref", "nullspace", "from_fmpq"]
+__all__ = ["to_fraction", "to_fmpq_mat", "rank", "exact_rank", "det", "solve", "rref", "nullspace", "from_fmpq",
+           "nonzero_maximal_minor", "solve_min_norm", "solve_exact"]
+
+
+def to_fraction(value) -> Fraction:
+    """An exact rational (int, Fraction, sympy/gmpy/flint rational, ``"p/q"`` string) as a Fraction.
+
+    Examples
+    --------
+    >>> to_fraction("-3/4"), to_fraction(2)
+    (Fraction(-3, 4), Fraction(2, 1))
+    """
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, (int, str)):
+        return Fraction(value)
+    if isinstance(value, flint.fmpq):
+        return from_fmpq(value)
+    if isinstance(value, float):
+        raise TypeError("a float is not an exact rational; pass a Fraction, int or 'p/q' string")
+    try:
+        return Fraction(int(value.numerator), int(value.denominator))
+    except AttributeError:
+        raise TypeError(f"cannot read {value!r} as an exact rational") from None
 
 
 def _q(value) -> flint.fmpq:
@@ -26,12 +49,8 @@ def _q(value) -> flint.fmpq:
         return value
     if isinstance(value, int):
         return flint.fmpq(value)
-    if isinstance(value, float):
-        raise TypeError("a float is not an exact rational; pass a Fraction, int or 'p/q' string")
-    try:
-        return flint.fmpq(int(value.numerator), int(value.denominator))
-    except AttributeError:
-        raise TypeError(f"cannot read {value!r} as an exact rational") from None
+    x = to_fraction(value)
+    return flint.fmpq(x.numerator, x.denominator)
 
 
 def from_fmpq(x: flint.fmpq) -> Fraction:
@@ -77,6 +96,10 @@ def rank(rows: Sequence[Sequence]) -> int:
     if not rows or not len(rows[0]):
         return 0
     return to_fmpq_mat(rows).rank()
+
+
+#: The name the reachability code has always used for :func:`rank`.
+exact_rank = rank
 
 
 def det(rows: Sequence[Sequence]) -> Fraction:
@@ -161,13 +184,14 @@ def rref(rows: Sequence[Sequence]) -> tuple[list[list[Fraction]], list[int]]:
     """
     if not rows:
         return [], []
-    M = to_fmpq_mat(rows)
-    R, r = M.rref()
+    R, r = to_fmpq_mat(rows).rref()
     out = [[from_fmpq(R[i, j]) for j in range(R.ncols())] for i in range(R.nrows())]
-    pivots = []
-    for i in range(r):
-        pivots.append(next(j for j in range(R.ncols()) if R[i, j] != 0))
-    return out, pivots
+    return out, _pivots(R, r)
+
+
+def _pivots(R: flint.fmpq_mat, r: int) -> list[int]:
+    """The pivot columns of the first ``r`` rows of a reduced echelon form."""
+    return [next(j for j in range(R.ncols()) if R[i, j] != 0) for i in range(r)]
 
 
 def nullspace(rows: Sequence[Sequence], ncols: int | None = None) -> list[list[Fraction]]:
@@ -202,3 +226,65 @@ def nullspace(rows: Sequence[Sequence], ncols: int | None = None) -> list[list[F
             x[c] = -R[i][f]
         basis.append(x)
     return basis
+
+
+def nonzero_maximal_minor(matrix: Sequence[Sequence]) -> tuple[list[int], Fraction] | None:
+    """Columns of a nonzero maximal (rows x rows) minor and its determinant, or ``None``.
+
+    A replayable certificate that a wide matrix has full row rank (the pivot columns of the
+    echelon form, 0-based, and their determinant).
+
+    Examples
+    --------
+    >>> nonzero_maximal_minor([[1, 1, 1], [0, 1, 2]])
+    ([0, 1], Fraction(1, 1))
+    """
+    rows = [[to_fraction(x) for x in r] for r in matrix]
+    if not rows:
+        return [], Fraction(1)
+    pivots = _pivots(*to_fmpq_mat(rows).rref())
+    if len(pivots) < len(rows):
+        return None
+    return pivots, det([[r[c] for c in pivots] for r in rows])
+
+
+def solve_min_norm(matrix: Sequence[Sequence], rhs: Sequence) -> list[Fraction]:
+    """The least-norm exact solution of ``A x = b`` for ``A`` of full row rank.
+
+    ``x = A^T (A A^T)^{-1} b``; raises ``ValueError`` when ``A`` is rank deficient.
+
+    Examples
+    --------
+    >>> solve_min_norm([[1, 1]], [2])
+    [Fraction(1, 1), Fraction(1, 1)]
+    """
+    A = [[to_fraction(x) for x in r] for r in matrix]
+    b = [to_fraction(x) for x in rhs]
+    rows = len(A)
+    gram = [[sum(a * c for a, c in zip(A[i], A[j])) for j in range(rows)] for i in range(rows)]
+    red, pivots = rref([gram[i] + [b[i]] for i in range(rows)])
+    if pivots != list(range(rows)):
+        raise ValueError("the matrix does not have full row rank")
+    y = [red[i][rows] for i in range(rows)]
+    cols = len(A[0]) if A else 0
+    return [sum(A[i][j] * y[i] for i in range(rows)) for j in range(cols)]
+
+
+def solve_exact(matrix: Sequence[Sequence], rhs: Sequence) -> list[Fraction] | None:
+    """One exact solution of ``A x = b`` (free variables set to 0), or ``None`` if inconsistent.
+
+    Examples
+    --------
+    >>> solve_exact([[1, 1], [2, 2]], [1, 2]), solve_exact([[1, 1], [2, 2]], [1, 3])
+    ([Fraction(1, 1), Fraction(0, 1)], None)
+    """
+    A = [[to_fraction(x) for x in r] for r in matrix]
+    b = [to_fraction(x) for x in rhs]
+    cols = len(A[0]) if A else 0
+    red, pivots = rref([A[i] + [b[i]] for i in range(len(A))])
+    if cols in pivots:
+        return None
+    x = [Fraction(0)] * cols
+    for r, c in enumerate(pivots):
+        x[c] = red[r][cols]
+    return x

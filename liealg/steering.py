@@ -19,7 +19,8 @@ from typing import Sequence
 import numpy as np
 
 from .group import endpoint, group_inverse, group_product
-from .reachability import exact_rank, solve_min_norm, to_fraction, w_matrix
+from .qq import exact_rank, solve_min_norm, to_fraction
+from .surjectivity import w_matrix
 
 __all__ = ["relative_target", "default_v", "steer", "steer_float"]
 

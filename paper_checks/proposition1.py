@@ -26,7 +26,6 @@ from fractions import Fraction
 from liealg.group import endpoint
 from liealg.reachability import (
     GROEBNER_MAX_N,
-    RANK_EXPLANATION,
     row_estimate_seconds,
     generating_function_holds,
     hardest_target,
@@ -37,6 +36,7 @@ from liealg.reachability import (
 )
 
 from .claim import Claim, Context, check, estimate
+from .horizon_prose import RANK_EXPLANATION, certificate_json
 
 STATEMENT = (
     "Proposition 1: Solving Problem 1 for any (2,n) chained system (6) generically requires a control "
@@ -121,7 +121,7 @@ def check_p1_necessary(ctx: Context) -> Claim:
     undecided = []
     strengths = set()
     for nc, row in rows.items():
-        cert = row.certificate
+        cert = certificate_json(row.certificate)
         entry = {"jacobian_rank": row.jacobian_rank, "hardest_reachable": row.hardest_reachable,
                  "surjective": row.surjective, "kind": cert["kind"], "strength": cert.get("strength")}
         if "nullstellensatz" in cert:
@@ -229,7 +229,7 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         replayed = endpoint(vs, ws, n=n) == hardest_target(n)
     if row.surjective is True and replayed:
         status = "holds"
-        cert = row.certificate
+        cert = certificate_json(row.certificate)
         summary = (f"n = {n}, Nc = n: A(v) has rank n-1 at v0 = {cert['sum0']['v']} (sum 0, minor {cert['sum0']['minor']['det']}) "
                    f"and v1 = {cert['sum1']['v']} (sum 1, minor {cert['sum1']['minor']['det']}); with the dilation, s is onto; "
                    f"e_n reached exactly by v = {wit['v']}, w = {wit['w']}")
@@ -253,7 +253,7 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         sizes={"n": n, "Nc": [n, n + 1]},
         evidence={
             "summary": summary,
-            "certificate": row.certificate,
+            "certificate": certificate_json(row.certificate),
             "witness": wit,
             "jacobian_rank": row.jacobian_rank,
             "nc_plus_one": {"surjective": extra.surjective, "witness": extra.witness},

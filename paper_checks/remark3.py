@@ -282,7 +282,7 @@ def check_r3_lateral(ctx: Context) -> Claim:
     wit = copy.deepcopy(_lateral_witness(ctx.seed))
     val = wit["validated"]
     refl, scal = reflection_symmetry(), wheelbase_scaling()
-    gb = groebner_certificate(4, 3)
+    gb = [str(g) for g in groebner_certificate(4, 3)]  # strings: the evidence is JSON
     kernel = _chained_kernel_identity()
     certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
     replays = {}
@@ -439,7 +439,7 @@ def check_r3_why(ctx: Context) -> Claim:
     dw_at = sp.simplify(fb["dw_dt"].subs({th: 0, ph: sp.pi / 4, u1: 1, u2: 0}))
     back = speed_rate_along_held_chained_move()
     held_differ = bool(fb["dv_dt_closed_form_holds"] and dv_at != 0 and dw_at != 0 and back["closed_form_holds"])
-    gb = groebner_certificate(4, 3)
+    gb = [str(g) for g in groebner_certificate(4, 3)]  # strings: the evidence is JSON
     wit = copy.deepcopy(_lateral_witness(ctx.seed))
     val = wit["validated"]
     certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])

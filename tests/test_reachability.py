@@ -111,14 +111,14 @@ def test_w_matrix_columns_replay_the_endpoint():
 @pytest.mark.parametrize("n", range(3, 7))
 def test_p1_necessary_groebner_basis_is_one_by_two_algorithms(n):
     for nc in range(1, n):
-        assert groebner_certificate(n, nc, "buchberger") == ["1"]
-        assert groebner_certificate(n, nc, "f5b") == ["1"]
+        assert groebner_certificate(n, nc, "buchberger") == [1]
+        assert groebner_certificate(n, nc, "f5b") == [1]
 
 
 @pytest.mark.parametrize("n", range(3, 6))
 def test_p1_necessary_groebner_basis_is_one_without_eliminations(n):
     for nc in range(1, n):
-        assert groebner_certificate(n, nc, "buchberger", eliminate=False) == ["1"]
+        assert groebner_certificate(n, nc, "buchberger", eliminate=False) == [1]
 
 
 @pytest.mark.parametrize("n", range(3, 8))
@@ -140,8 +140,8 @@ def test_nullstellensatz_check_rejects_a_wrong_certificate():
 
 
 def test_groebner_basis_is_not_one_when_e_n_is_reachable():
-    assert groebner_certificate(4, 4) != ["1"]
-    assert groebner_certificate(2, 1) != ["1"]
+    assert groebner_certificate(4, 4) != [1]
+    assert groebner_certificate(2, 1) != [1]
 
 
 @given(st.integers(3, 6), st.data())
@@ -207,7 +207,7 @@ def test_every_row_has_a_replayable_certificate(n):
             assert len(vs) == row.nc and endpoint(vs, ws, n=n) == hardest_target(n)
         else:
             assert row.surjective is False and row.nc < n
-            assert row.certificate["groebner_basis"] == ["1"] == row.certificate["groebner_basis_f5b"]
+            assert row.certificate["groebner_basis"] == [1] == row.certificate["groebner_basis_f5b"]
             assert row.certificate["nullstellensatz"]["expanded_to_zero"] is True
     assert [r.surjective for r in horizon_table(n)] == [nc >= n or n == 2 for nc in range(1, n + 2)]
 

@@ -283,7 +283,7 @@ def test_r3_why_exact_facts_and_verdict():
     assert sp.simplify(fb["dv_dt"] + u1**2 * sp.sin(th) * sp.tan(ph)) == 0
     assert sp.simplify(fb["dw_dt"].subs({th: 0, ph: sp.pi / 4, u1: 1, u2: 0})) == 3
     assert speed_rate_along_held_chained_move()["closed_form_holds"]
-    assert groebner_certificate(4, 3) == ["1"]
+    assert groebner_certificate(4, 3) == [1]
     c = remark3.check_r3_why(Context(n=5, seed=0))
     assert (c.status, c.strength) == ("fails", "validated")
     assert c.evidence["conclusion_chained_impossible"]["holds"]

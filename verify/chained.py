@@ -178,7 +178,7 @@ def _payload(report, coords, seconds) -> dict:
     return {
         "vars": [str(c) for c in coords],
         "n": report.n,
-        "point": report.point if report.point is not None else "generic",
+        "point": {str(k): str(v) for k, v in report.point.items()} if report.point is not None else "generic",
         "convertible": report.convertible,
         "reason": report.reason,
         "conditions": [{"name": c.name, "holds": c.holds, "where": c.where, "fails_on": list(c.fails_on),

@@ -40,7 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _certificate_text(row) -> str:
-    cert = row.certificate
+    from paper_checks.horizon_prose import certificate_json
+
+    cert = certificate_json(row.certificate)
     if cert["kind"] in ("groebner+nullstellensatz", "nullstellensatz"):
         ns = cert.get("nullstellensatz", {})
         parts = []
@@ -73,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
         from .horizon_system import run_system
 
         return run_system(args)
-    from liealg.reachability import RANK_EXPLANATION, horizon_table
+    from liealg.reachability import horizon_table
+    from paper_checks.horizon_prose import RANK_EXPLANATION, row_json
 
     from .budget import BudgetExceeded, Deadline, check_budget, horizon_estimate, refuse_over
 
@@ -117,6 +120,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"\nSmallest onto horizon: Nc = {minimal if minimal is not None else '?'} (paper: Nc = p + 1 = {n}); "
           f"{len(rows)} rows in {total:.1f} s")
     if args.json:
-        write_json(args.json, {"n": n, "seed": args.seed, "rows": [r.to_json() for r in rows],
+        write_json(args.json, {"n": n, "seed": args.seed, "rows": [row_json(r) for r in rows],
                                "rank_explanation": RANK_EXPLANATION, "seconds": round(total, 3)})
     return 0 if decided else 1

@@ -62,7 +62,7 @@ def _evidence(result) -> str:
             ns = cert.get("nullstellensatz")
             if isinstance(ns, dict) and ns.get("expanded_to_zero"):
                 extra = " + Nullstellensatz identity expanded to 0"
-            return f"{cert.get('kind')}: Groebner basis {{{', '.join(cert['groebner_basis'])}}}{extra}"
+            return f"{cert.get('kind')}: Groebner basis {{{', '.join(map(str, cert['groebner_basis']))}}}{extra}"
         return str(cert.get("kind"))
     return result.coverage or "-"
 
@@ -72,6 +72,7 @@ def run_system(args) -> int:
     from liealg.horizon_profile import ProfileSettings, estimate_seconds, horizon_profile
     from liealg.flows import held_flow
     from liealg.horizon_profile import as_chained
+    from paper_checks.horizon_prose import profile_row_json
 
     if not args.field:
         raise UsageError("--vars needs at least one --field")
@@ -153,7 +154,7 @@ def run_system(args) -> int:
             "point": [str(point[c]) for c in coords],
             "flows": {"kind": prof.flow_kind, "reason": prof.flow_reason},
             "targets": prof.targets,
-            "rows": [r.to_json() for r in prof.rows],
+            "rows": [profile_row_json(r) for r in prof.rows],
             "minimal_nc": mn,
             "growth": list(prof.growth) if prof.growth else None,
             "degree": prof.degree,
