@@ -18,7 +18,9 @@ EXAMPLES = {
                  "--field", "0,0,0,1")],
     "horizon": [("horizon", "--n", "4"),
                 ("horizon", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1")],
-    "nmpc": [("nmpc", "--sim", "1", "--steps", "15")],
+    "nmpc": [("nmpc", "--sim", "1", "--steps", "15"),
+             ("nmpc", "--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0", "--field", "0,0,0,1",
+              "--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--steps", "15")],
     "sweep": [("sweep", "--sim", "1", "--nc", "3,5", "--x0-random", "4", "--seed", "0", "--steps", "12",
                "--engine", "serial", "-q")],
 }

@@ -1,0 +1,102 @@
+"""Speed of the NMPC on a user's model (issue 11, point 5): one step on the car under 20 ms.
+
+Run by hand: ``python benchmarks/bench_model_nmpc.py [--steps K] [--repeat R] [--json FILE]``;
+recorded for the docs with ``python docs/_measurements/record.py benchmarks/bench_model_nmpc.py``.
+
+Closed loops of :func:`liealg.nmpc.simulate` with a :class:`liealg.field_model.FieldModel`, each
+run R times (the machine is shared: medians):
+
+- the car (7) in natural coordinates, from ``(0, 0.5, 0, 0)`` (the lateral offset of Remark 3) to the
+  origin with ``|phi| <= 1.2``, Np = 10, Nc = 4 (CasADi route, order-8 fixed steps);
+- the unicycle from ``(0, 0.5, 0)``, Nc = 3 (the same route);
+- the (2,5) chained system given as fields (exact polynomial route) with simulation 2's settings,
+  beside the chained controller itself on the same problem (its exact, vectorised evaluator): the
+  ratio is the price of the general model.
+
+Per loop: the median milliseconds of one NMPC step after the first (the warm-started solve), the
+largest, the first step's seconds (the search over many starts, with the model's build), the final
+residual and the largest difference of the reported states to ``solve_ivp`` (DOP853, 1e-13).
+"""
+from __future__ import annotations
+
+# ---- imports ----------------------------------------------------------------------------------
+import argparse
+import json
+import math
+import statistics
+import time
+
+import numpy as np
+
+from liealg.field_model import FieldModel  # pip install -e '.[model]'
+from liealg.models import car, chained, unicycle
+from liealg.nmpc import PAPER_X0, model_settings, paper_settings, simulate
+from liealg.replay import replay
+
+INF = math.inf
+
+
+def cases():
+    """(name, factory of (settings, x0, model or None)) for each loop."""
+    def car_case():
+        m = FieldModel(car())
+        return model_settings(m, x_max=(INF, INF, INF, 1.2)), [0.0, 0.5, 0.0, 0.0], m
+
+    def unicycle_case():
+        m = FieldModel(unicycle())
+        return model_settings(m, Nc=3), [0.0, 0.5, 0.0], m
+
+    def chained_fields():
+        m = FieldModel(chained(5))
+        return paper_settings(2), list(PAPER_X0[2]), m
+
+    def chained_native():
+        return paper_settings(2), list(PAPER_X0[2]), None
+
+    return [("car, natural coordinates (CasADi)", car_case), ("unicycle (CasADi)", unicycle_case),
+            ("(2,5) chained as fields (exact)", chained_fields), ("(2,5) chained, native controller", chained_native)]
+
+
+def run_once(factory, steps: int) -> dict:
+    t0 = time.perf_counter()
+    s, x0, model = factory()
+    cl = simulate(s, x0, steps, model=model)
+    total = time.perf_counter() - t0
+    ms = [1e3 * r.seconds for r in cl.reports]
+    system = model.system if model is not None else chained(5)
+    err = float(np.max(np.abs(replay(system, x0, cl.u, s.Te)["x"] - cl.x)))
+    return {"step_ms_median": statistics.median(ms[1:]), "step_ms_max": max(ms[1:]), "first_s": ms[0] / 1e3,
+            "total_s": total, "residual": cl.residual(steps), "replay": err, "failures": len(cl.failures())}
+
+
+# ---- main -------------------------------------------------------------------------------------
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--steps", type=int, default=20, help="sampling periods per loop (default 20)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each loop (default 3)")
+    parser.add_argument("--json", default=None, help="write the table as JSON")
+    args = parser.parse_args()
+    print(f"{args.steps} steps per loop, {args.repeat} runs; step = one warm-started NMPC solve (median over the "
+          f"steps after the first, then over the runs); first = the first-step search")
+    print(f"{'loop':<36} {'step ms':>8} {'max ms':>7} {'first s':>7} {'residual':>9} {'replay':>8} {'failed':>6}")
+    rows = []
+    for name, factory in cases():
+        runs = [run_once(factory, args.steps) for _ in range(args.repeat)]
+        row = {"loop": name, "runs": runs}
+        for key in ("step_ms_median", "step_ms_max", "first_s"):
+            row[key] = statistics.median(r[key] for r in runs)
+        row["residual"], row["replay"] = runs[-1]["residual"], max(r["replay"] for r in runs)
+        row["failures"] = max(r["failures"] for r in runs)
+        rows.append(row)
+        print(f"{name:<36} {row['step_ms_median']:>8.2f} {row['step_ms_max']:>7.1f} {row['first_s']:>7.2f} "
+              f"{row['residual']:>9.1e} {row['replay']:>8.1e} {row['failures']:>6}", flush=True)
+    native = rows[-1]["step_ms_median"]
+    print(f"exact route on the chained fields / native chained controller, per step: "
+          f"{rows[-2]['step_ms_median'] / native:.1f}x")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump({"steps": args.steps, "repeat": args.repeat, "rows": rows}, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
