@@ -48,6 +48,7 @@ engine_pages_toc = (
     "formulas",
     "reachability",
     "nmpc",
+    "gallery",
     "benchmarks",
     "api",
 )

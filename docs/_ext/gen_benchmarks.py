@@ -26,6 +26,8 @@ def files() -> list[Path]:
 def _cell(value) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
+    if isinstance(value, list) and value and all(isinstance(v, int) for v in value):
+        return "(" + ", ".join(map(str, value)) + ")"  # a growth vector
     if isinstance(value, (dict, list)):
         return escape(json.dumps(value, default=str))
     return escape(str(value)) if value is not None else "—"
@@ -41,7 +43,8 @@ def column_name(key: str) -> str:
     >>> column_name("before_ms"), column_name("loops_per_s"), column_name("nc")
     ('before (ms)', 'loops (per s)', 'Nc')
     """
-    special = {"nc": "Nc", "np": "Np", "n": "n", "q": "q"}
+    special = {"nc": "Nc", "np": "Np", "n": "n", "q": "q", "all_targets_nc": "smallest Nc reaching the targets",
+               "chained": "chained form", "horizon_runs": "horizon runs"}
     if key in special:
         return special[key]
     for suffix, unit in sorted(_UNITS, key=lambda su: -len(su[0])):

@@ -1,0 +1,257 @@
+"""The gallery page: the tools run on classic driftless systems (the examples of ``verify/examples.py``).
+
+For each example the page shows the command lines a reader can copy and what they give, run during
+the build as ``python -m verify growth|horizon|chained ... --json`` (cached like every engine run):
+the growth vector, the horizon profile and the chained-form test.
+
+The page is made of *sections*: :data:`SECTIONS` lists them in page order, each a
+:class:`Section` with a ``runs(example)`` (the runs it needs, possibly none) and a
+``render(example, results)`` (its reStructuredText, ``""`` to leave it out for that example).
+A new section (an NMPC run on the car, say) is one more :class:`Section` appended to the tuple.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Callable
+
+from engine_pages import Run
+from render import code_block, escape, folded, heading, label, list_table, slug, text_with_math
+
+from verify.examples import EXAMPLES, Example
+
+
+@dataclass(frozen=True)
+class Section:
+    """One part of each example's entry."""
+
+    title: str
+    runs: Callable[[Example], list]
+    """The engine runs of this section for one example (``[]`` when it does not apply)."""
+    render: Callable[[Example, dict], str]
+    """The reStructuredText of the section, given every result of the build (``""``: left out)."""
+
+
+def tool_run(ex: Example, tool: str) -> Run:
+    """The build's run of ``python -m verify TOOL`` on ``ex``, with its JSON."""
+    # exit 1 of horizon / chained means something stayed undecided: a result to show, not a failure
+    return Run(ex.argv(tool, json="{json}"), ok=(0, 1), timeout=900)
+
+
+def _result(ex: Example, tool: str, results: dict):
+    res = results[tool_run(ex, tool)]
+    if not isinstance(res.json, dict):
+        raise RuntimeError(f"{ex.key}: `{ex.command(tool)}` wrote no JSON")
+    return res
+
+
+def _command(ex: Example, tool: str, res) -> str:
+    return (code_block("$ " + ex.command(tool), "bash")
+            + f"\n(Run during this build in {res.seconds:.1f} s, exit status {res.returncode}.)\n")
+
+
+def _output(ex: Example, tool: str, res) -> str:
+    """What the command printed, folded."""
+    return folded(f"Output of {tool}", code_block(f"$ {ex.command(tool)}\n" + res.stdout, "none"))
+
+
+def _tuple(values) -> str:
+    return "(" + ", ".join(map(str, values)) + ")" if values else "?"
+
+
+# --- growth ------------------------------------------------------------------------------------
+
+
+def growth_runs(ex: Example) -> list:
+    return [tool_run(ex, "growth")]
+
+
+def growth_render(ex: Example, results: dict) -> str:
+    res = _result(ex, "growth", results)
+    g = res.json
+    out = [_command(ex, "growth", res)]
+    out.append(f"* growth vector (dimensions of :math:`\\mathfrak g_1 \\subset \\mathfrak g_2 \\subset \\dots`, "
+               f"at a generic point): **{_tuple(g['growth'])}**")
+    out.append(f"* degree of nonholonomy: **{g['degree'] if g['degree'] is not None else 'none'}**")
+    out.append(f"* Lie algebra rank condition: **{'holds' if g['larc'] else 'fails'}**\n")
+    out.append(_output(ex, "growth", res))
+    return "\n".join(out)
+
+
+# --- horizon profile ---------------------------------------------------------------------------
+
+
+def horizon_runs(ex: Example) -> list:
+    return [tool_run(ex, "horizon")]
+
+
+def _target_cell(t: dict) -> str:
+    cert = t.get("certificate") or {}
+    witness = t.get("witness") or {}
+    if t.get("reached") is True:
+        return f"yes ({escape(cert.get('kind') or witness.get('strength') or '?')}, {escape(witness.get('strength') or cert.get('strength') or '?')})"
+    if t.get("reached") is False:
+        return f"**no** ({escape(cert.get('kind') or '?')}, {escape(cert.get('strength') or '?')})"
+    return "? (searched, undecided)"
+
+
+def _rank_cell(row: dict) -> str:
+    text = f"{row['jacobian_rank']}"
+    if not (row.get("rank") or {}).get("certified", True) and row.get("rank_kind") != "numerical":
+        text += " (lower bound)"
+    return text
+
+
+def horizon_render(ex: Example, results: dict) -> str:
+    res = _result(ex, "horizon", results)
+    h = res.json
+    n = len(h["vars"])
+    out = [_command(ex, "horizon", res)]
+    out.append(f"Held moves of :math:`T_e = 1` from ({escape(', '.join(f'{v}={p}' for v, p in zip(h['vars'], h['point'])))}); "
+               f"flows: **{escape(h['flows']['kind'])}** ({escape(h['flows']['reason'])}).\n")
+    out.append("Targets: " + "; ".join(f"target {k}: ({escape(', '.join(t))})" for k, t in enumerate(h["targets"], 1))
+               + ".\n")
+    headers = ["Nc", f"generic rank of ∂s/∂u (n = {n})", "rank kind"] + \
+        [f"target {k} reached (certificate, strength)" for k in range(1, len(h["targets"]) + 1)] + ["time"]
+    rows = []
+    for r in h["rows"]:
+        rows.append([str(r["nc"]), _rank_cell(r), escape(r["rank_kind"])]
+                    + [_target_cell(t) for t in r["targets"]] + [f"{r['seconds']:.1f} s"])
+    out.append(list_table(headers, rows))
+    mn = h["minimal_nc"]
+
+    def minimal(key):
+        if mn.get(key) is not None:
+            return f"**{mn[key]}**"
+        num = mn.get(key + "_numerical")
+        return "not found up to Nc = {}".format(h["rows"][-1]["nc"] if h["rows"] else "?") + (
+            f" (numerically: {num})" if num else "")
+
+    out.append(f"* smallest :math:`N_c` of full rank :math:`{n}`: {minimal('full_rank')}")
+    out.append(f"* smallest :math:`N_c` reaching every target, certified: {minimal('all_targets')}\n")
+    if h.get("chained_n"):
+        out.append(f"These are the rows of ``python -m verify horizon --n {h['chained_n']}`` (the "
+                   f":math:`(2,{h['chained_n']})` chained system at the origin; see :doc:`reachability`).\n")
+    for note in h.get("notes") or []:
+        out.append(f"*Note:* {escape(note)}\n")
+    out.append(_output(ex, "horizon", res))
+    return "\n".join(out)
+
+
+# --- chained form ------------------------------------------------------------------------------
+
+
+def chained_runs(ex: Example) -> list:
+    return [tool_run(ex, "chained")] if ex.inputs == 2 else []
+
+
+def chained_verdict(ex: Example, results: dict) -> str:
+    """One cell for the overview: yes / no / undecided / not applicable."""
+    if ex.inputs != 2:
+        return f"not applicable: {ex.inputs} inputs"
+    c = _result(ex, "chained", results).json
+    return {True: "yes", False: "**no**", None: "undecided"}[c["convertible"]]
+
+
+def chained_render(ex: Example, results: dict) -> str:
+    if ex.inputs != 2:
+        return (f"Not applicable: {ex.inputs} inputs (``python -m verify chained`` tests 2-input systems "
+                "against the :math:`(2,n)` chained form).\n")
+    res = _result(ex, "chained", results)
+    c = res.json
+    out = [_command(ex, "chained", res)]
+    out.append(f"Feedback-equivalent to the :math:`(2,{c['n']})` chained form, generically: "
+               f"**{chained_verdict(ex, results).strip('*')}** — {escape(c['reason'])}.\n")
+    failing = [k for k in c["conditions"] if k["holds"] is False]
+    rows = [("holds" if k["holds"] else ("**fails**" if k["holds"] is False else "—"), escape(k["where"]),
+             escape(k["name"]), escape(k["detail"] or "")) for k in c["conditions"]
+            if not k["name"].startswith("Murray-Sastry")]
+    out.append(list_table(("", "where", "condition", "detail"), rows, widths=(8, 10, 45, 37)))
+    ms = [k for k in c["conditions"] if k["name"].startswith("Murray-Sastry")]
+    if ms:
+        out.append(f"The Murray–Sastry conditions of the construction ({len(ms)}, "
+                   f"{sum(k['holds'] is False for k in ms)} failing for the fields as given; a failure there is "
+                   "repaired by a feedback when the flags hold) are in the output below.\n")
+    if failing and c["convertible"] is False:
+        first = failing[0]
+        out.append(f"First failing condition: *{escape(first['name'])}* ({escape(first['detail'] or '')}).\n")
+    if c.get("singular"):
+        out.append("Singular set (where the verdict or the transformation does not hold):\n")
+        out.append("\n".join(f"* {escape(s)}" for s in c["singular"]) + "\n")
+    elif c["convertible"]:
+        out.append("Singular set: none found.\n")
+    t = c.get("transform")
+    if t:
+        coords = ", ".join(f"x{k} = {e}" for k, e in enumerate(t["coordinates"], 1))
+        out.append(f"Transformation ({escape(c.get('construction') or t.get('source') or '')}): "
+                   f"``{coords}``, ``v = {t['inputs']['v']}``, ``w = {t['inputs']['w']}``; "
+                   f"verified exactly: **{'yes' if t['exact'] else 'no'}**.\n")
+    elif not ex.construct:
+        out.append("No transformation was asked for (``--no-construct``).\n")
+    out.append(_output(ex, "chained", res))
+    return "\n".join(out)
+
+
+#: The sections of each example, in page order (append to add one).
+SECTIONS = (
+    Section("Growth vector", growth_runs, growth_render),
+    Section("Horizon profile", horizon_runs, horizon_render),
+    Section("Chained form", chained_runs, chained_render),
+)
+
+
+def runs(config):
+    out = []
+    for ex in EXAMPLES:
+        for section in SECTIONS:
+            out.extend(r for r in section.runs(ex) if r not in out)
+    return out
+
+
+def _overview(results: dict) -> str:
+    rows = []
+    for ex in EXAMPLES:
+        g = _result(ex, "growth", results).json
+        h = _result(ex, "horizon", results).json
+        mn = h["minimal_nc"]
+        last = h["rows"][-1]["nc"] if h["rows"] else 0
+
+        def cell(key):
+            if mn.get(key) is not None:
+                return str(mn[key])
+            return f"> {last}" + (f" (num. {mn[key + '_numerical']})" if mn.get(key + "_numerical") else "")
+
+        rows.append((f":ref:`{escape(ex.name)} <gallery-{slug(ex.key)}>`", str(ex.dimension), str(ex.inputs),
+                     _tuple(g["growth"]), str(g["degree"]), cell("full_rank"), cell("all_targets"),
+                     chained_verdict(ex, results)))
+    return list_table(("system", "n", "m", "growth vector", "degree of nonholonomy", "smallest Nc of full rank",
+                       "smallest Nc reaching the targets", "chained form"), rows,
+                      widths=(24, 5, 5, 14, 10, 12, 14, 16))
+
+
+def render(config, context):
+    results = context["results"]
+    out = [heading("Overview", "-")]
+    out.append("One row per example; each links to its entry below. *Smallest Nc reaching the targets* counts "
+               "certified witnesses only (exact or validated); \"> N\" means not found up to the largest "
+               "horizon computed.\n")
+    out.append(_overview(results))
+    files = {}
+    for ex in EXAMPLES:
+        out.append(label(f"gallery-{ex.key}"))
+        out.append(heading(ex.name, "-"))
+        out.append(text_with_math(ex.description) + "\n")
+        if ex.note:
+            out.append(f".. note::\n\n   {escape(ex.note)}\n")
+        for section in SECTIONS:
+            body = section.render(ex, results)
+            if body.strip():
+                out.append(heading(section.title, "~"))
+                out.append(body)
+        data = {tool: _result(ex, tool, results).json for tool in ("growth", "horizon", "chained")
+                if tool != "chained" or ex.inputs == 2}
+        files[f"gallery-{ex.key}.json"] = json.dumps(data, indent=2) + "\n"
+        out.append(f"All the JSON of this example: :download:`gallery-{ex.key}.json "
+                   f"</_generated/gallery-{ex.key}.json>`.\n")
+    files["gallery.rst"] = "\n".join(out)
+    return files
