@@ -47,6 +47,8 @@ class Example:
     """Whether ``chained`` constructs a transformation (``False`` adds ``--no-construct``: the verdict only)."""
     note: str = ""
     """Why a setting was chosen (e.g. a capped ``nc_max``), shown on the page."""
+    nmpc: tuple = ()
+    """Arguments of ``nmpc`` on this model after the fields (``--x0``, bounds, ``--steps``); ``()``: no run."""
 
     @property
     def inputs(self) -> int:
@@ -57,9 +59,10 @@ class Example:
         return len(self.vars.split(","))
 
     def argv(self, tool: str, json: str | None = None) -> tuple:
-        """Arguments after ``python -m verify`` of ``tool`` (``growth``, ``horizon`` or ``chained``).
+        """Arguments after ``python -m verify`` of ``tool`` (``growth``, ``horizon``, ``chained`` or ``nmpc``).
 
-        ``json`` adds ``--json JSON``.  ``chained`` is defined for 2 inputs only (``ValueError`` otherwise).
+        ``json`` adds ``--json JSON``.  ``chained`` is defined for 2 inputs only, ``nmpc`` for the
+        examples with :attr:`nmpc` arguments (``ValueError`` otherwise).
         """
         args = [tool, "--vars", self.vars]
         for f in self.fields:
@@ -76,6 +79,10 @@ class Example:
                 raise ValueError(f"{self.key}: the chained-form test is for 2 inputs, this system has {self.inputs}")
             if not self.construct:
                 args.append("--no-construct")
+        elif tool == "nmpc":
+            if not self.nmpc:
+                raise ValueError(f"{self.key}: no NMPC run is defined for this example")
+            args += list(self.nmpc)
         elif tool != "growth":
             raise ValueError(f"unknown tool {tool!r}")
         if json is not None:
@@ -119,7 +126,8 @@ EXAMPLES = (
         "The car-like vehicle of the paper, eq. (7), wheelbase 1: rear-axle position $(x_c, y_c)$, heading "
         "$\\theta$, steering angle $\\phi$; inputs: the speed and the steering rate.",
         "xc,yc,theta,phi", ("cos(theta),sin(theta),tan(phi),0", "0,0,0,1"), nc_max=3,
-        note="The profile stops at Nc = 3, the first horizon at which the lateral target is reached."),
+        note="The profile stops at Nc = 3, the first horizon at which the lateral target is reached.",
+        nmpc=("--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--steps", "20")),
     Example(
         "car-chained", "The car in chained form (9)",
         "The car after the change of coordinates and inputs (8): the $(2,4)$ chained system (6), "
@@ -129,8 +137,11 @@ EXAMPLES = (
         "trailer-1", "The unicycle with one trailer",
         "A unicycle $(x, y, \\theta_0)$ towing one trailer of heading $\\theta_1$, hitched at the axle centre "
         "(unit hitch length).",
-        "x,y,theta0,theta1", ("cos(theta0),sin(theta0),0,sin(theta0-theta1)", "0,0,1,0"), nc_max=3,
-        note="The horizon profile is capped at Nc = 3 (numerical flows: about 100 s for the three rows)."),
+        "x,y,theta0,theta1", ("cos(theta0),sin(theta0),0,sin(theta0-theta1)", "0,0,1,0"), nc_max=2,
+        construct=False,
+        note="Capped to keep the documentation build short: the horizon profile at Nc = 2 (numerical flows; the "
+             "row Nc = 3 takes about 100 s and leaves the lateral target undecided), and the chained-form test "
+             "gives the verdict only (--no-construct; constructing the transformation takes about 3 minutes)."),
     Example(
         "trailer-2", "The unicycle with two trailers",
         "The same unicycle towing two trailers of headings $\\theta_1, \\theta_2$ (unit hitch lengths): "

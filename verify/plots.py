@@ -84,6 +84,22 @@ def _finish(fig, ax1, ax2, input_label: str, t_max: float, title: str, path: str
     plt.close(fig)
 
 
+_GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu",
+          "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega"}
+
+
+def _tex_name(name: str) -> str:
+    """A state name in math mode: Greek letters as such, a trailing number as a subscript (theta0 -> theta_0)."""
+    import re
+
+    m = re.fullmatch(r"([A-Za-z]+?)_?(\d*)", name)
+    if not m:
+        return "\\mathrm{" + name.replace("_", "\\_") + "}"
+    base, sub = m.groups()
+    base = "\\" + base if base in _GREEK else base
+    return base + (f"_{{{sub}}}" if sub else "")
+
+
 def plot_model_loop(cl, path: str, names, title: str = "", points: int = 16) -> None:
     """States and held moves of a closed loop on a user's model (``cl.model``), over the whole run.
 
@@ -109,11 +125,12 @@ def plot_model_loop(cl, path: str, names, title: str = "", points: int = 16) -> 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
     xm = cl.settings.x_max_vector()
     for i, name in enumerate(names):
-        (line,) = ax1.plot(ts, xs[:, i], label=f"${name}$" if name.isidentifier() else name)
+        tex = _tex_name(name)
+        (line,) = ax1.plot(ts, xs[:, i], label=f"${tex}$")
         if xm is not None and np.isfinite(xm[i]):
             for sgn in (-1, 1):
                 ax1.axhline(sgn * xm[i], color=line.get_color(), lw=0.9, ls="--",
-                            label=f"bound $|{name}| \\leq {xm[i]:g}$" if sgn > 0 else None)
+                            label=f"bound $|{tex}| \\leq {xm[i]:g}$" if sgn > 0 else None)
     tu = np.arange(len(cl.u) + 1) * Te
     uu = np.vstack([cl.u, cl.u[-1:]])
     for i in range(uu.shape[1]):

@@ -28,8 +28,9 @@ class Section:
     title: str
     runs: Callable[[Example], list]
     """The engine runs of this section for one example (``[]`` when it does not apply)."""
-    render: Callable[[Example, dict], str]
-    """The reStructuredText of the section, given every result of the build (``""``: left out)."""
+    render: Callable[[Example, dict, dict], str]
+    """The reStructuredText of the section, given every result of the build and the page's context
+    (``context["figures"]``: the folder of the figures); ``""``: left out."""
 
 
 def tool_run(ex: Example, tool: str) -> Run:
@@ -66,7 +67,7 @@ def growth_runs(ex: Example) -> list:
     return [tool_run(ex, "growth")]
 
 
-def growth_render(ex: Example, results: dict) -> str:
+def growth_render(ex: Example, results: dict, context: dict | None = None) -> str:
     res = _result(ex, "growth", results)
     g = res.json
     out = [_command(ex, "growth", res)]
@@ -102,7 +103,7 @@ def _rank_cell(row: dict) -> str:
     return text
 
 
-def horizon_render(ex: Example, results: dict) -> str:
+def horizon_render(ex: Example, results: dict, context: dict | None = None) -> str:
     res = _result(ex, "horizon", results)
     h = res.json
     n = len(h["vars"])
@@ -153,7 +154,7 @@ def chained_verdict(ex: Example, results: dict) -> str:
     return {True: "yes", False: "**no**", None: "undecided"}[c["convertible"]]
 
 
-def chained_render(ex: Example, results: dict) -> str:
+def chained_render(ex: Example, results: dict, context: dict | None = None) -> str:
     if ex.inputs != 2:
         return (f"Not applicable: {ex.inputs} inputs (``python -m verify chained`` tests 2-input systems "
                 "against the :math:`(2,n)` chained form).\n")
@@ -192,11 +193,66 @@ def chained_render(ex: Example, results: dict) -> str:
     return "\n".join(out)
 
 
+# --- NMPC on the model ------------------------------------------------------------------------
+
+
+def nmpc_run(ex: Example) -> Run:
+    return Run(ex.argv("nmpc", json="{json}") + ("--plot", "{plot}"), ok=(0,), timeout=900)
+
+
+def nmpc_runs(ex: Example) -> list:
+    return [nmpc_run(ex)] if ex.nmpc else []
+
+
+def nmpc_render(ex: Example, results: dict, context: dict | None = None) -> str:
+    if not ex.nmpc:
+        return ""
+    res = results[nmpc_run(ex)]
+    d = res.json
+    if not isinstance(d, dict) or "x" not in d:
+        raise RuntimeError(f"{ex.key}: `{ex.command('nmpc')}` wrote no trajectory")
+    out = [code_block("$ " + ex.command("nmpc"), "bash")
+           + f"\n(Run during this build in {res.seconds:.1f} s, exit status {res.returncode}.)\n"]
+    out.append(f"The paper's controller (Section IV: held moves after Nc, Internal Model Control, the bounds) on "
+               f"this model, Np = {d['np']}, Nc = {d['nc']}, alpha = {d['alpha']:g}; its prediction model has "
+               f"*{escape(d['flows'])}* flows (:class:`liealg.field_model.FieldModel`), the process is the "
+               f"model's flow made accurate to about 1e-12.\n")
+    steps = sorted(d["residual"], key=int)
+    fs = d["first_search"] or {}
+    later = sorted(d["solve_ms"][1:]) or d["solve_ms"]
+    rows = [(escape("‖x − target‖ after " + ", ".join(steps) + " steps"),
+             ", ".join(f"{d['residual'][k]:.2e}" for k in steps)),
+            ("largest state, between samples", ", ".join(f"{escape(k)}: {v:.3g}" for k, v in d["max_abs_x_by_state"].items())),
+            (escape("max |u|"), f"{d['max_abs_u']:.3g}"),
+            ("largest bound violation", f"{d['max_violation']:.1e}"),
+            ("failed solves", str(len(d["failures"]))),
+            ("median solve after the first step (ms)", f"{later[len(later) // 2]:.2f}"),
+            ("first-step search", f"{fs.get('starts')} starts, {fs.get('distinct_minima')} distinct minima, "
+                                  f"{fs.get('seconds', 0):.1f} s"),
+            ("states against an independent integrator", f"{escape(d['replay']['method'])}: largest difference "
+                                                          f"{d['replay']['max_abs_difference']:.1e}")]
+    out.append(list_table(("", "value"), rows, widths=(40, 60)))
+    figures = (context or {}).get("figures")
+    if figures is not None and res.plot is not None:
+        import shutil
+
+        figures.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(res.plot, figures / f"gallery-{ex.key}-nmpc.png")
+        out.append(f".. figure:: /_generated/fig/gallery-{ex.key}-nmpc.png\n   :width: 90%\n"
+                   f"   :alt: NMPC on {escape(ex.name)}\n\n   States (between samples too) and held moves of the "
+                   f"closed loop, drawn during this build; the dashed lines are the state bounds.\n")
+    # the build's figure path is not the reader's (the command shown has no --plot)
+    printed = "".join(line for line in res.stdout.splitlines(True) if not line.startswith("figure written to"))
+    out.append(folded("Output of nmpc", code_block(f"$ {ex.command('nmpc')}\n" + printed, "none")))
+    return "\n".join(out)
+
+
 #: The sections of each example, in page order (append to add one).
 SECTIONS = (
     Section("Growth vector", growth_runs, growth_render),
     Section("Horizon profile", horizon_runs, horizon_render),
     Section("Chained form", chained_runs, chained_render),
+    Section("NMPC on the model", nmpc_runs, nmpc_render),
 )
 
 
@@ -244,12 +300,14 @@ def render(config, context):
         if ex.note:
             out.append(f".. note::\n\n   {escape(ex.note)}\n")
         for section in SECTIONS:
-            body = section.render(ex, results)
+            body = section.render(ex, results, context)
             if body.strip():
                 out.append(heading(section.title, "~"))
                 out.append(body)
         data = {tool: _result(ex, tool, results).json for tool in ("growth", "horizon", "chained")
                 if tool != "chained" or ex.inputs == 2}
+        if ex.nmpc:
+            data["nmpc"] = results[nmpc_run(ex)].json
         files[f"gallery-{ex.key}.json"] = json.dumps(data, indent=2) + "\n"
         out.append(f"All the JSON of this example: :download:`gallery-{ex.key}.json "
                    f"</_generated/gallery-{ex.key}.json>`.\n")
