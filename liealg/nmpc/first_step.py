@@ -188,8 +188,9 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     x0, y_d : sequences of n floats
         Model state and desired output, as for :func:`solve`.
     s : NMPCSettings
-        Its ``multistart``, ``first_explore``, ``first_refine``, ``first_continuation`` and
-        ``seed`` are the defaults of the arguments below.
+        Its random starts (:meth:`NMPCSettings.random_starts`: ``multistart``, or 24, or 8 once
+        ``Nc >= n + 3``; 24 on a user's model, which has no steering starts), ``first_explore``,
+        ``first_refine``, ``first_continuation`` and ``seed`` are the defaults of the arguments below.
     starts, explore, refine, seed, continuation : optional
         Overrides of those settings (a wide reference search uses many more starts).
     extra : sequence of plans, optional
