@@ -37,8 +37,17 @@ def render(config, context):
         out.append(heading(f"``{name}``", "-"))
         if "." in name[len("liealg."):]:
             # a module of a subpackage, whose ``__init__`` re-exports its public names and documents
-            # them once (``liealg.nmpc.simulate``): here the module's docstring only
+            # them once (``liealg.nmpc.solve``): here the module's docstring only
             out.append(f".. automodule:: {name}\n   :no-members:\n")
+        elif hasattr(importlib.import_module(name), "__path__"):
+            # a subpackage: its names, less those of ``liealg.__all__`` (documented on this page's top
+            # as ``liealg.simulate``: two aliases of one object would be two descriptions of it)
+            import liealg
+
+            top = [a for a in getattr(importlib.import_module(name), "__all__", ()) if a in liealg.__all__]
+            out.append(f".. automodule:: {name}\n   :members:\n")
+            if top:
+                out[-1] += f"   :exclude-members: {', '.join(top)}\n"
         else:
             out.append(f".. automodule:: {name}\n   :members:\n")
             if reexported(name):

@@ -157,20 +157,28 @@ def _dposv():
 
 
 def _box_qp(A: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray,
-            dposv) -> tuple[np.ndarray, int]:
+            dposv, p0: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """``min g.p + p.A.p/2`` on the box ``lo <= p <= hi`` (A positive definite, ``lo <= 0 <= hi``).
 
     Primal active-set method (Nocedal & Wright, Algorithm 16.3, for bounds): from ``p = 0`` with
     the working set ``at_lo``/``at_hi`` (variables held at a bound), solve for the minimiser on the
     face, step towards it until a bound blocks (then hold that variable), and when the face's
     minimiser is reached release the held variable whose multiplier has the wrong sign, until the
-    KKT conditions hold.  A strictly convex QP: finite, usually one round.  Returns ``(p, info)``,
-    ``info != 0`` when a Cholesky factorisation failed.
+    KKT conditions hold.  A strictly convex QP: finite, usually one round.  With ``p0`` (a feasible
+    point, e.g. the minimiser of the same box for a smaller damping, the variables of the working
+    set at their bounds) the method starts there instead of ``p = 0``: a rejected
+    Levenberg-Marquardt step is re-solved from its own solution, whose working set is nearly the
+    new one.  Returns ``(p, info)``, ``info != 0`` when a Cholesky factorisation failed.
     """
     nv = len(g)
-    p = np.zeros(nv)
     held_lo, held_hi = at_lo.copy(), at_hi.copy()
     held = held_lo | held_hi
+    if p0 is None:
+        p = np.zeros(nv)
+    else:
+        p = np.minimum(np.maximum(p0, lo), hi)
+        p[held_lo] = lo[held_lo]
+        p[held_hi] = hi[held_hi]
     for _ in range(4 * nv + 4):
         some_held = bool(held.any())
         if some_held:
@@ -254,6 +262,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     fl_iter = len(z) ** 3 // 3 + 3 * len(z) ** 2
     fresh = True                      # a new point: its gradient, held set and scaling are (re)computed
     was_lo = was_hi = np.zeros(len(z), dtype=bool)
+    retry = None                      # the last QP's solution, while its step is re-solved with more damping
     for it in range(1, max_iter + 1):
         if fresh:
             f = float(G[0, 0])
@@ -287,8 +296,12 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
         A += H
         if boxed:
             lo_z, hi_z = lb - z, ub - z
-            dz, info = _box_qp(A, g, lo_z, hi_z, start_lo, start_hi, dposv)
+            if retry is None:
+                dz, info = _box_qp(A, g, lo_z, hi_z, start_lo, start_hi, dposv)
+            else:
+                dz, info = _box_qp(A, g, lo_z, hi_z, was_lo, was_hi, dposv, p0=retry)
             was_lo, was_hi = dz <= lo_z, dz >= hi_z
+            retry = dz.copy() if info == 0 else None
             z_try = np.minimum(np.maximum(z + dz, lb), ub)            # rounding only: dz is in the box
             z_try[was_lo] = lb[was_lo]                                # held variables exactly at their bound
             z_try[was_hi] = ub[was_hi]
@@ -316,7 +329,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
         rho = (f - f_t) / pred if pred > 0 else -1.0
         if rho > 0:
             small = (f - f_t) <= tol * f and mu <= 1e-6 * dmax     # not a heavily damped step
-            z, G, fresh = z_try, G_t, True
+            z, G, fresh, retry = z_try, G_t, True, None
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu = 2.0
             if small:
