@@ -399,6 +399,12 @@ def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
     val, ref = _box_qp_by_faces(A, g, lo, hi)
     assert float(g @ p + 0.5 * p @ A @ p) <= val + 1e-10 * (1 + abs(val))
     assert np.allclose(p, ref, atol=1e-7)
+    # a rejected step's re-solve: more damping, started from this solution and its working set
+    A2 = A + rng.uniform(0.1, 10.0) * np.diag(np.diag(A))
+    p2, info = _box_qp(A2, g, lo, hi, p <= lo, p >= hi, _dposv(), p0=p)
+    val2, ref2 = _box_qp_by_faces(A2, g, lo, hi)
+    assert info == 0 and np.all(p2 >= lo) and np.all(p2 <= hi)
+    assert np.allclose(p2, ref2, atol=1e-7)
 
 
 @pytest.mark.parametrize("sim", [2, 3, 4])

@@ -167,7 +167,7 @@ def run_model(args) -> int:
             "max_abs_x_by_state": dict(zip(model.names, map(float, max_x))),
             "max_violation": cl.max_violation(),
             "solve_ms": solve_ms,
-            "cost": [float(c) for c in cl.costs()],
+            "cost": [float(c) if math.isfinite(c) else None for c in cl.costs()],   # None: off the domain
             "first_search": None if fs is None else {"starts": fs.starts, "distinct_minima": fs.distinct_minima,
                                                      "best_cost": fs.best_cost, "seconds": fs.seconds},
             "failures": failures,
