@@ -35,10 +35,10 @@ import time
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 from liealg.field_model import DEFAULT_SUBSTEPS, FieldModel
 from liealg.models import car, chained, trailers
+from liealg.replay import replay
 
 N = 10
 
@@ -61,13 +61,7 @@ def random_cases(system, count, seed=0):
 
 def reference(system, x0, U):
     """The states at the move ends by solve_ivp (DOP853, rtol = atol = 1e-13), move by move."""
-    u = sp.symbols(f"v0:{system.inputs}")
-    rhs = sp.lambdify([system.coords, u], list(sum((ui * Z for ui, Z in zip(u, system.fields)), sp.zeros(system.dimension, 1))))
-    z, out = np.asarray(x0, float), []
-    for move in U:
-        z = solve_ivp(lambda t, y: rhs(y, move), (0, 1), z, method="DOP853", rtol=1e-13, atol=1e-13).y[:, -1]
-        out.append(z)
-    return np.array(out)
+    return replay(system, x0, U)["x"][1:]
 
 
 def fd_error(model, x0, U, step=1e-6):

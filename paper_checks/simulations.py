@@ -21,8 +21,9 @@ import time
 
 import numpy as np
 
-from liealg.nmpc import PAPER_X0, NMPCSettings, paper_settings, simulate, solve, stationary_zero_plan
-from liealg import nmpc as liealg_nmpc
+from liealg.nmpc import (MULTISTART_STEERED, PAPER_X0, NMPCSettings, paper_settings, simulate, solve,
+                         stationary_zero_plan)
+from liealg.nmpc import MULTISTART as SCHEDULE_MULTISTART
 
 from .claim import Claim, Context, check
 
@@ -44,7 +45,7 @@ MULTISTART = NMPCSettings().multistart
 
 _RUNS: dict = {}
 MULTISTART_TEXT = (str(MULTISTART) if MULTISTART is not None else
-                   f"{liealg_nmpc.MULTISTART} (Nc < n + 3) or {liealg_nmpc.MULTISTART_STEERED} (Nc >= n + 3)")
+                   f"{SCHEDULE_MULTISTART} (Nc < n + 3) or {MULTISTART_STEERED} (Nc >= n + 3)")
 
 #: Axis ranges of the panels of Fig. 2 (read from the paper text): states (a-d), controls (e-h).
 FIG2_RANGES = {1: ((-2, 8), (-4, 6)), 2: ((-5, 20), (-2, 2)), 3: ((-4, 4), (-2, 2)), 4: ((-4, 4), (-2, 2))}

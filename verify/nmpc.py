@@ -23,14 +23,14 @@ WEIGHT_LIMIT = 1e100
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from .budget import NC_LIMIT
-    from .numbers import MAGNITUDE, SEED_LIMIT, integer, real, vector
+    from .numbers import MAGNITUDE, SEED_LIMIT, bounds, integer, real, vector
 
     parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), default=None,
                         help="simulation of Section V (1..4); or give your own model with --vars and --field")
     parser.add_argument("--vars", default=None, help="your model: comma-separated state names (then --field, --x0)")
     parser.add_argument("--field", action="append", default=None, metavar="EXPRS",
                         help="one input field of your model, comma-separated components (repeat per input)")
-    parser.add_argument("--target", default=None, metavar="T",
+    parser.add_argument("--target", type=vector("--target", MAGNITUDE, N_LIMIT), default=None, metavar="T",
                         help="your model: the reference state, comma-separated numbers (default the origin)")
     parser.add_argument("--n", type=integer("--n", 2, N_LIMIT), default=None,
                         help="dimension of the chained system (default 5; other n need --x0)")
@@ -60,35 +60,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "stop one that runs longer (default 120)")
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="draw states and controls like Fig. 2")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the run as JSON (- for stdout)")
-
-
-def bounds(name: str, named: bool = False):
-    """argparse type: one positive number, one per component (comma-separated), or, with ``named``,
-    ``NAME=VALUE`` pairs; each finite, ``0 < value <= MAGNITUDE``.  Returns a tuple of floats or a
-    dict ``{name: float}``."""
-    from .numbers import MAGNITUDE, real
-
-    one = real(name, 0.0, MAGNITUDE, strict_low=True)
-
-    def parse(text: str):
-        import argparse
-
-        items = [t.strip() for t in text.split(",")]
-        if not text.strip() or any(t == "" for t in items) or len(items) > 1000:
-            raise argparse.ArgumentTypeError(f"{name}: expected a number, numbers or NAME=VALUE pairs, got {text!r}")
-        if named and any("=" in t for t in items):
-            out = {}
-            for t in items:
-                key, eq, value = (u.strip() for u in t.partition("="))
-                if not eq or not key.isidentifier():
-                    raise argparse.ArgumentTypeError(f"{name}: expected NAME=VALUE pairs, got {t!r}")
-                if key in out:
-                    raise argparse.ArgumentTypeError(f"{name}: {key!r} is given twice")
-                out[key] = one(value)
-            return out
-        return tuple(one(t) for t in items)
-
-    return parse
 
 
 def _settings(args):

@@ -38,15 +38,8 @@ def _model(args):
         raise UsageError(str(exc).splitlines()[0]) from None
 
 
-def _vector(text, n: int, what: str) -> tuple:
-    from .numbers import MAGNITUDE, vector
-
-    import argparse
-
-    try:
-        values = vector(what, MAGNITUDE, n)(text) if isinstance(text, str) else tuple(text)
-    except argparse.ArgumentTypeError as exc:
-        raise UsageError(str(exc)) from None
+def _vector(values: tuple, n: int, what: str) -> tuple:
+    """A parsed ``--x0`` / ``--target`` (finite numbers, :func:`verify.numbers.vector`) of length ``n``."""
     if len(values) != n:
         raise UsageError(f"{what} has {len(values)} number(s) but --vars names {n} state(s)")
     return values

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 
-__all__ = ["integer", "real", "vector", "SEED_LIMIT", "MAGNITUDE"]
+__all__ = ["integer", "real", "vector", "bounds", "SEED_LIMIT", "MAGNITUDE"]
 
 #: Seeds are integers in ``[0, SEED_LIMIT)`` (numpy's generators refuse negative seeds).
 SEED_LIMIT = 2 ** 63
@@ -82,5 +82,30 @@ def vector(name: str, bound: float = MAGNITUDE, max_length: int = 1000):
                 raise argparse.ArgumentTypeError(f"{name} component {k} must be within +-{bound:g}, got {t}")
             values.append(value)
         return tuple(values)
+
+    return parse
+
+
+def bounds(name: str, named: bool = False):
+    """argparse type: one positive number, one per component (comma-separated), or, with ``named``,
+    ``NAME=VALUE`` pairs; each finite, ``0 < value <= MAGNITUDE``.  Returns a tuple of floats or a
+    dict ``{name: float}``."""
+    one = real(name, 0.0, MAGNITUDE, strict_low=True)
+
+    def parse(text: str):
+        items = [t.strip() for t in text.split(",")]
+        if not text.strip() or any(t == "" for t in items) or len(items) > 1000:
+            raise argparse.ArgumentTypeError(f"{name}: expected a number, numbers or NAME=VALUE pairs, got {text!r}")
+        if named and any("=" in t for t in items):
+            out = {}
+            for t in items:
+                key, eq, value = (u.strip() for u in t.partition("="))
+                if not eq or not key.isidentifier():
+                    raise argparse.ArgumentTypeError(f"{name}: expected NAME=VALUE pairs, got {t!r}")
+                if key in out:
+                    raise argparse.ArgumentTypeError(f"{name}: {key!r} is given twice")
+                out[key] = one(value)
+            return out
+        return tuple(one(t) for t in items)
 
     return parse
