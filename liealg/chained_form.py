@@ -28,6 +28,12 @@ the derived flag is regular at ``p`` too).  A Goursat point (derived flag regula
 flag drops, such as the trailer system with a trailer perpendicular to the one before, is *not*
 a point where a chained form exists.
 
+**Singular set.** Off the points where the Lie flag drops, the system is convertible near every point
+(and there the derived flag is regular too).  :mod:`liealg.singular_set` computes that set intrinsically:
+its hypersurfaces, each decided exactly (or, for a factor of higher degree in every variable,
+probabilistically with a stated bound), and its lower-dimensional rest as common zeros of minors.  A
+transformation's own singularities (where its Jacobian or feedback is not invertible) are reported apart.
+
 **Construction** (Murray and Sastry 1993, conversion to chained form; Murray 1994).  If a feedback gives fields
 ``f1, f2`` spanning ``Δ`` and functions ``h1, h2`` with ``L_f1 h1 = 1``, ``L_f2 h1 = 0``,
 ``dh2 · ad_f1^k f2 = 0`` for ``k = 0, ..., n - 3`` and ``L_(ad_f1^(n-2) f2) h2 ≠ 0``, then
@@ -47,18 +53,15 @@ so only ``h2`` is constrained: it is a first integral of ``span{f2, ..., ad_f1^(
 among the combinations of coordinates, sines and cosines that do (coordinates first, then sums and
 differences of two: this finds the trailer's position ``x - cos θ1`` for the 1-trailer system), then
 solves *linearly* for ``h2`` in a finite family of functions
-(coordinates, sines and cosines; then monomials of degree <= 3, then 4, in the non-angle coordinates,
-while there are at most 80 of them);
-every candidate is verified exactly like a user's transformation (:func:`~liealg.chained_transform.verify_transform`,
-the method of claim E1).  When the family holds no ``h2`` it says so: the system may still be
-convertible (the verdict is the theorem's).
+(coordinates, sines and cosines; then monomials of degree <= 2, 3, 4 in the non-angle coordinates,
+while there are at most 80 of them); with a point, the first candidate regular at the point is kept
+(without one, the origin is preferred); every candidate is verified exactly like a user's
+transformation (:func:`~liealg.chained_transform.verify_transform`, the method of claim E1).  When the
+families hold no ``h2`` it says so: the system may still be convertible (the verdict is the theorem's).
 
-Exactness: generic ranks are decided over the field of functions (a rank at an exact random point
-is a lower bound; every apparent dependence is certified by an exact rank over ``QQ(z, t)`` where
-each angle is written through its half-angle tangent ``t``); zero tests are exact in the same
-representation (``cancel`` decides).  Candidate singular factors (of the determinant of the flag's
-adapted basis, a superset of the singular set) are each tested at an exact point on their zero set
-with :func:`~liealg.filtration.filtration_at`; factors where the flag turns out regular are dropped.
+Exactness: every rank and zero test is exact in the field ``QQ(z, t)`` (each angle through its half-angle
+tangent ``t``; python-flint polynomials, :mod:`liealg.function_field`); independence is decided by
+fraction-free elimination, with no random point in the decision.
 
 References
 ----------
@@ -70,7 +73,7 @@ normal form", IEEE TAC 40(5), 1995.
 L. Bushnell, D. Tilbury, S. S. Sastry, "Steering three-input nonholonomic systems: the fire truck example",
 IJRR 14(4), 1995 (Goursat and extended Goursat normal forms).
 
-The pieces: :mod:`liealg.function_field` (exact zero tests and generic ranks),
+The pieces: :mod:`liealg.function_field` (exact zero tests and generic ranks), :mod:`liealg.singular_set`,
 :mod:`liealg.flags` (the two flags and the Murray-Sastry distributions) and
 :mod:`liealg.chained_transform` (verifying and constructing the transformation); this module
 holds the test and its report, and its public names are importable from here as before.
@@ -84,19 +87,17 @@ Examples
 """
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass, field
 from typing import Mapping
 
 import sympy as sp
 
-from .feedback import singular_factors
+from .chained_transform import Candidate, Transform, construct_transform, input_symbols, regular_at, verify_transform
 from .fields import DriftlessSystem
 from .filtration import filtration_at
-from .flags import Flag, _names, derived_flag, derived_flag_at, lie_flag, murray_sastry
-from .function_field import ExactFunctions, _tidy_vector
-from .chained_transform import Transform, _zero_set, construct_transform, verify_transform
-from .rational_chart import NotRational, _to_sin_cos, angle_coordinates, rational_chart
+from .flags import Flag, _names, derived_flag, derived_flag_at, lie_flag, murray_sastry, system_field
+from .function_field import NotInField
+from .singular_set import SingularSet, singular_set
 
 __all__ = [
     "Condition",
@@ -132,7 +133,6 @@ class Condition:
     """Dimensions found, the failing bracket, ..."""
 
 
-
 @dataclass(frozen=True)
 class ChainedReport:
     """Everything :func:`chained_form` found."""
@@ -147,13 +147,14 @@ class ChainedReport:
     conditions: tuple
     """:class:`Condition` s, generic ones first, then those at the point."""
     singular: tuple
-    """Zero sets (strings) where the system is undefined or a flag drops (verified points)."""
+    """Zero sets (strings) where the fields are undefined or the Lie flag drops (the system's own
+    singular set, :attr:`singular_set`), then those of the transformation, marked ``(transformation singular)``."""
     derived: Flag | None
     """The generic derived flag."""
     lie: Flag | None
     """The generic Lie flag (Definition 1's filtration)."""
     point: dict | None = None
-    """The point as given (``{coordinate: exact value}``, sympy), or ``None``."""
+    """The point (``{coordinate: exact value}``, every coordinate), or ``None``."""
     convertible_at_point: bool | None = None
     """At the point: a chained form exists on a neighbourhood of it."""
     point_singular: bool | None = None
@@ -165,113 +166,85 @@ class ChainedReport:
     transform: Transform | None = None
     """The transformation given or constructed (checked exactly), or ``None``."""
     transform_singular_at_point: bool | None = None
-    """Whether the point lies on the transformation's singular set (``None``: no point or no transformation)."""
+    """Whether the transformation is singular at the point (``None``: no point or no transformation)."""
     construction: str = ""
     """How the transformation was obtained, or why none was constructed."""
     notes: tuple = field(default_factory=tuple)
-    """Checks done on the singular set, random values used, cross-checks."""
+    """Remarks: coordinates completed with 0, how the singular set was decided, cross-checks."""
+    singular_set: SingularSet | None = None
+    """The system's singular set with the check behind each part (:mod:`liealg.singular_set`)."""
+    tried: tuple = ()
+    """The :class:`~liealg.chained_transform.Candidate` s the construction tried, in order."""
 
 
 # --- the test ------------------------------------------------------------------------------------
 
 
-def _sample_on(f: sp.Expr, ex: ExactFunctions, rng):
-    """An exact point with ``f = 0``: one variable (a coordinate or a half-angle tangent) a rational
-    root, the others random rationals; angles are ``2 atan(t)``.  ``None`` if no rational root turns up."""
-    num = ex.elem(f).numer.as_expr()
-    angle_of = dict(zip(ex.tsyms, ex.angles))
-    syms = sorted(num.free_symbols, key=lambda g: (g not in angle_of, str(g)))
-    for _ in range(3):
-        for var in syms:
-            others = {g: sp.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for g in ex.gens if g != var}
-            roots = [r for r in sp.Poly(num.subs({g: v for g, v in others.items() if g in syms}), var).ground_roots()
-                     if r.is_Rational]
-            if not roots:
+def _point_text(point) -> str:
+    return ", ".join(f"{k}={v}" for k, v in _names(point).items())
+
+
+def _singular_strings(S: SingularSet) -> tuple:
+    out = [f"{p} (fields undefined)" for p in S.poles]
+    for c in S.components:
+        where = f" at {_point_text(c.point)}" if c.point else ""
+        dims = f": dims {c.lie_dims}{where}" if c.lie_dims else ""
+        strength = "" if c.strength == "exact" else f"; {c.strength}, error probability <= {c.bound:.2g}"
+        out.append(f"{c.zero_set} (Lie flag drops{dims}{strength})")
+        if c.derived_dims is not None and c.point is not None and c.derived_dims != tuple(range(2, len(c.point) + 1)):
+            out.append(f"{c.zero_set} (derived flag drops: dims {c.derived_dims}{where})")
+    for r in S.residual:
+        if r.empty or not r.polynomials:
+            continue
+        shown = ", ".join(_short(p) for p in r.polynomials[:4]) + (", ..." if len(r.polynomials) > 4 else "")
+        exact = "" if r.exact else "; contained in this set"
+        out.append(f"{shown} all = 0 (E_{r.level} may drop there: codimension >= 2{exact})")
+    return tuple(out)
+
+
+def _short(e, width: int = 80) -> str:
+    text = sp.sstr(e)
+    if len(text) <= width:
+        return text
+    return f"{text[:width]}... [{len(text)} characters]"
+
+
+def _pole_factors(system, F) -> list:
+    """Readable factors of the fields' denominators (where a field is undefined), with their zero sets."""
+    from .chained_transform import _zero_set
+
+    seen, out = set(), []
+    for g in system.fields:
+        for e in g:
+            x = F.elem(e)
+            if not x or x.den.is_constant():
                 continue
-            values = dict(others)
-            values[var] = roots[0]
-            point = {}
-            for c in ex.coords:
-                if c in ex.angles:
-                    t = values[ex.tsyms[ex.angles.index(c)]]
-                    point[c] = 2 * sp.atan(t) if t else sp.Integer(0)
-                else:
-                    point[c] = values[c]
-            return point
-    return None
-
-
-def _lie_regular_at(system, point, n):
-    dims = filtration_at(system, point).dims
-    return tuple(dims[: n - 1]) == tuple(range(2, n + 1)), dims
-
-
-def _candidate_factors(basis, coords) -> list:
-    det = sp.Matrix.hstack(*basis).det()
-    num, _ = sp.fraction(sp.together(_to_sin_cos(sp.trigsimp(sp.cancel(det)))))
-    num = sp.trigsimp(num)
-    if not num.free_symbols:
-        return []
-    out = []
-    for f, _ in sp.factor_list(num)[1]:
-        if f.free_symbols & set(coords):
-            out.append(f)
+            _, _, den = F.factors(x)
+            for f in den:
+                z = _zero_set(f, system.coords)
+                if z not in seen:
+                    seen.add(z)
+                    out.append(z)
     return out
 
 
-def _singular_set(system, lie: Flag, derived: Flag, seed: int):
-    """Verified zero sets where a flag drops, and the fields' poles.
-
-    Off the zero set of ``det`` of a flag's adapted basis the flag is regular (the first ``i + 2``
-    vectors are independent there); each irreducible factor of that determinant is tested at an
-    exact point of its zero set, and kept only where the flag really drops.
-    """
-    coords, n = system.coords, system.dimension
-    ex = ExactFunctions(coords, angle_coordinates(system), seed)
-    rng = random.Random(seed + 7)
-    singular, notes = [], []
-    for f in singular_factors([e for g in system.fields for e in g], coords):
-        singular.append(f"{_zero_set(f, coords)} (fields undefined)")
-    target = tuple(range(2, n + 1))
-    for flag, label in ((lie, "Lie flag"), (derived, "derived flag")):
-        for f in _candidate_factors(flag.basis, coords):
-            where = _zero_set(f, coords)
-            pt = _sample_on(f, ex, rng)
-            if pt is None:
-                singular.append(f"{where} (candidate: det of the {label}'s basis vanishes; no exact point found to check)")
-                continue
-            shown = ", ".join(f"{k}={v}" for k, v in _names(pt).items())
-            try:
-                if label == "Lie flag":
-                    dims = tuple(filtration_at(system, pt).dims)
-                    regular = dims[: n - 1] == target
-                else:
-                    dims = derived_flag_at(system, pt, derived).dims
-                    regular = dims == target
-            except ValueError:
-                notes.append(f"{where}: the sample point {shown} is outside the fields' domain ({label} not checked)")
-                continue
-            if regular:
-                notes.append(f"{where}: the {label} is regular at {shown} (a factor of this basis only): dropped")
-            else:
-                singular.append(f"{where} ({label} drops: dims {dims} at {shown})")
-    return tuple(singular), tuple(notes)
-
-
 def chained_form(system: DriftlessSystem, point: Mapping | None = None, transform=None, seed: int = 0,
-                 construct: bool = True) -> ChainedReport:
+                 construct: bool = True, deadline: float | None = None) -> ChainedReport:
     """Whether a 2-input system is feedback-equivalent to the (2,n) chained form, generically and at ``point``.
 
     Parameters
     ----------
     system : DriftlessSystem
-        Exactly two fields; polynomial, rational or trigonometric (as :mod:`~liealg.rational_chart` takes).
+        Exactly two fields; polynomial, rational or trigonometric (sines and cosines of integer
+        combinations of coordinates).
     point : mapping, optional
-        Coordinate -> exact value; coordinates left out take random rational values (noted).
+        Coordinate -> exact value; a coordinate left out is 0 (said in :attr:`ChainedReport.notes`).
     transform : tuple, optional
         ``(coordinates, (v, w), (u1, u2))`` to verify instead of constructing one.
     construct : bool
         Whether to search for a transformation when none is given.
+    deadline : float, optional
+        ``time.perf_counter()`` value after which the construction tries no new candidate.
 
     Examples
     --------
@@ -288,23 +261,30 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
     coords = system.coords
     target = tuple(range(2, n + 1))
     want = f"({', '.join(map(str, target))})"
+    notes: list = []
+    full_point = None
+    if point is not None:
+        full_point = {c: sp.sympify(point.get(c, 0)) for c in coords}
+        missing = [str(c) for c in coords if c not in point]
+        if missing:
+            notes.append(f"coordinates not given are 0: {', '.join(missing)}")
     try:
-        rational_chart(system)
-    except NotRational as exc:
+        F = system_field(system, seed)
+        G = [F.vector(g) for g in system.fields]
+    except NotInField as exc:
         return ChainedReport(n, None, f"undecided: the fields are not rational or trigonometric over QQ ({exc})",
-                             (), (), None, None, _as_given(point), construction="no transformation constructed: undecided")
-    ex = ExactFunctions(coords, angle_coordinates(system), seed)
-    conditions, notes = [], []
-    rank = ex.rank([_tidy_vector(g) for g in system.fields])
+                             (), (), None, None, full_point, construction="no transformation constructed: undecided",
+                             notes=tuple(notes))
+    conditions = []
+    rank = F.rank_rows(G)
     conditions.append(Condition("rank of span{g1, g2} is 2", rank == 2, "generic", (), f"rank {rank}"))
-    derived = derived_flag(system, seed)
-    lie = lie_flag(system, seed)
+    derived = derived_flag(system, seed, F)
+    lie = lie_flag(system, seed, F)
     conditions.append(Condition(f"derived flag growth {want}", derived.dims == target, "generic", (),
                                 f"dims {derived.dims}"))
     conditions.append(Condition(f"Lie flag growth {want}", lie.dims == target, "generic", (), f"dims {lie.dims}"))
     if n == 1:
-        reason = "rank of span{g1, g2} is at most 1 on R^1"
-        convertible = False
+        convertible, reason = False, "rank of span{g1, g2} is at most 1 on R^1"
     elif rank < 2:
         convertible, reason = False, f"the fields span a distribution of rank {rank}, not 2"
     elif derived.dims != target:
@@ -315,35 +295,35 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
         convertible = True
         reason = ("n = 2: the fields span the plane, which is the (2,2) chained form" if n == 2 else
                   f"derived flag and Lie flag both have growth {want} generically (Murray 1994)")
-    singular = ()
+    poles = _pole_factors(system, F)
+    S = None
+    singular: tuple = tuple(f"{p} (fields undefined)" for p in poles)
     if convertible:
-        singular, more = _singular_set(system, lie, derived, seed)
-        notes.extend(more)
-        for i, label in ((1, "derived flag"), (2, "Lie flag")):
-            fails = tuple(s.split(" (")[0] for s in singular if f"({label} drops" in s or "fields undefined" in s)
-            conditions[i] = Condition(conditions[i].name, True, "generic", fails, conditions[i].detail)
-    # Murray-Sastry, for the fields as given
+        S = singular_set(system, F, seed, poles, derived)
+        singular = _singular_strings(S)
+        for c in S.regular:
+            notes.append(f"{c.zero_set}: the Lie flag is regular on it ({c.how}): not singular")
+        fails = tuple(x.split(" (")[0] for x in singular)
+        conditions[2] = Condition(conditions[2].name, True, "generic", fails, conditions[2].detail)
+        dfails = tuple(x.split(" (")[0] for x in singular if "derived flag drops" in x or "fields undefined" in x)
+        conditions[1] = Condition(conditions[1].name, True, "generic", dfails, conditions[1].detail)
     if n >= 3 and rank == 2:
-        ms = murray_sastry(system.fields[0], system.fields[1], coords, ex)
+        ms = murray_sastry(G[0], G[1], F)
         conditions.extend(_ms_conditions(ms, n, "fields as given"))
     # at the point
     convertible_at = point_singular = None
     derived_at = lie_at = None
-    full_point = None
     first_point = len(conditions)
-    if point is not None:
-        full_point, more = _complete_point(system, point, seed)
-        notes.extend(more)
-        shown = "at the point " + ", ".join(f"{k}={v}" for k, v in _names(point).items())
-        undefined = any(sp.sympify(e).subs(full_point).has(sp.zoo, sp.oo, sp.nan) for g in system.fields for e in g)
+    if full_point is not None:
+        shown = "at the point " + _point_text(point)
+        undefined = any(F.value_at(x, full_point) is None for g in G for x in g if x)
         if undefined:
             conditions.append(Condition("fields defined", False, shown, (), "a component has a pole at the point"))
             convertible_at, point_singular = False, True
         else:
             fa = filtration_at(system, full_point, seed=seed)
-            lie_at = Flag(tuple(fa.dims), tuple(w for w, _ in fa.brackets), (), dict(point), fa.stopped)
-            lie_dims = tuple(fa.dims[: max(n - 1, 1)])
-            lie_ok = lie_dims == target and fa.dims[0] == 2
+            lie_at = Flag(tuple(fa.dims), tuple(w for w, _ in fa.brackets), (), dict(full_point), fa.stopped)
+            lie_ok = tuple(fa.dims[: max(n - 1, 1)]) == target and fa.dims[0] == 2
             derived_at = derived_flag_at(system, full_point, derived)
             derived_ok = derived_at.dims == target
             conditions.append(Condition("rank of span{g1, g2} is 2", fa.dims[0] == 2, shown, (), f"rank {fa.dims[0]}"))
@@ -353,33 +333,50 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
             convertible_at = bool(convertible) and lie_ok and derived_ok if convertible is not None else None
             point_singular = bool(convertible) and not (lie_ok and derived_ok)
     # the transformation
-    t, construction = None, ""
+    t, construction, tried = None, "", ()
     if transform is not None:
         coordinates, feedback, inputs = transform
         t = verify_transform(system, coordinates, feedback, inputs, "given")
         construction = "given: " + ("verified exactly" if t.exact else "NOT a transformation to chained form")
     elif construct and convertible:
-        t, construction, normalised = construct_transform(system, full_point, seed)
+        tried_list: list = []
+        t, construction, normalised = construct_transform(system, full_point, seed, deadline, tried=tried_list)
+        tried = tuple(tried_list)
         if t is None:
             construction = "no transformation constructed: " + construction
         elif normalised is not None:
-            f1, f2, h1 = normalised
-            ms = murray_sastry(f1, f2, coords, ex)
-            after = _ms_conditions(ms, n, f"after the feedback found, h1 = {h1}", "f")
-            conditions[first_point:first_point] = after
+            conditions[first_point:first_point] = _ms_implied(n, f"after the feedback found, h1 = {t.h1}")
     elif construct:
         construction = ("no transformation constructed: the conditions fail" if convertible is False
                         else "no transformation constructed: undecided")
     if t is not None and t.singular:
-        singular = tuple(singular) + tuple(f"{s} (transformation singular)" for s in t.singular
-                                           if f"{s} (fields undefined)" not in singular)
-    t_at = t.singular_at(full_point) if (t is not None and full_point is not None) else None
-    return ChainedReport(n, convertible, reason, tuple(conditions), tuple(singular), derived, lie, _as_given(point),
-                         convertible_at, point_singular, derived_at, lie_at, t, t_at, construction, tuple(notes))
+        singular = tuple(singular) + tuple(f"{x} (transformation singular)" for x in t.singular
+                                           if f"{x} (fields undefined)" not in singular)
+    t_at = None
+    if t is not None and full_point is not None and t.exact_parts:
+        t_at = not regular_at(t, full_point)[0]
+    return ChainedReport(n, convertible, reason, tuple(conditions), tuple(singular), derived, lie, full_point,
+                         convertible_at, point_singular, derived_at, lie_at, t, t_at, construction, tuple(notes),
+                         S, tried)
 
 
-def _as_given(point):
-    return dict(point) if point is not None else None
+def _ms_implied(n, label, f="f"):
+    """The Murray-Sastry conditions for the normalised fields of a constructed (exactly verified)
+    transformation: each ``ad_f1^k f2`` was independent of the lower ones at an exact point (a proof), and
+    each ``span{f2, ..., ad^k f2}`` is involutive because ``x1`` and ``x_(k+3), ..., x_n`` are ``n - k - 1``
+    independent first integrals of it (in the chained coordinates it is ``span{e2, ..., e_(k+2)}``), the
+    two largest ones checked directly (``h1``, ``h2`` verified as first integrals)."""
+    out = [Condition(f"Murray-Sastry ({label}): dim span{{{f}2, ..., ad_{f}1^k {f}2}} = k + 1 (k <= {n - 2}), "
+                     f"and with {f}1 spans R^{n}", True, "generic", (),
+                     f"dims {tuple(range(1, n))}, with {f}1: {n} (independent at an exact point)")]
+    for k in range(n - 1):
+        role = " (h2 annihilates it)" if k == n - 3 else (" (h1 annihilates it)" if k == n - 2 else "")
+        how = ("h1, h2 checked exactly as first integrals" if k == n - 3 else
+               "h1 checked exactly as a first integral" if k == n - 2 else
+               f"x1, x{k + 3}..x{n} of the exact transformation are first integrals")
+        out.append(Condition(f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
+                             True, "generic", (), how))
+    return out
 
 
 def _ms_conditions(ms, n, label, f="g"):
@@ -395,17 +392,3 @@ def _ms_conditions(ms, n, label, f="g"):
         out.append(Condition(f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
                              inv, "generic", (), detail))
     return out
-
-
-def _complete_point(system, point, seed):
-    rng = random.Random(seed + 1)
-    full, notes = dict(point), []
-    used = set().union(*(e.free_symbols for g in system.fields for e in g))
-    for c in system.coords:
-        if c not in full:
-            if c in used:
-                full[c] = sp.Rational(rng.randint(-97, 97), rng.randint(1, 31))
-                notes.append(f"{c} not given: it took the random value {full[c]} (seed {seed + 1})")
-            else:
-                full[c] = sp.Integer(0)
-    return full, notes

@@ -30,7 +30,7 @@ def half_angle_rational(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> sp.Expr:
     e = _to_sin_cos(sp.sympify(expr))
     rep = {}
     for a in angles:
-        t = sp.Symbol(f"t_{a.name}")
+        t = sp.Dummy(f"t_{a.name}")  # never a name a user can type
         rep[sp.cos(a)] = (1 - t**2) / (1 + t**2)
         rep[sp.sin(a)] = 2 * t / (1 + t**2)
     return sp.cancel(sp.together(e.xreplace(rep)))
@@ -54,8 +54,8 @@ def transformation_residual(system: DriftlessSystem, phi: sp.Matrix, target: Seq
     z = system.coords
     zdot = sum((u * Z for u, Z in zip(inputs, system.fields)), sp.zeros(len(z), 1))
     xdot = jacobian(phi, z) * zdot
-    xs = sp.symbols(f"x1:{len(phi) + 1}")
-    on_x = {xs[i]: phi[i] for i in range(len(phi))}
+    xs = sp.symbols(f"x1:{len(phi) + 1}")  # the symbols of ``target`` (liealg.models.chained)
+    on_x = {xs[i]: phi[i] for i in range(len(phi))}  # simultaneous: a coordinate named x2 is not substituted twice
     rhs = sum((sp.Matrix(X).xreplace(on_x) * b for X, b in zip(target, feedback)), sp.zeros(len(phi), 1))
     angles = sorted(angle_coordinates(system) | {a for a in z if any(e.has(sp.sin(a)) or e.has(sp.cos(a)) or e.has(sp.tan(a)) for e in list(phi) + list(feedback))}, key=str)
     return [half_angle_rational(xdot[i] - rhs[i], angles) for i in range(len(phi))]

@@ -115,9 +115,9 @@ def rational_chart(system: DriftlessSystem, near: Mapping | None = None) -> Rati
     >>> from liealg.models import unicycle
     >>> chart = rational_chart(unicycle())
     >>> chart.symbols
-    (x, y, t_theta)
+    (x, y, _t_theta)
     >>> [str(chart.domain.to_sympy(e)) for e in chart.fields[0]]
-    ['(1 - t_theta**2)/(t_theta**2 + 1)', '2*t_theta/(t_theta**2 + 1)', '0']
+    ['(1 - _t_theta**2)/(_t_theta**2 + 1)', '2*_t_theta/(_t_theta**2 + 1)', '0']
     """
     near = near or {}
     params = sorted({str(s) for f in system.fields for e in f for s in sp.sympify(e).free_symbols} - {str(c) for c in system.coords})
@@ -129,7 +129,7 @@ def rational_chart(system: DriftlessSystem, near: Mapping | None = None) -> Rati
     symbols, bases, replace = [], {}, {}
     for c in system.coords:
         if c in angles:
-            t = sp.Symbol(f"t_{c.name}")
+            t = sp.Dummy(f"t_{c.name}")  # never a name a user can type
             base = _base_for(near[c]) if c in near else sp.Integer(0)
             bases[c] = base
             C = (1 - t**2) / (1 + t**2)

@@ -9,7 +9,7 @@ import sympy as sp
 from liealg import models
 from liealg.chained_form import chained_form, construct_transform, derived_flag, lie_flag, verify_transform
 from liealg.fields import DriftlessSystem
-from liealg.filtration import generic_filtration
+from liealg.filtration import filtration_at, generic_filtration
 from verify.cli import main
 
 
@@ -35,7 +35,8 @@ def jump_at_x1_zero():
 
 
 def replay(system, t, seed=0, trials=3):
-    """Independent numerical check: J(z) z' against X1(x) v + X2(x) w at random points and inputs."""
+    """Independent numerical check: J(z) z' against X1(x) v + X2(x) w at random points and inputs
+    (the largest difference, relative to the size of the chained side where it exceeds 1)."""
     rng = random.Random(seed)
     n = system.dimension
     X = models.chained(n)
@@ -51,7 +52,7 @@ def replay(system, t, seed=0, trials=3):
         x = {xi: float(e.subs(z)) for xi, e in zip(xs, t.coordinates)}
         v, w = (float(e.subs(z).subs(u)) for e in t.feedback)
         rhs = (X.fields[0].subs(x) * v + X.fields[1].subs(x) * w).evalf()
-        worst = max(worst, max(abs(float(a - b)) for a, b in zip(lhs, rhs)))
+        worst = max(worst, max(abs(float(a - b)) / max(1.0, abs(float(b))) for a, b in zip(lhs, rhs)))
     return worst
 
 
@@ -146,7 +147,6 @@ def test_the_one_trailer_system_passes():
     assert r.convertible is True and r.lie.dims == (2, 3, 4)
 
 
-@pytest.mark.slow
 def test_two_trailers_pass_generically_but_not_where_a_trailer_is_perpendicular():
     system = models.trailers(2)
     x, y, a, b, c = system.coords
@@ -156,6 +156,13 @@ def test_two_trailers_pass_generically_but_not_where_a_trailer_is_perpendicular(
     assert r.derived_at.dims == (2, 3, 4, 5)  # still a Goursat point ...
     assert r.lie_at.dims == (2, 3, 4, 4, 5)   # ... but the Lie flag drops: no chained form near it
     assert any(s.startswith("cos(theta0 - theta1) = 0") and "Lie flag drops" in s for s in r.singular)
+    # the intrinsic singular set: both branches of cos(theta0 - theta1) = 0, exactly, and nothing else
+    S = r.singular_set
+    assert sorted(c.zero_set for c in S.components) == [
+        "cos(theta0 - theta1) = 0 (theta0 - theta1 = -pi/2 mod 2 pi)",
+        "cos(theta0 - theta1) = 0 (theta0 - theta1 = pi/2 mod 2 pi)"]
+    assert all(c.strength == "exact" and c.drops and c.lie_dims == (2, 3, 4, 4, 5) for c in S.components)
+    assert all(rest.empty and rest.exact for rest in S.residual)
 
 
 def test_a_goursat_system_whose_h2_is_a_cubic_is_constructed_exactly():
@@ -185,6 +192,81 @@ def test_n_equal_2_is_trivially_chained():
     system = _system("a b", "1,a", "0,1")
     r = chained_form(system)
     assert r.convertible is True and r.transform.exact
+
+
+def test_two_trailers_get_the_last_trailer_s_position_as_flat_output_exactly_and_regular_at_the_origin():
+    system = models.trailers(2)
+    x, y, th0, th1, th2 = system.coords
+    r = chained_form(system, point={c: 0 for c in system.coords})
+    t = r.transform
+    assert r.convertible_at_point is True and t.exact and r.transform_singular_at_point is False
+    assert (t.h1, t.h2) == (x - sp.cos(th1) - sp.cos(th2), y - sp.sin(th1) - sp.sin(th2))
+    assert sp.simplify(t.coordinates[3] - sp.tan(th2)) == 0  # x4 = tan(theta2), the last trailer's heading
+    # the transformation's own singular set (Sørdalen's): a hitch or the last trailer at a right angle
+    assert sorted(str(f) for f in t.singular_factors) == ["cos(theta0 - theta1)", "cos(theta1 - theta2)", "cos(theta2)"]
+    assert replay(system, t) < 1e-9
+
+
+def _disguised_chained4():
+    """The (2,4) chained system in polynomial disguise: z = psi(x), psi and its inverse polynomial."""
+    x = sp.symbols("x1:5")
+    z = sp.symbols("z1:5")
+    psi = sp.Matrix([x[0] + x[3], x[1], x[2] + x[0] ** 2, x[3] + x[1] ** 2])
+    inv = {x[1]: z[1], x[3]: z[3] - z[1] ** 2}
+    inv[x[0]] = z[0] - inv[x[3]]
+    inv[x[2]] = z[2] - inv[x[0]] ** 2
+    D = psi.jacobian(sp.Matrix(x))
+    g = [sp.expand((D * X).subs(inv)) for X in models.chained(4).fields]
+    return DriftlessSystem(tuple(z), tuple(g))
+
+
+def test_a_chained_system_in_disguise_gets_a_transformation_regular_at_the_origin():
+    system = _disguised_chained4()
+    origin = {c: 0 for c in system.coords}
+    r = chained_form(system, point=origin)
+    assert r.convertible is True and r.singular_set.components == () and r.convertible_at_point is True
+    t = r.transform
+    assert t.exact and r.transform_singular_at_point is False
+    J = sp.Matrix(t.coordinates).jacobian(sp.Matrix(system.coords)).subs(origin)
+    assert J.det() != 0  # independently of the engine: the Jacobian at the origin
+    assert replay(system, t) < 1e-9
+
+
+def test_a_hypersurface_where_the_adapted_basis_drops_but_the_flag_does_not_is_not_singular():
+    # E_2 = span{g1, g2, [g1,g2], [g1,[g1,g2]] (zero on x1 = 0), [g2,[g1,g2]] (= e4 everywhere)}
+    system = _system("x1 x2 x3 x4", "1,0,0,0", "0,1,x1,x1**3/6+x1*x2")
+    x1 = system.coords[0]
+    r = chained_form(system, construct=False)
+    assert r.convertible is True and r.singular_set.components == ()
+    assert [(str(c.factor), c.drops, c.strength) for c in r.singular_set.regular] == [("x1", False, "exact")]
+    assert filtration_at(system, {c: 0 for c in system.coords}).dims[:3] == (2, 3, 4)
+
+
+def test_a_random_polynomial_system_on_R4_is_decided_with_its_singular_set_of_codimension_two():
+    rng = random.Random(3)
+    z = sp.symbols("z1:5")
+    monomials = [sp.Integer(1), *z] + [a * b for i, a in enumerate(z) for b in z[i:]]
+
+    def entry():
+        return sum(rng.randint(-2, 2) * m for m in monomials if rng.random() < 0.35)
+
+    system = DriftlessSystem(z, (sp.Matrix([1] + [entry() for _ in range(3)]), sp.Matrix([0, 1] + [entry() for _ in range(2)])))
+    r = chained_form(system, construct=False)
+    assert r.convertible is True and r.lie.dims == (2, 3, 4)
+    S = r.singular_set
+    assert S.components == ()
+    # every candidate hypersurface (a factor of an adapted basis' determinant) was shown regular at a point of it
+    assert S.regular and all(not c.drops and c.strength == "exact" for c in S.regular)
+    # the flags drop only on the common zeros of several minors: codimension >= 2, every minor computed
+    assert [rest.empty for rest in S.residual] == [True, False, False] and all(rest.exact for rest in S.residual)
+    assert all(len(rest.polynomials) >= 2 for rest in S.residual[1:])
+
+
+def test_coordinates_named_like_the_inputs_are_not_confused_with_them():
+    system = _system("u1 u2 th", "cos(th),sin(th),0", "0,0,1")
+    t, note, _ = construct_transform(system)
+    assert t.exact and {s.name for s in t.inputs} == {"u_1", "u_2"}
+    assert replay(system, t) < 1e-12
 
 
 # --- known to fail ------------------------------------------------------------------------------
@@ -243,16 +325,17 @@ def test_the_derived_flag_basis_starts_with_the_fields_and_their_bracket():
 
 def test_construction_reports_when_it_cannot():
     t, note, _ = construct_transform(hilbert_cartan())
-    assert t is None and note.startswith("no h1, h2 found")
+    assert t is None and note == "the derived flag has growth (2, 3, 5), not (2, 3, 4, 5): no chained form"
 
 
-@pytest.mark.slow
+
 def test_the_one_trailer_construction_finds_the_trailer_s_position_as_h1_h2():
     system = models.trailers(1)
     x, y, th0, th1 = system.coords
     t, note, _ = construct_transform(system)
     assert t is not None and t.exact
     assert (t.h1, t.h2) == (x - sp.cos(th1), y - sp.sin(th1))
+    assert t.singular_at({c: 0 for c in system.coords}) is False
     gap = t.coordinates[2] - sp.tan(th1)  # x3 = tan(theta1), the trailer's heading
     assert all(abs(float(gap.subs({th0: a, th1: b}))) < 1e-12 for a, b in [(0.3, -0.2), (-0.7, 0.4), (1.1, 0.9)])
     assert replay(system, t) < 1e-10

@@ -90,6 +90,18 @@ def _parse_transform(args, coords):
     return phi, tuple(feedback), (u1, u2)
 
 
+#: Longest expression printed whole; longer ones are abbreviated (the JSON has them whole).
+SHOWN = 240
+
+
+def _shown(e, k: int | None = None, n: int | None = None) -> str:
+    text = str(e)
+    if len(text) <= SHOWN:
+        return text
+    rule = f"L_f1 x{k + 1}, i.e. " if k is not None and 2 <= k < n else ""
+    return f"{rule}{text[:120]}... ({len(text)} characters; whole in --json)"
+
+
 def _yes(value) -> str:
     return {True: "yes", False: "no", None: "undecided"}[value]
 
@@ -138,20 +150,30 @@ def run(args) -> int:
         say(f"at the point {where}: chained form near the point: {_yes(report.convertible_at_point)}; "
               f"singular point: {_yes(report.point_singular)}"
               + (f" (derived flag {report.derived_at.dims}, Lie flag {report.lie_at.dims})" if report.lie_at else ""))
+    S = report.singular_set
+    if S is not None:
+        for c in S.components:
+            say(f"  checked: {c.zero_set}: E_{c.level} drops there ({c.strength}; {c.how})")
+        for c in S.regular:
+            say(f"  checked, not singular: {c.zero_set}: E_{c.level} keeps its dimension ({c.how})")
+        for r in S.residual:
+            if r.polynomials and not r.empty:
+                say(f"  E_{r.level} may also drop where {len(r.polynomials)} polynomial(s) vanish together "
+                    f"({'exactly that set' if r.exact else 'a set containing it'}; {r.minors} minors; full list in --json)")
     t = report.transform
     if t is not None:
         say(f"transformation ({report.construction}):")
         for k, e in enumerate(t.coordinates, 1):
-            say(f"  x{k} = {e}")
-        say(f"  v = {t.feedback[0]}")
-        say(f"  w = {t.feedback[1]}")
+            say(f"  x{k} = {_shown(e, k, len(t.coordinates))}")
+        say(f"  v = {_shown(t.feedback[0])}")
+        say(f"  w = {_shown(t.feedback[1])}")
         if t.exact:
-            say(f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {t.det_jacobian}; "
-                  f"det d(v,w)/du = {t.det_feedback}")
+            say(f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {_shown(t.det_jacobian)}; "
+                f"det d(v,w)/du = {_shown(t.det_feedback)}")
         else:
             reasons = []
             if any(r != 0 for r in t.residual):
-                reasons.append("residual dx/dt - X1(x) v - X2(x) w = (" + ", ".join(map(str, t.residual)) + ")")
+                reasons.append("residual dx/dt - X1(x) v - X2(x) w = (" + ", ".join(_shown(r) for r in t.residual) + ")")
             if not t.linear_in_inputs:
                 reasons.append("(v, w) is not linear in (u1, u2)")
             if t.det_jacobian == 0:
@@ -165,7 +187,12 @@ def run(args) -> int:
             say(f"  at the point: {'singular (not valid near it)' if report.transform_singular_at_point else 'regular'}")
     elif report.construction:
         say(report.construction)
-    say(f"method: exact generic ranks over QQ(z) (half-angle tangents for angles); {seconds:.2f} s")
+    if report.tried and (t is None or len(report.tried) > 1):
+        say(f"candidates tried ({len(report.tried)}): " + "; ".join(
+            f"h1 = {c.h1}" + (f", h2 = {c.h2}" if c.h2 else "") + f": {c.outcome}" for c in report.tried[:6])
+            + ("; ..." if len(report.tried) > 6 else ""))
+    say(f"method: exact ranks and zero tests in QQ(z, t) (half-angle tangents t for angles; python-flint); "
+        f"{seconds:.2f} s")
     for note in report.notes:
         say(f"  {note}")
     if args.json:
@@ -205,8 +232,27 @@ def _payload(report, coords, seconds) -> dict:
             "derived_flag": list(report.derived_at.dims) if report.derived_at else None,
             "lie_flag": list(report.lie_at.dims) if report.lie_at else None,
         },
+        "singular_set": None if report.singular_set is None else _singular_json(report.singular_set),
+        "tried": [{"h1": c.h1, "h2": c.h2, "outcome": c.outcome} for c in report.tried],
         "derived_flag": list(report.derived.dims) if report.derived else None,
         "lie_flag": list(report.lie.dims) if report.lie else None,
         "notes": list(report.notes),
         "seconds": round(seconds, 4),
+    }
+
+
+def _singular_json(S) -> dict:
+    def comp(c):
+        return {"factor": str(c.factor), "zero_set": c.zero_set, "level": c.level, "drops": c.drops,
+                "strength": c.strength, "how": c.how, "bound": c.bound,
+                "point": None if c.point is None else {str(k): str(v) for k, v in c.point.items()},
+                "lie_flag_at_point": None if c.lie_dims is None else list(c.lie_dims),
+                "derived_flag_at_point": None if c.derived_dims is None else list(c.derived_dims)}
+
+    return {
+        "components": [comp(c) for c in S.components],
+        "not_singular": [comp(c) for c in S.regular],
+        "rest": [{"level": r.level, "polynomials": [str(p) for p in r.polynomials], "exact": r.exact,
+                  "minors": r.minors, "empty": r.empty} for r in S.residual],
+        "fields_undefined": list(S.poles),
     }
