@@ -25,6 +25,9 @@ KNOWN_GROWTH = {
     "car-chained": (2, 3, 4),
     "trailer-1": (2, 3, 4),
     "trailer-2": (2, 3, 4, 5),
+    "trailer-3": (2, 3, 4, 5, 6),  # N trailers: (2, 3, ..., N + 3) at a generic point (Laumond; Sørdalen)
+    "disguised-4": (2, 3, 4),     # a change of coordinates keeps the growth vector
+    "random-4": (2, 3, 4),        # generic 2-input systems on R^4 grow like the Engel system
     "brockett": (2, 3),
     "free-3-2": (3, 6),           # free nilpotent Lie algebra on 3 generators, step 2: 3 + 3 brackets
     "hilbert-cartan": (2, 3, 5),
@@ -37,6 +40,9 @@ KNOWN_CHAINED = {
     "car-chained": True,
     "trailer-1": True,            # Sørdalen: N trailers hitched at the axle centres are chained-form convertible
     "trailer-2": True,
+    "trailer-3": True,
+    "disguised-4": True,          # a (2,4) chained system in other coordinates
+    "random-4": True,             # generic on R^4: Engel's theorem (growth (2,3,4) means locally Engel = chained)
     "brockett": True,
     "hilbert-cartan": False,      # (2,3,5) is not the Goursat growth (2,3,4,5)
 }

@@ -137,21 +137,40 @@ EXAMPLES = (
         "trailer-1", "The unicycle with one trailer",
         "A unicycle $(x, y, \\theta_0)$ towing one trailer of heading $\\theta_1$, hitched at the axle centre "
         "(unit hitch length).",
-        "x,y,theta0,theta1", ("cos(theta0),sin(theta0),0,sin(theta0-theta1)", "0,0,1,0"), nc_max=2,
-        construct=False,
-        note="Capped to keep the documentation build short: the horizon profile at Nc = 2 (numerical flows; the "
-             "row Nc = 3 takes about 100 s and leaves the lateral target undecided), and the chained-form test "
-             "gives the verdict only (--no-construct; constructing the transformation takes about 3 minutes)."),
+        "x,y,theta0,theta1", ("cos(theta0),sin(theta0),0,sin(theta0-theta1)", "0,0,1,0"), nc_max=4),
     Example(
         "trailer-2", "The unicycle with two trailers",
         "The same unicycle towing two trailers of headings $\\theta_1, \\theta_2$ (unit hitch lengths): "
         "trailer 2 moves at the speed $\\cos(\\theta_0 - \\theta_1)$ of trailer 1.",
         "x,y,theta0,theta1,theta2",
         ("cos(theta0),sin(theta0),0,sin(theta0-theta1),cos(theta0-theta1)*sin(theta1-theta2)", "0,0,1,0,0"),
-        nc_max=2, construct=False,
-        note="The horizon profile is capped at Nc = 2: with numerical flows, the row Nc = 3 took over ten minutes "
-             "on a 2-core machine. The chained-form test gives the verdict only (--no-construct): constructing the "
-             "transformation also takes over ten minutes for this system."),
+        nc_max=5),
+    Example(
+        "trailer-3", "The unicycle with three trailers",
+        "Three trailers of headings $\\theta_1, \\theta_2, \\theta_3$ (unit hitch lengths); trailer $i$ moves at "
+        "the speed of trailer $i - 1$ times $\\cos(\\theta_{i-2} - \\theta_{i-1})$.",
+        "x,y,theta0,theta1,theta2,theta3",
+        ("cos(theta0),sin(theta0),0,sin(theta0-theta1),cos(theta0-theta1)*sin(theta1-theta2),"
+         "cos(theta0-theta1)*cos(theta1-theta2)*sin(theta2-theta3)", "0,0,1,0,0,0"),
+        nc_max=6),
+    Example(
+        "disguised-4", "A (2,4) chained system in disguise",
+        "The chained system (6) with $n = 4$ after the polynomial change of coordinates "
+        "$z = (x_1 + x_4,\\ x_2,\\ x_3 + x_1^2,\\ x_4 + x_2^2)$ (whose inverse is polynomial too): "
+        "the same system, written so that nothing shows it.",
+        "z1,z2,z3,z4",
+        ("-z1**2-2*z1*z2**2+2*z1*z4-z2**4+2*z2**2*z4+z3-z4**2+1,0,2*z1+2*z2**2+z2-2*z4,"
+         "-z1**2-2*z1*z2**2+2*z1*z4-z2**4+2*z2**2*z4+z3-z4**2", "0,1,0,2*z2"),
+        nc_max=4),
+    Example(
+        "random-4", "A random polynomial system on R^4",
+        "Two fields with random small integer coefficients and entries of degree at most 2 (drawn once, "
+        "then fixed): the generic case, where a chained form exists away from a set of codimension 2 but "
+        "no simple function gives it.",
+        "z1,z2,z3,z4",
+        ("1,z1*z4+2*z1-z3*z4+2,2*z1*z2+2*z3-2*z4,-z1+z3",
+         "0,1,2*z1*z3-2*z1*z4+z2**2-2*z2*z3,-2*z1*z2+2*z1*z3-z1*z4-2*z2*z4+2*z2+2"),
+        nc_max=4),
     Example(
         "brockett", "Brockett's nonholonomic integrator",
         "$x' = u_1$, $y' = u_2$, $z' = x u_2 - y u_1$: the simplest system with a bracket direction.",

@@ -176,20 +176,84 @@ def chained_render(ex: Example, results: dict, context: dict | None = None) -> s
     if failing and c["convertible"] is False:
         first = failing[0]
         out.append(f"First failing condition: *{escape(first['name'])}* ({escape(first['detail'] or '')}).\n")
-    if c.get("singular"):
-        out.append("Singular set (where the verdict or the transformation does not hold):\n")
-        out.append("\n".join(f"* {escape(s)}" for s in c["singular"]) + "\n")
-    elif c["convertible"]:
-        out.append("Singular set: none found.\n")
+    S = c.get("singular_set")
+    own = [x for x in c.get("singular") or [] if "(transformation singular)" not in x]
+    if S is not None:
+        out.append(_singular_section(S))
+    elif own:
+        out.append("Singular set:\n")
+        out.append("\n".join(f"* {escape(x)}" for x in own) + "\n")
     t = c.get("transform")
     if t:
-        coords = ", ".join(f"x{k} = {e}" for k, e in enumerate(t["coordinates"], 1))
-        out.append(f"Transformation ({escape(c.get('construction') or t.get('source') or '')}): "
-                   f"``{coords}``, ``v = {t['inputs']['v']}``, ``w = {t['inputs']['w']}``; "
-                   f"verified exactly: **{'yes' if t['exact'] else 'no'}**.\n")
+        out.append(_transform_section(c, t))
+    elif c.get("construction"):
+        out.append(f"Transformation: {escape(c['construction'])}.\n")
     elif not ex.construct:
         out.append("No transformation was asked for (``--no-construct``).\n")
     out.append(_output(ex, "chained", res))
+    return "\n".join(out)
+
+
+#: Longest expression typeset whole on the page (longer ones are in the JSON).
+LONGEST = 300
+
+
+def _math(text: str) -> str:
+    """An expression of the engine's JSON (sympy's printing, trusted: the build wrote it) as inline math."""
+    import sympy as sp
+
+    return f":math:`{sp.latex(sp.sympify(text))}`"
+
+
+def _singular_section(S: dict) -> str:
+    out = []
+    comps = S.get("components") or []
+    if not comps and not any(r["polynomials"] for r in S.get("rest") or []):
+        out.append("The system's singular set (where the Lie flag loses dimension): **empty** "
+                   + ("(outside where the fields are undefined: " + escape("; ".join(S["fields_undefined"])) + ")"
+                      if S.get("fields_undefined") else "") + ".\n")
+    else:
+        out.append("The system's singular set (where the Lie flag loses dimension, so that no chained form "
+                   "exists near the point):\n")
+        rows = [(escape(x["zero_set"]), f"E_{x['level']}", escape(x["strength"]),
+                 escape(str(tuple(x["lie_flag_at_point"]))) if x.get("lie_flag_at_point") else "—", escape(x["how"]))
+                for x in comps]
+        for r in S.get("rest") or []:
+            if r["polynomials"] and not r["empty"]:
+                rows.append((f"{len(r['polynomials'])} polynomials all = 0 (codimension ≥ 2; in the JSON)",
+                             f"E_{r['level']}", "exact" if r["exact"] else "contains it", "—",
+                             f"the {r['minors']} minors of the generators, divided by their gcd"))
+        out.append(list_table(("where", "member that drops", "strength", "Lie flag there", "how it was decided"),
+                              rows, widths=(26, 10, 10, 14, 40)))
+        if S.get("fields_undefined"):
+            out.append("The fields are undefined where " + escape("; ".join(S["fields_undefined"])) + ".\n")
+    regular = S.get("not_singular") or []
+    if regular:
+        out.append(f"Checked and not singular ({len(regular)} hypersurface(s) where an adapted basis degenerates "
+                   "but the flag does not): " + "; ".join(escape(x["zero_set"][:80]) for x in regular) + ".\n")
+    return "\n".join(out)
+
+
+def _transform_section(c: dict, t: dict) -> str:
+    out = [f"Transformation ({escape(c.get('construction') or t.get('source') or '')}); verified exactly: "
+           f"**{'yes' if t['exact'] else 'no'}**"
+           + ("; regular at the point" if t.get("singular_at_point") is False else "") + ".\n"]
+    rows = []
+    n = len(t["coordinates"])
+    for k, e in enumerate(t["coordinates"], 1):
+        shown = _math(e) if len(e) <= LONGEST else (
+            f":math:`L_{{f_1}} x_{{{k + 1}}}` ({len(e)} characters, in the JSON)" if 2 <= k < n else
+            f"{len(e)} characters, in the JSON")
+        rows.append((f":math:`x_{{{k}}}`", shown))
+    for name in ("v", "w"):
+        e = t["inputs"][name]
+        rows.append((f":math:`{name}`", _math(e) if len(e) <= LONGEST else f"{len(e)} characters, in the JSON"))
+    for name, key in (("det dx/dz", "det_jacobian"), ("det d(v,w)/du", "det_feedback")):
+        e = t[key]
+        rows.append((escape(name), _math(e) if len(e) <= LONGEST else f"{len(e)} characters, in the JSON"))
+    out.append(list_table(("", "expression"), rows, widths=(20, 80)))
+    if t.get("singular"):
+        out.append("The transformation itself is singular where " + escape("; ".join(t["singular"])) + ".\n")
     return "\n".join(out)
 
 
