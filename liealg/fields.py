@@ -44,14 +44,22 @@ class DriftlessSystem:
     """A label for reports."""
 
     def __post_init__(self) -> None:
+        if isinstance(self.coords, (str, bytes)) or not hasattr(self.coords, "__iter__"):
+            raise TypeError(f"coords must be a sequence of sympy Symbols, got {type(self.coords).__name__}")
         coords = tuple(self.coords)
         if not coords:
             raise ValueError("a system needs at least one coordinate")
-        if not all(isinstance(c, sp.Symbol) for c in coords):
-            raise ValueError("coordinates must be sympy Symbols")
+        bad = next((c for c in coords if not isinstance(c, sp.Symbol)), None)
+        if bad is not None:
+            raise TypeError(f"coords must be sympy Symbols, got {type(bad).__name__} {bad!r}")
         if len(set(coords)) != len(coords):
             raise ValueError(f"repeated coordinate in {coords}")
-        fields = tuple(sp.Matrix(f) for f in self.fields)
+        if not isinstance(self.name, str):
+            raise TypeError(f"name must be a str, got {type(self.name).__name__}")
+        if isinstance(self.fields, (str, bytes, sp.MatrixBase)) or not hasattr(self.fields, "__iter__"):
+            raise TypeError(f"fields must be a sequence of vector fields (one column each), got "
+                            f"{type(self.fields).__name__}")
+        fields = tuple(_field(f, f"fields[{k}]") for k, f in enumerate(self.fields))
         if not fields:
             raise ValueError("a system needs at least one vector field")
         for k, f in enumerate(fields, 1):
@@ -71,6 +79,27 @@ class DriftlessSystem:
     def inputs(self) -> int:
         """Number of inputs ``m``."""
         return len(self.fields)
+
+
+def _field(value, name: str) -> sp.Matrix:
+    """One vector field as a sympy Matrix, every component checked first (:func:`liealg.arguments.expression`):
+    text is refused, never handed to ``sp.Matrix`` (which would evaluate it)."""
+    from .arguments import expression
+
+    if isinstance(value, sp.MatrixBase):
+        return sp.Matrix(value)
+
+    def entries(item, where):
+        if hasattr(item, "tolist") and not isinstance(item, sp.Basic):   # numpy arrays
+            item = item.tolist()
+        if isinstance(item, (list, tuple)):
+            return [entries(e, f"{where}[{i}]") for i, e in enumerate(item)]
+        return expression(item, where)
+
+    if isinstance(value, (str, bytes)) or not (hasattr(value, "__iter__") or hasattr(value, "tolist")):
+        raise TypeError(f"{name} must be a sympy Matrix or a sequence of components, got {type(value).__name__} "
+                        f"{value!r:.60}")
+    return sp.Matrix(entries(value if hasattr(value, "tolist") else list(value), name))
 
 
 def jacobian(X: sp.Matrix, coords: Sequence[sp.Symbol]) -> sp.Matrix:

@@ -44,6 +44,7 @@ __all__ = [
     "is_regular",
     "lie_algebra_span",
     "growth_everywhere",
+    "check_defined",
 ]
 
 
@@ -339,6 +340,7 @@ def generic_filtration(system: DriftlessSystem, max_length: int | None = None, s
     >>> generic_filtration(unicycle()).degree
     2
     """
+    _doors(system, max_length=max_length, seed=seed)
     chart = rational_chart(system)
     K, n = chart.domain, system.dimension
     rng = random.Random(seed)
@@ -384,8 +386,39 @@ def generic_filtration(system: DriftlessSystem, max_length: int | None = None, s
     return Filtration(tuple(dims), n, None, stopped, tuple(words), "exact: rank over the field of functions", notes)
 
 
+def _doors(system, point=..., max_length=None, seed: int = 0, optional_point: bool = False) -> None:
+    """The arguments of a public function of this module, checked (``TypeError``/``ValueError`` naming them);
+    ``point=...``: the function takes no point."""
+    from .arguments import expression, integer, shown
+
+    if not isinstance(system, DriftlessSystem):
+        raise TypeError(f"system must be a liealg.DriftlessSystem (coordinates and vector fields), got "
+                        f"{type(system).__name__} {shown(system)}")
+    if max_length is not None:
+        integer(max_length, "max_length", low=1)
+    integer(seed, "seed")
+    if point is ... or (point is None and optional_point):
+        return
+    if not isinstance(point, Mapping):
+        raise TypeError(f"point must be a mapping coordinate -> value, got {type(point).__name__}")
+    for c, v in point.items():
+        if c not in system.coords:
+            raise ValueError(f"the point names {c!r}, which is not a coordinate of the system")
+        expression(v, f"point[{c}]")
+
+
+def check_defined(system: DriftlessSystem, point: Mapping) -> None:
+    """Raise ``ValueError`` if a field of ``system`` is undefined at ``point`` (a pole: ``tan(pi/2)``,
+    ``1/0``, ``log(0)``), as :func:`filtration_at` does; the point's values are numbers or sympy
+    expressions (text is refused)."""
+    _doors(system, point)
+    _check_defined(system, point)
+
+
 def _check_defined(system: DriftlessSystem, point: Mapping) -> None:
-    subs = {c: sp.sympify(v) for c, v in point.items()}
+    from .arguments import expression
+
+    subs = {c: expression(v, f"point[{c}]") for c, v in point.items()}
     for k, Z in enumerate(system.fields, 1):
         for i, e in enumerate(Z):
             value = sp.sympify(e).subs(subs)
@@ -528,6 +561,7 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
     >>> filtration_at(sys2, {x: 0, y: 0, th0: 0, th1: sp.pi / 2, th2: sp.pi}).dims  # perpendicular trailers
     (2, 3, 4, 4, 5)
     """
+    _doors(system, point, max_length=max_length, seed=seed)
     n = system.dimension
     point = dict(point)
     unknown = [c for c in point if c not in system.coords]
@@ -621,6 +655,7 @@ def lie_algebra_span(system: DriftlessSystem, max_length: int | None = None, see
     Exact: independence on exact signatures at random points, dependences verified as identities.
     Used to decide properties *at every point* for nilpotent systems such as the chained system.
     """
+    _doors(system, max_length=max_length, seed=seed)
     chart = rational_chart(system)
     K, n = chart.domain, system.dimension
     span = _RealSpan(K, n, random.Random(seed), chart.fields)
@@ -670,6 +705,7 @@ def growth_vector(system: DriftlessSystem, point: Mapping | None = None) -> tupl
     >>> growth_vector(car())
     (2, 3, 4)
     """
+    _doors(system, point, optional_point=True)
     f = generic_filtration(system) if point is None else filtration_at(system, point)
     return f.growth
 
@@ -689,6 +725,7 @@ def degree_of_nonholonomy(system: DriftlessSystem, point: Mapping | None = None)
     int or None
         ``p = min{i : g_i = g}``, or ``None`` when the filtration stops short of the full dimension.
     """
+    _doors(system, point, optional_point=True)
     f = generic_filtration(system) if point is None else filtration_at(system, point)
     return f.degree
 
@@ -708,6 +745,7 @@ def rank_condition(system: DriftlessSystem, point: Mapping | None = None) -> boo
     bool
         Whether the brackets span the whole tangent space.
     """
+    _doors(system, point, optional_point=True)
     f = generic_filtration(system) if point is None else filtration_at(system, point)
     return f.larc
 
@@ -727,6 +765,7 @@ def is_regular(system: DriftlessSystem, point: Mapping) -> bool:
     bool
         Whether the growth vector at ``point`` equals the generic growth vector.
     """
+    _doors(system, point)
     return filtration_at(system, point).growth == generic_filtration(system).growth
 
 
@@ -749,6 +788,7 @@ def growth_everywhere(system: DriftlessSystem, seed: int = 0):
     >>> growth_everywhere(chained(4))[0]
     (2, 3, 4)
     """
+    _doors(system, seed=seed)
     basis, words, closed = lie_algebra_span(system, seed=seed)
     if not closed:
         return None, "the Lie algebra did not close over R within the length tried"

@@ -191,10 +191,18 @@ def trajectory(vs: Sequence, ws: Sequence, x0: Sequence | None = None, n: int | 
     """
     if len(vs) != len(ws):
         raise ValueError(f"{len(vs)} values of v but {len(ws)} of w")
+    if n is not None:
+        from .arguments import integer
+
+        n = integer(n, "n", low=2)
     if x0 is None:
         if n is None:
             raise ValueError("give x0 or n")
         x0 = identity(n)
+    elif n is not None and len(x0) != n:
+        raise ValueError(f"x0 has {len(x0)} components but n = {n}")
+    elif len(x0) < 2:
+        raise ValueError(f"x0 must be a state of a (2,n) chained system, n >= 2; got {len(x0)} component(s)")
     states = [list(x0)]
     for v, w in zip(vs, ws):
         states.append(flow(states[-1], v, w, Te))

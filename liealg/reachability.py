@@ -274,6 +274,9 @@ def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method
     HorizonRow
         The row: Jacobian rank, whether ``e_n`` is reached, whether ``s`` is onto, the certificate.
     """
+    from .arguments import integer
+
+    n, nc = integer(n, "n", low=2), integer(nc, "nc", low=1)
     rng = rng or random.Random(f"horizon:{n}:{nc}")
     start = time.perf_counter()
     jac = generic_jacobian_rank(n, nc, rng)
@@ -316,6 +319,11 @@ def horizon_table(n: int, nc_max: int | None = None, rng: random.Random | None =
     list of HorizonRow
         One row per control horizon, ``Nc = 1 .. nc_max``.
     """
+    from .arguments import integer
+
+    n = integer(n, "n", low=2)
+    if nc_max is not None:
+        nc_max = integer(nc_max, "nc_max", low=1)
     nc_max = n + 1 if nc_max is None else nc_max
     rows = []
     for nc in range(1, nc_max + 1):

@@ -130,11 +130,20 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     ClosedLoop
         States, moves, the report of every solve and the first-step search.
     """
+    from ..arguments import integer
+
+    if not isinstance(s, NMPCSettings):
+        raise TypeError(f"s must be an NMPCSettings, got {type(s).__name__}")
+    steps = integer(steps, "steps", low=1)
     n = s.n
     x0 = np.asarray(x0, dtype=float)
-    if len(x0) != n:
-        raise ValueError(f"x0 has {len(x0)} components, the system has n = {n}")
+    if x0.ndim != 1 or len(x0) != n:
+        raise ValueError(f"x0 has {x0.size} components, the system has n = {n}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0 must be finite, got {x0.tolist()}")
     y_ref = np.zeros(n) if y_ref is None else np.asarray(y_ref, dtype=float)
+    if y_ref.shape != (n,) or not np.all(np.isfinite(y_ref)):
+        raise ValueError(f"y_ref must be {n} finite numbers, got {y_ref.tolist()}")
     if model is not None:
         if finish is not None:
             raise ValueError("the terminal mode (finish) steers the chained system; it has no user-model version")

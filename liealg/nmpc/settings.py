@@ -16,6 +16,10 @@ MULTISTART = 24
 #: length n..n+3 find the best plan alone there (Nc = 8, 10), 4 random plans on every seed; 8 keep
 #: a margin and hold the first step under a second (benchmarks/bench_first_search.py).
 MULTISTART_STEERED = 8
+#: Largest state or input dimension and largest horizon the settings accept (arrays of these sizes are built).
+DIMENSION_LIMIT, HORIZON_LIMIT = 10 ** 4, 10 ** 4
+#: Largest power of ten of the weights alpha^(Np-1) of eq. (14) (beyond, costs overflow double precision).
+WEIGHT_EXPONENT_LIMIT = 300
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,7 @@ class NMPCSettings:
     """Inputs of the model: 2, ``(v, w)``, for the chained system; a user's model's own."""
 
     def __post_init__(self) -> None:
+        self._check_types()
         # lists and arrays are accepted and stored as tuples of floats (the settings are hashable)
         for name in ("q1", "u_max"):
             value = getattr(self, name)
@@ -171,6 +176,33 @@ class NMPCSettings:
         if (self.multistart is not None and self.multistart < 0) or self.first_explore < 0 or self.first_refine < 1:
             raise ValueError(f"the first-step search needs multistart >= 0, first_explore >= 0 and first_refine >= 1, "
                              f"got {self.multistart}, {self.first_explore}, {self.first_refine}")
+
+    def _check_types(self) -> None:
+        """Every scalar setting: its type (integers integral, reals real, flags bool), finiteness and range,
+        a ``TypeError``/``ValueError`` naming it; stored as a plain ``int``/``float``."""
+        import math
+
+        from ..arguments import integer, real
+
+        ints = {"n": (1, DIMENSION_LIMIT), "Np": (1, HORIZON_LIMIT), "Nc": (1, HORIZON_LIMIT), "m": (1, DIMENSION_LIMIT),
+                "substeps": (1, 10 ** 4), "max_iter": (1, None), "seed": (0, None), "first_explore": (0, None),
+                "first_refine": (1, None)}
+        for name, (low, high) in ints.items():
+            object.__setattr__(self, name, integer(getattr(self, name), name, low, high))
+        if self.multistart is not None:
+            object.__setattr__(self, "multistart", integer(self.multistart, "multistart", 0))
+        object.__setattr__(self, "Te", real(self.Te, "Te", 0.0, strict_low=True))
+        object.__setattr__(self, "alpha", real(self.alpha, "alpha", 1.0))
+        object.__setattr__(self, "tol", real(self.tol, "tol", 0.0))
+        object.__setattr__(self, "first_tol", real(self.first_tol, "first_tol", 0.0))
+        for name in ("first_continuation", "first_steering"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise TypeError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if not isinstance(self.tail, str):
+            raise TypeError(f"tail must be 'hold' or 'zero', got {self.tail!r}")
+        if (self.Np - 1) * math.log10(self.alpha) > WEIGHT_EXPONENT_LIMIT:
+            raise ValueError(f"alpha = {self.alpha:g} with Np = {self.Np}: the weight alpha^(Np-1) of eq. (14) exceeds "
+                             f"1e{WEIGHT_EXPONENT_LIMIT} (the cost would overflow double precision)")
 
     def random_starts(self) -> int:
         """Seeded random plans of the first-step search: ``multistart``, or by default
