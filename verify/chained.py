@@ -42,6 +42,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-construct", action="store_true",
                         help="do not search for a transformation when none is given")
     parser.add_argument("--seed", type=int, default=0, help="seed of the exact random points (default 0)")
+    from .numbers import real
+
+    parser.add_argument("--budget", type=real("--budget"), default=120.0,
+                        help="seconds the command may take (wall clock, from its start): stopped with a one-line "
+                             "error beyond (default 120)")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the result as JSON (- for stdout)")
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import importlib
 import os
 import sys
@@ -18,10 +19,13 @@ from .errors import UsageError
 
 #: Subcommand name -> module with ``add_arguments(parser)`` and ``run(args) -> int``.
 #:
-#: Every command gets, from :func:`main`: its ``--json`` / ``--plot`` paths checked before ``run``
-#: (:func:`verify.paths.check_output`), ``--json -`` with only JSON on stdout (the human output goes to
-#: stderr), and one-line errors.  A command reading expressions uses :func:`verify.safe_expr.parse_expression`;
-#: one doing long work validates ``--budget`` and estimates and limits itself with :mod:`verify.budget`.
+#: Every command gets, from :func:`main`: its ``--json`` / ``--plot`` / ``--parquet`` paths checked before
+#: ``run`` (:func:`verify.paths.check_output`, no two naming one file), an empty ``--at`` refused, its
+#: ``--budget`` validated and enforced as one wall clock from the start of the command (a
+#: :class:`~verify.budget.Deadline`, and the supervisor's hard stop under ``python -m verify``), ``--json -``
+#: with only JSON on stdout (the human output goes to stderr), ASCII output where the terminal cannot encode
+#: it (:mod:`verify.text`), and one-line errors.  A command reading expressions uses
+#: :func:`verify.safe_expr.parse_expression`; one doing long work estimates its cost with :mod:`verify.budget`.
 SUBCOMMANDS = {
     "growth": "verify.growth",
     "nmpc": "verify.nmpc",
@@ -88,10 +92,16 @@ def _run_claims(args: argparse.Namespace) -> int:
     if args.list:
         for claim_id in REGISTRY:
             print(claim_id)
+        if args.json:
+            write_json(args.json, {"claims": [{"id": claim_id, "ref": getattr(func, "ref", ""),
+                                               "statement": _first_line(func.__doc__)}
+                                              for claim_id, func in REGISTRY.items()]})
         return 0
     only = None
-    if args.only:
-        only = [c.strip() for c in args.only.split(",") if c.strip()]
+    if args.only is not None:
+        only = [c.strip() for c in args.only.split(",")]
+        if any(not c for c in only):
+            raise UsageError(f"--only: empty claim id in {args.only!r} (give comma-separated ids, see --list)")
         unknown = [c for c in only if c not in REGISTRY]
         if unknown:
             raise UsageError(f"unknown claim id(s): {', '.join(unknown)} (see --list)")
@@ -155,76 +165,170 @@ def _run_claims(args: argparse.Namespace) -> int:
     return 0
 
 
+def _first_line(doc: str | None) -> str:
+    return doc.strip().splitlines()[0] if doc and doc.strip() else ""
+
+
 def _run_within_budget(ctx, only, on_start, skipped: list, budget: float) -> list:
-    """:func:`paper_checks.run_all`, each check under a :class:`~verify.budget.Deadline` of what is left of
-    the budget: a check still running when it ends is stopped and reported ``unresolved``."""
+    """:func:`paper_checks.run_all`, each check under a :class:`~verify.budget.Deadline` that ends with the
+    run's budget (counted from the start of the command): a check still running when it ends is stopped and
+    reported ``unresolved``, and the checks after it are not started."""
     import paper_checks
     from paper_checks.claim import REGISTRY, Claim, NotApplicable
 
-    from .budget import BudgetExceeded, Deadline
+    from .budget import BudgetExceeded, Deadline, clock_start
 
     ids = [cid for cid in REGISTRY if only is None or cid in only]
     results = []
-    start = time.perf_counter()
+    start = clock_start()
     for index, claim_id in enumerate(ids, 1):
         on_start(index, len(ids), claim_id)
         func = REGISTRY[claim_id]
-        left = budget - (time.perf_counter() - start)
-        stop = Claim(id=claim_id, ref=getattr(func, "ref", ""),
-                     statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
+        deadline = Deadline(budget, claim_id, start=start)
+        stop = Claim(id=claim_id, ref=getattr(func, "ref", ""), statement=_first_line(func.__doc__),
                      reading="", status="unresolved", method="not decided: the run's budget ran out",
                      evidence={"summary": f"not started: the run's budget of {budget:g} s ran out (raise it with --budget)"})
-        if left <= 0:
+        if deadline.elapsed() >= budget:
             results.append(stop)
             continue
-        deadline = Deadline(left, claim_id)
+        began = time.perf_counter()
         try:
             with deadline:
                 results.append(paper_checks.run_check(claim_id, ctx))
         except NotApplicable as exc:
             skipped.append({"id": claim_id, "reason": str(exc)})
         except BudgetExceeded:
-            stop.seconds = round(deadline.elapsed(), 4)
-            stop.evidence["summary"] = (f"stopped after {deadline.elapsed():.1f} s, when the run's budget of {budget:g} s "
+            ran = time.perf_counter() - began
+            stop.seconds = round(ran, 4)
+            stop.evidence["summary"] = (f"stopped after {ran:.1f} s, when the run's budget of {budget:g} s "
                                         f"ran out (raise it with --budget)")
             results.append(stop)
     return results
 
 
 def _check_outputs(args) -> None:
-    """Every command's output paths, validated once, before any work."""
-    from .paths import check_output
+    """Every command's output paths, validated once, before any work; no two of them may name one file."""
+    from .paths import check_output, same_file
 
-    if getattr(args, "json", None) is not None:
-        check_output(args.json, "--json", "json")
-    if getattr(args, "plot", None) is not None:
-        check_output(args.plot, "--plot", "plot")
+    if getattr(args, "json", None) == "-" and sys.stdout is None:
+        raise UsageError("--json -: standard output is closed; give a file name")
+    named = []
+    for flag, kind in (("--json", "json"), ("--plot", "plot"), ("--parquet", "json")):
+        path = getattr(args, flag[2:], None)
+        if path is not None:
+            check_output(path, flag, kind)
+            if path != "-":
+                named.append((flag, path))
+    for i, (flag, path) in enumerate(named):
+        for other, other_path in named[i + 1:]:
+            if same_file(path, other_path):
+                raise UsageError(f"{flag} and {other} name the same file {path!r}: give each its own path")
 
 
-def _run(func, args) -> int:
-    """Run a command; with ``--json -`` only the JSON goes to stdout (the human output goes to stderr)."""
+def _check_points(args) -> None:
+    """An empty ``--at`` is an error (leave the option out for the generic case), never "no point"."""
+    at = getattr(args, "at", None)
+    if at is not None and not at.strip():
+        raise UsageError("--at: empty point; give name=value pairs (e.g. theta=0), or leave --at out")
+
+
+#: The main run's label in messages.
+MAIN = "python -m verify"
+
+
+def _refuse_what_list_ignores(argv: list) -> None:
+    """``--list`` prints the claim ids (``--json`` too); any other option given with it is an error, not ignored."""
+    parser = _main_parser()
+    for action in parser._actions:     # parse again with no defaults: only what was given is in the namespace
+        action.default = argparse.SUPPRESS
+    given = vars(parser.parse_args(argv))
+    flags = {a.dest: a.option_strings[-1] for a in parser._actions if a.option_strings}
+    ignored = [flags[d] for d in given if d not in ("list", "json", "quiet")]
+    if ignored:
+        raise UsageError(f"--list prints the claim ids and takes only --json and -q; it does not use "
+                         f"{', '.join(sorted(ignored))}")
+
+
+def _run(func, args, command: str) -> int:
+    """Run a command under its one wall clock (``--budget``, from the start of the command: the soft
+    :class:`~verify.budget.Deadline` for a tool, the supervisor's hard stop for every command); with
+    ``--json -`` only the JSON goes to stdout (the human output goes to stderr)."""
     from . import report
+    from .budget import Deadline, announce, check_budget, clock_start
 
     _check_outputs(args)
-    if getattr(args, "json", None) != "-":
-        return func(args)
-    with report.json_stream(sys.stdout), contextlib.redirect_stdout(sys.stderr):
+    _check_points(args)
+    with contextlib.ExitStack() as stack:
+        budget = getattr(args, "budget", None)
+        if budget is not None and not getattr(args, "list", False):
+            budget = check_budget(budget)
+            announce(budget, command)
+            if command != MAIN:     # the main run stops its checks itself (unresolved) and still reports
+                stack.enter_context(Deadline(budget, command, start=clock_start()))
+        if getattr(args, "json", None) == "-":
+            stack.enter_context(report.json_stream(sys.stdout))
+            stack.enter_context(contextlib.redirect_stdout(sys.stderr))
         return func(args)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``python -m verify``; returns the exit status."""
-    argv = list(sys.argv[1:] if argv is None else argv)
+def main(argv: list[str] | None = None, start: float | None = None) -> int:
+    """Entry point of ``python -m verify``; returns the exit status.
+
+    ``start`` (``time.monotonic()`` seconds) is when the command began, for its wall clock (default now);
+    :mod:`verify.supervisor` passes the start of the process."""
+    from .budget import start_clock, stop_clock
+    from .text import ascii_fallback
+
+    start_clock(start)
+    try:
+        ascii_fallback(sys.stdout, sys.stderr)
+        argv = list(sys.argv[1:] if argv is None else argv)
+        return _flushed(_main(argv))
+    finally:
+        stop_clock()
+
+
+def _flushed(code: int) -> int:
+    """Flush stdout now, so that a failed write (a full disk) is one line and exit 2, not a report at exit."""
+    try:
+        if sys.stdout is not None:      # None: started with stdout closed (print then writes nothing)
+            sys.stdout.flush()
+    except OSError as exc:
+        _silence_stdout()
+        print(f"error: cannot write the output: {exc.strerror or type(exc).__name__}", file=sys.stderr)
+        return 2
+    except ValueError:     # stdout closed by the caller
+        pass
+    return code
+
+
+def _silence_stdout() -> None:
+    """Point the stdout file descriptor at /dev/null, so that the interpreter's last flush succeeds."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+#: errno values of a write that cannot succeed (full disk, quota, file too large, I/O error).
+_WRITE_ERRORS = {getattr(errno, name) for name in ("ENOSPC", "EDQUOT", "EFBIG", "EIO") if hasattr(errno, name)}
+
+
+def _main(argv: list) -> int:
     try:
         if argv and argv[0] in SUBCOMMANDS:
             module = importlib.import_module(SUBCOMMANDS[argv[0]])
             parser = _Parser(prog=f"python -m verify {argv[0]}", description=module.__doc__)
             module.add_arguments(parser)
             args = parser.parse_args(argv[1:])
-            return _run(module.run, args)
+            return _run(module.run, args, argv[0])
         if argv and not argv[0].startswith("-"):
             raise UsageError(f"unknown command {argv[0]!r}; the tools are: {', '.join(SUBCOMMANDS)}")
-        return _run(_run_claims, _main_parser().parse_args(argv))
+        args = _main_parser().parse_args(argv)
+        if args.list:
+            _refuse_what_list_ignores(argv)
+        return _run(_run_claims, args, MAIN)
     except UsageError as exc:
         print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
@@ -232,12 +336,14 @@ def main(argv: list[str] | None = None) -> int:
         print("error: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # e.g. `python -m verify --list | head -3`: the reader left, nothing to report
-        try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-        except (OSError, ValueError, AttributeError):
-            pass
+        _silence_stdout()
         return 1
+    except OSError as exc:
+        if exc.errno not in _WRITE_ERRORS or os.environ.get("VERIFY_DEBUG"):
+            return _internal(exc)
+        _silence_stdout()
+        print(f"error: cannot write the output: {exc.strerror or type(exc).__name__}", file=sys.stderr)
+        return 2
     except BudgetExceeded as exc:  # a deadline that no command caught (a BaseException, not an Exception)
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -245,8 +351,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: the input is too large to handle ({type(exc).__name__})", file=sys.stderr)
         return 2
     except Exception as exc:  # never a traceback on the command line (VERIFY_DEBUG=1 shows it)
-        if os.environ.get("VERIFY_DEBUG"):
-            raise
-        print(f"error: internal error, please report it: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}",
-              file=sys.stderr)
-        return 1
+        return _internal(exc)
+
+
+def _internal(exc: Exception) -> int:
+    if os.environ.get("VERIFY_DEBUG"):
+        raise exc
+    print(f"error: internal error, please report it: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}",
+          file=sys.stderr)
+    return 1

@@ -7,7 +7,7 @@ from __future__ import annotations
 import sys
 import time
 
-from .budget import BudgetExceeded, Deadline, check_budget
+from .budget import BudgetExceeded, Deadline, check_budget, clock_start
 from .errors import UsageError
 from .numbers import SEED_LIMIT, integer, real
 from .parsing import parse_field, parse_point, parse_vars
@@ -49,11 +49,11 @@ def run(args) -> int:
             print(f"  … {message}", file=sys.stderr, flush=True)
 
     start = time.perf_counter()
-    deadline = Deadline(budget, "growth", progress=progress)
+    deadline = Deadline(budget, "growth", progress=progress, start=clock_start())   # the command's one clock
     try:
         with deadline:
             fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
-            point = parse_point(args.at, coords) if args.at else None
+            point = parse_point(args.at, coords) if args.at is not None else None
             system = DriftlessSystem(coords, tuple(fields))
             generic = generic_filtration(system, seed=args.seed)
             result = generic if point is None else filtration_at(system, point, max_length=args.max_length,

@@ -89,6 +89,12 @@ def run_system(args) -> int:
         system = DriftlessSystem(coords, tuple(fields), name="user system")
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    from liealg.filtration import check_defined
+
+    try:                 # a point off the fields' domain is refused, as growth refuses it
+        check_defined(system, point)
+    except ValueError as exc:
+        raise UsageError(f"cannot compute the profile: {exc}") from None
 
     flow, _ = held_flow(system, [point[c] for c in coords])
     chained_n = as_chained(system) if all(v == 0 for v in point.values()) else None

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
-__all__ = ["integer", "real", "vector", "bounds", "SEED_LIMIT", "MAGNITUDE"]
+__all__ = ["integer", "real", "finite", "vector", "bounds", "SEED_LIMIT", "MAGNITUDE"]
 
 #: Seeds are integers in ``[0, SEED_LIMIT)`` (numpy's generators refuse negative seeds).
 SEED_LIMIT = 2 ** 63
@@ -28,8 +29,10 @@ def integer(name: str, low: int | None = None, high: int | None = None):
 
     def parse(text: str) -> int:
         try:
+            if len(text) > 64 or not text.isascii():   # int() also reads other scripts' digits
+                raise ValueError
             value = int(text.strip())
-        except (ValueError, AttributeError):
+        except (ValueError, AttributeError, TypeError):
             raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}") from None
         if low is not None and value < low:
             raise argparse.ArgumentTypeError(f"{name} must be >= {low}, got {value}")
@@ -42,14 +45,36 @@ def integer(name: str, low: int | None = None, high: int | None = None):
 
 def _float(name: str, text: str) -> float:
     try:
-        if len(text) > 64:
+        if len(text) > 64 or not text.isascii():   # float() also reads other scripts' digits
             raise ValueError
         value = float(text)
-    except (ValueError, TypeError):
+    except (ValueError, TypeError, AttributeError):
         raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {text!r}")
+    if value == 0 and _nonzero_digits(text) or 0 < abs(value) < sys.float_info.min:
+        raise argparse.ArgumentTypeError(f"{name}: {text!r} underflows double precision "
+                                         f"(nonzero numbers must be at least {sys.float_info.min:.1e} in size)")
     return value
+
+
+def _nonzero_digits(text: str) -> bool:
+    """Whether a float literal's significand has a nonzero digit (``1e-400`` does, though it reads as 0)."""
+    significand = text.strip().lower().split("e")[0]
+    return any(c in "123456789" for c in significand)
+
+
+def finite(text: str, name: str) -> float:
+    """A finite float that does not underflow, or an ``ArgumentTypeError`` naming ``name``.
+
+    >>> finite("2.5", "--x"), finite("-0", "--x")
+    (2.5, -0.0)
+    >>> finite("1e-400", "--x")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: --x: '1e-400' underflows double precision (nonzero numbers must be at least 2.2e-308 in size)
+    """
+    return _float(name, text)
 
 
 def real(name: str, low: float | None = None, high: float | None = None, strict_low: bool = False):

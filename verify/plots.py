@@ -80,7 +80,10 @@ def _finish(fig, ax1, ax2, input_label: str, t_max: float, title: str, path: str
     if title:
         ax1.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
+    from .paths import replacing
+
+    with replacing(path, "--plot") as tmp:      # written completely or not at all
+        fig.savefig(tmp, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)
 
 

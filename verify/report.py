@@ -74,15 +74,13 @@ def table(headers: Sequence[str], rows: Iterable[Sequence], max_width: int | Seq
 
 
 def write_json(path: str, payload: dict) -> None:
-    """Write ``payload`` as indented JSON (``-`` writes to stdout); a failed write is a one-line error."""
-    from .errors import UsageError
+    """Write ``payload`` as indented JSON (``-`` writes to stdout); the file is written completely or not at
+    all (:func:`verify.paths.replacing`), and a failed write is a one-line error."""
+    from .paths import replacing
 
     text = json.dumps(payload, indent=2, default=str)
     if path == "-":
         print(text, file=_JSON_STREAM or sys.stdout, flush=True)
         return
-    try:
-        with open(path, "w", encoding="utf-8") as handle:
-            handle.write(text + "\n")
-    except OSError as exc:
-        raise UsageError(f"--json: cannot write {path!r}: {exc.strerror or type(exc).__name__}") from None
+    with replacing(path, "--json") as tmp, open(tmp, "w", encoding="utf-8") as handle:
+        handle.write(text + "\n")

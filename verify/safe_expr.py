@@ -125,7 +125,7 @@ def _check_text(text: str, what: str) -> None:
         raise _fail(what, text, f"brackets nested deeper than {MAX_BRACKETS}")
 
 
-def _literal(value, what: str, text: str) -> sp.Rational:
+def _literal(value, what: str, text: str, source: str | None = None) -> sp.Rational:
     if type(value) is int:  # noqa: E721 - bool is an int subclass and is refused
         if len(str(abs(value))) > MAX_LITERAL_DIGITS:
             raise _fail(what, text, f"number literal longer than {MAX_LITERAL_DIGITS} digits")
@@ -135,7 +135,8 @@ def _literal(value, what: str, text: str) -> sp.Rational:
     if type(value) is float:  # noqa: E721
         if not math.isfinite(value):
             raise _fail(what, text, "number literal is not finite")
-        if value != 0 and not (1 / MAX_LITERAL <= abs(value) <= MAX_LITERAL):
+        underflow = value == 0 and any(c in "123456789" for c in (source or "").lower().split("e")[0])
+        if underflow or value != 0 and not (1 / MAX_LITERAL <= abs(value) <= MAX_LITERAL):   # 1e-400 reads as 0
             raise _fail(what, text, f"number literal outside [{1 / MAX_LITERAL:.0e}, {MAX_LITERAL:.0e}]")
         return sp.Rational(repr(value))
     kind = {str: "strings", bytes: "bytes", complex: "complex numbers", bool: "booleans"}.get(type(value), repr(value))
@@ -161,7 +162,7 @@ class _Builder:
             raise self.fail(f"nested deeper than {MAX_DEPTH}")
         kind = type(node).__name__
         if isinstance(node, ast.Constant):
-            return _literal(node.value, self.what, self.text), 0, False
+            return _literal(node.value, self.what, self.text, ast.get_source_segment(self.text.strip(), node)), 0, False
         if isinstance(node, ast.Name):
             name = node.id
             if name.startswith("_") or "__" in name:

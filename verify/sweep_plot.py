@@ -12,6 +12,7 @@ Extra axes (several alpha, u_max or x_max) get one row of panels each.
 from __future__ import annotations
 
 import math
+import os
 
 
 def _combo_label(key) -> str:
@@ -55,7 +56,10 @@ def plot_sweep(table: dict, path: str) -> None:
     else:
         fig = _strips(plt, table, rows, ncs, combos)
     fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=110)
+    from .paths import replacing
+
+    with replacing(path, "--plot") as tmp:      # written completely or not at all
+        fig.savefig(tmp, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)
 
 
