@@ -11,7 +11,7 @@ import time
 
 import pytest
 import sympy as sp
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from verify.budget import BudgetExceeded, Deadline
@@ -346,6 +346,7 @@ def _number_text(low, high):
 
 def _assert_contract(argv, budget_slack=4.0):
     code, out, err, seconds = invoke(argv)
+    event(f"exit {code}")      # --hypothesis-show-statistics: how many examples ran, how many were refused
     assert code in (0, 1, 2), (argv, code, err)
     assert "Traceback" not in err and "Traceback" not in out, (argv, err)
     if code == 2:
@@ -483,3 +484,402 @@ def test_the_safe_parser_on_generated_expressions_is_fast_and_safe(text):
     except UsageError:
         pass
     assert time.perf_counter() - start < 2.0
+
+
+# =========================================================================== round two (issue 20)
+
+import math
+import signal
+
+from verify.paths import replacing
+
+_UNICYCLE = ["--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1"]
+_CAR = ["--vars", "x,y,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0", "--field", "0,0,0,1"]
+
+
+def program(argv, env=None, timeout=120):
+    """``python -m verify ARGV`` in a fresh process (its supervisor too): (exit code, stdout, stderr, seconds)."""
+    start = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "verify", *argv], capture_output=True, timeout=timeout, env=env)
+    return proc.returncode, proc.stdout, proc.stderr.decode("utf-8", "replace"), time.monotonic() - start
+
+
+# --------------------------------------------------------------------------- output files
+
+@pytest.mark.parametrize("command", ["growth", "nmpc"])
+def test_a_json_path_that_is_a_symbolic_link_is_refused_and_its_target_left_alone(command, tmp_path):
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    target = outside / "keep.txt"
+    target.write_text("keep")
+    link = tmp_path / "out.json"
+    link.symlink_to(target)
+    code, out, err, seconds = invoke(_COMMANDS[command] + ["--json", str(link)])
+    assert_one_line_error(code, err, "is a symbolic link")
+    assert target.read_text() == "keep" and seconds < 2
+
+
+def test_a_dangling_link_and_a_link_into_a_missing_folder_are_refused_before_any_work(tmp_path):
+    dangling = tmp_path / "d.json"
+    dangling.symlink_to(tmp_path / "not-yet.json")
+    into_missing = tmp_path / "m.png"
+    into_missing.symlink_to(tmp_path / "no" / "such" / "m.png")
+    code, _, err, seconds = invoke(_COMMANDS["growth"] + ["--json", str(dangling)])
+    assert_one_line_error(code, err, "is a symbolic link")
+    assert not (tmp_path / "not-yet.json").exists()
+    code, _, err, seconds = invoke(_COMMANDS["nmpc"] + ["--plot", str(into_missing)])
+    assert_one_line_error(code, err, "is a symbolic link")
+    assert seconds < 2
+
+
+def test_a_folder_reached_through_a_link_is_fine(tmp_path):
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "via").symlink_to(real)
+    code, _, err, _ = invoke(_COMMANDS["growth"] + ["--json", str(tmp_path / "via" / "g.json")])
+    assert code == 0, err
+    assert json.loads((real / "g.json").read_text())["growth"] == [2]
+
+
+@pytest.mark.parametrize("json_path, plot_path", [("a.png", "a.png"), ("a.svg", "./a.svg"), ("sub/../a.pdf", "a.pdf")])
+def test_one_file_for_json_and_plot_is_refused(json_path, plot_path, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    code, _, err, seconds = invoke(_COMMANDS["nmpc"] + ["--json", json_path, "--plot", plot_path])
+    assert_one_line_error(code, err, "name the same file")
+    assert os.listdir(tmp_path) == ["sub"] and seconds < 2
+
+
+def test_a_regular_file_under_dev_shm_is_fine():
+    if not os.path.isdir("/dev/shm") or not os.access("/dev/shm", os.W_OK):
+        pytest.skip("no writable /dev/shm")
+    path = f"/dev/shm/verify-test-{os.getpid()}.json"
+    try:
+        code, _, err, _ = invoke(_COMMANDS["growth"] + ["--json", path])
+        assert code == 0, err
+        assert json.loads(open(path).read())["growth"] == [2]
+    finally:
+        if os.path.exists(path):
+            os.unlink(path)
+
+
+@pytest.mark.parametrize("path, message", [("/dev/full", "not a regular file"), ("/sys/x.json", "/sys"),
+                                           ("/proc/self/x.json", "/proc")])
+def test_devices_and_kernel_folders_are_refused(path, message):
+    code, _, err, _ = invoke(_COMMANDS["growth"] + ["--json", path])
+    assert_one_line_error(code, err, message)
+
+
+def test_an_interrupted_write_leaves_the_old_file_and_no_temporary_one(tmp_path):
+    path = tmp_path / "r.json"
+    path.write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with replacing(str(path), "--json") as tmp:
+            with open(tmp, "w") as handle:
+                handle.write("half")
+            raise KeyboardInterrupt
+    assert path.read_text() == "old" and os.listdir(tmp_path) == ["r.json"]
+
+
+def test_a_failed_write_is_one_line_and_exit_2(monkeypatch, tmp_path):
+    import errno
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", full)
+    code, _, err, _ = invoke(_COMMANDS["growth"] + ["--json", str(tmp_path / "g.json")])
+    assert_one_line_error(code, err, "--json: cannot write")
+    assert "No space left on device" in err and os.listdir(tmp_path) == []
+
+
+def test_a_written_file_gets_the_usual_permissions(tmp_path):
+    path = tmp_path / "g.json"
+    assert invoke(_COMMANDS["growth"] + ["--json", str(path)])[0] == 0
+    mask = os.umask(0)
+    os.umask(mask)
+    assert os.stat(path).st_mode & 0o777 == 0o666 & ~mask
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_standard_output_on_a_full_disk_is_one_line_and_exit_2():
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "verify", "--list"], stdout=full, stderr=subprocess.PIPE,
+                              text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stderr == "error: cannot write the output: No space left on device\n"
+
+
+# --------------------------------------------------------------------------- locales
+
+@pytest.mark.parametrize("argv", [
+    ["chained", "--vars", "x1,x2,x3", "--field", "1,0,x2", "--field", "0,1,0", "--no-construct"],
+    ["--n", "3", "--only", "D2,E1,A.16", "-v", "-q"],
+])
+def test_any_locale_gets_ascii_output_instead_of_a_crash(argv):
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONIOENCODING", "LANG", "LC_CTYPE")}
+    env.update(LC_ALL="C", PYTHONUTF8="0")
+    code, out, err, _ = program(argv, env=env)
+    assert code == 0, err
+    out.decode("ascii")                     # every byte ASCII
+    assert "Traceback" not in err and "UnicodeEncodeError" not in err
+
+
+def test_the_ascii_spelling_keeps_the_meaning():
+    from verify.text import ascii_spelling
+
+    assert ascii_spelling("yes — derived flag ≤ 3, ‖x‖ ≥ 1e−3, θ₀ → φ², …") == \
+        "yes -- derived flag <= 3, ||x|| >= 1e-3, theta_0 -> phi^2, ..."
+
+
+# --------------------------------------------------------------------------- no silent acceptance
+
+@pytest.mark.parametrize("argv, message", [
+    (["growth", "--vars", "x,y", "--field", "1e-400*x,1", "--field", "0,1"], "outside [1e-100"),
+    (["growth", *_UNICYCLE, "--at", "theta=1e-400"], "outside [1e-100"),
+    (["growth", *_UNICYCLE, "--at", "theta=1e400"], "not finite"),
+    (["nmpc", "--sim", "1", "--x0", "1e-400,0,0,0,1"], "underflows"),
+    (["nmpc", "--sim", "1", "--x0", "1e-320,0,0,0,1"], "underflows"),
+    (["nmpc", "--sim", "1", "--umax", "1e-400"], "underflows"),
+    (["nmpc", "--sim", "1", "--x0", "١,0,0,0,1"], "must be a number"),
+    (["nmpc", "--sim", "1", "--steps", "١٢"], "must be an integer"),
+    (["horizon", "--n", "3", "--budget", "1e-400"], "underflows"),
+    (["--budget", "1e-400"], "underflows"),
+    (["growth", *_UNICYCLE, "--at", ""], "--at: empty point"),
+    (["growth", *_UNICYCLE, "--at", " "], "--at: empty point"),
+    (["chained", *_UNICYCLE, "--at", ""], "--at: empty point"),
+    (["horizon", *_UNICYCLE, "--at", ""], "--at: empty point"),
+    (["growth", *_UNICYCLE, "--at", "theta=0,"], "expected name=value"),
+    (["--only", ","], "--only: empty claim id"),
+    (["--only", ""], "--only: empty claim id"),
+    (["--only", "D2,"], "--only: empty claim id"),
+    (["--list", "--budget", "0"], "--list prints the claim ids"),
+    (["--list", "--only", "NOPE"], "it does not use --only"),
+    (["--list", "--n", "7", "--seed", "3"], "it does not use --n, --seed"),
+    (["--list", "-v"], "--verbose"),
+    (["horizon", *_CAR, "--at", "phi=pi/2", "--nc-max", "2"], "undefined at the point"),
+    (["growth", *_CAR, "--at", "phi=pi/2"], "undefined at the point"),
+])
+def test_nonsense_is_refused_in_one_line(argv, message):
+    code, out, err, seconds = invoke(argv)
+    assert_one_line_error(code, err, message)
+    assert seconds < 5
+
+
+def test_list_honours_json(tmp_path):
+    code, out, err, _ = invoke(["--list", "--json", "-"])
+    data = json.loads(out)
+    from paper_checks.claim import REGISTRY
+
+    assert code == 0 and [c["id"] for c in data["claims"]] == list(REGISTRY)
+    assert all(set(c) == {"id", "ref", "statement"} for c in data["claims"])
+    path = tmp_path / "l.json"
+    code, out, _, _ = invoke(["--list", "--json", str(path), "-q"])
+    assert code == 0 and out.split() == list(REGISTRY) and json.loads(path.read_text()) == data
+
+
+# --------------------------------------------------------------------------- the Python API's doors
+
+def test_a_driftless_system_never_runs_a_string(tmp_path):
+    from liealg import DriftlessSystem
+
+    x = sp.Symbol("x")
+    sentinel = tmp_path / "ran"
+    payload = f"__import__('os').system('touch {sentinel}')"
+    for fields in ((["__import__('os').getpid()"],), ([payload],), (sp.Matrix([1]), [payload]), ([[payload]],)):
+        with pytest.raises(TypeError, match=r"fields\[\d\]\[0\].* is a str: text is never parsed"):
+            DriftlessSystem((x,), fields)
+    with pytest.raises(TypeError, match="fields must be a sequence"):
+        DriftlessSystem((x,), payload)
+    with pytest.raises(TypeError, match="must be a number or a sympy expression"):
+        DriftlessSystem((x,), ([object()],))
+    with pytest.raises(TypeError, match="coords must be sympy Symbols"):
+        DriftlessSystem(("x",), ([1],))
+    assert not sentinel.exists()
+
+
+def test_a_point_is_never_a_string(tmp_path):
+    from liealg import filtration_at
+    from liealg.models import car
+
+    c = car()
+    with pytest.raises(TypeError, match=r"point\[.*\] is a str"):
+        filtration_at(c, {c.coords[0]: "__import__('os').getpid()"})
+
+
+@pytest.mark.parametrize("changes, error, message", [
+    ({"Te": math.inf}, ValueError, "Te must be finite"),
+    ({"Np": 10.5}, TypeError, "Np must be an integer"),
+    ({"Nc": 2.5}, TypeError, "Nc must be an integer"),
+    ({"max_iter": -1}, ValueError, "max_iter must be >= 1"),
+    ({"tol": math.nan}, ValueError, "tol must be finite"),
+    ({"Np": 10 ** 9}, ValueError, "Np must be <= 10000"),
+    ({"alpha": 1e308}, ValueError, "alpha"),
+    ({"n": "5"}, TypeError, "n must be an integer, got str"),
+    ({"seed": -1}, ValueError, "seed must be >= 0"),
+    ({"multistart": 2.0}, TypeError, "multistart must be an integer"),
+    ({"first_steering": "no"}, TypeError, "first_steering must be True or False"),
+    ({"Te": "1"}, TypeError, "Te must be a real number"),
+    ({"n": True}, TypeError, "n must be an integer, got bool"),
+])
+def test_nmpc_settings_check_their_arguments(changes, error, message):
+    from liealg.nmpc import NMPCSettings
+
+    with pytest.raises(error, match=message):
+        NMPCSettings(**changes)
+
+
+def test_simulate_refuses_a_nan_start_and_a_bad_step_count():
+    from liealg.nmpc import paper_settings, simulate
+
+    s = paper_settings(1)
+    with pytest.raises(ValueError, match="x0 must be finite"):
+        simulate(s, [math.nan, 0, 0, 0, 1], 2)
+    for steps, error in ((-3, ValueError), (0, ValueError), (2.5, TypeError)):
+        with pytest.raises(error, match="steps"):
+            simulate(s, [0, 0, 0, 0, 1], steps)
+    with pytest.raises(ValueError, match="y_ref"):
+        simulate(s, [0, 0, 0, 0, 1], 2, y_ref=[0, 0])
+
+
+def test_the_endpoint_map_checks_the_start():
+    from liealg.group import endpoint
+
+    with pytest.raises(ValueError, match="x0 has 2 components but n = 3"):
+        endpoint([0, 1], [1, 0], x0=[0, 0], n=3)
+    with pytest.raises(ValueError, match="n >= 2"):
+        endpoint([0, 1], [1, 0], x0=[0])
+    with pytest.raises(TypeError, match="n must be an integer"):
+        endpoint([0, 1], [1, 0], n=3.0)
+    assert [int(c) for c in endpoint([0, 1], [1, 0], x0=[0, 0, 0], n=3)] == [1, 1, 1]
+
+
+def test_horizon_table_and_the_filtration_check_their_arguments():
+    from liealg import generic_filtration, horizon_table
+
+    with pytest.raises(ValueError, match="nc_max must be >= 1"):
+        horizon_table(3, nc_max=0)
+    with pytest.raises(TypeError, match="n must be an integer"):
+        horizon_table("3")
+    with pytest.raises(TypeError, match="system must be a liealg.DriftlessSystem"):
+        generic_filtration("x")
+    with pytest.raises(ValueError, match="max_length must be >= 1"):
+        from liealg.models import unicycle
+
+        generic_filtration(unicycle(), max_length=0)
+
+
+# --------------------------------------------------------------------------- property tests, per command
+
+_HOSTILE_2 = _HOSTILE_NUMBERS + ["1e-400", "1e400", "١", ",", " ", "1e10", "-0", "+5", "1,2", "1;2", "x"]
+# mostly budgets that let the command run (so that examples also run, not only get refused), some hostile
+_TINY_BUDGETS = st.sampled_from(["2", "2", "2", "1.5", "1", "nan", "-1", "0", "1e-400", "inf", "1e-9"])
+_QUICK = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def _value(low, high, length=None):
+    """Mostly plausible values in [low, high] (one, or ``length`` comma-separated), sometimes a hostile kind."""
+    one = st.integers(low, high).map(str)
+    plausible = one if length is None else st.lists(one, min_size=length, max_size=length).map(",".join)
+    return st.one_of(plausible, plausible, plausible, plausible, st.sampled_from(_HOSTILE_2),
+                     st.lists(one, min_size=1, max_size=6).map(",".join))
+
+
+@_QUICK
+@given(at=st.none() | st.sampled_from(["", "x1=0", "x1=1e-400", "x2=1/0", "x3=pi", "x1=0,x1=1", "q=1", "x1=٣"]),
+       flags=st.one_of(st.just({}), st.just({"--transform": "x=x1,x2,x3", "--inputs": "v=u1,w=u2"}),
+                       st.dictionaries(st.sampled_from(["--seed", "--transform", "--inputs"]),
+                                       st.sampled_from(["0", "-1", "x=x1,x2,x3", "v=u1,w=u2", "", "1e-400",
+                                                        "__import__('os')"]), max_size=2)),
+       budget=_TINY_BUDGETS, construct=st.booleans())
+def test_random_chained_arguments_keep_the_contract(at, flags, budget, construct):
+    argv = ["chained", "--vars", "x1,x2,x3", "--field", "1,0,x2", "--field", "0,1,0", "--budget", budget]
+    argv += [] if construct else ["--no-construct"]
+    argv += ["--at", at] if at is not None else []
+    for key, value in flags.items():
+        argv += [key, value]
+    _assert_contract(argv)
+
+
+@_QUICK
+@given(fields=st.sampled_from([["1,0,x", "0,1,0"], ["1,0,x", "0,1,0"], ["cos(z),sin(z),0", "0,0,1"], ["1,0,0"],
+                               ["x,y", "0,1,0"]]),
+       at=st.none() | st.none() | st.sampled_from(["", "z=pi/2", "x=1e-400", "y=2", "z=1e400", "z=tan(pi/2)"]),
+       targets=st.lists(st.sampled_from(["0,0,1", "1,1,1", "0,0,1", "", "1e-400,0,0", "0,0", "nan,0,0", "1e308,0,0"]),
+                        max_size=2),
+       nc_max=st.none() | st.sampled_from(["1", "2", "2", "0", "-1", "1e-400", "x", "400"]), budget=_TINY_BUDGETS)
+def test_random_horizon_system_arguments_keep_the_contract(fields, at, targets, nc_max, budget):
+    argv = ["horizon", "-q", "--vars", "x,y,z", "--budget", budget]
+    for f in fields:
+        argv += ["--field", f]
+    argv += ["--at", at] if at is not None else []
+    argv += [f"--target={t}" for t in targets]
+    argv += ["--nc-max", nc_max] if nc_max is not None else []
+    _assert_contract(argv)
+
+
+@_QUICK
+@given(options=st.fixed_dictionaries({}, optional={
+           "--nc": _value(1, 3), "--np": _value(3, 6), "--alpha": _value(1, 6), "--umax": _value(1, 4, 2),
+           "--xmax": _value(2, 4), "--steps": _value(1, 3), "--multistart": _value(0, 2), "--seed": _value(0, 9),
+           "--x0": _value(-1, 1, 3), "--target": _value(-1, 1, 3)}),
+       budget=_TINY_BUDGETS)
+def test_random_nmpc_model_arguments_keep_the_contract(options, budget):
+    argv = ["nmpc", "--vars", "x,y,z", "--field", "1,0,y", "--field", "0,1,0", "--budget", budget]
+    options.setdefault("--x0", "0,0,1")
+    options.setdefault("--nc", "2")
+    options.setdefault("--steps", "2")
+    for key, value in options.items():
+        argv += [key, value]
+    _assert_contract(argv)
+
+
+@_QUICK
+@given(options=st.fixed_dictionaries({}, optional={
+           "--nc": _value(1, 5), "--np": _value(5, 10), "--alpha": _value(1, 6), "--umax": _value(1, 4),
+           "--xmax": _value(2, 4), "--steps": _value(1, 2), "--multistart": _value(0, 2), "--seed": _value(0, 9),
+           "--x0": st.sampled_from(["0,0,0,0,1", "0,0,0,0,1;0,0,0,1,0", "1e308,0,0,0,0", "0,0,1", "1e-400,0,0,0,1"]),
+           "--x0-random": _value(1, 2), "--x0-scale": _value(1, 2),
+           "--x0-grid": st.sampled_from(["x4=-1:1:2", "x4=-1:1:1000000000", "x1=0:1e308:2", "x4=0:1:2,x5=0:1:2",
+                                         "x9=0:1:2", "x4=1:0:2"]),
+           "--n": _value(2, 5), "--reach": _value(1, 2), "--batch": _value(1, 2)}),
+       budget=st.sampled_from(["3", "3", "3", "nan", "0", "1e-400", "inf", "-2"]))   # 2 s of it: the warm-up estimate
+def test_random_sweep_arguments_keep_the_contract(options, budget):
+    argv = ["sweep", "--sim", "1", "--engine", "serial", "-q", "--budget", budget]
+    options.setdefault("--steps", "1")
+    for key, value in options.items():
+        argv += [key, value]
+    _assert_contract(argv)
+
+
+@_QUICK
+@given(kind=st.sampled_from(["link", "dangling", "dir", "dev", "same", "missing", "plain", "empty", "nul"]),
+       command=st.sampled_from(["growth", "nmpc", "main"]))
+def test_random_output_paths_keep_the_contract(kind, command, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("out")
+    target = folder / "target.txt"
+    target.write_text("keep")
+    paths = {"link": str(folder / "l.json"), "dangling": str(folder / "d.json"), "dir": str(folder),
+             "dev": "/dev/null", "same": str(folder / "s.svg"), "missing": str(folder / "no" / "x.json"),
+             "plain": str(folder / "p.json"), "empty": "", "nul": "a\x00b"}
+    (folder / "l.json").symlink_to(target)
+    (folder / "d.json").symlink_to(folder / "nowhere.json")
+    argv = _COMMANDS[command] + ["--json", paths[kind]]
+    if kind == "same":
+        argv = _COMMANDS["nmpc"] + ["--json", paths[kind], "--plot", paths[kind]]
+    code = _assert_contract(argv)
+    assert (code == 0) == (kind == "plain")
+    assert target.read_text() == "keep" and not (folder / "nowhere.json").exists()
+
+
+# Through the supervisor: the hard wall clock, in a fresh process, on a few hostile command lines.
+@pytest.mark.parametrize("argv, budget", [
+    (["sweep", "--sim", "1", "--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", "1e308", "--budget", "3"], 3),
+    (["horizon", "--n", "3", "--budget", "1e10", "-q"], None),
+])
+def test_the_program_keeps_the_contract_within_its_budget(argv, budget):
+    code, out, err, seconds = program(argv)
+    assert code in (0, 2) and "Traceback" not in err, err
+    if code == 2:
+        assert err.count("\n") == 1 and err.startswith("error:"), err
+    if budget is not None:
+        assert code == 2 and seconds <= budget + 4.0, (err, seconds)
