@@ -671,7 +671,7 @@ def test_list_honours_json(tmp_path):
     from paper_checks.claim import REGISTRY
 
     assert code == 0 and [c["id"] for c in data["claims"]] == list(REGISTRY)
-    assert all(set(c) == {"id", "ref", "statement"} for c in data["claims"])
+    assert all(set(c) == {"id", "statement"} for c in data["claims"])
     path = tmp_path / "l.json"
     code, out, _, _ = invoke(["--list", "--json", str(path), "-q"])
     assert code == 0 and out.split() == list(REGISTRY) and json.loads(path.read_text()) == data

@@ -93,8 +93,7 @@ def _run_claims(args: argparse.Namespace) -> int:
         for claim_id in REGISTRY:
             print(claim_id)
         if args.json:
-            write_json(args.json, {"claims": [{"id": claim_id, "ref": getattr(func, "ref", ""),
-                                               "statement": _first_line(func.__doc__)}
+            write_json(args.json, {"claims": [{"id": claim_id, "statement": _first_line(func.__doc__)}
                                               for claim_id, func in REGISTRY.items()]})
         return 0
     only = None
