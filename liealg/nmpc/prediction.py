@@ -1,6 +1,7 @@
 """The prediction (11)-(12) of a plan and the cost (1): states at any times, with the analytic Jacobian."""
 from __future__ import annotations
 
+import functools
 import math
 from typing import Sequence
 
@@ -27,7 +28,7 @@ def _move_index(j: int, Nc: int, tail: str) -> int | None:
 
 
 class _Layout:
-    """Index arrays of one prediction shape (n, Np, Nc, tail, offsets), cached.
+    """Index arrays of one prediction shape (n, Np, Nc, tail, offsets), built once by :func:`_layout`.
 
     A target is a time ``i Te + t`` inside interval ``i`` (offset ``0 < t <= Te``); the state there
     is ``x0 . g_0 ... g_{i-1} . g_i(t)`` with ``g_r = e^{Te Y_r}(0)``.  Since ``x . y = exp(A y_1) x + y``,
@@ -40,59 +41,45 @@ class _Layout:
     ``d_i(t)``.  Everything is one contraction over the powers ``tau^m/m!``.
     """
 
-    _cache: dict = {}
-
-    def __new__(cls, n: int, Np: int, Nc: int, tail: str, offsets: tuple):
-        key = (n, Np, Nc, tail, offsets)
-        hit = cls._cache.get(key)
-        if hit is not None:
-            return hit
-        self = super().__new__(cls)
+    def __init__(self, n: int, Np: int, Nc: int, tail: str, offsets: tuple):
         M = len(offsets)
         self.n, self.Np, self.Nc, self.M = n, Np, Nc, M
         self.t = np.asarray(offsets, dtype=float)
         idx = np.array([(_move_index(j, Nc, tail) if _move_index(j, Nc, tail) is not None else -1)
                         for j in range(Np)])
-        self.idx = idx
         self.live = (idx >= 0).astype(float)
         self.idx0 = np.maximum(idx, 0)
         sel = np.zeros((Np + 1, Nc))          # source i' = r + 1 -> column of move r
         for r, col in enumerate(idx):
             if col >= 0:
                 sel[r + 1, col] = 1.0
-        self.sel = sel
-        self.sel_own = sel[1:]                # interval i -> its column
         npow = max(n - 1, 1)
-        self.mpow = np.arange(npow, dtype=float)[:, None, None]
-        self.minv = np.array([1.0 / math.factorial(m) for m in range(npow)])[:, None, None]
         # gather index: D[k, m] = src[k - m] if k - m >= 1, or k = m = 0; else the zero row n
         gi = np.full((n, npow), n)
         for k in range(n):
             for m in range(npow):
                 if (k == 0 and m == 0) or (k >= 1 and k - m >= 1):
                     gi[k, m] = k - m
-        self.gather = gi
         q_interval = np.repeat(np.arange(Np), M)
         self.q_interval = q_interval
         self.q_t = np.tile(self.t, Np)
-        self.mask = (np.arange(Np + 1)[None, :] <= q_interval[:, None]).astype(float)  # (Q, Np+1)
-        self.kpow = np.arange(n, dtype=float)
-        self.kinv = np.array([1.0 / math.factorial(k) for k in range(n)])
-        self.kdiv = np.maximum(np.arange(n, dtype=float), 1.0)
-        self.kdiv_inv = 1.0 / self.kdiv
+        mask = (np.arange(Np + 1)[None, :] <= q_interval[:, None]).astype(float)  # (Q, Np+1)
+        self.kdiv_inv = 1.0 / np.maximum(np.arange(n, dtype=float), 1.0)
         self.npow = npow
         self.inv_k = 1.0 / np.maximum(np.arange(max(n, npow) + 1, dtype=float), 1.0)
         self.gather_t = np.ascontiguousarray(gi.T)            # (m, n)
-        self.mask3 = self.mask[:, :, None]                    # (Q, Np+1, 1)
-        self.sel_q = self.sel_own[q_interval]                 # (Q, Nc)
-        self.maskT3 = np.ascontiguousarray(self.mask.T)[:, :, None]   # (Np+1, Q, 1)
+        self.maskT3 = np.ascontiguousarray(mask.T)[:, :, None]   # (Np+1, Q, 1)
         self.selT = np.ascontiguousarray(sel.T)               # (Nc, Np+1)
         self.live3 = self.live[:, None, None]
         self.col_q = np.maximum(idx, 0)[q_interval]           # column of each target's own move
         self.arange_q = np.arange(len(q_interval))
         self.live_q3 = self.live[q_interval][:, None, None]
-        cls._cache[key] = self
-        return self
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(n: int, Np: int, Nc: int, tail: str, offsets: tuple) -> _Layout:
+    """The index arrays of one prediction shape, built once."""
+    return _Layout(n, Np, Nc, tail, offsets)
 
 
 def _powers_last(z: np.ndarray, count: int, inv: np.ndarray) -> np.ndarray:
@@ -111,7 +98,7 @@ def _evaluate(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     n, T, Np = s.n, s.Te, s.Np
     u = np.asarray(u, dtype=float).reshape(-1, 2)
     nc = len(u)
-    L = _Layout(n, Np, nc, s.tail, offsets)
+    L = _layout(n, Np, nc, s.tail, offsets)
     x0 = np.asarray(x0, dtype=float)
     V = u[L.idx0, 0] * L.live
     W = u[L.idx0, 1] * L.live

@@ -10,6 +10,7 @@ extrema between samples, :func:`homogeneous_norm` the size of an error under the
 """
 from __future__ import annotations
 
+import functools
 import math
 from typing import Sequence
 
@@ -19,14 +20,10 @@ __all__ = ["flow_float", "interval_max_abs", "homogeneous_norm"]
 
 
 class _Model:
-    """Precomputed constants of the flow on R^n for one sampling period (and its sub-steps)."""
+    """Precomputed constants of the flow on R^n for one sampling period (and its sub-steps); one per n
+    (:func:`_model`)."""
 
-    _cache: dict = {}
-
-    def __new__(cls, n: int):
-        if n in cls._cache:
-            return cls._cache[n]
-        self = super().__new__(cls)
+    def __init__(self, n: int):
         self.n = n
         k = np.arange(n)
         self.k = k
@@ -41,8 +38,6 @@ class _Model:
         # exponents for b_k = v^{k-1} w t^k / k!  (k >= 2); entries 0, 1 handled apart
         self.e_v = np.maximum(k - 1, 0).astype(float)
         self.e_dv = np.maximum(k - 2, 0).astype(float)
-        cls._cache[n] = self
-        return self
 
     def flow_matrix(self, tau: float) -> np.ndarray:
         """``exp(A tau)``: lower triangular, ``(i, i-m)`` entry ``tau^m/m!`` for ``i-m >= 1``."""
@@ -83,7 +78,13 @@ def flow_float(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.nd
     [1.0, 2.0, 1.0, 0.3333333333333333, 1.0833333333333333]
     """
     x = np.asarray(x, dtype=float)
-    return _Model(len(x)).step(x, float(v), float(w), float(Te))[0]
+    return _model(len(x)).step(x, float(v), float(w), float(Te))[0]
+
+
+@functools.lru_cache(maxsize=16)
+def _model(n: int) -> _Model:
+    """The constants of the flow on R^n, built once per n."""
+    return _Model(n)
 
 
 # --------------------------------------------------------------------------------------------

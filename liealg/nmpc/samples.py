@@ -1,6 +1,7 @@
 """The samples ``x(k+1..k+Np|k)`` of a plan and their Jacobian in two matrix products: what the solver evaluates."""
 from __future__ import annotations
 
+import functools
 
 import numpy as np
 
@@ -9,7 +10,8 @@ from .settings import NMPCSettings
 
 
 class _SampleLayout:
-    """Constants and work buffers of the sample-only prediction (targets ``x(k+1..k+Np|k)``), per shape.
+    """Constants and work buffers of the sample-only prediction (targets ``x(k+1..k+Np|k)``), per shape
+    (built once per shape by :func:`_sample_layout`).
 
     With ``a_r = v_r Te`` and ``E_s = a_0 + ... + a_{s-1}`` the first coordinate gained after ``s``
     moves, and the sources ``src_0 = x0``, ``src_{r+1} = b_r = g_r`` (the increment of move ``r``),
@@ -32,14 +34,7 @@ class _SampleLayout:
     other rows are ``S^T`` (2Nc, n, Np).
     """
 
-    _cache: dict = {}
-
-    def __new__(cls, n: int, Np: int, Nc: int, tail: str, Te: float):
-        key = (n, Np, Nc, tail, Te)
-        hit = cls._cache.get(key)
-        if hit is not None:
-            return hit
-        self = super().__new__(cls)
+    def __init__(self, n: int, Np: int, Nc: int, tail: str, Te: float):
         self.n, self.Np, self.Nc, self.T = n, Np, Nc, float(Te)
         T = self.T
         idx = [(-1 if _move_index(j, Nc, tail) is None else _move_index(j, Nc, tail)) for j in range(Np)]
@@ -125,8 +120,12 @@ class _SampleLayout:
         # column constants: Te/k (k = 1..n-1) for d/dw, 1/k (k = 2..n-1) for d/dv
         self.tk = (T / np.arange(1, n, dtype=float))[:, None]
         self.ik = (1.0 / np.arange(2, max(n, 2), dtype=float))[:, None]
-        cls._cache[key] = self
-        return self
+
+
+@functools.lru_cache(maxsize=32)
+def _sample_layout(n: int, Np: int, Nc: int, tail: str, Te: float) -> _SampleLayout:
+    """The layout of one shape, built once (its work buffers are reused: one evaluation at a time)."""
+    return _SampleLayout(n, Np, Nc, tail, Te)
 
 
 def _fill(L: _SampleLayout, x0: np.ndarray, z: np.ndarray, jac: bool = True) -> np.ndarray:
@@ -176,6 +175,6 @@ def _samples(x0: np.ndarray, z: np.ndarray, s: NMPCSettings, jac: bool = True, L
     this is what the solver evaluates (in the transposed layout of :func:`_samples_t`).
     """
     if L is None:
-        L = _SampleLayout(s.n, s.Np, len(z) // 2, s.tail, s.Te)
+        L = _sample_layout(s.n, s.Np, len(z) // 2, s.tail, float(s.Te))
     XT, ST = _samples_t(np.array(x0, dtype=float), np.asarray(z, dtype=float).ravel(), L, jac)
     return XT.T, (None if ST is None else ST.transpose(2, 1, 0))

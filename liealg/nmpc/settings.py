@@ -73,6 +73,9 @@ class NMPCSettings:
     m : int
         Inputs of the model: 2, ``(v, w)``, for the chained system; a user's model's own
         (:func:`liealg.nmpc.model_loop.model_settings`).
+    engine : str
+        Inner loop of the chained system's solves (:mod:`liealg.nmpc.engine`): ``"auto"`` (compiled
+        when numba is installed), ``"compiled"`` or ``"numpy"`` (the reference).
 
     Examples
     --------
@@ -127,6 +130,10 @@ class NMPCSettings:
     """First-step search with the exact-steering starts of :func:`steering_starts` (when Nc >= n)."""
     m: int = 2
     """Inputs of the model: 2, ``(v, w)``, for the chained system; a user's model's own."""
+    engine: str = "auto"
+    """Inner loop of the chained system's solves: ``"auto"`` (compiled when numba is installed),
+    ``"compiled"`` (numba, :mod:`liealg.nmpc.compiled`) or ``"numpy"`` (the reference); the same
+    method step for step (:mod:`liealg.nmpc.engine`)."""
 
     def __post_init__(self) -> None:
         # lists and arrays are accepted and stored as tuples of floats (the settings are hashable)
@@ -168,6 +175,8 @@ class NMPCSettings:
             raise ValueError(f"tail must be 'hold' or 'zero', got {self.tail!r}")
         if self.substeps < 1:
             raise ValueError(f"substeps must be >= 1, got {self.substeps}")
+        if self.engine not in ("auto", "compiled", "numpy"):
+            raise ValueError(f"engine must be 'auto', 'compiled' or 'numpy', got {self.engine!r}")
         if (self.multistart is not None and self.multistart < 0) or self.first_explore < 0 or self.first_refine < 1:
             raise ValueError(f"the first-step search needs multistart >= 0, first_explore >= 0 and first_refine >= 1, "
                              f"got {self.multistart}, {self.first_explore}, {self.first_refine}")

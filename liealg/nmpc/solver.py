@@ -1,6 +1,7 @@
 """One NMPC optimisation (2): Levenberg-Marquardt on the box of the bounds, SLSQP under state bounds."""
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -8,8 +9,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .prediction import _evaluate, _residual_scale, predict_with_jacobian
-from .samples import _SampleLayout, _fill, _samples_t
+from .engine import resolve_engine
+from .prediction import _evaluate, _move_index, _residual_scale, predict_with_jacobian
+from .samples import _fill, _sample_layout, _samples_t
 from .model_problem import ModelProblem
 from .settings import NMPCSettings
 
@@ -44,34 +46,41 @@ class SolveReport:
     """Largest state-bound violation of the plan at the constraint points."""
 
 
-_SCALES: dict = {}
+@functools.lru_cache(maxsize=64)
+def _constants(s: NMPCSettings) -> tuple:
+    """What every problem of the settings ``s`` shares (residual scale, layout, flop model, bounds, the
+    compiled kernels or ``None``, the move index of each interval), computed once per settings."""
+    sc = _residual_scale(s)
+    npow = max(s.n - 1, 1)
+    nv = 2 * s.Nc
+    # flops of one evaluation: the two products D P and Z P, and the scaling
+    ev = 2 * s.Np * npow * (s.Np + 1) * s.n * (1 + nv) + 2 * s.Np * s.n * nv
+    ev += 2 * s.Np * s.n * (nv + 1) ** 2 + s.Np * s.n * (nv + 1)      # the Gram product and scaling
+    idx = np.array([-1 if _move_index(j, s.Nc, s.tail) is None else _move_index(j, s.Nc, s.tail)
+                    for j in range(s.Np)], dtype=np.int64)
+    xm = s.x_max_vector()
+    return (sc, float(s.weights()[-1]), _sample_layout(s.n, s.Np, s.Nc, s.tail, s.Te), np.ascontiguousarray(sc.T),
+            ev, s.bounds(), s.u_max is not None, np.eye(2 * s.Nc), resolve_engine(s.engine), idx,
+            np.ascontiguousarray(sc), None if xm is None else np.ascontiguousarray(np.minimum(xm, 1e300)))
 
 
 class _Problem:
-    """The least-squares problem of one NMPC step, counting its evaluations."""
+    """The least-squares problem of one NMPC step, counting its evaluations.
+
+    With the compiled engine (``s.engine``, :mod:`.engine`) the evaluations and the
+    Levenberg-Marquardt loop run in :mod:`.compiled` (attribute ``kernels``); ``kernels is None``:
+    the numpy reference.
+    """
 
     def __init__(self, x0, y_d, s: NMPCSettings):
         if s.m != 2:
             raise ValueError(f"the chained system has two inputs (v, w), the settings have m = {s.m}: "
                              "give the model (model=FieldModel(...)) for another system")
         self.x0 = np.array(x0, dtype=float)     # own copy: the layout caches the start state by identity
-        self.y_d = np.asarray(y_d, dtype=float)
+        self.y_d = np.ascontiguousarray(y_d, dtype=float)
         self.s = s
-        last = _SCALES.get(id(s))
-        hit = last[1] if last is not None and last[0] is s else _SCALES.get(s)   # hashing s costs microseconds
-        if hit is None:
-            sc = _residual_scale(s)
-            npow = max(s.n - 1, 1)
-            nv = 2 * s.Nc
-            # flops of one evaluation: the two products D P and Z P, and the scaling
-            ev = 2 * s.Np * npow * (s.Np + 1) * s.n * (1 + nv) + 2 * s.Np * s.n * nv
-            ev += 2 * s.Np * s.n * (nv + 1) ** 2 + s.Np * s.n * (nv + 1)      # the Gram product and scaling
-            hit = _SCALES[s] = (sc, float(s.weights()[-1]), _SampleLayout(s.n, s.Np, s.Nc, s.tail, s.Te),
-                                np.ascontiguousarray(sc.T), ev, s.bounds(),
-                                s.u_max is not None, np.eye(2 * s.Nc))
-        _SCALES[id(s)] = (s, hit)
         (self.scale, self.unscale, self._layout, self._scaleT, self._eval_flops, self.bounds, self.boxed,
-         self.eye) = hit
+         self.eye, self.kernels, self._idx, self._scale_c, self._xmax) = _constants(s)
         self.nfev = 0
         self.njev = 0
         self.flops = 0
@@ -89,6 +98,12 @@ class _Problem:
         """
         self.nfev += 1
         self.njev += 1
+        self.flops += self._eval_flops
+        if self.kernels is not None:
+            G = np.empty((1 + self.nvar, 1 + self.nvar))
+            self.kernels.gram(self.x0, self.y_d, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te),
+                              self._scale_c, G)
+            return G
         L = self._layout
         B = _fill(L, self.x0, z)
         B3 = B.reshape(1 + self.nvar, L.n, L.Np)
@@ -96,7 +111,6 @@ class _Problem:
         if self._ydsc is not None:
             B[:L.n] -= self._ydsc
         B2 = B.reshape(1 + self.nvar, -1)
-        self.flops += self._eval_flops
         return B2 @ B2.T
 
     def residual_jac(self, z):
@@ -107,17 +121,26 @@ class _Problem:
         """
         self.nfev += 1
         self.njev += 1
+        self.flops += self._eval_flops
+        if self.kernels is not None:
+            X, S = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1, True)
+            r = ((X - self.y_d) * self.scale).T.ravel()
+            J = (S * self.scale[:, :, None]).transpose(1, 0, 2).reshape(-1, self.nvar)
+            return r, J
         XT, ST = _samples_t(self.x0, z, self._layout)
         XT -= self._ydT
         XT *= self._scaleT
         ST *= self._scaleT
-        self.flops += self._eval_flops
         return XT.ravel(), ST.reshape(self.nvar, -1).T
 
     def cost_of(self, z) -> float:
         last = self._last
         if last is not None and (last[0] is z or np.array_equal(last[0], z)):
             return last[1] * self.unscale
+        if self.kernels is not None:
+            X, _ = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1,
+                                       False)
+            return float(np.sum(((X - self.y_d) * self.scale) ** 2)) * self.unscale
         XT, _ = _samples_t(self.x0, np.asarray(z, dtype=float), self._layout, False)
         return float(np.sum(((XT - self._ydT) * self._scaleT) ** 2)) * self.unscale
 
@@ -126,7 +149,11 @@ class _Problem:
         s = self.s
         self.nfev += 1
         self.njev += 1
-        X, S = predict_with_jacobian(self.x0, z, s, substeps=s.substeps)
+        if self.kernels is not None:
+            X, S = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(s.Te),
+                                       s.substeps, True)
+        else:
+            X, S = predict_with_jacobian(self.x0, z, s, substeps=s.substeps)
         xm = s.x_max_vector()
         c = np.concatenate([(xm - X).ravel(), (xm + X).ravel()])
         Sf = S.reshape(-1, self.nvar)
@@ -140,6 +167,9 @@ class _Problem:
         if s.x_max is None:
             return 0.0
         self.nfev += 1
+        if self.kernels is not None:
+            return float(self.kernels.max_violation(self.x0, np.ascontiguousarray(z, dtype=float), self._idx,
+                                                    float(s.Te), s.substeps, self._xmax))
         offsets = tuple(float(s.Te) * m / s.substeps for m in range(1, s.substeps + 1))
         X, _ = _evaluate(self.x0, z, s, offsets, False)
         return float(max(0.0, np.max(np.abs(X) - s.x_max_vector())))
@@ -246,13 +276,18 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     <= ``tol``, or -- without evaluating the step -- when the model predicts a relative decrease
     <= ``tol`` for an (almost) undamped step (``mu <= 1e-6`` relative to ``diag(J^T J)``: the
     model's own measure of stationarity); else ``max_iter`` (then ``status = "max_iter"``).
-    Returns ``(z, f, status, iterations)`` with ``f = r^T r`` at ``z``.
+    Returns ``(z, f, status, iterations)`` with ``f = r^T r`` at ``z``.  On the chained system with
+    the compiled engine the whole loop is one call of :func:`liealg.nmpc.compiled.lm` (the same
+    steps).
     """
-    dposv = _dposv()
     if lb is prob.bounds[0] and ub is prob.bounds[1]:
         boxed = prob.boxed
     else:
         boxed = bool(np.isfinite(lb).any() or np.isfinite(ub).any())
+    kernels = getattr(prob, "kernels", None)
+    if kernels is not None:
+        return _lm_compiled(prob, kernels, z0, lb, ub, boxed, max_iter, tol)
+    dposv = _dposv()
     z = np.clip(z0, lb, ub) if boxed else np.array(z0, dtype=float)
     G = prob.gram(z)
     mu = None
@@ -341,6 +376,21 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     f = float(G[0, 0])
     prob._last = (z, f)
     return z, f, status, it
+
+
+def _lm_compiled(prob: _Problem, kernels, z0, lb, ub, boxed: bool, max_iter: int, tol: float):
+    """:func:`_lm` as one compiled call; the counts (evaluations, flop model) as the numpy loop keeps them."""
+    z, f, converged, it, nev, nfact = kernels.lm(
+        prob.x0, prob.y_d, prob._idx, float(prob.s.Te), prob._scale_c, np.ascontiguousarray(z0, dtype=float),
+        np.ascontiguousarray(lb, dtype=float), np.ascontiguousarray(ub, dtype=float), bool(boxed), int(max_iter),
+        float(tol))
+    nv = len(z)
+    prob.nfev += nev
+    prob.njev += nev
+    prob.flops += nev * prob._eval_flops + nfact * (nv ** 3 // 3 + 3 * nv ** 2)
+    f = float(f)
+    prob._last = (z, f)
+    return z, f, ("converged" if converged else "max_iter"), int(it)
 
 
 def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
