@@ -1,7 +1,11 @@
 """Speed of one NMPC solve, side by side, on the four simulations of Section V (Remark 4).
 
 Run by hand: ``python benchmarks/bench_nmpc.py [--problems K] [--repeat R] [--baseline-problems B] [--sims 1,2,3,4]
-[--skip sqp,sqp-tight] [--sqp-sims 1,2] [--before FILE] [--json FILE]``.
+[--skip sqp,sqp-tight] [--sqp-sims 1,2] [--engine auto|compiled|numpy] [--before FILE] [--json FILE]``.
+
+``--engine`` chooses this controller's inner loop (``NMPCSettings.engine``: ``auto`` is the compiled
+one when numba is installed); when it is not the numpy one, a row "numpy" times the same controller
+on its pure-numpy reference loop side by side (``--skip numpy`` leaves it out).
 
 ``--before PATH`` adds a column for an earlier version of the solver, e.g. the one of the last
 commit: ``git worktree add /tmp/before HEAD`` then ``--before /tmp/before`` (a checkout, whose
@@ -23,7 +27,9 @@ turn (the order rotates from round to round).  On this machine a numpy-based sol
 control loop sees.
 
 # ---- the solvers ----------------------------------------------------------------------------
-- this controller: liealg.nmpc.solve (projected LM, analytic Jacobian; SLSQP when state bounds bind);
+- this controller: liealg.nmpc.solve (projected LM, analytic Jacobian; SLSQP when state bounds bind), on
+  the engine of ``--engine``;
+- numpy: the same solve on the pure-numpy reference loop (``engine="numpy"``), when "this" is compiled;
 - before (optional): the ``solve`` of the file given with ``--before``, same problems, same warm starts;
 - CasADi + IPOPT on the same exact discrete model (SX expressions of the group-law flow), exact Hessian,
   at tolerance 1e-10 ("ipopt") and 1e-14 ("ipopt-tight");
@@ -45,6 +51,8 @@ from __future__ import annotations
 
 # ---- imports ----------------------------------------------------------------------------------
 import argparse
+import dataclasses
+import os
 import statistics
 import sys
 import time
@@ -79,11 +87,24 @@ def violation(s, x0, u) -> float:
 
 
 # ---- this controller ----------------------------------------------------------------------------
-def ours(problem, solver=solve):
+def ours(problem, solver=solve, engine=None):
     s, x0, yd, warm = problem
+    if engine is not None:
+        s = _with_engine(s, engine)
     t = time.perf_counter()
     rep = solver(x0, yd, s, guess=warm)
     return time.perf_counter() - t, rep.u
+
+
+_ENGINE_SETTINGS: dict = {}
+
+
+def _with_engine(s, engine: str):
+    """``s`` with ``engine`` (built once per settings, so that the solver's per-settings constants are reused)."""
+    key = (s, engine)
+    if key not in _ENGINE_SETTINGS:
+        _ENGINE_SETTINGS[key] = dataclasses.replace(s, engine=engine)
+    return _ENGINE_SETTINGS[key]
 
 
 def _import_checkout(root: str):
@@ -117,9 +138,12 @@ def load_before(path: str):
         spec.loader.exec_module(mod)
 
     def run(x0, yd, s, guess=None):
-        known = mod.NMPCSettings.__dataclass_fields__       # an earlier version may lack newer fields
-        fields = {k: getattr(s, k) for k in s.__dataclass_fields__ if k in known and getattr(s, k) is not None}
-        return mod.solve(x0, yd, mod.NMPCSettings(**fields), guess=guess)
+        key = ("before", s)
+        if key not in _ENGINE_SETTINGS:
+            known = mod.NMPCSettings.__dataclass_fields__       # an earlier version may lack newer fields
+            fields = {k: getattr(s, k) for k in s.__dataclass_fields__ if k in known and getattr(s, k) is not None}
+            _ENGINE_SETTINGS[key] = mod.NMPCSettings(**fields)
+        return mod.solve(x0, yd, _ENGINE_SETTINGS[key], guess=guess)
 
     return run
 
@@ -283,6 +307,8 @@ def main() -> None:
                     "sqpmethod can take tens of seconds on a simulation-3 problem)")
     ap.add_argument("--sqp-sims", default="1,2", help="simulations on which CasADi's sqpmethod rows run (default 1,2: "
                     "on simulation 3 a trial run took 35-50 s per solve and diverged)")
+    ap.add_argument("--engine", default="auto", choices=("auto", "compiled", "numpy"),
+                    help="this controller's inner loop (default auto: compiled when numba is installed)")
     ap.add_argument("--before", default=None, help="an earlier checkout (or single-file liealg/nmpc.py) to time side by side")
     ap.add_argument("--json", default=None, help="write the rows of the table to this file")
     args = ap.parse_args()
@@ -294,7 +320,12 @@ def main() -> None:
     import scipy.optimize  # noqa: F401  (import time is not solve time)
     import scipy.linalg.lapack  # noqa: F401
 
-    solvers = [("this", ours)]
+    from liealg.nmpc.engine import resolve_engine
+
+    compiled = resolve_engine(args.engine) is not None
+    solvers = [("this", lambda p: ours(p, engine=args.engine))]
+    if compiled:
+        solvers.append(("numpy", lambda p: ours(p, engine="numpy")))
     if args.before:
         before = load_before(args.before)
         solvers.append(("before", lambda p: ours(p, before)))
@@ -303,6 +334,8 @@ def main() -> None:
     skip = {k for k in args.skip.split(",") if k}
     solvers = [(name, fn) for name, fn in solvers if name == "this" or name not in skip]
     names = [name for name, _ in solvers]
+    print(f"this = liealg.nmpc.solve on the {'compiled' if compiled else 'numpy'} engine (--engine {args.engine}); "
+          f"load average at the start {os.getloadavg()[0]:.2f}")
     print(f"median over the problems of the ms per solve, each problem timed two ways: warm = best of "
           f"{args.repeat} back-to-back repeats of that solve (timeit style); interleaved = best of {args.repeat} "
           f"rounds in which every solver solves the problem once in turn (each solve follows other code, as in a "
@@ -341,8 +374,8 @@ def main() -> None:
             dt, u = baseline(prob)
             btimes.append(dt)
             bcosts.append(cost(x0, u, yd, s))
-            bours.append(cost(x0, solve(x0, yd, s, guess=prob[3]).u, yd, s))
-        loop = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 40)
+            bours.append(cost(x0, solve(x0, yd, _with_engine(s, args.engine), guess=prob[3]).u, yd, s))
+        loop = simulate(paper_settings(sim, multistart=4, engine=args.engine), PAPER_X0[sim], 40)
         loop_med = 1e3 * statistics.median(r.seconds for r in loop.reports)
         med = {k: 1e3 * float(np.median(v.min(axis=1))) for k, v in times.items()}
         wmed = {k: 1e3 * float(np.median(v.min(axis=1))) for k, v in warm.items()}
@@ -366,6 +399,7 @@ def main() -> None:
                          "warm_ratio": bm / wthis, "interleaved_ms": None, "interleaved_ratio": None, **cmp,
                          "max_violation": None})
         print(f"  this, all 40 closed-loop steps (first-step multistart included): median {loop_med:.3f} ms")
+    print(f"load average at the end {os.getloadavg()[0]:.2f}")
     if not have_casadi:
         print("CasADi not installed (pip install casadi): no IPOPT / sqpmethod rows")
     if args.json:

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["lm", "gram", "states", "max_violation"]
+__all__ = ["lm", "lm_into", "gram", "states", "max_violation", "box_qp"]
 
 
 @njit(cache=True)
@@ -49,16 +49,15 @@ def _advance(x, S, ncol, v, w, t, col, xo, So, cm, jac):
         xo[k] = acc
     if not jac:
         return
-    for k in range(n):
-        if k == 0:
-            for a in range(ncol):
-                So[0, a] = S[0, a]
-            continue
+    for a in range(ncol):
+        So[0, a] = S[0, a]
+    for k in range(1, n):
         for a in range(ncol):
-            acc = 0.0
-            for m in range(k):
-                acc += cm[m] * S[k - m, a]
-            So[k, a] = acc
+            So[k, a] = S[k, a]
+        for m in range(1, k):
+            cmm = cm[m]
+            for a in range(ncol):
+                So[k, a] += cmm * S[k - m, a]
     for a in range(ncol, S.shape[1]):
         for k in range(n):
             So[k, a] = 0.0
@@ -76,41 +75,55 @@ def _advance(x, S, ncol, v, w, t, col, xo, So, cm, jac):
 
 
 @njit(cache=True)
-def gram(x0, yd, z, idx, T, scale, G):
-    """``G = [r J]^T [r J]`` (shape ``(1 + nv, 1 + nv)``) of the scaled residuals of the samples at ``z``."""
+def _gram_work(n, nv, Np):
+    """The work arrays of :func:`_gram` (allocated once per solve: a cold allocation is slow)."""
+    return (np.empty(n), np.empty(n), np.zeros((n, nv)), np.zeros((n, nv)), np.empty(n),
+            np.zeros((nv + 1, Np * n)), np.empty(nv + 1, dtype=np.int64))
+
+
+@njit(cache=True)
+def _gram(x0, yd, z, idx, T, scale, G, x, xo, S, So, cm, B, first):
+    """:func:`gram` on work arrays: the rows ``[r_q, J_q]`` are written as the columns of ``B`` (zeros
+    from the allocation stay where a move has not started: ``first[a]`` is the first row that column
+    ``a`` of ``J`` can reach, the same at every call), then ``G = B B^T`` by one BLAS product (a tenth
+    of the time of loops over 11 x 11 dot products of length 50)."""
     n = x0.shape[0]
     Np = idx.shape[0]
     nv = z.shape[0]
-    x = x0.copy()
-    xo = np.empty(n)
-    S = np.zeros((n, nv))
-    So = np.zeros((n, nv))
-    cm = np.empty(n)
-    row = np.empty(nv + 1)
-    for a in range(nv + 1):
-        for b in range(nv + 1):
-            G[a, b] = 0.0
+    Q = Np * n
+    for k in range(n):
+        x[k] = x0[k]
+        for a in range(nv):
+            S[k, a] = 0.0
+    first[0] = 0
+    for a in range(1, nv + 1):
+        first[a] = Q
     ncol = 0
+    q = 0
     for j in range(Np):
         c = idx[j]
         if c >= 0:
-            ncol = max(ncol, 2 * c + 2)
+            if 2 * c + 2 > ncol:
+                for a in range(ncol, 2 * c + 2):
+                    first[1 + a] = q
+                ncol = 2 * c + 2
             _advance(x, S, ncol, z[2 * c], z[2 * c + 1], T, c, xo, So, cm, True)
             x, xo = xo, x
             S, So = So, S
         for k in range(n):
             sc = scale[j, k]
-            row[0] = sc * (x[k] - yd[k])
+            B[0, q] = sc * (x[k] - yd[k])
             for a in range(ncol):
-                row[1 + a] = sc * S[k, a]
-            for a in range(ncol + 1):
-                ra = row[a]
-                if ra != 0.0:
-                    for b in range(a, ncol + 1):
-                        G[a, b] += ra * row[b]
-    for a in range(nv + 1):
-        for b in range(a):
-            G[a, b] = G[b, a]
+                B[1 + a, q] = sc * S[k, a]
+            q += 1
+    np.dot(B, B.T, G)
+
+
+@njit(cache=True)
+def gram(x0, yd, z, idx, T, scale, G):
+    """``G = [r J]^T [r J]`` (shape ``(1 + nv, 1 + nv)``) of the scaled residuals of the samples at ``z``."""
+    x, xo, S, So, cm, B, first = _gram_work(x0.shape[0], z.shape[0], idx.shape[0])
+    _gram(x0, yd, z, idx, T, scale, G, x, xo, S, So, cm, B, first)
 
 
 @njit(cache=True)
@@ -167,10 +180,10 @@ def max_violation(x0, z, idx, T, substeps, xmax):
 
 
 @njit(cache=True)
-def _chol_solve(A, rows, nr, b, out):
-    """Solve ``A[rows, rows] p = b`` (the first ``nr`` of ``rows``) by Cholesky; return 0, or ``j + 1``
-    when the ``j``-th pivot is not positive (LAPACK ``dposv``'s ``info``)."""
-    L = np.empty((nr, nr))
+def _chol_solve(A, rows, nr, b, out, L):
+    """Solve ``A[rows, rows] p = b`` (the first ``nr`` of ``rows``) by Cholesky (``L``: work, at least
+    ``nr x nr``); return 0, or ``j + 1`` when the ``j``-th pivot is not positive (LAPACK ``dposv``'s
+    ``info``)."""
     for j in range(nr):
         rj = rows[j]
         s = A[rj, rj]
@@ -199,13 +212,28 @@ def _chol_solve(A, rows, nr, b, out):
 
 
 @njit(cache=True)
+def _qp_work(nv):
+    """The work arrays of :func:`_box_qp`."""
+    return (np.empty(nv, dtype=np.bool_), np.empty(nv, dtype=np.bool_), np.empty(nv), np.empty(nv, dtype=np.int64),
+            np.empty(nv, dtype=np.int64), np.empty(nv), np.empty(nv), np.empty((nv, nv)))
+
+
+@njit(cache=True)
 def box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0):
     """``min g.p + p.A.p/2`` on ``lo <= p <= hi``: the primal active-set method of
-    :func:`liealg.nmpc.solver._box_qp`, step for step.  Returns ``(p, info)``."""
+    :func:`liealg.nmpc.solver._box_qp`, step for step.  Returns ``(p, info)`` (``p`` a new array)."""
+    held_lo, held_hi, p, fi, hj, rhs, pf, L = _qp_work(g.shape[0])
+    info = _box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0, held_lo, held_hi, p, fi, hj, rhs, pf, L)
+    return p, info
+
+
+@njit(cache=True)
+def _box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0, held_lo, held_hi, p, fi, hj, rhs, pf, L):
     nv = g.shape[0]
-    held_lo = at_lo.copy()
-    held_hi = at_hi.copy()
-    p = np.zeros(nv)
+    for i in range(nv):
+        held_lo[i] = at_lo[i]
+        held_hi[i] = at_hi[i]
+        p[i] = 0.0
     if use_p0:
         for i in range(nv):
             p[i] = min(max(p0[i], lo[i]), hi[i])
@@ -213,10 +241,6 @@ def box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0):
                 p[i] = lo[i]
             if held_hi[i]:
                 p[i] = hi[i]
-    fi = np.empty(nv, dtype=np.int64)
-    hj = np.empty(nv, dtype=np.int64)
-    rhs = np.empty(nv)
-    pf = np.empty(nv)
     gmax = 0.0
     for i in range(nv):
         gmax = max(gmax, abs(g[i]))
@@ -237,9 +261,9 @@ def box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0):
                 s -= A[i, hj[b]] * p[hj[b]]
             rhs[a] = s
         if nf:
-            info = _chol_solve(A, fi, nf, rhs, pf)
+            info = _chol_solve(A, fi, nf, rhs, pf, L)
             if info != 0:
-                return p, info
+                return info
         blocked = False
         for a in range(nf):
             i = fi[a]
@@ -278,7 +302,7 @@ def box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0):
         for a in range(nf):
             p[fi[a]] = pf[a]
         if nh == 0:
-            return p, 0
+            return 0
         # multipliers of the held bounds: q >= 0 at a lower bound, q <= 0 at an upper one
         jw = 0
         wbest = -np.inf
@@ -294,11 +318,11 @@ def box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0):
                 jw = b
                 qbest = q
         if wbest <= 1e-14 * (abs(qbest) + gmax + 1e-300):
-            return p, 0
+            return 0
         k = hj[jw]
         held_lo[k] = False
         held_hi[k] = False
-    return p, 0
+    return 0
 
 
 @njit(cache=True)
@@ -314,7 +338,9 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
         z[i] = min(max(z0[i], lb[i]), ub[i]) if boxed else z0[i]
     G = np.empty((nv + 1, nv + 1))
     Gt = np.empty((nv + 1, nv + 1))
-    gram(x0, yd, z, idx, T, scale, G)
+    x, xo, S, So, cm, B, first = _gram_work(x0.shape[0], nv, idx.shape[0])
+    held_lo, held_hi, p, fi, hj, rhs, pf, L = _qp_work(nv)
+    _gram(x0, yd, z, idx, T, scale, G, x, xo, S, So, cm, B, first)
     nev = 1
     nfact = 0
     mu = -1.0
@@ -380,9 +406,10 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
                 lo_z[i] = lb[i] - z[i]
                 hi_z[i] = ub[i] - z[i]
             if have_retry:
-                p, info = box_qp(A, g, lo_z, hi_z, was_lo, was_hi, retry, True)
+                info = _box_qp(A, g, lo_z, hi_z, was_lo, was_hi, retry, True, held_lo, held_hi, p, fi, hj, rhs, pf, L)
             else:
-                p, info = box_qp(A, g, lo_z, hi_z, start_lo, start_hi, retry, False)
+                info = _box_qp(A, g, lo_z, hi_z, start_lo, start_hi, retry, False, held_lo, held_hi, p, fi, hj, rhs,
+                               pf, L)
             for i in range(nv):
                 was_lo[i] = p[i] <= lo_z[i]
                 was_hi[i] = p[i] >= hi_z[i]
@@ -408,7 +435,7 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
                 dHd += dz[a] * s
             pred = -(2.0 * gd + dHd)
         else:
-            info = _chol_solve(A, rows, nv, g, dz)        # dz = step, the move is -step
+            info = _chol_solve(A, rows, nv, g, dz, L)     # dz = step, the move is -step
             ss = 0.0
             gs = 0.0
             ds = 0.0
@@ -428,7 +455,7 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
         if 0.0 <= pred <= tol * f and mu <= 1e-6 * dmax:
             converged = True
             break
-        gram(x0, yd, z_try, idx, T, scale, Gt)
+        _gram(x0, yd, z_try, idx, T, scale, Gt, x, xo, S, So, cm, B, first)
         nev += 1
         f_t = Gt[0, 0]
         rho = (f - f_t) / pred if pred > 0 else -1.0
@@ -448,3 +475,19 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
             mu *= nu
             nu *= 2.0
     return z, G[0, 0], converged, it, nev, nfact
+
+
+@njit(cache=True)
+def lm_into(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol, out):
+    """:func:`lm` writing ``(z, f, converged, iterations, evaluations, factorised)`` into ``out``
+    (length ``nv + 5``): one array back to Python instead of a tuple of six objects (a call from a
+    cold cache pays for every object it boxes)."""
+    z, f, converged, it, nev, nfact = lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol)
+    nv = z.shape[0]
+    for i in range(nv):
+        out[i] = z[i]
+    out[nv] = f
+    out[nv + 1] = 1.0 if converged else 0.0
+    out[nv + 2] = it
+    out[nv + 3] = nev
+    out[nv + 4] = nfact

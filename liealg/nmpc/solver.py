@@ -478,6 +478,39 @@ def _refine(prob: _Problem, z: np.ndarray, s: NMPCSettings):
     return z, prob.cost_of(z), status, viol, stage, it
 
 
+_LAST_SETTINGS: list = [None, None]
+
+
+def _settings_constants(s: NMPCSettings) -> tuple:
+    """:func:`_constants` of ``s``, the last settings' by identity (hashing the settings of every
+    solve of a closed loop is work a cold cache makes slow)."""
+    last = _LAST_SETTINGS
+    if last[0] is not s:
+        last[0], last[1] = s, _constants(s)
+    return last[1]
+
+
+def _solve_compiled(x0, y_d, s: NMPCSettings, guess, t0: float):
+    """:func:`solve` from one start without state bounds, with the compiled engine: one compiled call
+    and as little Python around it as can be (``None``: not the compiled engine, take the general path)."""
+    c = _settings_constants(s)
+    kernels = c[8]
+    if kernels is None:
+        return None
+    nv = 2 * s.Nc
+    z0 = np.zeros(nv) if guess is None else np.ascontiguousarray(guess, dtype=float).reshape(nv)
+    lb, ub = c[5]
+    out = np.empty(nv + 5)
+    kernels.lm_into(np.ascontiguousarray(x0, dtype=float), np.ascontiguousarray(y_d, dtype=float), c[9], float(s.Te),
+                    c[10], z0, lb, ub, c[6], s.max_iter, s.tol, out)
+    f, converged, it, nev, nfact = out[nv:].tolist()
+    flops = int(nev) * c[4] + int(nfact) * (nv ** 3 // 3 + 3 * nv ** 2)
+    status = "converged" if converged else "max_iter"
+    return SolveReport(u=out[:nv].reshape(s.Nc, 2), cost=f * c[1], status=status, success=bool(converged),
+                       iterations=int(it), nfev=int(nev), njev=int(nev), seconds=time.perf_counter() - t0,
+                       method="lm", flops=flops, violation=0.0)
+
+
 def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None,
           model=None) -> SolveReport:
     """One NMPC optimisation (2): the plan of ``Nc`` moves minimising (1) from the model state ``x0``.
@@ -510,6 +543,11 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
     >>> rep.status, round(float(rep.u[0, 0]), 6), rep.cost < 1e-12
     ('converged', -1.0, True)
     """
+    t0 = time.perf_counter()
+    if model is None and not starts and s.x_max is None:
+        fast = _solve_compiled(x0, y_d, s, guess, t0)
+        if fast is not None:
+            return fast
     _dposv()                          # a one-time import is not solve time
     t0 = time.perf_counter()
     prob = make_problem(x0, y_d, s, model)
