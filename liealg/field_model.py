@@ -228,6 +228,11 @@ class FieldModel:
     max_error_estimate : float, optional
         For ``"casadi"``: a prediction whose error estimate (:class:`ModelAccuracyError`) exceeds
         this raises (default ``1e-6``).
+    jit : bool, optional
+        For ``"casadi"``: the moves as compiled C (:mod:`liealg.compiled_move`, the same values):
+        ``None`` (default) compiles in the background after
+        :data:`~liealg.compiled_move.JIT_AFTER` evaluations (at once when the library is cached),
+        ``True`` compiles now (waiting for the compiler), ``False`` keeps CasADi's virtual machine.
 
     Attributes
     ----------
@@ -256,9 +261,11 @@ class FieldModel:
     """
 
     def __init__(self, system: DriftlessSystem, Te: float = 1.0, method: str = "auto",
-                 substeps: int | None = None, parameters: Mapping | None = None, max_error_estimate: float = 1e-6):
+                 substeps: int | None = None, parameters: Mapping | None = None, max_error_estimate: float = 1e-6,
+                 jit: bool | None = None):
         system = _with_parameters(system, parameters)
         self.system = system
+        self._jit_option = jit
         self.n, self.m = system.dimension, system.inputs
         self.names = tuple(str(c) for c in system.coords)
         self.Te = float(Te)
@@ -288,6 +295,12 @@ class FieldModel:
                 self.kind = "casadi-dop853"
                 self._casadi: dict = {}
                 self._build_casadi_move()
+                self._evaluations = 0
+                self._jit = None            # the compiled move (liealg.compiled_move), once loaded
+                self._jit_path = None       # its library, once compiled (set by the compiling thread)
+                self._jit_state = "vm" if jit is not False else "off"   # "vm", "compiling", "compiled" or "off"
+                if jit:
+                    self.compile(block=True)
                 return
         self.kind = "scipy-dop853"
 
@@ -371,7 +384,82 @@ class FieldModel:
             self._domain_error(None, None)
         return got[0]
 
+    def compile(self, block: bool = True) -> bool:
+        """Evaluate the CasADi route by compiled C from now on (:mod:`liealg.compiled_move`).
+
+        A model does this by itself, in the background, after :data:`liealg.compiled_move.JIT_AFTER`
+        evaluations; this starts it now.  The library is cached per machine: a second model of the
+        same fields (and ``Te``, ``substeps``) loads it at once.
+
+        Parameters
+        ----------
+        block : bool
+            Wait for the compiler (default); else compile in the background.
+
+        Returns
+        -------
+        bool
+            Whether the compiled route is in use now (``False``: another route, no C compiler,
+            ``CHAINED_NMPC_JIT=0``, a failed compilation, or still compiling).
+        """
+        if self.kind != "casadi-dop853":
+            return False
+        if self._jit is None and self._jit_state == "vm":
+            self._start_jit(block)
+        if self._jit is None and self._jit_path is not None:
+            self._load_jit()
+        return self._jit is not None
+
     # -- routes -------------------------------------------------------------------------------
+
+    def _jit_step(self):
+        """Count an evaluation; start the compilation after JIT_AFTER of them; load the library once there."""
+        if self._jit_path is not None:
+            self._load_jit()
+            return
+        self._evaluations += 1
+        if self._jit_state == "vm":
+            from .compiled_move import JIT_AFTER
+
+            if self._evaluations >= JIT_AFTER:
+                self._start_jit(block=False)
+
+    def _start_jit(self, block: bool):
+        from .compiled_move import c_source, compiler, library_for, start_compile
+
+        source = c_source(self._move_fn, self._sign_fn)
+        target = library_for(source)
+        if target.exists():
+            self._jit_path = target
+            self._load_jit()
+            return
+        if compiler() is None:
+            self._jit_state = "off"
+            return
+        self._jit_state = "compiling"
+
+        def done(ok: bool):
+            if ok:
+                self._jit_path = target
+            else:
+                self._jit_state = "off"
+
+        thread = start_compile(source, target, done)
+        if thread is None:
+            self._jit_state = "off"
+        elif block:
+            thread.join()
+
+    def _load_jit(self):
+        from .compiled_move import CompiledMove
+
+        try:
+            self._jit = CompiledMove(self._jit_path, self.n, self.m, len(self.guards))
+            self._jit_state = "compiled"
+        except RuntimeError:            # a library that does not load (a broken cache file): the VM goes on
+            self._jit_state = "off"
+        self._jit_path = None if self._jit is None else self._jit_path
+
 
     def _checked(self, x0, U):
         x0 = np.asarray(x0, dtype=float).reshape(self.n)
@@ -385,7 +473,12 @@ class FieldModel:
     def _evaluate(self, x0, U, jacobian: bool):
         x0, U = self._checked(x0, U)
         if self.kind == "casadi-dop853":
-            X, J, G, error = self._casadi_call(x0, U, jacobian)
+            if self._jit is None and self._jit_state != "off":
+                self._jit_step()
+            if self._jit is not None:
+                X, J, G, error = self._jit(x0, U, jacobian)
+            else:
+                X, J, G, error = self._casadi_call(x0, U, jacobian)
             bad = np.nonzero(np.any(~(G > 0), axis=0))[0] if G.size else []
             if len(bad):
                 j = int(bad[0])
@@ -542,14 +635,20 @@ class FieldModel:
             error = error + h * ca.mmax(e5**2 / ca.sqrt(e5**2 + 0.01 * e3**2 + 1e-300))
         xu = ca.vertcat(x, u)
         self._move_sx = (x, u, s, z, ca.jacobian(z, xu), gmin, error)
+        # the move alone, dense outputs: what liealg.compiled_move compiles to C
+        self._move_fn = ca.Function("move", [x, u, s], [z, ca.densify(self._move_sx[4]),
+                                                        ca.densify(ca.vertcat(gmin, error))])
         self._guard_sign = ca.Function("sign", [x], [ca.vertcat(*[
             ca.DM(1) if positive else ca.sign(ge) for ge, (_, positive) in zip(gexpr, self.guards)])
             if gexpr else ca.DM.zeros(0, 1)])
+        self._sign_fn = ca.Function("sign", [x], [ca.densify(self._guard_sign(x))])
 
     def _casadi_function(self, N: int, jacobian: bool):
         key = (N, jacobian)
         if key in self._casadi:
             return self._casadi[key]
+        if len(self._casadi) >= 16:           # the horizons of a few controllers: bounded
+            self._casadi.pop(next(iter(self._casadi)))
         import casadi as ca
 
         n, m = self.n, self.m

@@ -31,7 +31,8 @@ def _variant(model: FieldModel, Te: float, substeps: int | None) -> FieldModel:
     key = (float(Te), substeps)
     if key not in cache:
         method = {"exact": "exact", "casadi-dop853": "casadi", "scipy-dop853": "scipy"}.get(model.kind, "auto")
-        cache[key] = FieldModel(model.system, key[0], method=method, substeps=substeps)
+        cache[key] = FieldModel(model.system, key[0], method=method, substeps=substeps,
+                                jit=False if getattr(model, "_jit_option", None) is False else None)
     return cache[key]
 
 
