@@ -162,3 +162,43 @@ def test_to_casadi_agrees_with_sympy_and_refuses_the_unknown():
         to_casadi(sp.gamma(x), {x: X})
     with pytest.raises(ValueError, match="unknown symbol y"):
         to_casadi(x + y, {x: X})
+
+
+# -- the compiled route (liealg.compiled_move): the same values as CasADi's virtual machine -------
+def _compiled_car():
+    from liealg.compiled_move import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler (the compiled route is off)")
+    model = FieldModel(car(), jit=True)     # compiled once per machine, then loaded from the cache
+    assert model._jit_state == "compiled"
+    return model
+
+
+@settings(max_examples=6, deadline=None)
+@given(x0=st.tuples(unit, unit, unit, st.floats(-1.2, 1.2)), pairs=moves)
+def test_compiled_car_moves_match_the_virtual_machine(x0, pairs):
+    compiled, vm = _compiled_car(), FieldModel(car(), jit=False)
+    U = car_moves(x0[3], pairs)
+    for N in (1, 4, 10):
+        X0, J0 = vm.predict_jacobian(x0, U[:N])
+        X1, J1 = compiled.predict_jacobian(x0, U[:N])
+        assert np.allclose(X1, X0, rtol=1e-13, atol=1e-13) and np.allclose(J1, J0, rtol=1e-12, atol=1e-12)
+        assert np.allclose(compiled.predict(x0, U[:N]), X0, rtol=1e-13, atol=1e-13)
+
+
+def test_compiled_car_refuses_the_steering_singularity_as_the_virtual_machine():
+    compiled, vm = _compiled_car(), FieldModel(car(), jit=False)
+    for model in (compiled, vm):
+        with pytest.raises(ModelDomainError) as err:
+            model.predict([0, 0, 0, 1.4], [[1, 0], [1, 0.3], [1, 0]])     # phi crosses pi/2 in move 1
+        assert err.value.move == 1 and err.value.guard == sp.cos(car().coords[3])
+
+
+def test_jit_off_keeps_the_virtual_machine(monkeypatch):
+    assert FieldModel(car(), jit=False).compile() is False
+    monkeypatch.setenv("CHAINED_NMPC_JIT", "0")
+    monkeypatch.setenv("CHAINED_NMPC_CACHE", "/nonexistent/cache")    # nothing cached there: nothing loads
+    model = FieldModel(car())
+    assert model.compile() is False and model._jit_state == "off"
+    assert FieldModel(chained(3)).compile() is False                    # the exact route has nothing to compile
