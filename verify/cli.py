@@ -124,6 +124,8 @@ def _run_claims(args: argparse.Namespace) -> int:
     print(table(("id", "reference", "verdict", "strength", "method", "sizes", "time"), rows,
                 max_width=(22, 32, 10, 13, 44, 32, 9)))
     if args.verbose:
+        from .timing import time_table
+        print("\n" + time_table(claims, total))
         print()
         for c in claims:
             print(f"{c.id}: {c.evidence.get('summary', '')}")
