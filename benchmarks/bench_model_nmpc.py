@@ -96,6 +96,10 @@ def main() -> None:
           f"steps after the first, then over the runs); first = the first-step search; "
           f"load average at the start {os.getloadavg()[0]:.2f}")
     print(f"{'loop':<36} {'route':>8} {'step ms':>8} {'max ms':>7} {'first s':>7} {'residual':>9} {'replay':>8} {'failed':>6}")
+    if "compiled" in routes:          # load the chained controller's compiled engine before any timing
+        from liealg.nmpc import first_search
+
+        first_search(PAPER_X0[3], [0.0] * 5, paper_settings(3, Nc=3), starts=1)
     rows = []
     named = [(name, route, factory) for route in routes for name, factory in cases(route)]
     order = sorted(named, key=lambda item: [n for n, _ in cases()].index(item[0]))     # a loop's routes together

@@ -231,8 +231,9 @@ class FieldModel:
     jit : bool, optional
         For ``"casadi"``: the moves as compiled C (:mod:`liealg.compiled_move`, the same values):
         ``None`` (default) compiles in the background after
-        :data:`~liealg.compiled_move.JIT_AFTER` evaluations (at once when the library is cached),
-        ``True`` compiles now (waiting for the compiler), ``False`` keeps CasADi's virtual machine.
+        :data:`~liealg.compiled_move.JIT_AFTER` evaluations (or loads the library then, when it is
+        cached), ``True`` compiles now (waiting for the compiler), ``False`` keeps CasADi's virtual
+        machine.
 
     Attributes
     ----------
@@ -388,8 +389,8 @@ class FieldModel:
         """Evaluate the CasADi route by compiled C from now on (:mod:`liealg.compiled_move`).
 
         A model does this by itself, in the background, after :data:`liealg.compiled_move.JIT_AFTER`
-        evaluations; this starts it now.  The library is cached per machine: a second model of the
-        same fields (and ``Te``, ``substeps``) loads it at once.
+        evaluations; this starts it now.  The library is cached per machine: for a second model of
+        the same fields (and ``Te``, ``substeps``) this loads it at once.
 
         Parameters
         ----------
