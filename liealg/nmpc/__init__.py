@@ -43,7 +43,10 @@ reference evaluator, one move at a time, and the exact extrema between samples),
 solver's fast evaluation of the samples), :mod:`.model_problem` (the same problem on a user's
 model, :class:`liealg.field_model.FieldModel`: ``simulate(..., model=...)``), :mod:`.solver`
 (one optimisation), :mod:`.first_step`
-(the first step's search over many starts), :mod:`.closed_loop` (Fig. 1).  Every public name is
+(the first step's search over many starts), :mod:`.closed_loop` (Fig. 1), :mod:`.engine` (which
+inner loop runs: ``NMPCSettings.engine``) and :mod:`.compiled` (the same Levenberg-Marquardt loop,
+box QP and evaluations compiled by numba, the optional extra ``fast``; the numpy loop of
+:mod:`.solver` is the reference the tests hold it to).  Every public name is
 re-exported here: ``from liealg.nmpc import simulate`` is the way to import.
 """
 from __future__ import annotations
