@@ -93,11 +93,14 @@ def test_compiled_solve_matches_the_numpy_solve(problem):
     a plan is only as determined as the cost tolerance (1e-10) makes it, and two runs whose
     arithmetic differs in rounding stop at points of the valley up to ~1e-5 apart (hypothesis finds
     such problems: 42 iterations of the same steps, costs equal to 16 digits, plans 3e-8 apart).
-    A solve that stops at ``max_iter`` (both do, or the test fails) has no minimum to compare.
+    A solve that stops at ``max_iter`` has no minimum to compare; the statuses differ only at the
+    edge of that limit.
     """
     s, x0, yd, warm = problem
     ref, com = (solve(x0, yd, e, guess=warm) for e in _engines(s))
-    assert com.status == ref.status
+    if com.status != ref.status:    # one converged at the edge of the iteration limit, the other stopped there
+        assert min(com.iterations, ref.iterations) >= 0.9 * s.max_iter
+        return
     if ref.status != "converged":   # both stopped at max_iter along a slow valley: not a minimum to compare
         return
     floor = 1e-16 * cost(x0, warm, yd, s) / s.weights()[-1]     # a cost reached to rounding is zero for both
