@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import random
 import time
+from fractions import Fraction
 from typing import Sequence
 
 import numpy as np
@@ -37,12 +38,13 @@ from .fields import DriftlessSystem
 from .flows import held_flow
 from .krawczyk import krawczyk
 from .profile_data import STRENGTH_ORDER  # noqa: F401 -- importable from here, as before the split
-from .profile_data import Profile, ProfileRow, ProfileSettings, TargetResult, _dec
+from .profile_data import Profile, ProfileRow, ProfileSettings, TargetResult, _exact_str
 from .profile_ranks import _rank_ball_or_numerical, _rank_exact
-from .profile_targets import as_chained, default_targets, top_layer_directions
+from .profile_targets import as_chained, default_targets, top_layer_directions, top_layer_targets
 from .reachability import estimate_seconds as chained_estimate
 from .reachability import horizon_row
-from .witness_search import _continuation, _gauss_newton, _target_exact, _target_search
+from .witness_search import (_Clock, _continuation, _levenberg_marquardt, _numerical_witness, _target_exact,
+                             _target_search, exact_components)
 
 __all__ = [
     "ProfileSettings",
@@ -51,6 +53,7 @@ __all__ = [
     "Profile",
     "as_chained",
     "top_layer_directions",
+    "top_layer_targets",
     "default_targets",
     "krawczyk",
     "profile_row",
@@ -63,66 +66,137 @@ __all__ = [
 # ---------------------------------------------------------------------------------------------
 
 
-def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, trng) -> ProfileRow:
+def _chained_sign(target, n: int) -> int | None:
+    """``1`` or ``-1`` when the target is ``+-e_n`` (exactly), else ``None``."""
+    values = [sp.sympify(c) for c in target]
+    if any(v != 0 for v in values[:-1]) or values[-1] not in (1, -1):
+        return None
+    return int(values[-1])
+
+
+def _mirror(n: int) -> tuple:
+    """Input signs ``(a, b)`` of the symmetry of (6) mapping ``e_n`` to ``-e_n``.
+
+    With ``(v, w) -> (a v, b w)`` the solution from 0 is ``x_1 -> a x_1``, ``x_k -> b a^(k-2) x_k``
+    (``k >= 2``); ``a = -1`` and ``b = (-1)^(n+1)`` give ``x_n -> -x_n``.
+    """
+    return -1, (-1) ** (n + 1)
+
+
+def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, trng, deadline=None) -> ProfileRow:
     hr = horizon_row(n, nc, rng)
     results = []
-    en = [0] * (n - 1) + [1]
     for target in targets:
-        if [sp.sympify(c) for c in target] == en:
-            cert = dict(hr.certificate)
-            cert["strength"] = "exact" if hr.hardest_reachable is not None else None
-            if hr.hardest_reachable:
-                wit = {"u": [[v, w] for v, w in zip(hr.witness["v"], hr.witness["w"])], "strength": "exact",
-                       "replayed": hr.witness["replayed"]}
-                results.append(TargetResult([str(c) for c in target], True, certificate=cert, witness=wit))
-            else:
-                results.append(TargetResult([str(c) for c in target], hr.hardest_reachable, certificate=cert,
-                                            coverage=None if hr.hardest_reachable is not None else "undecided"))
+        sign = _chained_sign(target, n)
+        if sign is None:
+            results.append(_target_exact(flow, target, nc, trng, settings, {"rank": hr.jacobian_rank}, deadline))
+            continue
+        cert = dict(hr.certificate)
+        cert["strength"] = hr.certificate.get("strength") if hr.hardest_reachable is not None else None
+        if sign < 0:
+            a, b = _mirror(n)
+            cert["transferred"] = (f"a certificate for e_{n}; the symmetry (v, w) -> ({a:+d} v, {b:+d} w) of (6) maps "
+                                   f"the solutions reaching e_{n} to those reaching -e_{n} and back")
+        strs = [str(c) for c in target]
+        if hr.hardest_reachable:
+            a, b = _mirror(n) if sign < 0 else (1, 1)
+            U = [[sp.Rational(v) * a, sp.Rational(w) * b] for v, w in zip(hr.witness["v"], hr.witness["w"])]
+            z, _ = flow.evaluate_exact([[_fraction(c) for c in u] for u in U])
+            if z != [_fraction(c) for c in target]:  # the exact replay decides, not the symmetry argument
+                results.append(TargetResult(strs, None, coverage="the transferred witness does not replay exactly"))
+                continue
+            wit = {"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact",
+                   "replayed": hr.witness["replayed"] if sign > 0 else "s(u) == target exactly (rational arithmetic)"}
+            results.append(TargetResult(strs, True, certificate=cert, witness=wit))
         else:
-            results.append(_target_exact(flow, target, nc, trng, settings, {"rank": hr.jacobian_rank}))
+            results.append(TargetResult(strs, hr.hardest_reachable, certificate=cert,
+                                        coverage=None if hr.hardest_reachable is not None else "undecided"))
     rank = dict(hr.jacobian)
     rank.update({"strength": "exact", "source": "liealg.reachability.horizon_row (as verify horizon --n)"})
     return ProfileRow(nc, hr.jacobian_rank, "exact", rank, results, onto=hr.surjective, notes=list(hr.notes))
 
 
-def _continue_from_reached(flow, targets, results, settings) -> None:
-    """For undecided targets, continue from the witnesses of reached targets of the same row."""
+def _fraction(c) -> Fraction:
+    c = sp.Rational(c)
+    return Fraction(int(c.p), int(c.q))
+
+
+def _witness_array(witness: dict) -> np.ndarray:
+    return np.array([[float(sp.Rational(c)) if "/" in c else float(c) for c in u] for u in witness["u"]])
+
+
+def _from_previous(flow, target, previous: TargetResult, settings, deadline=None) -> tuple:
+    """The witness of ``Nc - 1`` moves followed by a zero move: ``(result or None, start for the search)``.
+
+    Exact witnesses are checked exactly, enclosed ones re-certified (Krawczyk), numerical ones replayed.
+    """
+    if previous is None or previous.reached is not True or not previous.witness:
+        return None, None
+    strs = [str(c) for c in target]
+    how = "the witness of Nc - 1 moves followed by a zero move"
+    if previous.witness.get("strength") == "exact" and flow.kind == "exact":
+        U = [[_fraction(c) for c in u] for u in previous.witness["u"]] + [[Fraction(0)] * flow.m]
+        exact = exact_components(target)
+        z, _ = flow.evaluate_exact(U)
+        if exact is not None and z == [_fraction(c) for c in exact]:
+            return TargetResult(strs, True, certificate={"kind": "exact-witness", "strength": "exact", "method": how,
+                                                         "replayed": "s(u) == target exactly (rational arithmetic)"},
+                                witness={"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact"}), None
+    U = np.vstack([_witness_array(previous.witness), np.zeros((1, flow.m))])
+    if flow.kind in ("exact", "validated"):
+        cert = krawczyk(flow, target, U)
+        if cert is not None:
+            cert["certificate"]["found_by"] = how
+            return TargetResult(strs, True, certificate=cert["certificate"], witness=cert["witness"]), None
+        return None, U
+    got = _numerical_witness(flow, target, U, settings, how, None, deadline)
+    return got, (U if got is None else None)
+
+
+def _continue_from_reached(flow, targets, results, settings, deadline=None) -> None:
+    """For undecided targets, continue in the target from the witnesses of reached targets of the same row."""
+    clock = _Clock(settings.search_seconds, deadline)
     for k, res in enumerate(results):
         if res.reached is not None:
             continue
         for j, other in enumerate(results):
-            if other.reached is not True or other.witness is None:
+            if other.reached is not True or other.witness is None or clock.over():
                 continue
-            U0 = np.array([[float(sp.Rational(c)) if "/" in c else float(c) for c in u] for u in other.witness["u"]])
-            U, r = _continuation(flow, U0, targets[j], targets[k])
+            U0 = _witness_array(other.witness)
+            U, r, _ = _continuation(flow, U0, targets[j], targets[k], clock, settings.move_limit)
             if U is None:
                 continue
-            U, r = _gauss_newton(flow, np.array([float(c) for c in targets[k]]), U)
-            if r >= settings.tolerance and r >= 1e-8:
-                continue
-            cert = krawczyk(flow, targets[k], U) if flow.kind != "numerical" else None
-            strs = [str(c) for c in targets[k]]
+            tgt = np.array([float(c) for c in targets[k]])
+            U, r = _levenberg_marquardt(flow, tgt, U, settings.max_iterations, 1e-13, settings.move_limit, clock)
             how = f"continuation in the target from the witness of target {j + 1}"
-            if cert is not None:
-                cert["certificate"]["found_by"] = how
-                results[k] = TargetResult(strs, True, certificate=cert["certificate"], witness=cert["witness"])
-                break
-            if r < settings.tolerance:
-                results[k] = TargetResult(strs, True,
-                                          certificate={"kind": "residual", "strength": "numerical", "residual": f"{r:.3g}",
-                                                       "method": how + "; Gauss-Newton"},
-                                          witness={"u": [[_dec(c) for c in u] for u in U], "strength": "numerical",
-                                                   "residual": f"{r:.3g}"})
+            if U is None or r >= 1e-8:
+                continue
+            if flow.kind != "numerical":
+                cert = krawczyk(flow, targets[k], U)
+                if cert is not None:
+                    cert["certificate"]["found_by"] = how
+                    results[k] = TargetResult(res.target, True, certificate=cert["certificate"], witness=cert["witness"],
+                                              search=res.search)
+                    break
+            got = _numerical_witness(flow, targets[k], U, settings, how + "; Gauss-Newton on solve_ivp", res.search, deadline)
+            if got is not None:
+                results[k] = got
                 break
 
 
 def profile_row(flow, nc: int, targets: list, settings: ProfileSettings, chained_n: int | None = None,
-                chained_rng: random.Random | None = None) -> ProfileRow:
-    """The row of ``nc`` moves: rank and one :class:`~liealg.profile_data.TargetResult` per target."""
+                chained_rng: random.Random | None = None, previous: ProfileRow | None = None,
+                deadline: float | None = None) -> ProfileRow:
+    """The row of ``nc`` moves: rank and one :class:`~liealg.profile_data.TargetResult` per target.
+
+    ``previous`` (the row of ``nc - 1`` moves) lends its witnesses, followed by a zero move;
+    ``deadline`` (``time.perf_counter()``) stops every search in the row cleanly, between flow
+    evaluations, each target then saying what its search covered.
+    """
     start = time.perf_counter()
     rng = random.Random(f"{settings.seed}:profile:{nc}")
     if chained_n is not None:
-        row = _chained_row(chained_n, nc, chained_rng, flow, targets, settings, rng)
+        row = _chained_row(chained_n, nc, chained_rng, flow, targets, settings, rng, deadline)
     else:
         if flow.kind == "exact":
             rank = _rank_exact(flow, nc, rng, settings)
@@ -130,12 +204,18 @@ def profile_row(flow, nc: int, targets: list, settings: ProfileSettings, chained
         else:
             kind, rank = _rank_ball_or_numerical(flow, nc, rng, settings)
         results = []
-        for target in targets:
+        for k, target in enumerate(targets):
+            before = previous.targets[k] if previous is not None and k < len(previous.targets) else None
+            hit, start_u = _from_previous(flow, target, before, settings, deadline)
+            if hit is not None:
+                results.append(hit)
+                continue
+            extra = [start_u] if start_u is not None else []
             if flow.kind == "exact":
-                results.append(_target_exact(flow, target, nc, rng, settings, rank))
+                results.append(_target_exact(flow, target, nc, rng, settings, rank, deadline, extra))
             else:
-                results.append(_target_search(flow, target, nc, rng, settings, rank))
-        _continue_from_reached(flow, targets, results, settings)
+                results.append(_target_search(flow, target, nc, rng, settings, rank, deadline, extra))
+        _continue_from_reached(flow, targets, results, settings, deadline)
         notes = []
         if rank["rank"] < flow.n and rank.get("certified"):
             notes.append("rank < n: the image of s has measure zero (Sard); not every target is reached")
@@ -166,25 +246,30 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
     """Rows ``Nc = 1..nc_max`` (stopping once every target is reached) of a system from ``point``.
 
     ``point`` maps every coordinate to an exact sympy number; ``extra_targets`` are full states.
-    The default targets are ``z0 + d`` for the top-layer directions ``d`` of the filtration at the
-    point (:func:`~liealg.profile_targets.top_layer_directions`).  With ``nc_max`` given, every row up to it is computed;
-    for the (2,n) chained system at the origin the default is ``n + 1`` rows, as ``verify horizon --n``.
+    The default targets are ``exp(s Y)(z0)`` for the top-layer bracket fields ``Y`` of the
+    filtration at the point, ``s = settings.target_time``
+    (:func:`~liealg.profile_targets.top_layer_targets`): the same points in any coordinates.  With
+    ``nc_max`` given, every row up to it is computed; for the (2,n) chained system at the origin the
+    default is ``n + 1`` rows, as ``verify horizon --n``.  ``deadline`` (``time.perf_counter()``) is
+    checked between rows and inside every search, which then stops cleanly and says what it covered.
     """
     notes = []
     z0 = [point[c] for c in system.coords]
     growth = degree = None
-    targets = []
+    targets, sources = [], []
     try:
-        defaults, filt = default_targets(system, point, settings.seed)
+        defaults, default_sources, filt = top_layer_targets(system, point, settings.seed, settings.target_time)
         growth, degree = filt.growth, filt.degree
-    except Exception as exc:  # e.g. a point with no rational chart
-        defaults = []
-        notes.append(f"no filtration at the point ({exc})")
+    except Exception as exc:  # e.g. a point with no rational chart, a bracket flow leaving the domain
+        defaults, default_sources = [], []
+        notes.append(f"no default targets at the point ({exc})")
     if use_default_targets:
         targets += [list(t) for t in defaults]
+        sources += list(default_sources)
     for t in extra_targets:
         if list(t) not in targets:
             targets.append(list(t))
+            sources.append({"kind": "given"})
     chained_n = as_chained(system) if all(sp.sympify(c) == 0 for c in z0) else None
     flow, reason = held_flow(system, z0)
     if chained_n is not None:
@@ -201,8 +286,11 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
             break
         if progress is not None:
             progress(f"Nc = {nc}")
-        row = profile_row(flow, nc, targets, settings, chained_n, chained_rng)
+        row = profile_row(flow, nc, targets, settings, chained_n, chained_rng, rows[-1] if rows else None, deadline)
         rows.append(row)
+        if deadline is not None and time.perf_counter() > deadline:
+            notes.append(f"the row Nc = {nc} ended at the time budget: its searches say what they covered")
+            break
         if stop_when_reached and targets and all(
                 _certified(r) or (flow.kind == "numerical" and r.reached) for r in row.targets):
             break
@@ -213,4 +301,4 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
     minimal = {"full_rank": full, "all_targets": all_t, "full_rank_numerical": full_num,
                "all_targets_numerical": all_num}
     return Profile(rows, flow.kind, reason, [[str(c) for c in t] for t in targets], minimal, growth, degree,
-                   chained_n, notes)
+                   chained_n, notes, sources)

@@ -1,19 +1,34 @@
 """The targets of a horizon profile: the (2,n) chained system recognised, and the top layer of the filtration.
 
-The default targets from a point ``z0`` are ``z0 + d`` for the directions ``d`` of ``g_p(z0)`` not in
-``g_{p-1}(z0)``: the directions a control horizon reaches last.
+The default targets from a point ``z0`` are the points ``exp(s Y)(z0)`` reached along the flow, for
+a time ``s`` (1 by default), of the top-layer bracket fields ``Y``: the brackets of the last level
+``p`` where ``dim g_k(z0)`` grows whose values at ``z0`` are independent of ``g_{p-1}(z0)`` (and of
+each other), in the order of the filtration.  They are what a control horizon reaches last, and
+they do not depend on the coordinates: a bracket is a vector field, its flow a map of the state
+space, so a system in disguise ``z = psi(x)`` has the targets ``psi(exp(s Y)(x0))``
+(:func:`top_layer_targets`).  The flow is exact when the Lie series ``sum_k s^k/k! L_Y^k(z)(z0)``
+terminates (tried for polynomial ``Y``: every polynomial flow, e.g. a constant or triangular nilpotent ``Y``; and
+for any ``Y`` whose components do not depend on the coordinates it moves, as the unicycle's and the
+car's, where it ends at order 2), else
+integrated by ``solve_ivp`` (DOP853, ``rtol = atol = 1e-13``, checked against ``1e-11``) and rounded
+to 13 decimals.
+
+:func:`top_layer_directions` (directions orthogonal to ``g_{p-1}(z0)``) depends on the coordinates;
+it is kept for the record, the profile no longer uses it.
 """
 from __future__ import annotations
 
 from typing import Sequence
 
+import numpy as np
 import sympy as sp
 
 from .fields import DriftlessSystem, bracket
 from .filtration import filtration_at
 from .models import chained
 
-__all__ = ["as_chained", "top_layer_directions", "default_targets"]
+__all__ = ["as_chained", "top_layer_directions", "top_layer_fields", "bracket_flow", "top_layer_targets",
+           "default_targets"]
 
 
 def as_chained(system: DriftlessSystem) -> int | None:
@@ -98,8 +113,157 @@ def top_layer_directions(system: DriftlessSystem, point: dict, seed: int = 0):
     return dirs, filt
 
 
-def default_targets(system: DriftlessSystem, point: dict, seed: int = 0):
-    """The targets ``z0 + d`` for each top-layer direction ``d`` (see :func:`top_layer_directions`)."""
-    dirs, filt = top_layer_directions(system, point, seed)
-    z0 = [point[c] for c in system.coords]
-    return [[sp.nsimplify(a + b) for a, b in zip(z0, d)] for d in dirs], filt
+def _value_at(expr, subs):
+    return sp.nsimplify(sp.simplify(sp.sympify(expr).subs(subs)))
+
+
+def top_layer_fields(system: DriftlessSystem, point: dict, seed: int = 0):
+    """The top-layer bracket fields at a point: ``([(word, Y)], filtration)``.
+
+    The words of the filtration at the point (:func:`liealg.filtration.filtration_at`) of the last
+    level ``p`` where the dimension grows, in the filtration's order, each kept when its value at
+    the point is independent of ``g_{p-1}(z0)`` and of the words kept before: as many fields as
+    ``dim g_p(z0) - dim g_{p-1}(z0)``.  The choice uses only values of brackets at the point, so it is
+    the same in any coordinates.
+
+    Examples
+    --------
+    >>> from liealg.models import chained
+    >>> sys4 = chained(4)
+    >>> [(w, list(Y)) for w, Y in top_layer_fields(sys4, {c: 0 for c in sys4.coords})[0]]
+    [('[Z1,[Z1,Z2]]', [0, 0, 0, 1])]
+    """
+    filt = filtration_at(system, point, seed=seed)
+    dims = list(filt.dims)
+    top = max((k for k in range(1, len(dims)) if dims[k] > dims[k - 1]), default=0)
+    level = top + 1
+    coords = system.coords
+    subs = {c: point[c] for c in coords}
+    lower, chosen = [], []
+    for word, lv in filt.brackets:
+        if lv > level:
+            continue
+        Y = _parse_word(word, system.fields, coords)
+        vec = [_value_at(e, subs) for e in Y]
+        if lv < level:
+            lower.append(vec)
+            continue
+        rows = lower + [v for _, _, v in chosen]
+        if sp.Matrix(rows + [vec]).rank() > (sp.Matrix(rows).rank() if rows else 0):
+            chosen.append((word, Y, vec))
+    return [(word, Y) for word, Y, _ in chosen], filt
+
+
+def _is_zero(expr) -> bool:
+    """Proved zero (sympy's ``expand`` gives 0); ``False`` when not proved."""
+    expr = sp.sympify(expr)
+    return expr == 0 or sp.expand(expr) == 0
+
+
+def _decimal(value: float, digits: int = 13):
+    """A float rounded to ``digits`` decimals, as an exact sympy number printed in decimals."""
+    v = round(float(value), digits)
+    if v == int(v):
+        return sp.Integer(int(v))
+    text = f"{v:.{digits}f}".rstrip("0")
+    return sp.Float(text, len(text.replace("-", "").replace(".", "").lstrip("0")))
+
+
+def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None = None, max_ops: int = 2000):
+    """``exp(s Y)(z0)`` for a vector field ``Y``: exact when its Lie series terminates, else by ``solve_ivp``.
+
+    The Lie series ``z0 + sum_{k >= 1} s^k/k! (L_Y^k z)(z0)`` is exact when ``L_Y^K z`` is proved zero
+    (``expand``) for some ``K <= max_order`` (default ``2 n + 2``) before the terms grow past
+    ``max_ops`` operations.  Otherwise ``z' = Y(z)`` is integrated from ``z0`` for the time ``s`` by
+    ``solve_ivp`` (DOP853, ``rtol = atol = 1e-13``; the difference from ``1e-11`` is stated as the
+    error estimate) and rounded to 13 decimals.
+
+    Returns
+    -------
+    (list, dict)
+        The point (exact sympy numbers; decimals for an integrated flow) and how it was computed
+        (``{"flow": "exact"|"numerical", "method", ...}``).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, y = sp.symbols("x y")
+    >>> bracket_flow(sp.Matrix([1, x]), (x, y), {x: 0, y: 0}, 2)
+    ([2, 2], {'flow': 'exact', 'method': 'Lie series, terminating at order 2'})
+    """
+    coords = tuple(coords)
+    n = len(coords)
+    s = sp.nsimplify(s)
+    subs = {c: point[c] for c in coords}
+    z0 = [sp.sympify(point[c]) for c in coords]
+    max_order = 2 * n + 2 if max_order is None else max_order
+    moved = {c for c, e in zip(coords, Y) if not _is_zero(e)}
+    polynomial = all(sp.sympify(e).is_polynomial(*coords) for e in Y)
+    if moved & set().union(*(sp.sympify(e).free_symbols for e in Y)) and not polynomial:
+        return _integrate(Y, coords, z0, float(s))  # a series of non-polynomial terms: seldom terminates
+    term = sp.Matrix(coords)
+    terms = []
+    for k in range(1, max_order + 1):
+        term = (term.jacobian(coords) * Y).applyfunc(sp.expand if polynomial else (lambda e: e))
+        if all(_is_zero(e) for e in term):
+            total = list(z0)
+            for j, t in enumerate(terms, 1):
+                total = [a + s**j / sp.factorial(j) * _value_at(e, subs) for a, e in zip(total, t)]
+            value = [sp.nsimplify(sp.simplify(v)) for v in total]
+            return value, {"flow": "exact", "method": f"Lie series, terminating at order {k}"}
+        if sum(sp.count_ops(e) for e in term) > max_ops:
+            break
+        terms.append(term)
+    return _integrate(Y, coords, z0, float(s))
+
+
+def _integrate(Y, coords, z0, s: float):
+    from scipy.integrate import solve_ivp
+
+    f = sp.lambdify([list(coords)], list(Y), "math", cse=True)
+    start = np.array([float(sp.N(c)) for c in z0])
+
+    def rhs(t, y):
+        return f(y)
+
+    ends = []
+    for tol in (1e-13, 1e-11):
+        with np.errstate(all="ignore"):
+            sol = solve_ivp(rhs, (0.0, s), start, method="DOP853", rtol=tol, atol=tol)
+        if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+            raise ValueError(f"the flow of the bracket field leaves its domain before time {s:g}")
+        ends.append(sol.y[:, -1])
+    error = float(np.max(np.abs(ends[0] - ends[1])))
+    return [_decimal(v) for v in ends[0]], {
+        "flow": "numerical", "method": "solve_ivp (DOP853, rtol = atol = 1e-13), rounded to 13 decimals",
+        "error_estimate": float(f"{error:.3g}"), "error_estimate_method": "difference from rtol = atol = 1e-11"}
+
+
+def top_layer_targets(system: DriftlessSystem, point: dict, seed: int = 0, s=1):
+    """The default targets ``exp(s Y)(z0)`` for the top-layer bracket fields ``Y`` (:func:`top_layer_fields`).
+
+    Returns ``(targets, sources, filtration)``: the targets (lists of exact sympy numbers), and per
+    target ``{"kind": "top-layer bracket flow", "bracket", "s", "flow", "method", ...}``.
+
+    Examples
+    --------
+    >>> from liealg.models import unicycle
+    >>> uni = unicycle()
+    >>> targets, sources, _ = top_layer_targets(uni, {c: 0 for c in uni.coords})
+    >>> targets, sources[0]["bracket"], sources[0]["flow"]
+    ([[0, -1, 0]], '[Z1,Z2]', 'exact')
+    """
+    fields, filt = top_layer_fields(system, point, seed)
+    targets, sources = [], []
+    for word, Y in fields:
+        value, how = bracket_flow(Y, system.coords, point, s)
+        targets.append(value)
+        sources.append({"kind": "top-layer bracket flow", "bracket": word, "s": str(sp.nsimplify(s)),
+                        "level": max(lv for w, lv in filt.brackets if w == word), **how})
+    return targets, sources, filt
+
+
+def default_targets(system: DriftlessSystem, point: dict, seed: int = 0, s=1):
+    """The default targets ``exp(s Y)(z0)`` and the filtration (see :func:`top_layer_targets`)."""
+    targets, _, filt = top_layer_targets(system, point, seed, s)
+    return targets, filt

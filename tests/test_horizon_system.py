@@ -70,7 +70,9 @@ def test_chained_fields_profile_equals_horizon_n(n):
     assert as_chained(system) == n
     prof = horizon_profile(system, _origin(system), nc_max=n + 1)
     ref = horizon_table(n, n + 1, random.Random(f"0:horizon:{n}"))
-    assert prof.targets == [["0"] * (n - 1) + ["1"]]  # the top layer of the filtration at 0 is e_n
+    # the top-layer bracket ad_Z1^(n-2) Z2 = (-1)^n e_n is constant: its flow for s = 1 reaches (-1)^n e_n
+    assert prof.targets == [["0"] * (n - 1) + [str((-1) ** n)]]
+    assert prof.target_sources[0]["flow"] == "exact" and prof.target_sources[0]["level"] == n - 1
     assert [r.jacobian_rank for r in prof.rows] == [r.jacobian_rank for r in ref]
     assert [r.targets[0].reached for r in prof.rows] == [r.hardest_reachable for r in ref]
     assert [r.onto for r in prof.rows] == [r.surjective for r in ref]
@@ -113,7 +115,7 @@ def test_brockett_exact_flows_and_smallest_horizon():
     a1, b1, a2, b2, _t = R.gens  # generators move-major: u1_1, u2_1, u1_2, u2_2, t
     assert s == [a1 + a2, b1 + b2, a1 * b2 - b1 * a2]
     prof = horizon_profile(system, _origin(system))
-    assert prof.targets == [["0", "0", "1"]]
+    assert prof.targets == [["0", "0", "2"]]  # exp([Z1, Z2])(0): [Z1, Z2] = 2 d/dz
     assert prof.growth == (2, 3) and prof.degree == 2
     ranks = [(r.jacobian_rank, r.rank_kind, r.rank["certified"]) for r in prof.rows]
     assert ranks == [(2, "exact", True), (3, "exact", True), (3, "exact", True)]
@@ -122,7 +124,7 @@ def test_brockett_exact_flows_and_smallest_horizon():
         assert t.reached is False and t.certificate["kind"] == "groebner" and t.certificate["groebner_basis"] == ["1"]
     hit = prof.rows[2].targets[0]
     assert hit.reached and hit.witness["strength"] == "exact"
-    assert _brockett_exact([[Fraction(c) for c in u] for u in hit.witness["u"]]) == [0, 0, 1]
+    assert _brockett_exact([[Fraction(c) for c in u] for u in hit.witness["u"]]) == [0, 0, 2]
     assert prof.minimal_nc == {"full_rank": 2, "all_targets": 3, "full_rank_numerical": 2, "all_targets_numerical": 3}
 
 
@@ -152,7 +154,8 @@ def test_hilbert_cartan_exact_flows():
 def test_hilbert_cartan_profile_and_replay():
     system = hilbert_cartan()
     prof = horizon_profile(system, _origin(system))
-    assert prof.growth == (2, 3, 5) and prof.targets == [["0", "1", "0", "0", "0"], ["0", "0", "0", "0", "1"]]
+    # exp(Y)(0) for [Z1,[Z1,Z2]] = d/dy and [Z2,[Z1,Z2]] = -2 d/dz (constant along their flows)
+    assert prof.growth == (2, 3, 5) and prof.targets == [["0", "1", "0", "0", "0"], ["0", "0", "0", "0", "-2"]]
     assert [r.jacobian_rank for r in prof.rows] == [2, 4, 5, 5]
     for r in prof.rows[:3]:
         assert all(t.reached is False and t.certificate["groebner_basis"] == ["1"] for t in r.targets)
@@ -185,7 +188,7 @@ def test_car_flow_is_closed_form_with_quadratures():
 def test_unicycle_profile():
     system = unicycle()
     prof = horizon_profile(system, _origin(system))
-    assert prof.flow_kind == "validated" and prof.targets == [["0", "1", "0"]]
+    assert prof.flow_kind == "validated" and prof.targets == [["0", "-1", "0"]]  # exp([Z1, Z2])(0), [Z1, Z2] = -d/dy at 0
     r1, r2 = prof.rows
     assert (r1.jacobian_rank, r1.rank_kind, r1.rank["certified"]) == (2, "validated", True)
     assert r1.targets[0].reached is None and "best residual" in r1.targets[0].coverage
@@ -193,7 +196,7 @@ def test_unicycle_profile():
     t = r2.targets[0]
     assert t.reached and t.certificate["kind"] == "krawczyk" and t.witness["strength"] == "validated"
     end = replay_ivp(system, [0, 0, 0], t.witness["u"])
-    assert np.max(np.abs(end - [0, 1, 0])) < 1e-8
+    assert np.max(np.abs(end - [0, -1, 0])) < 1e-8
     assert prof.minimal_nc["all_targets"] == 2
 
 
@@ -202,9 +205,11 @@ def test_car_lateral_target_reached_at_nc3_and_replayed():
     system = car()
     flow, _ = held_flow(system, (0, 0, 0, 0))
     target = [0, sp.Rational(1, 2), 0, 0]
-    row = profile_row(flow, 3, [target], ProfileSettings())
+    # with the default target exp([Z1,[Z1,Z2]])(0) = (0, 1, 0, 0) before it, as the profile runs them
+    row = profile_row(flow, 3, [[0, 1, 0, 0], target], ProfileSettings())
     assert (row.jacobian_rank, row.rank_kind, row.rank["certified"]) == (4, "validated", True)
-    t = row.targets[0]
+    assert row.targets[0].reached is True and row.targets[0].certificate["kind"] == "krawczyk"
+    t = row.targets[1]
     assert t.reached is True and t.certificate["kind"] == "krawczyk" and t.certificate["strength"] == "validated"
     U = t.witness["u"]
     assert len(U) == 3 and all(len(u) == 2 for u in U) and all(isinstance(c, str) for u in U for c in u)
@@ -288,3 +293,135 @@ def test_cli_bad_input_is_one_line(capsys, argv, message):
 def test_cli_field_needs_vars(capsys):
     assert main(["horizon", "--field", "1,0", "-q"]) == 2
     assert "--vars" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------------------------
+# the default targets do not depend on the coordinates: a chained system in disguise
+# ---------------------------------------------------------------------------------------------
+
+
+def _psi(x):
+    """A polynomial automorphism of R^4 (inverse :func:`_psi_inverse`), psi(0) = 0, D psi(0) != I."""
+    return [x[0] + x[3] ** 2 + x[2], x[1], x[2] + x[1] ** 2, x[3] + x[1] + x[2] * x[1]]
+
+
+def _psi_inverse(z):
+    x2 = z[1]
+    x3 = z[2] - x2**2
+    x4 = z[3] - x2 - x3 * x2
+    return [z[0] - x4**2 - x3, x2, x3, x4]
+
+
+def disguised_chained4() -> DriftlessSystem:
+    """The (2,4) chained system (6) in the coordinates z = psi(x), its fields pushed forward."""
+    x = sp.symbols("x1:5", real=True)
+    z = sp.symbols("z1:5", real=True)
+    assert [sp.expand(e) for e in _psi_inverse(_psi(list(x)))] == list(x)
+    assert [sp.expand(e) for e in _psi(_psi_inverse(list(z)))] == list(z)
+    ref = chained(4)
+    D = sp.Matrix(_psi(list(x))).jacobian(x)
+    back = dict(zip(x, _psi_inverse(list(z))))
+    fields = tuple(sp.Matrix([sp.expand(e) for e in (D * Z.subs(dict(zip(ref.coords, x)))).subs(back, simultaneous=True)])
+                   for Z in ref.fields)
+    return DriftlessSystem(z, fields, name="chained (2,4) in disguise")
+
+
+def test_disguised_chained_system_has_the_rows_of_its_chained_form():
+    system = disguised_chained4()
+    assert as_chained(system) is None  # not recognised: its rows are computed from its own flows
+    plain = horizon_profile(chained(4), _origin(chained(4)))
+    disguised = horizon_profile(system, _origin(system), nc_max=len(plain.rows))
+    # the same point of the state space: psi(exp(Y)(0)) with Y = [Z1,[Z1,Z2]] = e_4
+    assert plain.targets == [["0", "0", "0", "1"]]
+    assert disguised.targets == [[str(c) for c in _psi([0, 0, 0, 1])]] == [["1", "0", "0", "1"]]
+    assert disguised.target_sources[0]["bracket"] == plain.target_sources[0]["bracket"] == "[Z1,[Z1,Z2]]"
+    # the coordinate-dependent construction (z0 + the direction orthogonal to g_2(z0)) would miss it
+    assert top_layer_directions(system, _origin(system))[0] != [[1, 0, 0, 1]]
+    assert [r.jacobian_rank for r in disguised.rows] == [r.jacobian_rank for r in plain.rows]
+    assert [[t.reached for t in r.targets] for r in disguised.rows] == [[t.reached for t in r.targets] for r in plain.rows]
+    assert [r.targets[0].reached for r in disguised.rows] == [False, False, False, True, True]
+    for r in disguised.rows:
+        t = r.targets[0]
+        if t.reached is False:
+            assert t.certificate["kind"] == "groebner" and t.certificate["groebner_basis"] == ["1"]
+        else:
+            assert t.strength in ("exact", "validated")
+            end = replay_ivp(system, [0] * 4, t.witness["u"])
+            assert np.max(np.abs(end - [1, 0, 0, 1])) < 1e-8
+    assert disguised.minimal_nc["all_targets"] == plain.minimal_nc["all_targets"] == 4
+
+
+def test_bracket_flows_exact_or_integrated():
+    from liealg.profile_targets import bracket_flow
+
+    x, y = sp.symbols("x y", real=True)
+    # a polynomial flow: the Lie series of (1, x) ends at order 2: (x, y) -> (x + s, y + s x + s^2/2)
+    assert bracket_flow(sp.Matrix([1, x]), (x, y), {x: 1, y: 0}, 3) == ([4, sp.Rational(15, 2)],
+                                                                       {"flow": "exact", "method": "Lie series, terminating at order 3"})
+    # x' = x, y' = 0 does not end: integrated, rounded to 13 decimals, with its error estimate
+    value, how = bracket_flow(sp.Matrix([x, 0]), (x, y), {x: 1, y: 0}, 1)
+    assert how["flow"] == "numerical" and how["error_estimate"] < 1e-10
+    assert abs(float(value[0]) - float(sp.E)) < 1e-12 and value[1] == 0
+
+
+def test_car_default_target_is_the_lateral_move():
+    from liealg.profile_targets import top_layer_targets
+
+    sysc = car()
+    targets, sources, filt = top_layer_targets(sysc, _origin(sysc))
+    assert targets == [[0, 1, 0, 0]] and sources[0]["bracket"] == "[Z1,[Z1,Z2]]" and sources[0]["flow"] == "exact"
+
+
+# ---------------------------------------------------------------------------------------------
+# numerical flows: large moves, stated searches, deadlines
+# ---------------------------------------------------------------------------------------------
+
+
+def test_two_trailers_lateral_target_reached_at_nc3_with_large_moves():
+    """Issue 18.6: (0,1,0,-1,-1) is reached by three held moves (a search confined to small moves missed it)."""
+    system = trailers(2)
+    flow, reason = held_flow(system, (0,) * 5)
+    assert flow.kind == "numerical" and "replayed by solve_ivp" in reason
+    row = profile_row(flow, 3, [[0, 1, 0, -1, -1]], ProfileSettings())
+    assert row.jacobian_rank == 5
+    t = row.targets[0]
+    assert t.reached is True and t.strength == "numerical" and "solve_ivp" in t.witness["replayed"]
+    assert float(t.witness["residual"]) < 1e-10
+    U = [[float(c) for c in u] for u in t.witness["u"]]
+    assert len(U) == 3 and max(abs(c) for u in U for c in u) > 2  # outside the box [-2, 2]^6 the start came from
+    end = replay_ivp(system, [0] * 5, t.witness["u"])  # an implicit integrator, not the search's
+    assert np.max(np.abs(end - [0, 1, 0, -1, -1])) < 1e-8
+    assert t.search["stopped"] == "solved" and t.search["evaluations"] > 0
+
+
+def test_undecided_target_states_its_search(tmp_path, capsys):
+    out = tmp_path / "t.json"
+    args = ["horizon", "--vars", "x,y,theta0,theta1", "--field", "cos(theta0),sin(theta0),0,sin(theta0-theta1)",
+            "--field", "0,0,1,0", "--nc-max", "1", "-q", "--json", str(out)]
+    assert main(args) == 1
+    text = capsys.readouterr().out
+    data = json.loads(out.read_text())
+    t = data["rows"][0]["targets"][0]
+    assert t["reached"] is None and data["target_sources"][0]["kind"] == "top-layer bracket flow"
+    search = t["search"]
+    assert search["boxes"] == ["1", "2", "4", "8"] and set(search["runs_by_box"]) == {"1", "2", "4", "8"}
+    assert search["runs"] == search["runs_planned"] == search["starts_planned"]  # numerical flows: one free pass
+    assert search["deficient_rank"] is True  # rank 2 < n = 4: one start per box
+    assert search["stopped"] == "all planned runs made" and search["evaluations"] >= search["runs"]
+    assert {"max_iterations", "move_limit", "cap_seconds", "best_residual", "seconds"} <= set(search)
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith("Nc = 1, target 1:"))
+    assert "searched:" in line and "[-8, 8]^(m Nc)" in line and "ended: all planned runs made" in line
+
+
+def test_search_stops_at_the_deadline():
+    import time
+
+    from liealg.witness_search import _search
+
+    flow, _ = held_flow(trailers(2), (0,) * 5)
+    flow.evaluate(np.ones((3, 2)))  # compile outside the clock
+    start = time.perf_counter()
+    U, res, record = _search(flow, [0, 3, 0, 1, -1], 3, random.Random(0), ProfileSettings(), deadline=start + 0.3)
+    spent = time.perf_counter() - start
+    assert record["stopped"] == "at the deadline (time budget)" and record["runs"] < record["runs_planned"]
+    assert spent < 0.3 + 2.0  # one flow evaluation (and one compilation) past the deadline at most

@@ -64,7 +64,45 @@ def _evidence(result) -> str:
                 extra = " + Nullstellensatz identity expanded to 0"
             return f"{cert.get('kind')}: Groebner basis {{{', '.join(map(str, cert['groebner_basis']))}}}{extra}"
         return str(cert.get("kind"))
+    if result.search is not None:
+        return _search_text(result.search)
     return result.coverage or "-"
+
+
+def _search_text(search: dict) -> str:
+    """What a witness search covered, from its record (caps, boxes, starts, homotopies, time, why it stopped)."""
+    by_box = ", ".join(f"{n} from [-{k}, {k}]^(m Nc)" if k != "given" else f"{n} from given starts"
+                       for k, n in search.get("runs_by_box", {}).items()) or "no run"
+    parts = [f"searched: {search.get('runs', 0)} of {search.get('runs_planned')} Levenberg-Marquardt runs "
+             f"({search.get('passes')}; {by_box}; <= {search.get('max_iterations')} iterations, "
+             f"|u| <= {search.get('move_limit', 0):g})"]
+    if search.get("dilations"):
+        parts.append(f"{search.get('dilation_runs', 0)} runs on dilated targets z0 + k (target - z0), k = "
+                     f"{', '.join(search['dilations'])} ({search.get('dilations_solved', 0)} solved, "
+                     f"{search.get('dilations_followed', 0)} followed back to the target)")
+    if search.get("homotopies_planned"):
+        parts.append(f"{search.get('homotopies', 0)} of {search['homotopies_planned']} target homotopies")
+    elif search.get("deficient_rank"):
+        parts.append("no homotopy (rank < n)")
+    parts.append(f"{search.get('evaluations', 0)} flow evaluations in {search.get('seconds', 0):g} s "
+                 f"(cap {search.get('cap_seconds', 0):g} s), ended: {search.get('stopped')}")
+    best = search.get("best_residual")
+    parts.append(f"best residual {best:.3g}" if best is not None else "no start in the domain of the fields")
+    if search.get("replay_residual") is not None:
+        parts.append(f"its solve_ivp replay {search['replay_residual']:.3g}")
+    if search.get("groebner"):
+        parts.append(search["groebner"])
+    return "; ".join(parts)
+
+
+def _source_text(source: dict) -> str:
+    if source.get("kind") != "top-layer bracket flow":
+        return "given (--target)"
+    text = f"exp({source['s']} Y)(z0), Y = {source['bracket']} (level {source['level']})"
+    if source.get("flow") == "exact":
+        return text + f", exact ({source.get('method')})"
+    est = source.get("error_estimate")
+    return text + f", {source.get('method')}" + (f", error estimate {est:.1g}" if est is not None else "")
 
 
 def run_system(args) -> int:
@@ -113,8 +151,9 @@ def run_system(args) -> int:
     where = ", ".join(f"{c}={v}" for c, v in point.items())
     print(f"system: {m} field(s) on ({names}), held moves of Te = 1 from ({where})")
     print(f"flows: {prof.flow_kind} ({prof.flow_reason})")
-    for k, t in enumerate(prof.targets, 1):
-        print(f"  target {k}: ({', '.join(t)})")
+    sources = prof.target_sources or [{}] * len(prof.targets)
+    for k, (t, source) in enumerate(zip(prof.targets, sources), 1):
+        print(f"  target {k}: ({', '.join(t)})  [{_source_text(source)}]")
     headers = ["Nc", f"rank of ds/du (<= m Nc; n = {n})"] + [f"target {k}" for k in range(1, len(prof.targets) + 1)] + (["onto"] if any(r.onto is not None for r in prof.rows) else []) + ["time"]
     show_onto = any(r.onto is not None for r in prof.rows)
     lines = []
@@ -154,6 +193,7 @@ def run_system(args) -> int:
             "point": [str(point[c]) for c in coords],
             "flows": {"kind": prof.flow_kind, "reason": prof.flow_reason},
             "targets": prof.targets,
+            "target_sources": prof.target_sources,
             "rows": [profile_row_json(r) for r in prof.rows],
             "minimal_nc": mn,
             "growth": list(prof.growth) if prof.growth else None,
