@@ -143,6 +143,8 @@ def _from_previous(flow, target, previous: TargetResult, settings, deadline=None
                                                          "replayed": "s(u) == target exactly (rational arithmetic)"},
                                 witness={"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact"}), None
     U = np.vstack([_witness_array(previous.witness), np.zeros((1, flow.m))])
+    if flow.kind in ("exact", "validated") and previous.witness.get("strength") == "numerical":
+        return None, None  # Krawczyk failed there: a fresh search may find a point where it holds
     if flow.kind in ("exact", "validated"):
         cert = krawczyk(flow, target, U)
         if cert is not None:
@@ -231,8 +233,9 @@ def estimate_seconds(flow_kind: str, n: int, m: int, nc_max: int, chained_n: int
     if chained_n is not None:
         return chained_estimate(chained_n, nc_max) + 0.5 * nc_max
     # measured on the examples (2 shared cores): exact rows < 2 s, the car's rows 1-8 s, the trailers' rows
-    # 2-100 s (each witness search is capped by ProfileSettings.search_seconds)
-    per = {"exact": 0.3, "validated": 3.0, "numerical": 6.0}[flow_kind]
+    # 0.2-5 s with CasADi's flows (each witness search is capped by ProfileSettings.search_seconds, and every
+    # search stops at the deadline of horizon_profile)
+    per = {"exact": 0.3, "validated": 3.0, "numerical": 1.5}[flow_kind]
     return sum(per * nc * (n / 4.0) for nc in range(1, nc_max + 1)) + 1.0
 
 

@@ -52,6 +52,8 @@ def _evidence(result) -> str:
             how = f"Krawczyk: one exact solution within {cert['radius']:g} of these moves"
         elif result.witness.get("strength") == "exact":
             how = "exact rational moves, replayed exactly"
+        elif result.witness.get("replayed"):
+            how = f"residual {result.witness.get('residual')} in the replay by {result.witness['replayed']}, no existence proof"
         else:
             how = f"residual {result.witness.get('residual')}, no existence proof"
         return f"u = {u}  [{how}]"
