@@ -14,7 +14,13 @@ moves of ``Te = 1`` from a point ``z0``, what is the generic rank of the endpoin
   within a stated radius of the printed moves (polynomial and enclosed flows), or the residual
   (numerical flows);
 - targets not reached: a reduced Groebner basis ``{1}`` of ``(s - target)`` over ``QQ`` (polynomial
-  flows), or ``reached = None`` and the search that was made.
+  flows), or ``reached = None`` and the search that was made (its record: caps, boxes, runs,
+  evaluations, time, why it ended).
+
+The default targets are ``exp(s Y)(z0)`` for the top-layer bracket fields ``Y``
+(:mod:`liealg.profile_targets`): the same points in any coordinates.  Numerical flows are searched
+on CasADi's fixed-step DOP853 and every witness is polished and replayed by ``solve_ivp``
+(:mod:`liealg.profile_flow`).
 
 For the (2,n) chained system given as fields (at the origin), rows come from
 :func:`liealg.reachability.horizon_row`, so the profile is that of ``verify horizon --n``.

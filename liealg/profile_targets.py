@@ -189,7 +189,7 @@ def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None =
     >>> import sympy as sp
     >>> x, y = sp.symbols("x y")
     >>> bracket_flow(sp.Matrix([1, x]), (x, y), {x: 0, y: 0}, 2)
-    ([2, 2], {'flow': 'exact', 'method': 'Lie series, terminating at order 2'})
+    ([2, 2], {'flow': 'exact', 'method': 'Lie series, L_Y^3 z = 0: a polynomial of degree 2 in s'})
     """
     coords = tuple(coords)
     n = len(coords)
@@ -210,7 +210,7 @@ def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None =
             for j, t in enumerate(terms, 1):
                 total = [a + s**j / sp.factorial(j) * _value_at(e, subs) for a, e in zip(total, t)]
             value = [sp.nsimplify(sp.simplify(v)) for v in total]
-            return value, {"flow": "exact", "method": f"Lie series, terminating at order {k}"}
+            return value, {"flow": "exact", "method": f"Lie series, L_Y^{k} z = 0: a polynomial of degree {k - 1} in s"}
         if sum(sp.count_ops(e) for e in term) > max_ops:
             break
         terms.append(term)

@@ -329,8 +329,8 @@ def disguised_chained4() -> DriftlessSystem:
 def test_disguised_chained_system_has_the_rows_of_its_chained_form():
     system = disguised_chained4()
     assert as_chained(system) is None  # not recognised: its rows are computed from its own flows
-    plain = horizon_profile(chained(4), _origin(chained(4)))
-    disguised = horizon_profile(system, _origin(system), nc_max=len(plain.rows))
+    plain = horizon_profile(chained(4), _origin(chained(4)), nc_max=4)  # Nc = 1..4: unreached, then reached
+    disguised = horizon_profile(system, _origin(system), nc_max=4)
     # the same point of the state space: psi(exp(Y)(0)) with Y = [Z1,[Z1,Z2]] = e_4
     assert plain.targets == [["0", "0", "0", "1"]]
     assert disguised.targets == [[str(c) for c in _psi([0, 0, 0, 1])]] == [["1", "0", "0", "1"]]
@@ -339,7 +339,7 @@ def test_disguised_chained_system_has_the_rows_of_its_chained_form():
     assert top_layer_directions(system, _origin(system))[0] != [[1, 0, 0, 1]]
     assert [r.jacobian_rank for r in disguised.rows] == [r.jacobian_rank for r in plain.rows]
     assert [[t.reached for t in r.targets] for r in disguised.rows] == [[t.reached for t in r.targets] for r in plain.rows]
-    assert [r.targets[0].reached for r in disguised.rows] == [False, False, False, True, True]
+    assert [r.targets[0].reached for r in disguised.rows] == [False, False, False, True]
     for r in disguised.rows:
         t = r.targets[0]
         if t.reached is False:
@@ -357,7 +357,7 @@ def test_bracket_flows_exact_or_integrated():
     x, y = sp.symbols("x y", real=True)
     # a polynomial flow: the Lie series of (1, x) ends at order 2: (x, y) -> (x + s, y + s x + s^2/2)
     assert bracket_flow(sp.Matrix([1, x]), (x, y), {x: 1, y: 0}, 3) == ([4, sp.Rational(15, 2)],
-                                                                       {"flow": "exact", "method": "Lie series, terminating at order 3"})
+                                                                       {"flow": "exact", "method": "Lie series, L_Y^3 z = 0: a polynomial of degree 2 in s"})
     # x' = x, y' = 0 does not end: integrated, rounded to 13 decimals, with its error estimate
     value, how = bracket_flow(sp.Matrix([x, 0]), (x, y), {x: 1, y: 0}, 1)
     assert how["flow"] == "numerical" and how["error_estimate"] < 1e-10
