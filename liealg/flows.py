@@ -17,11 +17,10 @@ flow, strongest first, chosen by :func:`held_flow`:
   sign) and the chain rule.  The unicycle and the car (7) are of this kind (the car's steering
   is linear in time, its heading a closed form, its position two quadratures, as in
   :mod:`liealg.car`);
-- numerical flows (``kind = "numerical"``): anything else (trailers): CasADi's DOP853 in fixed
-  steps with the Jacobian by automatic differentiation (:class:`liealg.profile_flow.CasadiFlow`)
-  where CasADi is installed, else :class:`NumericalFlow`: ``solve_ivp`` (DOP853,
-  ``rtol = atol = 1e-12``) on the state and its variational equations.  Both offer ``replay(U)``
-  (``solve_ivp`` at ``1e-13``) and ``polish(target, U)`` for the witnesses.
+- :class:`NumericalFlow` (``kind = "numerical"``): anything else (trailers): ``solve_ivp``
+  (DOP853, ``rtol = atol = 1e-12``) on the state and its variational equations.  A horizon
+  profile searches on faster numerical flows (:func:`liealg.profile_flow.search_flow`: CasADi's
+  fixed-step DOP853) and replays on ``solve_ivp``.
 
 Every flow offers ``evaluate(U) -> (z, J)`` in double precision (``U`` of shape ``(Nc, m)``,
 Jacobian columns move-major: column ``j m + i`` is input ``i`` of move ``j``), or ``None`` where
@@ -68,23 +67,6 @@ def _compose_moves(z, U, m, move):
         J = D[:, :n] @ J
         J[:, j * m : (j + 1) * m] = D[:, n:]
     return z, J
-
-class _Replayed:
-    """``replay`` and ``polish`` of a witness by ``solve_ivp`` (:mod:`liealg.profile_flow`), for double-precision flows."""
-
-    def replay(self, U):
-        """The endpoint by ``solve_ivp`` at ``1e-13`` (:func:`liealg.profile_flow.replay_endpoint`), or ``None``."""
-        from .profile_flow import replay_endpoint
-
-        return replay_endpoint(self.system, self.point, U)
-
-    def polish(self, target, U, deadline: float | None = None):
-        """Gauss-Newton on ``solve_ivp``, then the replay (:func:`liealg.profile_flow.polish_on_solve_ivp`)."""
-        from .profile_flow import polish_on_solve_ivp
-
-        numerical = self if isinstance(self, NumericalFlow) else None
-        return polish_on_solve_ivp(self.system, self.point, target, U, numerical=numerical, deadline=deadline)
-
 
 class NotEnclosable(ValueError):
     """The held-input flow has no closed form / quadrature description known to this module."""
@@ -444,7 +426,7 @@ def _antiderivative(expr: sp.Expr, t: sp.Symbol):
     return total
 
 
-class ClosedFormFlow(_Replayed):
+class ClosedFormFlow:
     """Held-input flows in closed form with quadratures for the sinks (``kind = "validated"``).
 
     Built symbolically once (one move, parameters ``z0`` and ``u``); evaluated in double precision
@@ -610,7 +592,7 @@ def _arb_of(value):
 # ---------------------------------------------------------------------------------------------
 
 
-class NumericalFlow(_Replayed):
+class NumericalFlow:
     """Held-input flows by ``solve_ivp`` (DOP853, ``rtol = atol = 1e-12``) with variational equations.
 
     Examples
@@ -662,21 +644,6 @@ class NumericalFlow(_Replayed):
         return _compose_moves(np.array(self.point, float), U, self.m, self.move)
 
 
-
-def _numerical_flow(system: DriftlessSystem, point: Sequence):
-    """CasADi's fixed-step flows (:class:`liealg.profile_flow.CasadiFlow`) when CasADi translates the fields,
-    else :class:`NumericalFlow`; with the reason."""
-    try:
-        from .profile_flow import CasadiFlow
-
-        flow = CasadiFlow(system, point)
-    except (ImportError, ValueError) as exc:
-        why = "CasADi is not installed" if isinstance(exc, ImportError) else f"CasADi cannot translate the fields ({exc})"
-        return NumericalFlow(system, point), f"numerical flows (solve_ivp DOP853 with variational equations; {why})"
-    return flow, ("numerical flows (" + CasadiFlow.method + "; every witness polished and replayed by "
-                  "solve_ivp DOP853, rtol = atol = 1e-13)")
-
-
 def held_flow(system: DriftlessSystem, point: Sequence):
     """The strongest flow this module has for the system: exact, else enclosed, else numerical.
 
@@ -693,5 +660,4 @@ def held_flow(system: DriftlessSystem, point: Sequence):
         return ClosedFormFlow(system, point), "; ".join(reasons + ["closed forms and quadratures: enclosed flows"])
     except NotEnclosable as exc:
         reasons.append(str(exc))
-    flow, why = _numerical_flow(system, point)
-    return flow, "; ".join(reasons + [why])
+    return NumericalFlow(system, point), "; ".join(reasons + ["numerical flows (solve_ivp)"])

@@ -41,10 +41,10 @@ import numpy as np
 import sympy as sp
 
 from .fields import DriftlessSystem
-from .flows import held_flow
 from .krawczyk import krawczyk
 from .profile_data import STRENGTH_ORDER  # noqa: F401 -- importable from here, as before the split
 from .profile_data import Profile, ProfileRow, ProfileSettings, TargetResult, _exact_str
+from .profile_flow import search_flow
 from .profile_ranks import _rank_ball_or_numerical, _rank_exact
 from .profile_targets import as_chained, default_targets, top_layer_directions, top_layer_targets
 from .reachability import estimate_seconds as chained_estimate
@@ -280,7 +280,7 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
             targets.append(list(t))
             sources.append({"kind": "given"})
     chained_n = as_chained(system) if all(sp.sympify(c) == 0 for c in z0) else None
-    flow, reason = held_flow(system, z0)
+    flow, reason = search_flow(system, z0)
     if chained_n is not None:
         reason = f"the (2,{chained_n}) chained system (6) at the origin: rows of verify horizon --n {chained_n}; " + reason
     stop_when_reached = nc_max is None and chained_n is None

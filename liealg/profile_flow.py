@@ -23,9 +23,9 @@ import numpy as np
 import sympy as sp
 
 from .fields import DriftlessSystem
-from .flows import NumericalFlow
+from .flows import NumericalFlow, held_flow
 
-__all__ = ["CasadiFlow", "replay_endpoint", "polish_on_solve_ivp", "REPLAY_TOLERANCE"]
+__all__ = ["CasadiFlow", "search_flow", "replay_endpoint", "polish_on_solve_ivp", "polish", "REPLAY_TOLERANCE"]
 
 #: ``rtol = atol`` of the ``solve_ivp`` replay of a numerical witness.
 REPLAY_TOLERANCE = 1e-13
@@ -207,3 +207,38 @@ class CasadiFlow:
             self._numerical = NumericalFlow(self.system, self.point)
         return polish_on_solve_ivp(self.system, self.point, target, U, numerical=self._numerical,
                                    model=self._reference, deadline=deadline)
+
+
+def search_flow(system: DriftlessSystem, point: Sequence):
+    """The flows a horizon profile searches on: :func:`liealg.flows.held_flow`, numerical ones by CasADi.
+
+    Exact and enclosed flows are returned as they are; in place of :class:`~liealg.flows.NumericalFlow`
+    a :class:`CasadiFlow` when CasADi is installed and translates the fields.  Returns
+    ``(flow, reason)``.
+
+    Examples
+    --------
+    >>> from liealg.models import trailers
+    >>> flow, reason = search_flow(trailers(1), (0, 0, 0, 0))
+    >>> type(flow).__name__, flow.kind
+    ('CasadiFlow', 'numerical')
+    """
+    flow, reason = held_flow(system, point)
+    if flow.kind != "numerical":
+        return flow, reason
+    head = reason.rpartition("; ")[0]
+    try:
+        fast = CasadiFlow(system, point)
+    except (ImportError, ValueError) as exc:
+        why = "CasADi is not installed" if isinstance(exc, ImportError) else f"CasADi cannot translate the fields ({exc})"
+        return flow, (head + "; " if head else "") + f"numerical flows (solve_ivp DOP853 with variational equations; {why})"
+    return fast, (head + "; " if head else "") + ("numerical flows (" + CasadiFlow.method + "; every witness "
+                                                   "polished and replayed by solve_ivp DOP853, rtol = atol = 1e-13)")
+
+
+def polish(flow, target, U, deadline: float | None = None):
+    """:func:`polish_on_solve_ivp` for any double-precision flow of :mod:`liealg.flows` or a :class:`CasadiFlow`."""
+    if isinstance(flow, CasadiFlow):
+        return flow.polish(target, U, deadline=deadline)
+    numerical = flow if isinstance(flow, NumericalFlow) else None
+    return polish_on_solve_ivp(flow.system, flow.point, target, U, numerical=numerical, deadline=deadline)

@@ -30,6 +30,7 @@ from .flows import PolynomialFlow
 from .krawczyk import krawczyk
 from .polyring import row_echelon_fraction
 from .profile_data import ProfileSettings, TargetResult, _dec, _exact_str
+from .profile_flow import REPLAY_METHOD, polish
 from .qq import nullspace, solve_exact
 
 __all__ = []
@@ -537,10 +538,8 @@ def _target_exact(flow, target, nc, rng, settings, rank, deadline: float | None 
 
 def _numerical_witness(flow, target, U, settings, how: str, record: dict | None, deadline=None):
     """Polish ``U`` on ``solve_ivp`` and replay it: a numerical :class:`TargetResult`, or ``None`` (replay too far)."""
-    from .profile_flow import REPLAY_METHOD
-
     tgt = np.array([float(c) for c in target])
-    U, replayed = flow.polish(tgt, U, deadline=deadline)
+    U, replayed = polish(flow, tgt, U, deadline=deadline)
     if record is not None:
         record["replay_residual"] = float(f"{replayed:.3g}") if np.isfinite(replayed) else None
     if not replayed < settings.replay_tolerance:

@@ -379,8 +379,10 @@ def test_car_default_target_is_the_lateral_move():
 
 def test_two_trailers_lateral_target_reached_at_nc3_with_large_moves():
     """Issue 18.6: (0,1,0,-1,-1) is reached by three held moves (a search confined to small moves missed it)."""
+    from liealg.profile_flow import search_flow
+
     system = trailers(2)
-    flow, reason = held_flow(system, (0,) * 5)
+    flow, reason = search_flow(system, (0,) * 5)
     assert flow.kind == "numerical" and "replayed by solve_ivp" in reason
     row = profile_row(flow, 3, [[0, 1, 0, -1, -1]], ProfileSettings())
     assert row.jacobian_rank == 5
@@ -418,7 +420,9 @@ def test_search_stops_at_the_deadline():
 
     from liealg.witness_search import _search
 
-    flow, _ = held_flow(trailers(2), (0,) * 5)
+    from liealg.profile_flow import search_flow
+
+    flow, _ = search_flow(trailers(2), (0,) * 5)
     flow.evaluate(np.ones((3, 2)))  # compile outside the clock
     start = time.perf_counter()
     U, res, record = _search(flow, [0, 3, 0, 1, -1], 3, random.Random(0), ProfileSettings(), deadline=start + 0.3)
