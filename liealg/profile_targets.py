@@ -11,7 +11,7 @@ terminates (tried for polynomial ``Y``: every polynomial flow, e.g. a constant o
 for any ``Y`` whose components do not depend on the coordinates it moves, as the unicycle's and the
 car's, where it ends at order 2), else
 integrated by ``solve_ivp`` (DOP853, ``rtol = atol = 1e-13``, checked against ``1e-11``) and rounded
-to 13 decimals.
+to 13 significant digits.
 
 :func:`top_layer_directions` (directions orthogonal to ``g_{p-1}(z0)``) depends on the coordinates;
 it is kept for the record, the profile no longer uses it.
@@ -160,13 +160,16 @@ def _is_zero(expr) -> bool:
     return expr == 0 or sp.expand(expr) == 0
 
 
-def _decimal(value: float, digits: int = 13):
-    """A float rounded to ``digits`` decimals, as an exact sympy number printed in decimals."""
-    v = round(float(value), digits)
-    if v == int(v):
-        return sp.Integer(int(v))
-    text = f"{v:.{digits}f}".rstrip("0")
-    return sp.Float(text, len(text.replace("-", "").replace(".", "").lstrip("0")))
+def _decimal(value: float, scale: float = 1.0, digits: int = 13):
+    """A float to ``digits`` significant digits (0 under ``10^-digits scale``), as a sympy number printed so."""
+    v = float(value)
+    if abs(v) < 10.0**-digits * max(1.0, scale):
+        return sp.Integer(0)
+    text = f"{v:.{digits}g}"
+    if "e" not in text and float(text) == int(float(text)):
+        return sp.Integer(int(float(text)))
+    mantissa = text.split("e")[0].replace("-", "").replace(".", "").lstrip("0")
+    return sp.Float(text, len(mantissa))
 
 
 def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None = None, max_ops: int = 2000):
@@ -176,7 +179,7 @@ def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None =
     (``expand``) for some ``K <= max_order`` (default ``2 n + 2``) before the terms grow past
     ``max_ops`` operations.  Otherwise ``z' = Y(z)`` is integrated from ``z0`` for the time ``s`` by
     ``solve_ivp`` (DOP853, ``rtol = atol = 1e-13``; the difference from ``1e-11`` is stated as the
-    error estimate) and rounded to 13 decimals.
+    error estimate) and rounded to 13 significant digits (components under ``1e-13`` times the largest: 0).
 
     Returns
     -------
@@ -234,8 +237,9 @@ def _integrate(Y, coords, z0, s: float):
             raise ValueError(f"the flow of the bracket field leaves its domain before time {s:g}")
         ends.append(sol.y[:, -1])
     error = float(np.max(np.abs(ends[0] - ends[1])))
-    return [_decimal(v) for v in ends[0]], {
-        "flow": "numerical", "method": "solve_ivp (DOP853, rtol = atol = 1e-13), rounded to 13 decimals",
+    scale = float(np.max(np.abs(ends[0])))
+    return [_decimal(v, scale) for v in ends[0]], {
+        "flow": "numerical", "method": "solve_ivp (DOP853, rtol = atol = 1e-13), to 13 significant digits",
         "error_estimate": float(f"{error:.3g}"), "error_estimate_method": "difference from rtol = atol = 1e-11"}
 
 

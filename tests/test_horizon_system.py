@@ -358,7 +358,7 @@ def test_bracket_flows_exact_or_integrated():
     # a polynomial flow: the Lie series of (1, x) ends at order 2: (x, y) -> (x + s, y + s x + s^2/2)
     assert bracket_flow(sp.Matrix([1, x]), (x, y), {x: 1, y: 0}, 3) == ([4, sp.Rational(15, 2)],
                                                                        {"flow": "exact", "method": "Lie series, L_Y^3 z = 0: a polynomial of degree 2 in s"})
-    # x' = x, y' = 0 does not end: integrated, rounded to 13 decimals, with its error estimate
+    # x' = x, y' = 0 does not end: integrated, to 13 significant digits, with its error estimate
     value, how = bracket_flow(sp.Matrix([x, 0]), (x, y), {x: 1, y: 0}, 1)
     assert how["flow"] == "numerical" and how["error_estimate"] < 1e-10
     assert abs(float(value[0]) - float(sp.E)) < 1e-12 and value[1] == 0
