@@ -9,6 +9,9 @@ flow, strongest first, chosen by :func:`held_flow`:
   topological sort of the dependency graph): the flow of a constant input is polynomial in time,
   computed by successive exact quadrature in ``Q[u, t]``; ``s`` is a polynomial map over ``QQ``
   (chained, power form, Brockett's integrator, Hilbert-Cartan, nilpotent approximations);
+  :class:`LieSeriesFlow` (also ``"exact"``) when polynomial fields are not triangular but the Lie
+  series of their combined field ends (their flows are polynomial: a chained system in polynomial
+  coordinates);
 - :class:`ClosedFormFlow` (``kind = "validated"``): fields whose components, taken in a triangular
   order, integrate in closed form (polynomials in ``t``, ``c f(a + b t)`` for ``f`` in sin, cos,
   tan, exp), except *sinks* (components no other depends on), which are quadratures
@@ -42,6 +45,7 @@ __all__ = [
     "triangular_order",
     "is_polynomial_system",
     "PolynomialFlow",
+    "LieSeriesFlow",
     "ClosedFormFlow",
     "NumericalFlow",
     "held_flow",
@@ -278,6 +282,100 @@ class PolynomialFlow:
         z = [_eval_terms(p, vals, arb(1)) for p in s]
         J = arb_mat([[_eval_terms(q, vals, arb(1)) for q in row] for row in self.jacobian_polys(nc)])
         return z, J
+
+
+class LieSeriesFlow(PolynomialFlow):
+    """Exact held-input flows of polynomial fields whose flows are polynomial, triangular or not (``kind = "exact"``).
+
+    The flow for a time 1 of ``X = sum_i u_i Z_i`` is its Lie series ``Phi(z, u) = sum_k L_X^k(z) / k!``;
+    when ``L_X^K z = 0`` exactly (in ``Q[z, u]``) for some ``K <= max_order`` the series is a polynomial
+    and the flow exact.  A chained system in polynomial coordinates ``z = psi(x)`` has such flows,
+    though its fields are in general not triangular in any order.  The endpoint map of ``Nc`` moves
+    composes ``Phi`` ``Nc`` times in ``Q[u]``; everything else is :class:`PolynomialFlow`'s.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from liealg.fields import DriftlessSystem
+    >>> a, b, c = sp.symbols("a b c")
+    >>> nil = DriftlessSystem((a, b, c), (sp.Matrix([a + b, -a - b, 0]), sp.Matrix([0, 0, 1])))  # z' = A z, A^2 = 0
+    >>> triangular_order(nil) is None
+    True
+    >>> [str(c) for c in LieSeriesFlow(nil, (1, 0, 0)).evaluate_exact([[1, 3]])[0]]  # z0 + A z0, c + 3
+    ['2', '-1', '3']
+    """
+
+    def __init__(self, system: DriftlessSystem, point: Sequence, max_order: int | None = None,
+                 max_terms: int = 2000):
+        from sympy import QQ
+        from sympy.polys.rings import ring
+
+        self.system = system
+        self.n, self.m = system.dimension, system.inputs
+        self.point = tuple(_to_fraction(c) for c in point)
+        if not is_polynomial_system(system):
+            raise NotEnclosable("not polynomial")
+        n, m = self.n, self.m
+        S, *gens = ring(",".join([f"z{k}" for k in range(n)] + [f"v{i}" for i in range(m)]), QQ)
+        z, v = gens[:n], gens[n:]
+        coords = system.coords
+
+        def to_ring(expr):
+            P = sp.Poly(expr, *coords, domain=QQ)
+            return S.from_dict({mon + (0,) * m: c for mon, c in P.terms()}) if not P.is_zero else S.zero
+
+        X = [sum((v[i] * to_ring(system.fields[i][k]) for i in range(m)), S.zero) for k in range(n)]
+        max_order = 2 * n + 2 if max_order is None else max_order
+        phi = []
+        for k in range(n):
+            term, total, fact = z[k], z[k], 1
+            for j in range(1, max_order + 2):
+                term = sum((term.diff(z[l]) * X[l] for l in range(n) if X[l]), S.zero)
+                if not term:
+                    break
+                if j > max_order:
+                    raise NotEnclosable(f"the Lie series of the fields does not end by order {max_order}: "
+                                        "no polynomial flow found")
+                if len(term.terms()) > max_terms:
+                    raise NotEnclosable(f"the Lie series of the fields has over {max_terms} terms at order {j}: "
+                                        "no polynomial flow found")
+                fact *= j
+                total += term * QQ(1, fact)
+            phi.append(total)
+        self.order = None
+        self._phi = phi
+        self._cache: dict = {}
+        self._float: dict = {}
+
+    def polys(self, nc: int):
+        """``(R, s)`` as :meth:`PolynomialFlow.polys` (the last generator ``t`` is unused here)."""
+        if nc in self._cache:
+            return self._cache[nc]
+        from sympy import QQ
+        from sympy.polys.rings import ring
+
+        names = [f"u{i}_{j}" for j in range(1, nc + 1) for i in range(1, self.m + 1)] + ["t"]
+        R, *gens = ring(",".join(names), QQ)
+        state = [R(QQ(c.numerator, c.denominator)) for c in self.point]
+        for j in range(nc):
+            values = state + gens[j * self.m : (j + 1) * self.m]
+            powers: dict = {}
+            new = []
+            for p in self._phi:
+                acc = R.zero
+                for monom, coeff in p.terms():
+                    term = R(coeff)
+                    for k, e in enumerate(monom):
+                        if e:
+                            if (k, e) not in powers:
+                                powers[(k, e)] = values[k] ** e
+                            term = term * powers[(k, e)]
+                    acc += term
+                new.append(acc)
+            state = new
+        out = (R, state)
+        self._cache[nc] = out
+        return out
 
 
 def _integrate_t(R, p, it: int):
@@ -654,6 +752,14 @@ def held_flow(system: DriftlessSystem, point: Sequence):
         return PolynomialFlow(system, point), "polynomial fields, triangular: exact flows"
     except NotEnclosable as exc:
         reasons.append(str(exc))
+        if is_polynomial_system(system):
+            try:
+                return LieSeriesFlow(system, point), "; ".join(
+                    reasons + ["polynomial fields whose Lie series ends (polynomial flows): exact flows"])
+            except NotEnclosable as exc2:
+                reasons.append(str(exc2))
+            except ValueError as exc2:
+                reasons.append(f"exact flows need a rational point ({exc2})")
     except ValueError as exc:
         reasons.append(f"exact flows need a rational point ({exc})")
     try:

@@ -16,7 +16,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from liealg.fields import DriftlessSystem
-from liealg.flows import ClosedFormFlow, NumericalFlow, PolynomialFlow, held_flow, triangular_order
+from liealg.flows import ClosedFormFlow, LieSeriesFlow, NumericalFlow, PolynomialFlow, held_flow, triangular_order
 from liealg.horizon_profile import ProfileSettings, as_chained, horizon_profile, profile_row, top_layer_directions
 from liealg.models import car, chained, trailers, unicycle
 from liealg.reachability import horizon_table
@@ -300,43 +300,62 @@ def test_cli_field_needs_vars(capsys):
 # ---------------------------------------------------------------------------------------------
 
 
-def _psi(x):
-    """A polynomial automorphism of R^4 (inverse :func:`_psi_inverse`), psi(0) = 0, D psi(0) != I."""
+def _psi_triangular(x):
+    """A polynomial automorphism of R^4, psi(0) = 0, D psi(0) != I; the pushed fields stay triangular."""
     return [x[0] + x[3] ** 2 + x[2], x[1], x[2] + x[1] ** 2, x[3] + x[1] + x[2] * x[1]]
 
 
-def _psi_inverse(z):
+def _psi_triangular_inverse(z):
     x2 = z[1]
     x3 = z[2] - x2**2
     x4 = z[3] - x2 - x3 * x2
     return [z[0] - x4**2 - x3, x2, x3, x4]
 
 
-def disguised_chained4() -> DriftlessSystem:
+def _psi_mixing(x):
+    """Another one, whose pushed fields are triangular in no order (exact flows by their Lie series)."""
+    a = x[0] + x[3] ** 2
+    return [a, x[1] + 2 * a, x[2], x[3] + x[1] * x[2]]
+
+
+def _psi_mixing_inverse(z):
+    x2 = z[1] - 2 * z[0]
+    x4 = z[3] - x2 * z[2]
+    return [z[0] - x4**2, x2, z[2], x4]
+
+
+DISGUISES = {"triangular": (_psi_triangular, _psi_triangular_inverse, PolynomialFlow),
+             "not triangular": (_psi_mixing, _psi_mixing_inverse, LieSeriesFlow)}
+
+
+def disguised_chained4(psi, psi_inverse) -> DriftlessSystem:
     """The (2,4) chained system (6) in the coordinates z = psi(x), its fields pushed forward."""
     x = sp.symbols("x1:5", real=True)
     z = sp.symbols("z1:5", real=True)
-    assert [sp.expand(e) for e in _psi_inverse(_psi(list(x)))] == list(x)
-    assert [sp.expand(e) for e in _psi(_psi_inverse(list(z)))] == list(z)
+    assert [sp.expand(e) for e in psi_inverse(psi(list(x)))] == list(x)
+    assert [sp.expand(e) for e in psi(psi_inverse(list(z)))] == list(z)
     ref = chained(4)
-    D = sp.Matrix(_psi(list(x))).jacobian(x)
-    back = dict(zip(x, _psi_inverse(list(z))))
+    D = sp.Matrix(psi(list(x))).jacobian(x)
+    back = dict(zip(x, psi_inverse(list(z))))
     fields = tuple(sp.Matrix([sp.expand(e) for e in (D * Z.subs(dict(zip(ref.coords, x)))).subs(back, simultaneous=True)])
                    for Z in ref.fields)
     return DriftlessSystem(z, fields, name="chained (2,4) in disguise")
 
 
-def test_disguised_chained_system_has_the_rows_of_its_chained_form():
-    system = disguised_chained4()
+@pytest.mark.parametrize("kind", list(DISGUISES))
+def test_disguised_chained_system_has_the_rows_of_its_chained_form(kind):
+    psi, psi_inverse, flow_class = DISGUISES[kind]
+    system = disguised_chained4(psi, psi_inverse)
     assert as_chained(system) is None  # not recognised: its rows are computed from its own flows
+    assert isinstance(held_flow(system, (0,) * 4)[0], flow_class)
     plain = horizon_profile(chained(4), _origin(chained(4)), nc_max=4)  # Nc = 1..4: unreached, then reached
     disguised = horizon_profile(system, _origin(system), nc_max=4)
     # the same point of the state space: psi(exp(Y)(0)) with Y = [Z1,[Z1,Z2]] = e_4
-    assert plain.targets == [["0", "0", "0", "1"]]
-    assert disguised.targets == [[str(c) for c in _psi([0, 0, 0, 1])]] == [["1", "0", "0", "1"]]
+    image = [str(c) for c in psi([0, 0, 0, 1])]
+    assert plain.targets == [["0", "0", "0", "1"]] and disguised.targets == [image] and image != ["0", "0", "0", "1"]
     assert disguised.target_sources[0]["bracket"] == plain.target_sources[0]["bracket"] == "[Z1,[Z1,Z2]]"
     # the coordinate-dependent construction (z0 + the direction orthogonal to g_2(z0)) would miss it
-    assert top_layer_directions(system, _origin(system))[0] != [[1, 0, 0, 1]]
+    assert [[str(c) for c in d] for d in top_layer_directions(system, _origin(system))[0]] != [image]
     assert [r.jacobian_rank for r in disguised.rows] == [r.jacobian_rank for r in plain.rows]
     assert [[t.reached for t in r.targets] for r in disguised.rows] == [[t.reached for t in r.targets] for r in plain.rows]
     assert [r.targets[0].reached for r in disguised.rows] == [False, False, False, True]
@@ -347,8 +366,19 @@ def test_disguised_chained_system_has_the_rows_of_its_chained_form():
         else:
             assert t.strength in ("exact", "validated")
             end = replay_ivp(system, [0] * 4, t.witness["u"])
-            assert np.max(np.abs(end - [1, 0, 0, 1])) < 1e-8
+            assert np.max(np.abs(end - [float(c) for c in image])) < 1e-8
     assert disguised.minimal_nc["all_targets"] == plain.minimal_nc["all_targets"] == 4
+
+
+def test_lie_series_flow_is_the_chained_flow_in_disguise():
+    """Exact flows of the non-triangular disguise: psi(chained endpoint) at exact random controls."""
+    system = disguised_chained4(_psi_mixing, _psi_mixing_inverse)
+    flow = LieSeriesFlow(system, (0,) * 4)
+    chained_flow = PolynomialFlow(chained(4), (0,) * 4)
+    rng = random.Random(3)
+    for nc in (1, 2, 3):
+        U = [[Fraction(rng.randint(-9, 9), rng.randint(1, 5)) for _ in range(2)] for _ in range(nc)]
+        assert flow.evaluate_exact(U)[0] == _psi_mixing(chained_flow.evaluate_exact(U)[0])
 
 
 def test_bracket_flows_exact_or_integrated():
