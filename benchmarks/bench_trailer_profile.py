@@ -76,8 +76,11 @@ def main() -> None:
             print(f"   note: {note}")
         sys.stdout.flush()
     if args.json:
+        summary = [{"trailers": r["trailers"], "n": r["n"], "nc_max": r["nc_max"], "cpu_s": r["cpu_s"],
+                    "wall_s": r["wall_s"], "load_1min": r["load_before"][0], "within_budget": r["within_budget"],
+                    "all_targets_nc_numerical": r["minimal_nc"]["all_targets_numerical"]} for r in results]
         with open(args.json, "w") as fh:
-            json.dump(results, fh, indent=2)
+            json.dump({"budget_s": args.budget, "rows": summary, "profiles": results}, fh, indent=2)
 
 
 if __name__ == "__main__":
