@@ -398,7 +398,7 @@ def test_car_default_target_is_the_lateral_move():
     from liealg.profile_targets import top_layer_targets
 
     sysc = car()
-    targets, sources, filt = top_layer_targets(sysc, _origin(sysc))
+    targets, sources, _ = top_layer_targets(sysc, _origin(sysc))
     assert targets == [[0, 1, 0, 0]] and sources[0]["bracket"] == "[Z1,[Z1,Z2]]" and sources[0]["flow"] == "exact"
 
 
@@ -455,7 +455,7 @@ def test_search_stops_at_the_deadline():
     flow, _ = search_flow(trailers(2), (0,) * 5)
     flow.evaluate(np.ones((3, 2)))  # compile outside the clock
     start = time.perf_counter()
-    U, res, record = _search(flow, [0, 3, 0, 1, -1], 3, random.Random(0), ProfileSettings(), deadline=start + 0.3)
+    _, _, record = _search(flow, [0, 3, 0, 1, -1], 3, random.Random(0), ProfileSettings(), deadline=start + 0.3)
     spent = time.perf_counter() - start
     assert record["stopped"] == "at the deadline (time budget)" and record["runs"] < record["runs_planned"]
     assert spent < 0.3 + 2.0  # one flow evaluation (and one compilation) past the deadline at most
