@@ -171,6 +171,8 @@ def _continue_from_reached(flow, targets, results, settings, deadline=None) -> N
             if other.reached is not True or other.witness is None or clock.over():
                 continue
             U0 = _witness_array(other.witness)
+            if res.search is not None:  # the record says what was tried after the search
+                res.search.setdefault("continued_from_targets", []).append(j + 1)
             U, r, _ = _continuation(flow, U0, targets[j], targets[k], clock, settings.move_limit)
             if U is None:
                 continue

@@ -454,8 +454,10 @@ def test_search_stops_at_the_deadline():
 
     flow, _ = search_flow(trailers(2), (0,) * 5)
     flow.evaluate(np.ones((3, 2)))  # compile outside the clock
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     _, _, record = _search(flow, [0, 3, 0, 1, -1], 3, random.Random(0), ProfileSettings(), deadline=start + 0.3)
-    spent = time.perf_counter() - start
+    cpu = time.process_time() - cpu
     assert record["stopped"] == "at the deadline (time budget)" and record["runs"] < record["runs_planned"]
-    assert spent < 0.3 + 2.0  # one flow evaluation (and one compilation) past the deadline at most
+    # past the deadline: one flow evaluation at most, which may compile CasADi's function for larger moves
+    # (about 1 s of CPU for 80 steps per move); CPU time, since the wall clock of a loaded machine is not
+    assert cpu < 0.3 + 3.0

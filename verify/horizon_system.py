@@ -90,6 +90,9 @@ def _search_text(search: dict) -> str:
                  f"(cap {search.get('cap_seconds', 0):g} s), ended: {search.get('stopped')}")
     best = search.get("best_residual")
     parts.append(f"best residual {best:.3g}" if best is not None else "no start in the domain of the fields")
+    if search.get("continued_from_targets"):
+        parts.append("continuation in the target from the witness(es) of target(s) "
+                     + ", ".join(map(str, search["continued_from_targets"])) + " of the row")
     if search.get("replay_residual") is not None:
         parts.append(f"its solve_ivp replay {search['replay_residual']:.3g}")
     if search.get("groebner"):
