@@ -36,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="your system: a vector field as comma-separated components (repeat for each field)")
     parser.add_argument("--at", default=None, help='your system: start point, e.g. "theta=0,x=1" (default: the origin)')
     parser.add_argument("--target", action="append", default=None,
-                        help='your system: a target state, e.g. "0,0.5,0,0" (repeatable; default: the top layer of the filtration)')
+                        help='your system: a target state, e.g. "0,0.5,0,0" (repeatable; default: exp(Y)(z0) for each '
+                             'top-layer bracket field Y of the filtration at the point)')
 
 
 def _certificate_text(row) -> str:
