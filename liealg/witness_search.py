@@ -171,15 +171,17 @@ def _into_domain(flow, U0: np.ndarray, tries: int = 4):
 
 def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings, extra_starts=(), deficient=False,
             deadline: float | None = None):
-    """Multistart Levenberg-Marquardt over scaled boxes, then target homotopies: ``(u, residual, record)``.
+    """Multistart Levenberg-Marquardt over scaled boxes, then continuation in the target: ``(u, residual, record)``.
 
-    ``extra_starts`` (e.g. a witness of another target) are run first.  The seeded starts are
-    drawn uniformly in ``[-s, s]^(m Nc)`` for ``s`` in ``settings.boxes`` in turn (a start along which
-    the flow is undefined is halved, up to 4 times)
-    (``settings.numerical_starts`` of them for numerical flows, ``settings.starts`` otherwise; one per
-    box when the rank is below ``n``, ``deficient``: then the image is a null set and no homotopy
-    is tried; the homotopies start from the smallest boxes).  The record states the caps, what was
-    run, the evaluations, the time and why the search stopped.
+    ``extra_starts`` (e.g. the witness of ``Nc - 1`` moves and a zero move) are run first.  The
+    seeded starts are drawn uniformly in ``[-s, s]^(m Nc)`` for ``s`` in ``settings.boxes`` in turn:
+    ``settings.numerical_starts`` of them for numerical flows, ``settings.starts`` otherwise (each
+    run twice, steps capped at 1 then free), one per box when the rank is below ``n``
+    (``deficient``: the image is then a null set, and nothing else is tried).  A start along which
+    the flow is undefined is halved, up to 4 times.  Then dilated targets (:func:`_dilated`) and
+    homotopies ``s(U0) -> target`` from the starts of the smallest boxes.  Every loop checks the
+    clock (``settings.search_seconds`` and ``deadline``) between flow evaluations.  The record
+    states the caps, what was run, the evaluations, the time and why the search ended.
     """
     clock = _Clock(settings.search_seconds, deadline)
     counted = _Counted(flow)
@@ -237,7 +239,8 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
             if clock.over():
                 stopped = clock.why()
                 break
-            got = counted.evaluate(U0)
+            U0 = _into_domain(counted, U0)
+            got = counted.evaluate(U0) if U0 is not None else None
             if got is None:
                 continue
             record["homotopies"] += 1
