@@ -1,10 +1,15 @@
-"""The modules of ``liealg`` import each other without a cycle, counting imports inside functions.
+"""How the modules import each other: without a cycle, and through public names.
 
 A lazy import inside a function hides a cycle from Python but not from a reader; so every
-``import`` statement anywhere in a module counts as an edge here.
+``import`` statement anywhere in a module of ``liealg`` counts as an edge here.  A module that takes
+another's underscore name (``from .solver import _Problem``, ``solver._Problem``) leans on what that
+module does not offer: the last test lists every such import in ``liealg``, ``paper_checks`` and
+``verify``.
 """
 import ast
 from pathlib import Path
+
+import pytest
 
 import liealg
 
@@ -85,3 +90,77 @@ def test_reachability_and_steering_are_imported_in_one_direction():
 def test_the_liealg_import_graph_is_acyclic():
     cycle = find_cycle(import_graph())
     assert cycle is None, " -> ".join(cycle)
+
+
+# --- underscore names across modules (issue 21, point 1) ------------------------------------------
+LAYERS = ("liealg", "paper_checks", "verify")
+
+
+def _module_name(path: Path, root: Path) -> str:
+    parts = list(path.relative_to(root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def private_imports(path: Path, root: Path, packages=LAYERS) -> list:
+    """``(module, line, "source.name")`` for each underscore name ``path`` takes from another module.
+
+    Both ``from liealg.x import _name`` and ``module._name`` on a module imported by name count; a
+    module's use of its own private names does not.
+    """
+    mod = _module_name(path, root)
+    is_package = path.name == "__init__.py"
+
+    def source(node: ast.ImportFrom) -> str:
+        if node.level == 0:
+            return node.module or ""
+        base = mod.split(".") if is_package else mod.split(".")[:-1]
+        base = base[: len(base) - (node.level - 1)]
+        return ".".join(base + ([node.module] if node.module else []))
+
+    def is_module(dotted: str) -> bool:
+        p = root.joinpath(*dotted.split("."))
+        return p.with_suffix(".py").exists() or (p / "__init__.py").exists()
+
+    def private(name: str) -> bool:
+        return name.startswith("_") and not name.startswith("__")
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out, bound = [], {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and source(node).split(".")[0] in packages:
+            src = source(node)
+            for alias in node.names:
+                if private(alias.name) and src != mod:
+                    out.append((mod, node.lineno, f"{src}.{alias.name}"))
+                elif is_module(f"{src}.{alias.name}"):
+                    bound[alias.asname or alias.name] = f"{src}.{alias.name}"
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] in packages and alias.asname:
+                    bound[alias.asname] = alias.name
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and private(node.attr)
+                and bound.get(node.value.id, mod) != mod):
+            out.append((mod, node.lineno, f"{bound[node.value.id]}.{node.attr}"))
+    return out
+
+
+def test_the_private_import_finder_sees_both_forms(tmp_path):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("_x = 1\ndef f():\n    return _x\n")
+    (pkg / "b.py").write_text("from .a import _x, f\nfrom pkg import a\nimport pkg.a as alias\n"
+                              "y = a._x + alias._x + f()\n")
+    found = sorted(hit[2] for hit in private_imports(pkg / "b.py", tmp_path, ("pkg",)))
+    assert found == ["pkg.a._x", "pkg.a._x", "pkg.a._x"]
+    assert private_imports(pkg / "a.py", tmp_path, ("pkg",)) == []
+
+
+@pytest.mark.xfail(reason="rooms by idea pending", strict=False)
+def test_no_module_imports_an_underscore_name_of_another():
+    root = PACKAGE.parent
+    hits = [hit for top in LAYERS for path in sorted((root / top).rglob("*.py"))
+            for hit in private_imports(path, root)]
+    assert not hits, f"{len(hits)} underscore imports across modules, e.g. " + "; ".join(
+        f"{m}:{line} takes {name}" for m, line, name in hits[:8])
