@@ -67,6 +67,8 @@ engine_pages_horizon_n = (3, 4, 5, 6)
 engine_pages_jobs = int(os.environ.get("DOCS_JOBS", "2"))
 
 root_doc = "index"
+# ``--n`` stays two hyphens and quotes stay straight: the text shows what a reader types.
+smartquotes = False
 templates_path: list[str] = []
 nitpicky = False
 

@@ -10,11 +10,13 @@ print medians and ratios side by side).  A recording made with other code (by co
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 from pathlib import Path
 
 from engine_pages import DOCS, ROOT
-from render import code_block, escape, heading, list_table
+from render import (HIDDEN_KEYS, code_block, escape, folded, heading, is_scalar, key_label, list_table, number_text,
+                    public_title, value_rst)
 
 MEASUREMENTS = DOCS / "_measurements"
 
@@ -23,18 +25,10 @@ def files() -> list[Path]:
     return sorted(MEASUREMENTS.glob("bench_*.json"))
 
 
-def _cell(value) -> str:
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, list) and value and all(isinstance(v, int) for v in value):
-        return "(" + ", ".join(map(str, value)) + ")"  # a growth vector
-    if isinstance(value, (dict, list)):
-        return escape(json.dumps(value, default=str))
-    return escape(str(value)) if value is not None else "—"
-
-
-#: Unit suffixes of the JSON field names, shown as units in the column headings.
-_UNITS = (("_ms", "ms"), ("_us", "µs"), ("_s", "s"), ("_seconds", "s"), ("_per_s", "per s"))
+#: Columns of one table at most (a wider record is split into tables that repeat its key columns).
+MAX_COLUMNS = 7
+#: Rows of one table at most (the JSON download has them all).
+MAX_ROWS = 40
 
 
 def column_name(key: str) -> str:
@@ -43,33 +37,146 @@ def column_name(key: str) -> str:
     >>> column_name("before_ms"), column_name("loops_per_s"), column_name("nc")
     ('before (ms)', 'loops (per s)', 'Nc')
     """
-    special = {"nc": "Nc", "np": "Np", "n": "n", "q": "q", "all_targets_nc": "smallest Nc reaching the targets",
-               "chained": "chained form", "horizon_runs": "horizon runs"}
-    if key in special:
-        return special[key]
-    for suffix, unit in sorted(_UNITS, key=lambda su: -len(su[0])):
-        if key.endswith(suffix) and len(key) > len(suffix):
-            return f"{key[:-len(suffix)].replace('_', ' ')} ({unit})"
-    return key.replace("_", " ")
+    special = {"all_targets_nc": "smallest Nc reaching the targets", "chained": "chained form",
+               "horizon_runs": "horizon runs"}
+    return special.get(key) or key_label(key)
 
 
 def _title(text: str) -> str:
-    """A heading from a docstring's first line: inline literals lose their backticks."""
-    return escape(text.replace("``", "").replace("`", "").rstrip("."))
+    """A heading from a recording's title: no backticks, no internal references, no final stop."""
+    return escape(public_title(text.replace("``", "").replace("`", "")).rstrip("."))
 
 
-def _rows_table(data) -> str:
-    rows = data.get("rows") if isinstance(data, dict) else data
-    if not isinstance(rows, list) or not rows:
+def _shown(value) -> bool:
+    """Whether a field fits in a table cell (a number, a word, a short vector or a flat pair list)."""
+    if is_scalar(value):
+        return True
+    if isinstance(value, list):
+        return all(is_scalar(v) for v in value) and len(value) <= 12
+    return False
+
+
+def flatten(row: dict) -> tuple[dict, list[str]]:
+    """One level of nested objects as ``"outer inner"`` columns; what is deeper (lists of records,
+    objects of objects) is left to the JSON, and its keys are returned."""
+    flat, left = {}, []
+    for key, value in row.items():
+        if isinstance(value, dict) and all(_shown(v) for v in value.values()):
+            flat.update({f"{key} {k}": v for k, v in value.items()})
+        elif _shown(value):
+            flat[key] = value
+        else:
+            left.append(key)
+    return flat, left
+
+
+def key_columns(rows: list[dict], columns: list[str]) -> list[str]:
+    """The leading columns that name a row (words or integers: ``sim``, ``nc``, ``case``), at most 3."""
+    keys = []
+    for c in columns[:3]:
+        values = [r.get(c) for r in rows]
+        if all(isinstance(v, str) or (isinstance(v, int) and not isinstance(v, bool)) for v in values):
+            keys.append(c)
+        else:
+            break
+    return keys
+
+
+def cell_width(value) -> int:
+    """Rough rendered width of a cell in characters (a vector's entries, a number's digits)."""
+    if isinstance(value, list):
+        if len(value) > 1 and all(v == value[0] for v in value):
+            return cell_width(value[0]) + 8
+        return sum(cell_width(v) + 2 for v in value[:10]) + 2
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return len(number_text(value))
+    return min(len(str(value)), 24)
+
+
+def header_width(label: str) -> int:
+    """A heading wraps at spaces: its longest word, or the whole label when short."""
+    return len(label) if len(label) <= 12 else max(len(w) for w in label.split()) + 2
+
+
+def pack_columns(keys: list[str], others: list[str], widths: dict[str, int], budget: int) -> list[list[str]]:
+    """Columns grouped into tables whose estimated widths stay under ``budget`` characters, each
+    table repeating the key columns."""
+    base = sum(widths[k] for k in keys)
+    chunks, current, used = [], [], base
+    for c in others:
+        if current and (used + widths[c] > budget or len(keys) + len(current) >= MAX_COLUMNS):
+            chunks.append(current)
+            current, used = [], base
+        current.append(c)
+        used += widths[c]
+    if current or not chunks:
+        chunks.append(current)
+    return chunks
+
+
+#: Width of the content column in characters of the tables' font (about 736 px at 0.85 em).
+TABLE_BUDGET = 92
+
+
+def records_tables(rows: list[dict], title: str = "") -> str:
+    """Rows of records as typeset tables that fit the column: a wide record is split into tables
+    that repeat its key columns."""
+    flat_rows, left = [], []
+    for row in rows:
+        flat, rest = flatten(row)
+        flat_rows.append(flat)
+        left.extend(k for k in rest if k not in left)
+    columns = [c for c in dict.fromkeys(k for r in flat_rows for k in r) if c not in HIDDEN_KEYS]
+    if not columns:
         return ""
-    if isinstance(rows[0], dict):
-        columns = list(dict.fromkeys(k for r in rows for k in r))
-        body = [[_cell(r.get(c)) for c in columns] for r in rows]
-    elif isinstance(data, dict) and data.get("columns"):
-        columns, body = data["columns"], [[_cell(v) for v in r] for r in rows]
-    else:
+    keys = key_columns(flat_rows, columns)
+    others = [c for c in columns if c not in keys]
+    widths = {c: 3 + max([header_width(column_name(c))] + [cell_width(r.get(c, "")) for r in flat_rows])
+              for c in columns}
+    chunks = pack_columns(keys, others, widths, TABLE_BUDGET)
+    out, more = [], []
+    for k, chunk in enumerate(chunks):
+        cols = keys + chunk
+        body = [[value_rst(r.get(c), key=c, depth=2) for c in cols] for r in flat_rows[:MAX_ROWS]]
+        caption = title + (f" (columns {k + 1} of {len(chunks)})" if len(chunks) > 1 else "")
+        (out if k == 0 else more).append(list_table([escape(column_name(c)) for c in cols], body,
+                                                    title=escape(caption.strip()), classes="numbers"))
+    if more:  # the first table shows the rows; the other columns are one click away
+        names = [column_name(c) for chunk in chunks[1:] for c in chunk]
+        out.append(folded(f"{len(names)} more columns: " + ", ".join(names[:6]) + (", …" if len(names) > 6 else ""),
+                          "\n".join(more)))
+    notes = []
+    if len(rows) > MAX_ROWS:
+        notes.append(f"the first {MAX_ROWS} of {len(rows)} rows are shown")
+    if left:
+        notes.append("the nested fields " + ", ".join(f"``{k}``" for k in left) + " are in the JSON")
+    if notes:
+        out.append("(" + "; ".join(notes) + ".)\n")
+    return "\n".join(out)
+
+
+def data_tables(data) -> str:
+    """Every part of a recording's JSON a reader can use: its settings in one line, each list of
+    records as tables, each object of values as a two-column table."""
+    if isinstance(data, list):
+        data = {"rows": data}
+    if not isinstance(data, dict):
         return ""
-    return list_table([escape(column_name(str(c))) for c in columns], body)
+    out, settings = [], []
+    for key, value in data.items():
+        if key in HIDDEN_KEYS or key in ("columns", "machine"):
+            continue
+        if _shown(value) and not isinstance(value, list):
+            settings.append(f"{escape(column_name(key))} = {value_rst(value, key=key)}")
+        elif _shown(value):
+            settings.append(f"{escape(column_name(key))} = {value_rst(value, key=key)}")
+        elif isinstance(value, list) and value and all(isinstance(r, dict) for r in value):
+            out.append(records_tables(value, "" if key == "rows" else column_name(key)))
+        elif isinstance(value, dict):
+            out.append(f"**{escape(column_name(key))}**\n\n" + value_rst(value, key=key, depth=1) + "\n")
+    if settings:
+        out.insert(0, "Settings: " + "; ".join(settings) + ".\n")
+    return "\n".join(out)
 
 
 def _stale(record: dict, script: Path) -> str:
@@ -104,7 +211,7 @@ def certificate_figure(record: dict, path: Path) -> bool:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig, ax = plt.subplots(figsize=(7.0, 4.4))
     for key, label in _ROUTES:
         pts = [(r["n"], r[key]) for r in rows if isinstance(r.get(key), (int, float)) and r[key] > 0]
         if not pts:
@@ -124,9 +231,16 @@ def certificate_figure(record: dict, path: Path) -> bool:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path)
     plt.close(fig)
     return True
+
+
+def _rows_of(data):
+    """A recording whose rows are lists with a ``columns`` header, as records."""
+    if isinstance(data, dict) and data.get("columns") and data.get("rows") and isinstance(data["rows"][0], list):
+        data = dict(data, rows=[dict(zip(data["columns"], r)) for r in data["rows"]])
+    return data
 
 
 def render(config, context):
@@ -136,16 +250,20 @@ def render(config, context):
                            "python docs/_measurements/record.py benchmarks/bench_xxx.py, or leave the page "
                            "out of engine_pages_toc")
     out = []
+    downloads = context["generated"] / "bench"
+    downloads.mkdir(parents=True, exist_ok=True)
     for path in found:
         record = json.loads(path.read_text(encoding="utf-8"))
         script = ROOT / "benchmarks" / f"{path.stem}.py"
+        shutil.copyfile(path, downloads / path.name)
         out.append(heading(_title(record.get("title") or path.stem), "-"))
         m = record.get("machine") or {}
-        out.append(f":Command: ``{record.get('command', '')}``")
-        out.append(f":Recorded: {escape(record.get('date', '?'))}, {record.get('seconds', '?')} s wall time")
-        out.append(f":Machine: {escape(m.get('cpu', '?'))}, {m.get('cores', '?')} cores, "
-                   f"Python {escape(m.get('python', '?'))}, {escape(m.get('system', ''))}"
-                   + (f", load {m['load_1min_at_start']:.2f} at start" if m.get("load_1min_at_start") is not None else ""))
+        load = m.get("load_1min_at_start")
+        out.append(f"``{record.get('command', '')}``, recorded {escape(record.get('date', '?'))} "
+                   f"({value_rst(record.get('seconds'))} s wall time) on {escape(m.get('cpu', '?'))}, "
+                   f"{m.get('cores', '?')} cores, Python {escape(m.get('python', '?'))}"
+                   + (f", load {load:.2f} at start" if load is not None else "")
+                   + f". Raw data: :download:`{path.name} </_generated/bench/{path.name}>`.\n")
         out.append("")
         stale = _stale(record, script)
         if stale:
@@ -153,14 +271,13 @@ def render(config, context):
         if path.stem == "bench_certificates":
             figures = context["figures"]
             figures.mkdir(parents=True, exist_ok=True)
-            if certificate_figure(record, figures / "bench-certificates.png"):
-                out.append(".. figure:: /_generated/fig/bench-certificates.png\n   :width: 85%\n   :alt: certificate time "
+            if certificate_figure(record, figures / "bench-certificates.svg"):
+                out.append(".. figure:: /_generated/fig/bench-certificates.svg\n   :alt: certificate time "
                            "against n\n\n   The cost of the unreachability certificate against n, route by route, "
                            "from this recording (drawn by the build).\n")
-        table = _rows_table(record.get("data"))
-        if table:
-            out.append(table)
+        tables = data_tables(_rows_of(record.get("data")))
+        if tables:
+            out.append(tables)
         if record.get("stdout", "").strip():
-            out.append("What the script printed:\n")
-            out.append(code_block(record["stdout"]))
+            out.append(folded("What the script printed", code_block(record["stdout"])))
     return {"benchmarks.rst": "\n".join(out)}

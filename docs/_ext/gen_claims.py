@@ -9,8 +9,8 @@ import json
 from datetime import datetime, timezone
 
 from engine_pages import Run
-from render import (code_block, escape, folded, heading, json_block, label, list_table, literal, slug,
-                    statement_text, text_with_math, verdict)
+from render import (HIDDEN_KEYS, code_block, escape, evidence_table, folded, heading, label, list_table, raw_json,
+                    slug, statement_text, text_with_math, value_rst, verdict)
 
 STATUSES = ("holds", "corrected", "fails", "unresolved")
 STRENGTHS = ("proof", "exact", "probabilistic", "validated", "numerical")
@@ -115,27 +115,20 @@ def format_sizes(sizes: dict) -> str:
 
 
 def value_cell(value) -> str:
-    """A short evidence value inline, a long one as a JSON block."""
-    if isinstance(value, (int, float, bool)) or value is None:
-        return f"``{json.dumps(value)}``"
-    if isinstance(value, str) and len(value) <= 160 and "\n" not in value:
-        return text_with_math(value) if "$" in value else literal(value) if len(value) < 60 else escape(value)
-    if isinstance(value, str):
-        return code_block(value)
-    short = json.dumps(value, default=str)
-    if len(short) <= 100:
-        return literal(short)
-    return json_block(value, max_lines=30)
+    """An evidence value as a reader's table cell (numbers formatted, vectors typeset): :func:`render.value_rst`."""
+    return value_rst(value)
 
 
 def evidence_rst(claim: dict) -> str:
+    """The evidence as a table (one row per key, structured values rendered generically), its raw
+    JSON folded below, and a traceback when the check crashed."""
     ev = dict(claim.get("evidence") or {})
-    ev.pop("summary", None)
     tb = ev.pop("traceback", None)
+    shown = {k: v for k, v in ev.items() if k not in HIDDEN_KEYS}
     out = []
-    if ev:
-        rows = [(literal(k), value_cell(v)) for k, v in ev.items()]
-        out.append(list_table(("evidence", "value"), rows, widths=(18, 82), classes="evidence"))
+    if shown:
+        out.append(evidence_table(shown))
+        out.append(raw_json(shown, "Raw JSON of this evidence"))
     if tb:
         out.append(".. rubric:: Traceback\n\n" + code_block(tb, "pytb"))
     return "\n".join(out)

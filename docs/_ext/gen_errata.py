@@ -6,7 +6,7 @@ counterexample all come from the claims' JSON (the same runs as the claims page)
 from __future__ import annotations
 
 from gen_claims import claims_by_n, claims_run, format_sizes, printed_math, verdicts_by_n
-from render import escape, heading, json_block, label, list_table, literal, slug, statement_text, text_with_math
+from render import escape, evidence_table, heading, label, list_table, raw_json, slug, statement_text, text_with_math
 
 #: Evidence keys that carry a counterexample or a witness, shown first.
 COUNTER_KEYS = ("counterexample", "counter", "witness", "point", "mismatch", "example")
@@ -65,9 +65,9 @@ def render(config, context):
             if not items:
                 body.append(f"(No separate counterexample: the evidence above is the measurement; every "
                             f"number is in :ref:`the full record <{slug('claim-' + cid)}>`.)\n")
-            for key, value in items:
-                body.append(f"{literal(key)}\n")
-                body.append(json_block(value, max_lines=25))
+            if items:
+                body.append(evidence_table(dict(items)))
+                body.append(raw_json(dict(items), "Raw JSON of the counterexample"))
             body = "\n".join(body)
             for ns, seen in groups:
                 if seen == body:

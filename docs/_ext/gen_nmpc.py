@@ -145,9 +145,9 @@ def render(config, context):
         ulo, uhi = min(min(r) for r in us), max(max(r) for r in us)
         inside_x = ax["states"][0] <= xlo and xhi <= ax["states"][1]
         inside_u = ax["controls"][0] <= ulo and uhi <= ax["controls"][1]
-        rows.append((str(k), f"[{ax['states'][0]}, {ax['states'][1]}]", f"[{_num(xlo)}, {_num(xhi)}]",
-                     "yes" if inside_x else "**no**", f"[{ax['controls'][0]}, {ax['controls'][1]}]",
-                     f"[{_num(ulo)}, {_num(uhi)}]", "yes" if inside_u else "**no**"))
+        rows.append((str(k), f":math:`[{ax['states'][0]}, {ax['states'][1]}]`", f":math:`[{_num(xlo)}, {_num(xhi)}]`",
+                     "yes" if inside_x else "**no**", f":math:`[{ax['controls'][0]}, {ax['controls'][1]}]`",
+                     f":math:`[{_num(ulo)}, {_num(uhi)}]`", "yes" if inside_u else "**no**"))
     out.append(list_table(("sim", "paper: states axis", "here: states", "within", "paper: controls axis",
                            "here: controls", "within"), rows))
     # --- the horizon sweep ---------------------------------------------------------------------

@@ -6,8 +6,10 @@ line in an ``aligned`` environment, a matrix is shown entry by entry.
 from __future__ import annotations
 
 import json
+import math
 import re
-from typing import Iterable, Sequence
+import textwrap
+from collections.abc import Iterable, Sequence
 
 __all__ = [
     "escape",
@@ -30,6 +32,17 @@ __all__ = [
     "equations",
     "matrix_entries",
     "json_block",
+    "wrap_lines",
+    "public_title",
+    "key_label",
+    "number_text",
+    "value_rst",
+    "evidence_table",
+    "raw_json",
+    "is_scalar",
+    "records_table",
+    "parts_table",
+    "vector_math",
 ]
 
 _RST_SPECIAL = re.compile(r"([\\`*_|\[\]])")
@@ -145,9 +158,46 @@ def list_table(headers: Sequence[str], rows: Iterable[Sequence[str]], widths: Se
     return "\n".join(lines) + "\n"
 
 
+#: Widest line of a code block of commands or output (longer lines are wrapped, never cut).
+CODE_COLUMNS = 100
+
+
+def wrap_lines(text: str, width: int = CODE_COLUMNS) -> str:
+    """Lines longer than ``width`` broken at spaces (or anywhere, when a word is longer): a command
+    (``$ ...``) continues with `` \\`` as a shell would read it, output continues indented.
+
+    >>> print(wrap_lines("$ python -m verify growth --vars x,y --field 1,0", width=30))
+    $ python -m verify growth \\
+        --vars x,y --field 1,0
+    >>> print(wrap_lines("a" * 12, width=5))
+    aaaaa
+      aaa
+      aaa
+      a
+    """
+    out = []
+    for line in str(text).splitlines():
+        if len(line) <= width:
+            out.append(line)
+            continue
+        command = line.startswith("$ ")
+        lead = len(line) - len(line.lstrip(" "))
+        pad = " " * (lead + (4 if command else 2))
+        pieces = textwrap.wrap(line, width=width - (2 if command else 0), subsequent_indent=pad,
+                               break_long_words=True, break_on_hyphens=False, drop_whitespace=True,
+                               initial_indent=" " * lead)
+        out.extend(p + " \\" for p in pieces[:-1]) if command else out.extend(pieces[:-1])
+        out.append(pieces[-1])
+    return "\n".join(out)
+
+
 def code_block(text: str, language: str = "text") -> str:
-    """A ``code-block`` directive around ``text``."""
-    body = indent(str(text).rstrip("\n"), 3) or "   (no output)"
+    """A ``code-block`` directive around ``text``; commands and output (languages ``text``,
+    ``none``, ``bash``, ``console``) wrapped to :data:`CODE_COLUMNS` columns."""
+    text = str(text).rstrip("\n")
+    if language in ("text", "none", "bash", "console"):
+        text = wrap_lines(text)
+    body = indent(text, 3) or "   (no output)"
     return f".. code-block:: {language}\n\n{body}\n"
 
 
@@ -370,3 +420,246 @@ def product_lines(expr, width: int = 48) -> list[str]:
 def aligned_product(lhs: str, expr, width: int = 48) -> str:
     """``lhs = product``, factors grouped into lines."""
     return equations([(lhs, product_lines(expr, width))])
+
+
+
+# --- evidence and measurements as tables ------------------------------------------------------
+_INTERNAL = re.compile(r"\s*\((?:see )?issues? \d+(?:,? points? [\d.,\s-]+)?\)|\bissues? \d+(?:,? points? [\d.-]+)?:\s*")
+
+
+def public_title(text: str) -> str:
+    """A title without the project's internal references (``(issue 10, point 6)``, ``issue 10:``).
+
+    >>> public_title("How many starts are needed (issue 10, point 6)")
+    'How many starts are needed'
+    >>> public_title("CPU time of the first step (issue 10: at most a second).")
+    'CPU time of the first step (at most a second).'
+    """
+    return " ".join(_INTERNAL.sub(lambda m: "" if m.group(0).lstrip().startswith("(") else "", str(text)).split())
+
+
+#: Keys of an engine record that are bookkeeping, not evidence (never shown in a table).
+HIDDEN_KEYS = frozenset({"n_asked", "summary", "traceback"})
+_UNITS = (("_per_s", "per s"), ("_seconds", "s"), ("_ms", "ms"), ("_us", "µs"), ("_s", "s"))
+_SPECIAL_KEYS = {"nc": "Nc", "np": "Np", "n": "n", "q": "q", "sim": "simulation", "dps": "digits"}
+
+
+def key_label(key) -> str:
+    """A record key as a reader's words: ``"warm_ms"`` -> ``"warm (ms)"``, ``"nc"`` -> ``"Nc"``.
+
+    >>> key_label("before_ms"), key_label("loops_per_s"), key_label("nc"), key_label("max_abs_theta")
+    ('before (ms)', 'loops (per s)', 'Nc', 'max abs theta')
+    """
+    key = str(key)
+    if key.lower() in _SPECIAL_KEYS:
+        return _SPECIAL_KEYS[key.lower()]
+    for suffix, unit in _UNITS:
+        if key.endswith(suffix) and len(key) > len(suffix):
+            return f"{key[:-len(suffix)].replace('_', ' ')} ({unit})"
+    return key.replace("_", " ")
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_RATIONAL = re.compile(r"^-?\d+(?:/\d+)?$")
+
+
+def number_text(value, digits: int = 4) -> str:
+    """A measured number for a reader: 4 significant digits, powers of ten as ``×10⁻⁴``; integers
+    and exact rationals (``"-41/5"``) as they are.
+
+    >>> number_text(0.00031622776601683794), number_text(2441406.0), number_text(12), number_text(0.5)
+    ('3.162×10⁻⁴', '2.441×10⁶', '12', '0.5')
+    """
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, str):
+        return value
+    value = float(value)
+    if math.isnan(value):
+        return "NaN"
+    if math.isinf(value):
+        return "∞" if value > 0 else "−∞"
+    if value == int(value) and abs(value) < 10 ** digits:
+        return str(int(value))
+    text = f"{value:.{digits - 1}e}" if value and not 1e-3 <= abs(value) < 10 ** (digits + 2) else f"{value:.{digits}g}"
+    if "e" in text:
+        mantissa, exp = text.split("e")
+        mantissa = mantissa.rstrip("0").rstrip(".") if "." in mantissa else mantissa
+        return f"{mantissa}×10{str(int(exp)).translate(_SUPERSCRIPT)}"
+    return text
+
+
+def is_scalar(value) -> bool:
+    """A value shown as it is in one cell: ``None``, a bool, a number, a short one-line string."""
+    return value is None or isinstance(value, (bool, int, float)) or (
+        isinstance(value, str) and len(value) <= 40 and "\n" not in value)
+
+
+def _numeric(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)) or (
+        isinstance(value, str) and bool(_RATIONAL.match(value)))
+
+
+def _latex_number(value) -> str:
+    if isinstance(value, str) and "/" in value:
+        num, den = value.split("/")
+        sign = "-" if num.startswith("-") else ""
+        return rf"{sign}\tfrac{{{num.lstrip('-')}}}{{{den}}}"
+    text = number_text(value)
+    if "×10" in text:
+        mantissa, exp = text.split("×10")
+        exp = exp.translate(str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789"))
+        return rf"{mantissa} \times 10^{{{exp}}}"
+    return text.replace("−", "-").replace("∞", r"\infty")
+
+
+def vector_math(values: Sequence, head: int = 8) -> str:
+    """A tuple of numbers typeset, long ones shortened with an ellipsis (the JSON has them all).
+
+    >>> vector_math(["1", "-5/6", 0.25])
+    ':math:`(1, -\\\\tfrac{5}{6}, 0.25)`'
+    """
+    items = [_latex_number(v) for v in values]
+    if len(items) > head + 2:
+        items = items[:head] + [r"\dots"] + items[-1:]
+    return ":math:`(" + ", ".join(items) + ")`"
+
+
+def _scalar_rst(value, key: str = "") -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if key in ("verdict", "status") and value in ("holds", "corrected", "fails", "unresolved"):
+        return verdict(value)
+    if key == "strength" and value in ("proof", "exact", "probabilistic", "validated", "numerical"):
+        return f":s-{value}:`{value}`"
+    if isinstance(value, str) and "/" in value and _RATIONAL.match(value):
+        return ":math:`" + _latex_number(value) + "`"
+    if isinstance(value, (int, float)):
+        return escape(number_text(value))
+    text = str(value)
+    if "$" in text:
+        return text_with_math(text)
+    return escape(text)
+
+
+def _is_records(value) -> bool:
+    return (isinstance(value, list) and value and all(isinstance(r, dict) for r in value)
+            and all(all(is_scalar(v) or (isinstance(v, list) and all(is_scalar(x) for x in v)) for v in r.values())
+                    for r in value))
+
+
+def records_table(rows: Sequence[dict], max_rows: int = 40, hidden=HIDDEN_KEYS, classes: str = "numbers") -> str:
+    """A list of flat records as one table, a column per key (the union, in order of appearance)."""
+    columns = [k for k in dict.fromkeys(k for r in rows for k in r) if k not in hidden]
+    body = [[value_rst(r.get(c), key=c, depth=2) for c in columns] for r in rows[:max_rows]]
+    table = list_table([escape(key_label(c)) for c in columns], body, classes=classes)
+    if len(rows) > max_rows:
+        table += f"\n({len(rows) - max_rows} more rows in the JSON.)\n"
+    return table
+
+
+def value_rst(value, key: str = "", depth: int = 0) -> str:
+    """Any JSON value of a record as reStructuredText a reader can use: numbers formatted, exact
+    rationals and vectors typeset, lists of flat records as tables, objects as two-column tables;
+    what is too deep to show well is said to be in the raw JSON.
+
+    >>> value_rst(["1", "-5/6"])
+    ':math:`(1, -\\\\tfrac{5}{6})`'
+    >>> value_rst([True, True, False])
+    '2 of 3 yes'
+    >>> value_rst({"x1": "1/2", "rank": 3})
+    ':math:`x_{1} = \\\\tfrac{1}{2}`, rank = 3'
+    """
+    if is_scalar(value) or (isinstance(value, str) and "\n" not in value):
+        if isinstance(value, str) and len(value) > 40:
+            return text_with_math(value) if "$" in value else escape(value)
+        return _scalar_rst(value, key)
+    if isinstance(value, str):
+        return code_block(value)
+    if isinstance(value, list):
+        if not value:
+            return "none"
+        if all(isinstance(v, bool) for v in value):
+            return f"{sum(value)} of {len(value)} yes"
+        if all(_numeric(v) for v in value):
+            if len(value) > 2 and all(v == value[0] for v in value):
+                return f":math:`{_latex_number(value[0])}` (all {len(value)})"
+            return vector_math(value)
+        if all(isinstance(v, list) and v and all(_numeric(x) for x in v) for v in value) and len(value) <= 8 \
+                and max(len(v) for v in value) <= 8:
+            rows = [" & ".join(_latex_number(x) for x in v) for v in value]
+            return r":math:`\begin{pmatrix}" + r" \\ ".join(rows) + r"\end{pmatrix}`"
+        if all(is_scalar(v) for v in value):
+            shown = ", ".join(_scalar_rst(v) for v in value[:12])
+            return shown + (f", … ({len(value)} in all)" if len(value) > 12 else "")
+        if _is_records(value) and depth < 2:
+            return records_table(value, max_rows=12)
+        if depth >= 2:
+            return f"({len(value)} entries: in the raw JSON)"
+        items = [value_rst(v, depth=depth + 1) for v in value[:8]]
+        text = "\n".join("* " + indent(item, 2).lstrip() for item in items)
+        return text + (f"\n* … ({len(value) - 8} more in the raw JSON)" if len(value) > 8 else "")
+    if isinstance(value, dict):
+        shown = {k: v for k, v in value.items() if k not in HIDDEN_KEYS}
+        if all(is_scalar(v) for v in shown.values()) and len(shown) <= 8 and all(
+                len(str(v)) <= 24 for v in shown.values()):
+            return ", ".join(_pair(k, v) for k, v in shown.items()) or "—"
+        if shown and depth < 2 and all(isinstance(v, dict) and all(is_scalar(x) for x in v.values())
+                                       for v in shown.values()):
+            return records_table([{"": k, **v} for k, v in shown.items()], max_rows=40)
+        if depth >= 2:
+            return f"({len(shown)} fields: in the raw JSON)"
+        rows = [(escape(key_label(k)), value_rst(v, key=k, depth=depth + 1)) for k, v in shown.items()]
+        return list_table(("", ""), rows, widths=(30, 70), classes="fields") if rows else "—"
+    return escape(str(value))
+
+
+_SYMBOL = re.compile(r"^([A-Za-z]+)_?(\d+)$")
+
+
+def _pair(key, value) -> str:
+    """``x1 = 1/2`` with the name typeset as a symbol when it is one (``x1`` -> :math:`x_{1}`)."""
+    match = _SYMBOL.match(str(key))
+    if match and (_numeric(value)):
+        return f":math:`{match.group(1)}_{{{match.group(2)}}} = {_latex_number(value)}`"
+    return f"{escape(key_label(key))} = {_scalar_rst(value, str(key))}"
+
+
+def raw_json(value, title: str = "Raw JSON") -> str:
+    """The value as JSON in a folded block: one click away, never in a table cell."""
+    return folded(title, json_block(value, max_lines=60))
+
+
+def evidence_table(evidence: dict, hidden=HIDDEN_KEYS) -> str:
+    """A record's evidence as a table of (what, value), each value by :func:`value_rst`; ``parts``
+    (a list of sub-verdicts) as a table of its own, first."""
+    ev = {k: v for k, v in (evidence or {}).items() if k not in hidden}
+    out = []
+    parts = ev.pop("parts", None)
+    if isinstance(parts, list) and parts and all(isinstance(p, dict) for p in parts):
+        out.append(parts_table(parts))
+    if ev:
+        rows = [(escape(key_label(k)), value_rst(v, key=k)) for k, v in ev.items()]
+        out.append(list_table(("evidence", "value"), rows, widths=(22, 78), classes="evidence"))
+    return "\n".join(out)
+
+
+def parts_table(parts: Sequence[dict]) -> str:
+    """The parts of a verdict: name, verdict, strength first, then every other field of each part."""
+    first = ("name", "what", "verdict", "status", "strength")
+    rows = []
+    for part in parts:
+        name = next((part[k] for k in ("name", "what") if k in part), "")
+        status = next((part[k] for k in ("verdict", "status") if k in part), None)
+        rest = {k: v for k, v in part.items() if k not in first and k not in HIDDEN_KEYS}
+        details = "\n".join(f"* {escape(key_label(k))}: " + indent(value_rst(v, key=k, depth=1), 4).lstrip()
+                            for k, v in rest.items())
+        rows.append((text_with_math(str(name)) if "$" in str(name) else escape(str(name)),
+                     (verdict(status, part.get("strength")) if status in
+                      ("holds", "corrected", "fails", "unresolved") else escape(str(status or "—"))),
+                     details or "—"))
+    return list_table(("part", "verdict", "numbers"), rows, widths=(26, 20, 54), classes="evidence parts")
