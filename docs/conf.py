@@ -14,6 +14,7 @@ from another file (by default it is served from the built site).
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -27,10 +28,13 @@ sys.path.insert(0, str(DOCS / "_ext"))
 project = "chained-nmpc"
 author = "the chained-nmpc authors"
 copyright = "2026, the chained-nmpc authors"
-release = "0.1.0"
+#: The version of pyproject.toml, shown on every page (the sidebar's title) and on the changelog.
+release = version = re.search(r'^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text(encoding="utf-8"),
+                              re.M).group(1)
 
 extensions = [
     "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "numpydoc",
@@ -43,6 +47,7 @@ extensions = [
 #: placeholder text; its generator fails loudly when the page is listed and the piece is missing.
 engine_pages_toc = (
     "getting-started",
+    "tutorial",
     "claims",
     "errata",
     "formulas",
@@ -51,12 +56,16 @@ engine_pages_toc = (
     "gallery",
     "benchmarks",
     "api",
+    "changelog",
+    "cite",
 )
 if os.environ.get("DOCS_PAGES"):  # a quicker partial build while writing: DOCS_PAGES=claims,api
     engine_pages_toc = tuple(p.strip() for p in os.environ["DOCS_PAGES"].split(",") if p.strip())
 #: Every hand-written page that exists in docs/ (those not in the tuple above are excluded).
 _all_pages = {p.stem for p in DOCS.glob("*.rst")} - {"index"}
-exclude_patterns = ["_build", "_generated", "_measurements", "Thumbs.db", ".DS_Store"] + [
+# The generated pieces are included by the pages; only the API's module pages are documents.
+exclude_patterns = ["_build", "_generated/*.rst", "_generated/cache", "_generated/fig", "_generated/bench",
+                    "_measurements", "examples", "Thumbs.db", ".DS_Store"] + [
     f"{page}.rst" for page in sorted(_all_pages - set(engine_pages_toc))
 ]
 #: Sizes of the claims runs shown on the claims page: n = 5 and a larger n.
@@ -74,6 +83,7 @@ nitpicky = False
 
 # --- autodoc + numpydoc ---------------------------------------------------------------------
 autodoc_member_order = "bysource"
+autosummary_generate = False  # the module pages are written by docs/_ext/gen_api.py
 autodoc_typehints = "none"  # numpydoc's Parameters sections carry the types
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 numpydoc_show_class_members = False
@@ -94,7 +104,7 @@ def setup(app):
 
 # --- HTML ------------------------------------------------------------------------------------
 html_theme = "furo"
-html_title = "chained-nmpc"
+html_title = f"chained-nmpc {release}"
 html_static_path = ["_static"]
 html_css_files = ["engine.css"]
 html_theme_options = {

@@ -64,7 +64,8 @@ FAMILY_POINTS = 80
 #: Working precision of the polished roots.
 DPS = 30
 #: The recorded wide map (``benchmarks/bench_remark3_map.py``), summarised in R3-lateral's evidence.
-MAP_FILE = Path(__file__).resolve().parents[1] / "docs" / "_measurements" / "bench_remark3_map.json"
+#: Package data (a link to ``docs/_measurements/bench_remark3_map.json`` in a checkout, a copy in the wheel).
+MAP_FILE = Path(__file__).resolve().parent / "bench_remark3_map.json"
 
 
 def _search(ctx: Context, claim_id: str, target, keep: int, nontrivial: bool = True):

@@ -11,4 +11,5 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile("dev", deadline=None, max_examples=40)
-settings.load_profile("ci" if os.environ.get("CI", "").lower() == "true" else os.environ.get("HYPOTHESIS_PROFILE", "dev"))
+_ci = os.environ.get("CI", "").lower() == "true"
+settings.load_profile("ci" if _ci else os.environ.get("HYPOTHESIS_PROFILE", "dev"))

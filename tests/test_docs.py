@@ -149,3 +149,64 @@ def test_benchmarks_page_flags_a_recording_made_with_other_code():
     fresh = {"code_sha256": record.code_sha256(script)}
     assert gen._stale(fresh, path) == ""
     assert "has changed since this recording" in gen._stale({"code_sha256": "0" * 64}, path)
+
+
+EXTENSIONS = sorted(p.stem for p in (DOCS / "_ext").glob("*.py"))
+
+
+@pytest.mark.parametrize("name", EXTENSIONS)
+def test_every_docs_extension_module_passes_its_doctests(name):
+    """The doctests of every module of docs/_ext run (they are not in a package pytest collects)."""
+    pytest.importorskip("sphinx")
+    module = _load(name)
+    failed, _ = doctest.testmod(module, optionflags=FLAGS)
+    assert failed == 0
+
+
+def test_evidence_values_render_as_typeset_text_not_json():
+    render = _load("render")
+    evidence = {"counterexample": {"v": ["1/2", "-3"], "w": [1, 2]}, "rank": 3, "residual": 0.00031622776601683794,
+                "rows": [{"n": 3, "seconds": 0.5}, {"n": 4, "seconds": 1.25}], "n_asked": 5,
+                "parts": [{"name": "ring", "verdict": "holds", "strength": "exact", "terms": 12}]}
+    text = render.evidence_table(evidence)
+    assert r"\tfrac{1}{2}" in text and "3.162×10⁻⁴" in text and "0.00031622776601683794" not in text
+    assert "n asked" not in text and "n_asked" not in text            # bookkeeping keys stay out
+    assert ":v-holds:`holds` :s-exact:`exact`" in text                # a part's verdict and strength
+    assert '"v"' not in text and "{" not in text.replace("\\tfrac{", "").replace("{2}", "").replace("{1}", "")
+
+
+def test_wide_benchmark_records_are_split_into_tables_that_repeat_their_key_columns():
+    pytest.importorskip("sphinx")
+    for name in ("render", "engine_pages", "gen_benchmarks"):
+        _load(name)
+    gen = sys.modules["gen_benchmarks"]
+    rows = [{"sim": s, "nc": nc, **{f"field_{k}_seconds": 0.1 * k * nc for k in range(12)}}
+            for s in (1, 2) for nc in (3, 5)]
+    text = gen.records_tables(rows)
+    tables = text.count(".. list-table::")
+    assert tables >= 2 and "more columns" in text                      # folded, one click away
+    assert text.count("     - Nc") == tables                           # every table repeats the key columns
+    for block in text.split(".. list-table::")[1:]:
+        header = block.split("   * - ", 2)[1]
+        assert header.count("\n     - ") + 1 <= gen.MAX_COLUMNS
+
+
+def test_command_output_is_wrapped_to_100_columns():
+    render = _load("render")
+    line = "$ python -m verify horizon " + " ".join(f"--target {k},0,0" for k in range(40))
+    block = render.code_block(line + "\n" + "x" * 250, "none")
+    assert max(len(s) for s in block.splitlines()) <= render.CODE_COLUMNS + 3   # the directive's indent
+    assert block.count(" \\\n") >= 1                                   # a command continues as a shell reads it
+
+
+def test_cite_page_and_citation_file_name_the_same_paper():
+    """The paper's reference on the cite page is the one CITATION.cff gives (title, pages, HAL id)."""
+    page = (DOCS / "cite.rst").read_text(encoding="utf-8")
+    cff = (DOCS.parent / "CITATION.cff").read_text(encoding="utf-8")
+    import re
+
+    title = re.search(r'preferred-citation:.*?title: "([^"]+)"', cff, re.S).group(1)
+    start, end = re.search(r"start: (\d+)", cff).group(1), re.search(r"end: (\d+)", cff).group(1)
+    hal = re.search(r'value: "(hal-\d+)"', cff).group(1)
+    assert title in " ".join(page.split()) and f"{start}–{end}" in page and hal in page
+    assert "doi" not in cff.lower()                                    # the paper's copy prints none

@@ -83,7 +83,8 @@ def test_page_loads_offline_with_every_formula_typeset_and_fits_its_column(page)
     assert not remote, f"{page}: resources from outside the site: {remote[:3]}"
     # MathJax replaces each \( ... \) / \[ ... \] span by an <mjx-container>; raw TeX left in a
     # math span means the formula was not typeset.
-    raw = re.findall(r'<span class="math[^"]*">\s*\\[(\[]', dom) + re.findall(r'<div class="math[^"]*">\s*<p>\s*\\\[', dom)
+    raw = (re.findall(r'<span class="math[^"]*">\s*\\[(\[]', dom)
+           + re.findall(r'<div class="math[^"]*">\s*<p>\s*\\\[', dom))
     assert not raw, f"{page}: {len(raw)} formula(s) left as raw TeX"
     if '<span class="math' in (SITE / page).read_text(encoding="utf-8"):
         assert "<mjx-container" in dom, f"{page}: MathJax did not run"
@@ -91,7 +92,8 @@ def test_page_loads_offline_with_every_formula_typeset_and_fits_its_column(page)
     assert sizes["height"] <= HEIGHT_LIMIT, f"{page}: {sizes['height']} px tall (limit {HEIGHT_LIMIT})"
     assert not sizes["wide_tables"], f"{page}: tables wider than the {sizes['column']:.0f}-px column " \
                                      f"(section, px): {sizes['wide_tables'][:3]}"
-    assert not sizes["wide_code"], f"{page}: code blocks wider than their box (section, px, box): {sizes['wide_code'][:3]}"
+    assert not sizes["wide_code"], \
+        f"{page}: code blocks wider than their box (section, px, box): {sizes['wide_code'][:3]}"
     assert not sizes["json_cells"], f"{page}: raw JSON in table cells (section, text): {sizes['json_cells'][:3]}"
     small = [(src, pct) for src, pct in sizes["small_images"] if pct < 100 * IMAGE_SCALE_MIN]
     assert not small, f"{page}: images shown below {IMAGE_SCALE_MIN:.0%} of their size (src, %): {small[:3]}"

@@ -38,6 +38,8 @@ GENERATED = DOCS / "_generated"
 FIGURES = GENERATED / "fig"
 CACHE = GENERATED / "cache"
 CODE_DIRS = ("liealg", "paper_checks", "verify", "benchmarks")
+#: Figures of the runs are SVG: sharp at any width, their text legible when shown at their size.
+PLOT_SUFFIX = ".svg"
 
 logger = logging.getLogger(__name__)
 
@@ -53,16 +55,20 @@ class Run:
     timeout: float = 600.0
     """Seconds after which the run is killed and the build fails."""
     module: str = "verify"
-    """The module run with ``python -m`` (a benchmark script path when ``script`` is set)."""
+    """The module run with ``python -m``, or a script of the checkout (a path ending in ``.py``, run
+    as ``python PATH``)."""
 
     def command(self, json_path: Path, plot_path: Path) -> list[str]:
         args = [a.replace("{json}", str(json_path)).replace("{plot}", str(plot_path)) for a in self.argv]
+        if self.module.endswith(".py"):
+            return [sys.executable, str(ROOT / self.module), *args]
         return [sys.executable, "-m", self.module, *args]
 
     def shown(self) -> str:
         """The command as a reader would type it (output files named generically)."""
-        args = [a.replace("{json}", "out.json").replace("{plot}", "out.png") for a in self.argv]
-        return " ".join(["python", "-m", self.module] + [_quote(a) for a in args])
+        args = [a.replace("{json}", "out.json").replace("{plot}", "out" + PLOT_SUFFIX) for a in self.argv]
+        head = ["python", self.module] if self.module.endswith(".py") else ["python", "-m", self.module]
+        return " ".join(head + [_quote(a) for a in args])
 
 
 @dataclass
@@ -97,18 +103,20 @@ def code_hash() -> str:
 
 def execute(run: Run, code: str, use_cache: bool = True) -> Result:
     """Run (or fetch from the cache) one command; raise :class:`ExtensionError` on failure."""
-    key = hashlib.sha256((code + "\0" + json.dumps([run.module, *run.argv])).encode()).hexdigest()[:24]
+    script = ROOT / run.module if run.module.endswith(".py") else None
+    code += hashlib.sha256(script.read_bytes()).hexdigest() if script else ""   # a script is code too
+    key = hashlib.sha256((code + "\0" + json.dumps([run.module, *run.argv, PLOT_SUFFIX])).encode()).hexdigest()[:24]
     folder = CACHE / key
     meta_path = folder / "result.json"
     if use_cache and meta_path.exists():
         meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        plot = folder / "plot.png"
+        plot = folder / ("plot" + PLOT_SUFFIX)
         return Result(run, meta["returncode"], meta["stdout"], meta["stderr"], meta["seconds"],
                       json=meta["json"], plot=plot if plot.exists() else None, cached=True)
     tmp = folder.with_name(key + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    json_path, plot_path = tmp / "out.json", tmp / "plot.png"
+    json_path, plot_path = tmp / "out.json", tmp / ("plot" + PLOT_SUFFIX)
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
                MPLBACKEND="Agg", PYTHONHASHSEED="0")
     start = time.perf_counter()
@@ -134,7 +142,7 @@ def execute(run: Run, code: str, use_cache: bool = True) -> Result:
     (tmp / "result.json").write_text(json.dumps(meta), encoding="utf-8")
     shutil.rmtree(folder, ignore_errors=True)
     tmp.rename(folder)
-    plot = folder / "plot.png"
+    plot = folder / ("plot" + PLOT_SUFFIX)
     return Result(run, proc.returncode, proc.stdout, proc.stderr, seconds, json=data,
                   plot=plot if plot.exists() else None)
 

@@ -1,10 +1,24 @@
-"""API reference of the engine: one section per module of ``liealg``, found at build time."""
+"""API reference of the engine: one page per module of ``liealg`` (subpackages included), found at
+build time, each with an autosummary table of its public names and each name documented once, on
+the page of the module that defines it.
+
+* A module's public names are its ``__all__``, else the functions, classes and constants it defines
+  whose names do not start with ``_``.
+* A name a module offers but another defines (``liealg.reachability.w_matrix`` is
+  ``liealg.surjectivity.w_matrix``; ``liealg.nmpc.simulate``) is listed with a link to its home,
+  never described twice.
+* ``api.rst`` shows ``import liealg``'s names (``liealg.__all__``) as one table linking to their
+  homes, then the modules.
+"""
 from __future__ import annotations
 
 import importlib
+import inspect
 import pkgutil
 
 from render import heading
+
+PACKAGE = "liealg"
 
 
 def modules() -> list[str]:
@@ -15,41 +29,84 @@ def modules() -> list[str]:
                   if not any(part.startswith("_") for part in m.name.split(".")))
 
 
-def reexported(name: str) -> list[str]:
-    """Names of ``name.__all__`` defined in another top-level module of ``liealg`` (documented there).
+def home(obj, fallback: str) -> str:
+    """The module that defines ``obj`` (its ``__module__``), else ``fallback``."""
+    return getattr(obj, "__module__", None) or fallback if (inspect.isfunction(obj) or inspect.isclass(obj)) \
+        else fallback
 
-    A module split into pieces keeps the pieces' names importable from it (``liealg.reachability.w_matrix``
-    is ``liealg.surjectivity.w_matrix``); each is documented once, under the module that defines it.
-    """
+
+def public_names(name: str) -> list[str]:
+    """The module's public names: ``__all__``, else what it defines without a leading ``_``."""
     module = importlib.import_module(name)
+    if hasattr(module, "__all__"):
+        return [n for n in module.__all__ if not n.startswith("_") and not inspect.ismodule(getattr(module, n, None))]
     out = []
-    for attr in getattr(module, "__all__", ()):
-        home = getattr(getattr(module, attr, None), "__module__", None) or name
-        if home != name and home.startswith("liealg.") and "." not in home[len("liealg."):]:
+    for attr, obj in vars(module).items():
+        if attr.startswith("_") or inspect.ismodule(obj):
+            continue
+        if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == name:
             out.append(attr)
     return out
 
 
+def split(name: str) -> tuple[list[str], list[tuple[str, str]]]:
+    """``(defined here, [(offered name, its home)])`` for a module."""
+    module = importlib.import_module(name)
+    here, elsewhere = [], []
+    for attr in public_names(name):
+        obj = getattr(module, attr, None)
+        where = home(obj, name)
+        (here if where == name else elsewhere).append(attr if where == name else (attr, where))
+    return here, elsewhere
+
+
+def directive(name: str, attr: str) -> str:
+    obj = getattr(importlib.import_module(name), attr)
+    if inspect.isclass(obj):
+        return f".. autoclass:: {name}.{attr}\n   :members:\n"
+    if inspect.isfunction(obj) or callable(obj):
+        return f".. autofunction:: {name}.{attr}\n"
+    return f".. autodata:: {name}.{attr}\n   :no-value:\n"
+
+
+def role(obj) -> str:
+    return "class" if inspect.isclass(obj) else "func" if callable(obj) else "data"
+
+
+def module_page(name: str) -> str:
+    here, elsewhere = split(name)
+    module = importlib.import_module(name)
+    out = [heading(f"``{name}``", "="), f".. automodule:: {name}\n   :no-members:\n"]
+    if hasattr(module, "__path__"):
+        subs = [m for m in modules() if m.startswith(name + ".") and "." not in m[len(name) + 1:]]
+        if subs:
+            out.append(".. rubric:: Modules\n\n" + "\n".join(f"* :mod:`{m}`" for m in subs) + "\n")
+    if here:
+        out.append(".. rubric:: Defined here\n\n.. autosummary::\n   :nosignatures:\n\n"
+                   + "".join(f"   {name}.{attr}\n" for attr in here))
+    if elsewhere:
+        out.append(".. rubric:: Also offered here\n\n" + "\n".join(
+            f"* :{role(getattr(module, a))}:`{name}.{a} <{where}.{a}>` (defined in :mod:`{where}`)"
+            for a, where in elsewhere) + "\n")
+    for attr in here:
+        out.append(directive(name, attr))
+    return "\n".join(out)
+
+
 def render(config, context):
-    out = []
+    import liealg
+
+    files = {}
     for name in modules():
         importlib.import_module(name)  # an engine module that does not import stops the build
-        out.append(heading(f"``{name}``", "-"))
-        if "." in name[len("liealg."):]:
-            # a module of a subpackage, whose ``__init__`` re-exports its public names and documents
-            # them once (``liealg.nmpc.solve``): here the module's docstring only
-            out.append(f".. automodule:: {name}\n   :no-members:\n")
-        elif hasattr(importlib.import_module(name), "__path__"):
-            # a subpackage: its names, less those of ``liealg.__all__`` (documented on this page's top
-            # as ``liealg.simulate``: two aliases of one object would be two descriptions of it)
-            import liealg
-
-            top = [a for a in getattr(importlib.import_module(name), "__all__", ()) if a in liealg.__all__]
-            out.append(f".. automodule:: {name}\n   :members:\n")
-            if top:
-                out[-1] += f"   :exclude-members: {', '.join(top)}\n"
-        else:
-            out.append(f".. automodule:: {name}\n   :members:\n")
-            if reexported(name):
-                out[-1] += f"   :exclude-members: {', '.join(reexported(name))}\n"
-    return {"api.rst": "\n".join(out)}
+        files[f"api/{name}.rst"] = module_page(name)
+    top = [a for a in liealg.__all__ if not a.startswith("__") and not inspect.ismodule(getattr(liealg, a))]
+    rows = [f"   {home(getattr(liealg, a), PACKAGE)}.{a}\n" for a in top]
+    files["api-names.rst"] = ".. autosummary::\n   :nosignatures:\n\n" + "".join(rows)
+    groups: dict[str, list[str]] = {}
+    for name in modules():
+        groups.setdefault(name.split(".")[1] if name.count(".") > 1 else "", []).append(name)
+    toc = [".. toctree::\n   :maxdepth: 1\n   :caption: Modules\n\n"
+           + "".join(f"   _generated/api/{m}\n" for m in modules())]
+    files["api-toc.rst"] = "\n".join(toc)
+    return files

@@ -4,8 +4,10 @@ Benchmarks are not run during the build (they take minutes and measure the machi
 recorded by ``python docs/_measurements/record.py benchmarks/bench_xxx.py [ARGS]``, which stores
 the command, date, machine, wall time, the script's printed tables and its JSON output (when the
 script has ``--json``) in ``docs/_measurements/bench_xxx.json``.  This page renders every such
-file: the JSON rows as a table when there are any, and the printed output verbatim (the scripts
-print medians and ratios side by side).  A recording made with other code (by content hash of the script and ``liealg``) is flagged.
+file: its JSON as typeset tables (numbers to 4 significant digits; a wide record split into tables
+that repeat its key columns, the further ones folded), the whole file as a download, and the printed
+output folded.  A recording made with other code (by content hash of the script and ``liealg``) is
+flagged.
 """
 from __future__ import annotations
 
@@ -15,8 +17,19 @@ import sys
 from pathlib import Path
 
 from engine_pages import DOCS, ROOT
-from render import (HIDDEN_KEYS, code_block, escape, folded, heading, is_scalar, key_label, list_table, number_text,
-                    public_title, value_rst)
+from render import (
+    HIDDEN_KEYS,
+    code_block,
+    escape,
+    folded,
+    heading,
+    is_scalar,
+    key_label,
+    list_table,
+    number_text,
+    public_title,
+    value_rst,
+)
 
 MEASUREMENTS = DOCS / "_measurements"
 
@@ -185,7 +198,7 @@ def _stale(record: dict, script: Path) -> str:
         return ".. note::\n\n   The benchmark script of this recording no longer exists.\n"
     sys.path.insert(0, str(MEASUREMENTS))
     try:
-        from record import code_sha256       # the same hash the recording stored
+        from record import code_sha256  # the same hash the recording stored
     finally:
         sys.path.pop(0)
     if record.get("code_sha256") == code_sha256(str(script.relative_to(ROOT))):
@@ -223,8 +236,9 @@ def certificate_figure(record: dict, path: Path) -> bool:
     table = data.get("horizon_table") or []
     if table:
         fit = fits.get("horizon-table") or {}
+        growth = f": x{fit['factor_per_n']:.2f} per n" if fit.get("factor_per_n") else ""
         ax.plot([t["n"] for t in table], [t["seconds"] for t in table], "k--", marker="s", ms=3,
-                label="whole horizon table" + (f": x{fit['factor_per_n']:.2f} per n" if fit.get("factor_per_n") else ""))
+                label="whole horizon table" + growth)
     ax.set_yscale("log")
     ax.set_xlabel("n (row Nc = n - 1)")
     ax.set_ylabel("seconds (median)")

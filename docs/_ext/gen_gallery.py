@@ -237,8 +237,8 @@ def nmpc_render(ex: Example, results: dict, context: dict | None = None) -> str:
         import shutil
 
         figures.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(res.plot, figures / f"gallery-{ex.key}-nmpc.png")
-        out.append(f".. figure:: /_generated/fig/gallery-{ex.key}-nmpc.png\n   :width: 90%\n"
+        shutil.copyfile(res.plot, figures / f"gallery-{ex.key}-nmpc{res.plot.suffix}")
+        out.append(f".. figure:: /_generated/fig/gallery-{ex.key}-nmpc{res.plot.suffix}\n   :width: 90%\n"
                    f"   :alt: NMPC on {escape(ex.name)}\n\n   States (between samples too) and held moves of the "
                    f"closed loop, drawn during this build; the dashed lines are the state bounds.\n")
     # the build's figure path is not the reader's (the command shown has no --plot)

@@ -46,7 +46,7 @@ def sweep_section(results, figures) -> str:
         data = res.json
         if not data or not data.get("rows"):
             raise RuntimeError(f"the sweep {name} returned no row")
-        shutil.copyfile(res.plot, figures / f"sweep-{name}.png")
+        shutil.copyfile(res.plot, figures / f"sweep-{name}{res.plot.suffix}")
         shown = " ".join(a for a in res.run.shown().split() if a not in ("-q",))
         out.append(f"``{escape(shown)}``\n")
         rows = []
@@ -61,7 +61,7 @@ def sweep_section(results, figures) -> str:
                                "failed solves", "max violation"), rows,
                               title=f"simulation {data['sim']}: {data['jobs']} closed loops of {data['steps']} steps",
                               classes="numbers"))
-        out.append(f".. figure:: /_generated/fig/sweep-{name}.png\n   :width: 90%\n   :alt: sweep {name}\n\n"
+        out.append(f".. figure:: /_generated/fig/sweep-{name}{res.plot.suffix}\n   :width: 90%\n   :alt: sweep {name}\n\n"
                    f"   Steps until :math:`\\|x\\|` stays below :math:`{data['reach']:g}`, drawn during this build "
                    f"from the rows above (a cross or the top line: not reached).\n")
     return "\n".join(out)
@@ -111,7 +111,7 @@ def render(config, context):
         data = res.json
         if not data or "x" not in data:
             raise RuntimeError(f"nmpc --sim {k} returned no trajectory")
-        shutil.copyfile(res.plot, figures / f"nmpc-sim{k}.png")
+        shutil.copyfile(res.plot, figures / f"nmpc-sim{k}{res.plot.suffix}")
         resid = data.get("residual") or {}
         fails = data.get("failures")
         rows.append((str(k), str(data.get("nc")), str(data.get("np")),
@@ -126,7 +126,7 @@ def render(config, context):
         res = results[sim_run(k)]
         out.append(heading(f"Simulation {k}", "~"))
         out.append(f"``{escape(res.run.shown())}``\n")
-        out.append(f".. figure:: /_generated/fig/nmpc-sim{k}.png\n   :width: 90%\n   :alt: simulation {k}\n\n"
+        out.append(f".. figure:: /_generated/fig/nmpc-sim{k}{res.plot.suffix}\n   :width: 90%\n   :alt: simulation {k}\n\n"
                    f"   States and controls of simulation {k} against time, drawn during this build.\n")
     # --- against the paper's figure ------------------------------------------------------------
     out.append(heading("Against the paper's Fig. 2", "-"))

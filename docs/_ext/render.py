@@ -424,7 +424,8 @@ def aligned_product(lhs: str, expr, width: int = 48) -> str:
 
 
 # --- evidence and measurements as tables ------------------------------------------------------
-_INTERNAL = re.compile(r"\s*\((?:see )?issues? \d+(?:,? points? [\d.,\s-]+)?\)|\bissues? \d+(?:,? points? [\d.-]+)?:\s*")
+_INTERNAL = re.compile(r"\s*\((?:see )?issues? \d+(?:,? points? [\d.,\s-]+)?\)"
+                       r"|\bissues? \d+(?:,? points? [\d.-]+)?:\s*")
 
 
 def public_title(text: str) -> str:
