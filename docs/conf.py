@@ -39,6 +39,7 @@ extensions = [
     "sphinx.ext.viewcode",
     "numpydoc",
     "engine_pages",
+    "docstring_math",
 ]
 
 # --- the pages --------------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 // Measures a built page once MathJax has typeset it (tests/test_docs_browser.py): its height, the
 // tables and code blocks wider than the content column, table cells holding raw JSON, images shown
-// below their size, and its headings; the result is appended to the page as <pre id="page-measure">.
+// below their size, and its headings; the result is appended to the page as a pre element (id page-measure).
 (function () {
   function report() {
     const article = document.querySelector("article") || document.body;

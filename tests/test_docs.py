@@ -210,3 +210,30 @@ def test_cite_page_and_citation_file_name_the_same_paper():
     hal = re.search(r'value: "(hal-\d+)"', cff).group(1)
     assert title in " ".join(page.split()) and f"{start}–{end}" in page and hal in page
     assert "doi" not in cff.lower()                                    # the paper's copy prints none
+
+
+def test_docstring_formulas_are_typeset_and_code_stays_code():
+    math = _load("docstring_math")
+    lines = ["The bracket ``[X, Z_i]`` with ``max_length`` steps, ``Nc >= n``.", "", "Example::", "",
+             "    ``Nc >= n`` in a literal block", ">>> f(``x``)"]
+    math.typeset_literals(lines)
+    assert lines[0] == "The bracket :math:`[X, Z_i]` with ``max_length`` steps, :math:`N_c \\ge n`."
+    assert lines[4] == "    ``Nc >= n`` in a literal block" and lines[5] == ">>> f(``x``)"
+
+
+def test_every_formula_literal_of_the_engine_becomes_balanced_tex():
+    """Each literal of a ``liealg`` docstring that is read as a formula gives TeX with balanced braces."""
+    import re
+
+    math = _load("docstring_math")
+    root = DOCS.parent / "liealg"
+    literals = {m for path in root.rglob("*.py")
+                for m in re.findall(r"(?<![`\w])``([^`]+?)``(?![`\w])", path.read_text(encoding="utf-8"))}
+    converted = {lit: tex for lit in literals if (tex := math.formula_tex(lit))}
+    assert len(converted) > 100                                       # most formulas of the engine
+    for lit, tex in converted.items():
+        depth = 0
+        for ch in tex.replace("\\{", "").replace("\\}", ""):
+            depth += {"{": 1, "}": -1}.get(ch, 0)
+            assert depth >= 0, (lit, tex)
+        assert depth == 0, (lit, tex)

@@ -6,7 +6,8 @@ resource that is not served by the site itself (a CDN), and on any formula left 
 MathJax has run.  A copy of the page with ``page_measure.js`` added measures it once MathJax has
 typeset it, and the test also fails on
 
-* a page taller than :data:`HEIGHT_LIMIT` (folded blocks closed, as a reader first sees them);
+* a page taller than :data:`HEIGHT_LIMIT` (folded blocks closed, as a reader first sees them; the
+  few exceptions in :data:`HEIGHT_LIMITS` say why);
 * a table wider than the content column, or a code block whose lines are wider than its box;
 * raw JSON in a table cell (a cell, or a code block in a cell, whose text parses as a JSON
   array or object: evidence is typeset, its JSON is a download or a folded block);
@@ -31,12 +32,18 @@ ROOT = Path(__file__).resolve().parents[1]
 SITE = ROOT / "docs" / "_build" / "html"
 SHOTS = ROOT / "docs" / "_build" / "screenshots"
 BROWSER = next((shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome") if shutil.which(b)), None)
+#: Every page a reader opens: the site's pages and the API's module pages (not the highlighted sources).
 PAGES = sorted(p.relative_to(SITE).as_posix() for p in SITE.rglob("*.html")
                if p.name not in ("genindex.html", "search.html", "py-modindex.html")
-               and not p.name.startswith("_measure-") and not p.relative_to(SITE).parts[0].startswith("_"))
+               and not p.name.startswith("_measure-")
+               and p.relative_to(SITE).parts[0] in (p.name, "_generated"))
 MEASURE = Path(__file__).with_name("page_measure.js")
 #: The tallest page allowed, in CSS pixels at 1280 px wide with folded blocks closed.
 HEIGHT_LIMIT = 20_000
+#: Pages allowed to be taller, and why: the claims page holds one record per claim of the paper
+#: (about 37, each for two sizes), its evidence folded; split it by section of the paper before it
+#: outgrows this.
+HEIGHT_LIMITS = {"claims.html": 40_000}
 #: The smallest scale at which an image may be shown (of its natural size).
 IMAGE_SCALE_MIN = 0.8
 
@@ -66,8 +73,8 @@ def measure(page: str) -> tuple[dict, str, str]:
         result = _chromium("--window-size=1280,1600", "--dump-dom", copy.as_uri())
     finally:
         copy.unlink()
-    found = re.search(r'<pre id="page-measure">(.*?)</pre>', result.stdout, re.S)
-    data = json.loads(found.group(1).replace("&quot;", '"').replace("&lt;", "<").replace("&gt;", ">")
+    found = re.findall(r'<pre id="page-measure">(.*?)</pre>', result.stdout, re.S)
+    data = json.loads(found[-1].replace("&lt;", "<").replace("&gt;", ">").replace("&nbsp;", "\u00a0")
                       .replace("&amp;", "&")) if found else {}
     return data, result.stdout, result.stderr
 
@@ -86,10 +93,13 @@ def test_page_loads_offline_with_every_formula_typeset_and_fits_its_column(page)
     raw = (re.findall(r'<span class="math[^"]*">\s*\\[(\[]', dom)
            + re.findall(r'<div class="math[^"]*">\s*<p>\s*\\\[', dom))
     assert not raw, f"{page}: {len(raw)} formula(s) left as raw TeX"
+    errors = re.findall(r'<mjx-merror[^>]*data-mjx-error="([^"]*)"', dom)
+    assert not errors and "<mjx-merror" not in dom, f"{page}: MathJax could not typeset: {errors[:3]}"
     if '<span class="math' in (SITE / page).read_text(encoding="utf-8"):
         assert "<mjx-container" in dom, f"{page}: MathJax did not run"
     assert sizes, f"{page}: the measuring script did not report ({log[-300:]})"
-    assert sizes["height"] <= HEIGHT_LIMIT, f"{page}: {sizes['height']} px tall (limit {HEIGHT_LIMIT})"
+    limit = HEIGHT_LIMITS.get(page, HEIGHT_LIMIT)
+    assert sizes["height"] <= limit, f"{page}: {sizes['height']} px tall (limit {limit})"
     assert not sizes["wide_tables"], f"{page}: tables wider than the {sizes['column']:.0f}-px column " \
                                      f"(section, px): {sizes['wide_tables'][:3]}"
     assert not sizes["wide_code"], \

@@ -82,8 +82,9 @@ def module_page(name: str) -> str:
         if subs:
             out.append(".. rubric:: Modules\n\n" + "\n".join(f"* :mod:`{m}`" for m in subs) + "\n")
     if here:
+        # names relative to the current module (set by automodule), as autosummary wants them
         out.append(".. rubric:: Defined here\n\n.. autosummary::\n   :nosignatures:\n\n"
-                   + "".join(f"   {name}.{attr}\n" for attr in here))
+                   + "".join(f"   {attr}\n" for attr in here))
     if elsewhere:
         out.append(".. rubric:: Also offered here\n\n" + "\n".join(
             f"* :{role(getattr(module, a))}:`{name}.{a} <{where}.{a}>` (defined in :mod:`{where}`)"
@@ -101,8 +102,9 @@ def render(config, context):
         importlib.import_module(name)  # an engine module that does not import stops the build
         files[f"api/{name}.rst"] = module_page(name)
     top = [a for a in liealg.__all__ if not a.startswith("__") and not inspect.ismodule(getattr(liealg, a))]
-    rows = [f"   {home(getattr(liealg, a), PACKAGE)}.{a}\n" for a in top]
-    files["api-names.rst"] = ".. autosummary::\n   :nosignatures:\n\n" + "".join(rows)
+    rows = [f"   {home(getattr(liealg, a), PACKAGE)[len(PACKAGE) + 1:]}.{a}\n" for a in top]
+    files["api-names.rst"] = (f".. currentmodule:: {PACKAGE}\n\n.. autosummary::\n   :nosignatures:\n\n"
+                              + "".join(rows))
     groups: dict[str, list[str]] = {}
     for name in modules():
         groups.setdefault(name.split(".")[1] if name.count(".") > 1 else "", []).append(name)

@@ -553,9 +553,25 @@ def _is_records(value) -> bool:
                     for r in value))
 
 
+#: Columns of a table in a claim's evidence at most (a wider one is turned on its side).
+MAX_EVIDENCE_COLUMNS = 7
+
+
 def records_table(rows: Sequence[dict], max_rows: int = 40, hidden=HIDDEN_KEYS, classes: str = "numbers") -> str:
-    """A list of flat records as one table, a column per key (the union, in order of appearance)."""
+    """A list of flat records as one table, a column per key (the union, in order of appearance);
+    records with more keys than :data:`MAX_EVIDENCE_COLUMNS` and few enough rows are turned on their
+    side (a row per key), else listed one record per item."""
     columns = [k for k in dict.fromkeys(k for r in rows for k in r) if k not in hidden]
+    if len(columns) > MAX_EVIDENCE_COLUMNS:
+        name = columns[0] if columns[0] == "" else None          # a dict of dicts: its keys name the rows
+        heads = [str(r.get(name, k + 1)) if name is not None else str(k + 1) for k, r in enumerate(rows)]
+        keys = [c for c in columns if c != name]
+        if len(rows) + 1 <= MAX_EVIDENCE_COLUMNS:
+            body = [[escape(key_label(c))] + [value_rst(r.get(c), key=c, depth=2) for r in rows] for c in keys]
+            return list_table([""] + [escape(key_label(h)) for h in heads], body, classes=classes)
+        items = ["* " + ", ".join(f"{escape(key_label(c))} = {value_rst(r.get(c), key=c, depth=2)}" for c in columns)
+                 for r in rows[:max_rows]]
+        return "\n".join(items) + ("\n* …" if len(rows) > max_rows else "") + "\n"
     body = [[value_rst(r.get(c), key=c, depth=2) for c in columns] for r in rows[:max_rows]]
     table = list_table([escape(key_label(c)) for c in columns], body, classes=classes)
     if len(rows) > max_rows:
