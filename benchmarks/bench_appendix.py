@@ -13,6 +13,7 @@ polynomial ring over QQ (the route of :mod:`liealg.appendix`), and the ring deri
 determinant by Bareiss on python-flint ``fmpq_mpoly``.  Part 2 times the whole appendix section
 of ``python -m verify`` (in-process) for growing n.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -71,8 +72,10 @@ def median_time(func, *args, repeats: int = 3) -> float:
 
 
 def part1(sizes, repeats):
-    print("Part 1 -- derive D and det F_Nc for Nc = n (median of %d runs, seconds)" % repeats)
-    print(f"{'n = Nc':>6}  {'sympy Expr':>11}  {'QQ ring':>9}  {'ring+flint':>10}  {'Expr/ring':>9}  {'Expr/flint':>10}")
+    print(f"Part 1 -- derive D and det F_Nc for Nc = n (median of {repeats} runs, seconds)")
+    print(
+        f"{'n = Nc':>6}  {'sympy Expr':>11}  {'QQ ring':>9}  {'ring+flint':>10}  {'Expr/ring':>9}  {'Expr/flint':>10}"
+    )
     for n in sizes:
         Nc = n
         # the three routes give the same determinant

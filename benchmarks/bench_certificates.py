@@ -18,6 +18,7 @@ Routes (all for the hardest row ``Nc = n - 1``, where each is most expensive):
 Each time is the median of ``--repeat`` runs (one run above 2 s).  Growth: least-squares fits of
 ``log t`` against ``n`` (rate per unit of n) and against ``log n`` (power), over the times above 1 ms.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,13 +29,18 @@ import statistics
 import time
 
 from liealg import certificate as cert
-from liealg.reachability import (check_nullstellensatz, groebner_certificate, horizon_table, nullstellensatz_certificate,
-                                 sympy_route_terms)
+from liealg.reachability import (
+    check_nullstellensatz,
+    groebner_certificate,
+    horizon_table,
+    nullstellensatz_certificate,
+    sympy_route_terms,
+)
 
 
 def median_time(func, repeat: int) -> float:
     times = []
-    for i in range(repeat):
+    for _ in range(repeat):
         start = time.perf_counter()
         func()
         times.append(time.perf_counter() - start)
@@ -72,7 +78,13 @@ def main() -> None:
     args = parser.parse_args()
     nmax = 12 if args.quick else 20
     repeat = 1 if args.quick else args.repeat
-    routes: dict[str, list] = {"flint-exact": [], "points": [], "sympy-derivation": [], "groebner": [], "horizon-table": []}
+    routes: dict[str, list] = {
+        "flint-exact": [],
+        "points": [],
+        "sympy-derivation": [],
+        "groebner": [],
+        "horizon-table": [],
+    }
     rows = []
     print("== the certificate of the row Nc = n-1 (seconds, median), route by route")
     print(f"{'n':>3} {'term products':>14} {'flint-exact':>12} {'points':>8} {'sympy':>8} {'groebner':>9}")
@@ -86,22 +98,26 @@ def main() -> None:
         assert cert.check_points(n, nc, rng)["holds"]
         row["points"] = median_time(lambda: cert.check_points(n, nc, rng), repeat)
         if row["sympy_terms"] <= args.max_sympy_terms:
+
             def sympy_route():
                 R, c = nullstellensatz_certificate(n, nc)
                 assert check_nullstellensatz(n, nc, c, R)
+
             row["sympy-derivation"] = median_time(sympy_route, repeat)
         if n <= args.groebner_max_n:
             row["groebner"] = median_time(lambda: groebner_certificate(n, nc, "buchberger"), 1 if n >= 7 else repeat)
         for key in ("flint-exact", "points", "sympy-derivation", "groebner"):
             if key in row:
                 routes[key].append((n, row[key]))
-        cells = [f"{row[k]:.4f}" if k in row else "-" for k in ("flint-exact", "points", "sympy-derivation", "groebner")]
+        cells = [
+            f"{row[k]:.4f}" if k in row else "-" for k in ("flint-exact", "points", "sympy-derivation", "groebner")
+        ]
         print(f"{n:>3} {row['term_products']:>14} {cells[0]:>12} {cells[1]:>8} {cells[2]:>8} {cells[3]:>9}", flush=True)
         rows.append(row)
 
     print("\n== the whole table: python -m verify horizon --n N (Nc = 1..N+1; Groebner for N <= 8)")
     table = []
-    for n in ((4, 8, 12) if args.quick else (4, 8, 12, 16, 20)):
+    for n in (4, 8, 12) if args.quick else (4, 8, 12, 16, 20):
         start = time.perf_counter()
         got = horizon_table(n, rng=random.Random(0))
         seconds = time.perf_counter() - start
@@ -117,7 +133,10 @@ def main() -> None:
         f = fit(pts)
         fits[key] = f
         if f:
-            print(f"  {key:>17}: x{f['factor_per_n']:.2f} per unit of n, ~ n^{f['power_of_n']:.1f} (n = {f['n_range'][0]}..{f['n_range'][1]})")
+            print(
+                f"  {key:>17}: x{f['factor_per_n']:.2f} per unit of n, ~ n^{f['power_of_n']:.1f} "
+                f"(n = {f['n_range'][0]}..{f['n_range'][1]})"
+            )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump({"rows": rows, "horizon_table": table, "fits": fits}, fh, indent=1)

@@ -3,6 +3,7 @@
 Run by hand: ``python benchmarks/bench_growth.py [--repeat R] [--json FILE]``.  Prints the median of R
 runs (and min/max) for each case; the machine is noisy, so medians and ratios are what to read.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,11 +43,25 @@ def main() -> None:
         cases.append((f"{N} trailer(s), perpendicular", (lambda s=system, p=perpendicular: filtration_at(s, p))))
     for name, func in cases:
         result, times = timed(func, args.repeat)
-        rows.append({"case": name, "growth": list(result.growth), "degree": result.degree,
-                     "median_s": statistics.median(times), "min_s": min(times), "max_s": max(times)})
-        print(f"{name:32s} growth {str(tuple(result.growth)):28s} p={result.degree!s:3s} "
-              f"median {statistics.median(times):8.3f} s  (min {min(times):.3f}, max {max(times):.3f})", flush=True)
-    machine = f"{platform.processor() or platform.machine()}, {platform.python_implementation()} {platform.python_version()}, sympy {sp.__version__}"
+        rows.append(
+            {
+                "case": name,
+                "growth": list(result.growth),
+                "degree": result.degree,
+                "median_s": statistics.median(times),
+                "min_s": min(times),
+                "max_s": max(times),
+            }
+        )
+        print(
+            f"{name:32s} growth {str(tuple(result.growth)):28s} p={result.degree!s:3s} "
+            f"median {statistics.median(times):8.3f} s  (min {min(times):.3f}, max {max(times):.3f})",
+            flush=True,
+        )
+    machine = (
+        f"{platform.processor() or platform.machine()}, {platform.python_implementation()} "
+        f"{platform.python_version()}, sympy {sp.__version__}"
+    )
     print(f"machine: {machine}")
     if args.json:
         with open(args.json, "w") as fh:

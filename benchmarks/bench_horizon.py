@@ -2,6 +2,7 @@
 
 Run by hand: ``python benchmarks/bench_horizon.py [--quick]``.  Prints medians (seconds) and ratios.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -77,14 +78,18 @@ def main() -> None:
         start = time.perf_counter()
         thetas = []
         for _ in range(attempts):
-            sol = solve_three_moves_float(target, (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)),
-                                          (rng.uniform(-8, 8), rng.uniform(-8, 8)))
+            sol = solve_three_moves_float(
+                target, (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)), (rng.uniform(-8, 8), rng.uniform(-8, 8))
+            )
             if sol and sol[2] < 1e-9 and max(map(abs, sol[0])) < 20 and not is_retracing(sol[0], sol[1], 1e-6):
                 thetas.append(sol[3])
         spent = time.perf_counter() - start
         if thetas:
             below = sum(t < math.pi / 2 for t in thetas)
-            print(f"{label:>23} {len(thetas):>10} {min(thetas):>11.4f} {statistics.median(thetas):>8.3f} {below:>10} {spent:>8.1f}")
+            print(
+                f"{label:>23} {len(thetas):>10} {min(thetas):>11.4f} {statistics.median(thetas):>8.3f} "
+                f"{below:>10} {spent:>8.1f}"
+            )
         else:
             print(f"{label:>23} {0:>10} {'-':>11} {'-':>8} {'-':>10} {spent:>8.1f}")
 

@@ -6,6 +6,7 @@ reduced echelon form by the engine's old pure-Python elimination (reproduced bel
 baseline, as it was in ``liealg.polyring`` before the move to flint) and by :mod:`liealg.qq`, and
 checks that both give the same exact answers.  Prints medians and the ratio before/after.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,8 +18,8 @@ from fractions import Fraction
 
 from liealg import qq
 
-
 # --------------------------------------------------------------------------- the baseline ("before")
+
 
 def _rref_fraction(rows):
     m = [[Fraction(x) for x in r] for r in rows]
@@ -66,10 +67,18 @@ def _solve_fraction(M, b):
     return [row[-1] for row in red]
 
 
-BEFORE = {"rank": lambda M, b: len(_rref_fraction(M)[1]), "det": lambda M, b: _det_fraction(M),
-          "solve": _solve_fraction, "rref": lambda M, b: _rref_fraction(M)}
-AFTER = {"rank": lambda M, b: qq.rank(M), "det": lambda M, b: qq.det(M), "solve": qq.solve,
-         "rref": lambda M, b: qq.rref(M)}
+BEFORE = {
+    "rank": lambda M, b: len(_rref_fraction(M)[1]),
+    "det": lambda M, b: _det_fraction(M),
+    "solve": _solve_fraction,
+    "rref": lambda M, b: _rref_fraction(M),
+}
+AFTER = {
+    "rank": lambda M, b: qq.rank(M),
+    "det": lambda M, b: qq.det(M),
+    "solve": qq.solve,
+    "rref": lambda M, b: qq.rref(M),
+}
 
 
 def _median(func, repeat):
@@ -96,10 +105,12 @@ def main() -> None:
             t1, r1 = _median(lambda: AFTER[op](M, b), args.repeat)
             if r0 != r1:
                 raise AssertionError(f"{op} at size {size}: the two routes disagree")
-            rows.append({"size": size, "operation": op, "before_ms": 1e3 * t0, "after_ms": 1e3 * t1,
-                         "ratio": t0 / t1})
-            print(f"{size:3d}x{size:<3d} {op:6s} before {1e3 * t0:9.3f} ms   after {1e3 * t1:8.4f} ms   "
-                  f"ratio {t0 / t1:8.0f}x", flush=True)
+            rows.append({"size": size, "operation": op, "before_ms": 1e3 * t0, "after_ms": 1e3 * t1, "ratio": t0 / t1})
+            print(
+                f"{size:3d}x{size:<3d} {op:6s} before {1e3 * t0:9.3f} ms   after {1e3 * t1:8.4f} ms   "
+                f"ratio {t0 / t1:8.0f}x",
+                flush=True,
+            )
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"repeat": args.repeat, "rows": rows}, fh, indent=2)

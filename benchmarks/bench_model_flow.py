@@ -26,6 +26,7 @@ The Jacobian of each FieldModel candidate is also compared with central differen
 ``predict`` (step 1e-6; the largest error relative to the largest entry).  Prints medians and the
 ratio of each time to the default's.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -72,7 +73,9 @@ def fd_error(model, x0, U, step=1e-6):
     for c in range(flat.size):
         e = np.zeros_like(flat)
         e[c] = step
-        fd[:, c] = (model.predict(x0, (flat + e).reshape(U.shape)) - model.predict(x0, (flat - e).reshape(U.shape))).ravel() / (2 * step)
+        fd[:, c] = (
+            model.predict(x0, (flat + e).reshape(U.shape)) - model.predict(x0, (flat - e).reshape(U.shape))
+        ).ravel() / (2 * step)
     return float(np.max(np.abs(J - fd)) / np.max(np.abs(J)))
 
 
@@ -96,12 +99,17 @@ class _Casadi:
             env = {c: x[i] for i, c in enumerate(system.coords)}
             from liealg.field_model import to_casadi
 
-            rhs = sum((u[i] * ca.vertcat(*[to_casadi(c, env) for c in Z]) for i, Z in enumerate(system.fields)), ca.DM.zeros(n, 1))
+            rhs = sum(
+                (u[i] * ca.vertcat(*[to_casadi(c, env) for c in Z]) for i, Z in enumerate(system.fields)),
+                ca.DM.zeros(n, 1),
+            )
             if how == "simpleRK4":
                 rk = ca.simpleRK(ca.Function("f", [x, u], [rhs]), 160, 4)
                 one = ca.Function("one", [x, u], [rk(x, u, 1.0)]).expand()
             else:
-                one = ca.integrator("I", "cvodes", {"x": x, "p": u, "ode": rhs}, 0, 1, {"abstol": 1e-13, "reltol": 1e-13})
+                one = ca.integrator(
+                    "I", "cvodes", {"x": x, "p": u, "ode": rhs}, 0, 1, {"abstol": 1e-13, "reltol": 1e-13}
+                )
                 one = ca.Function("one", [x, u], [one(x0=x, p=u)["xf"]])
             X0, Us = ca.MX.sym("x0", n), ca.MX.sym("U", m, N)
             Xs = [one.mapaccum("acc", N)(X0, Us)]
@@ -152,24 +160,37 @@ def main() -> None:
         cases = random_cases(system, args.cases)
         refs = [reference(system, x0, U) for x0, U in cases]
         if name == "chained(4)":
-            candidates = [("exact", lambda: FieldModel(system), args.repeat),
-                          (f"casadi-dop853 k{DEFAULT_SUBSTEPS}", lambda: FieldModel(system, method="casadi"), args.repeat)]
+            candidates = [
+                ("exact", lambda: FieldModel(system), args.repeat),
+                (f"casadi-dop853 k{DEFAULT_SUBSTEPS}", lambda: FieldModel(system, method="casadi"), args.repeat),
+            ]
         else:
-            candidates = [(f"casadi-dop853 k{k}", lambda k=k: FieldModel(system, method="casadi", substeps=k), args.repeat)
-                          for k in (4, 6, 8, 10, 12)]
-            candidates += [(f"casadi-dop853 k{DEFAULT_SUBSTEPS} full-AD", lambda: _Casadi(system, "full-AD"), args.repeat),
-                           ("casadi simpleRK4 k160", lambda: _Casadi(system, "simpleRK4"), max(5, args.repeat // 10)),
-                           ("casadi cvodes", lambda: _Casadi(system, "cvodes"), 5),
-                           ("scipy", lambda: FieldModel(system, method="scipy"), 5)]
+            candidates = [
+                (f"casadi-dop853 k{k}", lambda k=k: FieldModel(system, method="casadi", substeps=k), args.repeat)
+                for k in (4, 6, 8, 10, 12)
+            ]
+            candidates += [
+                (f"casadi-dop853 k{DEFAULT_SUBSTEPS} full-AD", lambda: _Casadi(system, "full-AD"), args.repeat),
+                ("casadi simpleRK4 k160", lambda: _Casadi(system, "simpleRK4"), max(5, args.repeat // 10)),
+                ("casadi cvodes", lambda: _Casadi(system, "cvodes"), 5),
+                ("scipy", lambda: FieldModel(system, method="scipy"), 5),
+            ]
         built = [build_and_check(label, build, cases, refs) for label, build, _ in candidates]
         medians = interleaved_medians([model for model, _ in built], [repeat for _, _, repeat in candidates], cases)
-        default = medians[0] if name == "chained(4)" else medians[[label for label, _, _ in candidates].index(f"casadi-dop853 k{DEFAULT_SUBSTEPS}")]
+        default = (
+            medians[0]
+            if name == "chained(4)"
+            else medians[[label for label, _, _ in candidates].index(f"casadi-dop853 k{DEFAULT_SUBSTEPS}")]
+        )
         for (_, row), ms in zip(built, medians):
             row.update(system=name, call_ms=ms, ratio_to_default=ms / default)
             rows.append(row)
             fd = "n/a" if row["jacobian_vs_fd"] is None else f"{row['jacobian_vs_fd']:.1e}"
-            print(f"{name:12s} {row['candidate']:28s} max error {row['max_error']:8.1e}   call {ms:9.3f} ms "
-                  f"({row['ratio_to_default']:7.1f}x default)   build {row['build_s']:6.2f} s   J vs FD {fd}", flush=True)
+            print(
+                f"{name:12s} {row['candidate']:28s} max error {row['max_error']:8.1e}   call {ms:9.3f} ms "
+                f"({row['ratio_to_default']:7.1f}x default)   build {row['build_s']:6.2f} s   J vs FD {fd}",
+                flush=True,
+            )
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"cases": args.cases, "repeat": args.repeat, "N": N, "rows": rows}, fh, indent=2)

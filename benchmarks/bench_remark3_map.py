@@ -17,6 +17,7 @@ Two searches, both seeded:
 3. continuation of the branch through the claim's counterexample, in the margin and in ``d``
    (:func:`branch_map`).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -57,12 +58,17 @@ def general_search(rng: random.Random, draws: int) -> dict:
         if sol[2] < HALF_PI:
             row["inside"] += 1
             inside.append({"d": d, "u1": sol[0], "u2": u2, "margin": margin, "max_abs_theta": sol[2]})
-    return {"draws": draws, "solved": solved, "by_margin_decade": dict(sorted(by_margin.items())),
-            "inside": sorted(inside, key=lambda r: -r["margin"])[:20]}
+    return {
+        "draws": draws,
+        "solved": solved,
+        "by_margin_decade": dict(sorted(by_margin.items())),
+        "inside": sorted(inside, key=lambda r: -r["margin"])[:20],
+    }
 
 
-def branch_map(u1: list, beta: float, d0: float, margins, step: float = 1.04, max_steps: int = 200,
-               patience: int = 25) -> list:
+def branch_map(
+    u1: list, beta: float, d0: float, margins, step: float = 1.04, max_steps: int = 200, patience: int = 25
+) -> list:
     """Search 3: continuation of the solution branch of the symmetric family through ``(u1, β, d0)``.
 
     First in the margin ``ε`` (log steps, from ``π/2 - β`` to each margin in ``margins``), then, for
@@ -104,9 +110,15 @@ def branch_map(u1: list, beta: float, d0: float, margins, step: float = 1.04, ma
                     break
                 g, d = sol[0], d * direction
         inside = [d for d, t in pts if t < HALF_PI]
-        rows.append({"margin": eps, "followed": True, "d_range_followed": sorted([min(d for d, _ in pts), max(d for d, _ in pts)], key=abs),
-                     "d_range_inside": sorted([min(inside), max(inside)], key=abs) if inside else None,
-                     "min_max_abs_theta": round(min(t for _, t in pts), 6)})
+        rows.append(
+            {
+                "margin": eps,
+                "followed": True,
+                "d_range_followed": sorted([min(d for d, _ in pts), max(d for d, _ in pts)], key=abs),
+                "d_range_inside": sorted([min(inside), max(inside)], key=abs) if inside else None,
+                "min_max_abs_theta": round(min(t for _, t in pts), 6),
+            }
+        )
         print(json.dumps(rows[-1]), flush=True)
     return rows
 
@@ -127,8 +139,14 @@ def main() -> None:
     for d in ds:
         for rec in search_symmetric(rng, d, [10.0**-k for k in ks], starts):
             best = rec["best"]
-            table.append({"d": d, "margin": rec["margin"], "solutions": rec["solutions"],
-                          "min_max_abs_theta": None if best is None else round(best["max_abs_theta"], 6)})
+            table.append(
+                {
+                    "d": d,
+                    "margin": rec["margin"],
+                    "solutions": rec["solutions"],
+                    "min_max_abs_theta": None if best is None else round(best["max_abs_theta"], 6),
+                }
+            )
             print(json.dumps(table[-1]), flush=True)
     sym_seconds = time.perf_counter() - start
     general = general_search(rng, draws)
@@ -138,23 +156,43 @@ def main() -> None:
     if rec["best"] is not None:
         beta = float(Fraction(rec["best"]["u2"][0]))
         # s = -1 is the mirror image of s = +1 with d -> -d (reflection symmetry)
-        branch = branch_map(rec["best"]["u1"], abs(beta), 1.0 if beta > 0 else -1.0,
-                            [10.0**-k for k in ([2, 3, 4, 6, 8] if args.quick else [0.5, 0.75, 1, 1.25, 1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 10, 12])])
+        branch = branch_map(
+            rec["best"]["u1"],
+            abs(beta),
+            1.0 if beta > 0 else -1.0,
+            [
+                10.0**-k
+                for k in (
+                    [2, 3, 4, 6, 8] if args.quick else [0.5, 0.75, 1, 1.25, 1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 10, 12]
+                )
+            ],
+        )
     found = [r for r in table if r["min_max_abs_theta"] is not None and r["min_max_abs_theta"] < HALF_PI]
     out = {
-        "rows": [{"margin ε = π/2 - max|φ|": r["margin"], "d range followed": r.get("d_range_followed"),
-                  "d with max|θ| < π/2": r.get("d_range_inside"), "min max|θ|": r.get("min_max_abs_theta")}
-                 for r in branch],
-        "grid": {"symmetric_family": {"d": ds, "margins": [10.0**-k for k in ks], "starts_per_sign": starts},
-                 "general": {"draws": draws, "d": "±10^U(-2,1)", "phi": "uniform, or margin 10^U(-9,-1) w.p. 1/3",
-                             "speed_guesses": "±10^U(-2,2)"}},
+        "rows": [
+            {
+                "margin ε = π/2 - max|φ|": r["margin"],
+                "d range followed": r.get("d_range_followed"),
+                "d with max|θ| < π/2": r.get("d_range_inside"),
+                "min max|θ|": r.get("min_max_abs_theta"),
+            }
+            for r in branch
+        ],
+        "grid": {
+            "symmetric_family": {"d": ds, "margins": [10.0**-k for k in ks], "starts_per_sign": starts},
+            "general": {
+                "draws": draws,
+                "d": "±10^U(-2,1)",
+                "phi": "uniform, or margin 10^U(-9,-1) w.p. 1/3",
+                "speed_guesses": "±10^U(-2,2)",
+            },
+        },
         "seed": f"{args.seed}:R3-map",
         "seconds": {"symmetric": round(sym_seconds, 1), "total": round(time.perf_counter() - start, 1)},
         "table": table,
         "general": general,
         "branch": branch,
-        "inside_symmetric": {"d": sorted({r["d"] for r in found}),
-                             "margins": sorted({r["margin"] for r in found})},
+        "inside_symmetric": {"d": sorted({r["d"] for r in found}), "margins": sorted({r["margin"] for r in found})},
     }
     if args.json:
         args.json.write_text(json.dumps(out, indent=1) + "\n")

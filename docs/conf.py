@@ -11,6 +11,7 @@ Environment: ``DOCS_NO_CACHE=1`` reruns every engine run, ``DOCS_JOBS`` sets how
 time (default 2), ``DOCS_PAGES=a,b`` builds only those pages, ``DOCS_MATHJAX_PATH`` loads MathJax
 from another file (by default it is served from the built site).
 """
+
 from __future__ import annotations
 
 import os
@@ -29,8 +30,9 @@ project = "chained-nmpc"
 author = "the chained-nmpc authors"
 copyright = "2026, the chained-nmpc authors"
 #: The version of pyproject.toml, shown on every page (the sidebar's title) and on the changelog.
-release = version = re.search(r'^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text(encoding="utf-8"),
-                              re.M).group(1)
+release = version = re.search(
+    r'^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text(encoding="utf-8"), re.M
+).group(1)
 
 extensions = [
     "sphinx.ext.autodoc",
@@ -65,10 +67,17 @@ if os.environ.get("DOCS_PAGES"):  # a quicker partial build while writing: DOCS_
 #: Every hand-written page that exists in docs/ (those not in the tuple above are excluded).
 _all_pages = {p.stem for p in DOCS.glob("*.rst")} - {"index"}
 # The generated pieces are included by the pages; only the API's module pages are documents.
-exclude_patterns = ["_build", "_generated/*.rst", "_generated/cache", "_generated/fig", "_generated/bench",
-                    "_measurements", "examples", "Thumbs.db", ".DS_Store"] + [
-    f"{page}.rst" for page in sorted(_all_pages - set(engine_pages_toc))
-]
+exclude_patterns = [
+    "_build",
+    "_generated/*.rst",
+    "_generated/cache",
+    "_generated/fig",
+    "_generated/bench",
+    "_measurements",
+    "examples",
+    "Thumbs.db",
+    ".DS_Store",
+] + [f"{page}.rst" for page in sorted(_all_pages - set(engine_pages_toc))]
 #: Sizes of the claims runs shown on the claims page: n = 5 and a larger n.
 engine_pages_claims_n = (5, 7)
 #: Dimensions of the horizon table on the reachability page.
@@ -103,6 +112,7 @@ def setup(app):
     if os.environ.get("DOCS_MATHJAX_PATH"):
         app.config.mathjax_path = os.environ["DOCS_MATHJAX_PATH"]
 
+
 # --- HTML ------------------------------------------------------------------------------------
 html_theme = "furo"
 html_title = f"chained-nmpc {release}"
@@ -114,8 +124,12 @@ html_theme_options = {
 
 # Verdict badges used by the generated pages (``:v-holds:`holds```, ...).
 rst_prolog = "\n".join(
-    [f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
-     for status in ("holds", "corrected", "fails", "unresolved")]
-    + [f".. role:: s-{strength}\n   :class: strength strength-{strength}\n"
-       for strength in ("proof", "exact", "probabilistic", "validated", "numerical")]
+    [
+        f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
+        for status in ("holds", "corrected", "fails", "unresolved")
+    ]
+    + [
+        f".. role:: s-{strength}\n   :class: strength strength-{strength}\n"
+        for strength in ("proof", "exact", "probabilistic", "validated", "numerical")
+    ]
 )

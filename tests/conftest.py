@@ -1,4 +1,5 @@
 """Shared test settings: a ``ci`` hypothesis profile when ``CI=true``."""
+
 import os
 
 from hypothesis import HealthCheck, settings

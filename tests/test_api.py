@@ -1,5 +1,6 @@
 """The curated API: ``import liealg`` gives the documented names and ``__version__`` (issue 12); the
 installed package holds every file it reads."""
+
 import importlib
 import inspect
 import pkgutil
@@ -44,8 +45,11 @@ def test_no_public_name_is_shadowed_by_a_submodule():
 def test_public_name_has_numpydoc_parameters_and_returns(name):
     obj = getattr(liealg, name)
     result = numpydoc_validate.validate(f"{obj.__module__}.{obj.__qualname__}")
-    errors = [f"{code}: {msg}" for code, msg in result["errors"]
-              if code in REQUIRED and not (code in ("RT01", "RT03") and isinstance(obj, type))]
+    errors = [
+        f"{code}: {msg}"
+        for code, msg in result["errors"]
+        if code in REQUIRED and not (code in ("RT01", "RT03") and isinstance(obj, type))
+    ]
     assert not errors, errors
 
 
@@ -54,36 +58,40 @@ def test_every_package_is_installed_by_pyproject():
     # missing from a non-editable install (``pip install .``) while the tests pass in a checkout
     import pathlib
 
-    tomllib = pytest.importorskip("tomllib")   # Python >= 3.11
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
     root = pathlib.Path(__file__).resolve().parent.parent
     listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
-    found = {".".join(p.parent.relative_to(root).parts) for top in ("liealg", "paper_checks", "verify")
-             for p in (root / top).rglob("__init__.py")}
+    found = {
+        ".".join(p.parent.relative_to(root).parts)
+        for top in ("liealg", "paper_checks", "verify")
+        for p in (root / top).rglob("__init__.py")
+    }
     assert found == listed
 
 
 def test_every_file_a_module_names_is_package_data():
     """A module-level path to a file (``paper_checks.remark3.MAP_FILE``) must be inside its package and
     listed in ``[tool.setuptools.package-data]``: else the wheel installed elsewhere runs without it."""
-    tomllib = pytest.importorskip("tomllib")   # Python >= 3.11
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
     root = Path(__file__).resolve().parent.parent
     setup = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
     data = setup.get("package-data", {})
     named = []
     for top in ("liealg", "paper_checks", "verify"):
         package = importlib.import_module(top)
-        names = [top] + [m.name for m in pkgutil.walk_packages(package.__path__, top + ".")
-                         if not m.name.endswith("__main__")]
+        names = [top] + [
+            m.name for m in pkgutil.walk_packages(package.__path__, top + ".") if not m.name.endswith("__main__")
+        ]
         for name in names:
             for value in vars(importlib.import_module(name)).values():
                 if isinstance(value, Path) and value.is_file():
                     named.append((name, value))
     assert named, "no module names a file: the scan found nothing to check"
     for name, path in named:
-        homes = [pkg for pkg in setup["packages"]
-                 if path.absolute().is_relative_to(root.joinpath(*pkg.split(".")))]
+        homes = [pkg for pkg in setup["packages"] if path.absolute().is_relative_to(root.joinpath(*pkg.split(".")))]
         assert homes, f"{name} reads {path}, outside every installed package"
         home = max(homes, key=len)
         rel = path.absolute().relative_to(root.joinpath(*home.split("."))).as_posix()
-        assert any(fnmatch(rel, pattern) for pattern in data.get(home, [])), \
+        assert any(fnmatch(rel, pattern) for pattern in data.get(home, [])), (
             f"{name} reads {rel} of {home}, which [tool.setuptools.package-data] does not list"
+        )

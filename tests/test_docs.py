@@ -6,6 +6,7 @@
 * The errata and claims generators turn a claims JSON into pages: checked on a record made here,
   so a wrong field or a dropped counterexample is caught without running the engine.
 """
+
 from __future__ import annotations
 
 import doctest
@@ -107,15 +108,26 @@ def _fake_context(claims_n5):
 
 
 def _claim(cid, status, correction=None, evidence=None):
-    return {"id": cid, "ref": f"Appendix, eq. ({cid})", "statement": f"$x_{{{cid}}} = 1$", "reading": "as printed",
-            "status": status, "correction": correction, "method": "exact", "sizes": {"n": 5, "Nc": [3, 4, 5]},
-            "evidence": {"summary": "one line", **(evidence or {})}, "seconds": 0.5}
+    return {
+        "id": cid,
+        "ref": f"Appendix, eq. ({cid})",
+        "statement": f"$x_{{{cid}}} = 1$",
+        "reading": "as printed",
+        "status": status,
+        "correction": correction,
+        "method": "exact",
+        "sizes": {"n": 5, "Nc": [3, 4, 5]},
+        "evidence": {"summary": "one line", **(evidence or {})},
+        "seconds": 0.5,
+    }
 
 
 def test_errata_page_shows_printed_formula_beside_correction_and_counterexample():
-    claims = [_claim("A.20", "holds"), _claim("A.22", "corrected", correction="$x = 2$",
-                                                   evidence={"counterexample": {"v": ["1/2", "3"]}}),
-              _claim("A.30", "fails", evidence={"witness": [1, 2]})]
+    claims = [
+        _claim("A.20", "holds"),
+        _claim("A.22", "corrected", correction="$x = 2$", evidence={"counterexample": {"v": ["1/2", "3"]}}),
+        _claim("A.30", "fails", evidence={"witness": [1, 2]}),
+    ]
     config, context = _fake_context(claims)
     page = sys.modules["gen_errata"].render(config, context)["errata.rst"]
     assert "A.20" not in page.replace("A.20)", "")  # a claim that holds is no erratum
@@ -165,13 +177,18 @@ def test_every_docs_extension_module_passes_its_doctests(name):
 
 def test_evidence_values_render_as_typeset_text_not_json():
     render = _load("render")
-    evidence = {"counterexample": {"v": ["1/2", "-3"], "w": [1, 2]}, "rank": 3, "residual": 0.00031622776601683794,
-                "rows": [{"n": 3, "seconds": 0.5}, {"n": 4, "seconds": 1.25}], "n_asked": 5,
-                "parts": [{"name": "ring", "verdict": "holds", "strength": "exact", "terms": 12}]}
+    evidence = {
+        "counterexample": {"v": ["1/2", "-3"], "w": [1, 2]},
+        "rank": 3,
+        "residual": 0.00031622776601683794,
+        "rows": [{"n": 3, "seconds": 0.5}, {"n": 4, "seconds": 1.25}],
+        "n_asked": 5,
+        "parts": [{"name": "ring", "verdict": "holds", "strength": "exact", "terms": 12}],
+    }
     text = render.evidence_table(evidence)
     assert r"\tfrac{1}{2}" in text and "3.162×10⁻⁴" in text and "0.00031622776601683794" not in text
-    assert "n asked" not in text and "n_asked" not in text            # bookkeeping keys stay out
-    assert ":v-holds:`holds` :s-exact:`exact`" in text                # a part's verdict and strength
+    assert "n asked" not in text and "n_asked" not in text  # bookkeeping keys stay out
+    assert ":v-holds:`holds` :s-exact:`exact`" in text  # a part's verdict and strength
     assert '"v"' not in text and "{" not in text.replace("\\tfrac{", "").replace("{2}", "").replace("{1}", "")
 
 
@@ -180,12 +197,13 @@ def test_wide_benchmark_records_are_split_into_tables_that_repeat_their_key_colu
     for name in ("render", "engine_pages", "gen_benchmarks"):
         _load(name)
     gen = sys.modules["gen_benchmarks"]
-    rows = [{"sim": s, "nc": nc, **{f"field_{k}_seconds": 0.1 * k * nc for k in range(12)}}
-            for s in (1, 2) for nc in (3, 5)]
+    rows = [
+        {"sim": s, "nc": nc, **{f"field_{k}_seconds": 0.1 * k * nc for k in range(12)}} for s in (1, 2) for nc in (3, 5)
+    ]
     text = gen.records_tables(rows)
     tables = text.count(".. list-table::")
-    assert tables >= 2 and "more columns" in text                      # folded, one click away
-    assert text.count("     - Nc") == tables                           # every table repeats the key columns
+    assert tables >= 2 and "more columns" in text  # folded, one click away
+    assert text.count("     - Nc") == tables  # every table repeats the key columns
     for block in text.split(".. list-table::")[1:]:
         header = block.split("   * - ", 2)[1]
         assert header.count("\n     - ") + 1 <= gen.MAX_COLUMNS
@@ -195,8 +213,8 @@ def test_command_output_is_wrapped_to_100_columns():
     render = _load("render")
     line = "$ python -m verify horizon " + " ".join(f"--target {k},0,0" for k in range(40))
     block = render.code_block(line + "\n" + "x" * 250, "none")
-    assert max(len(s) for s in block.splitlines()) <= render.CODE_COLUMNS + 3   # the directive's indent
-    assert block.count(" \\\n") >= 1                                   # a command continues as a shell reads it
+    assert max(len(s) for s in block.splitlines()) <= render.CODE_COLUMNS + 3  # the directive's indent
+    assert block.count(" \\\n") >= 1  # a command continues as a shell reads it
 
 
 def test_cite_page_and_citation_file_name_the_same_paper():
@@ -209,13 +227,19 @@ def test_cite_page_and_citation_file_name_the_same_paper():
     start, end = re.search(r"start: (\d+)", cff).group(1), re.search(r"end: (\d+)", cff).group(1)
     hal = re.search(r'value: "(hal-\d+)"', cff).group(1)
     assert title in " ".join(page.split()) and f"{start}–{end}" in page and hal in page
-    assert "doi" not in cff.lower()                                    # the paper's copy prints none
+    assert "doi" not in cff.lower()  # the paper's copy prints none
 
 
 def test_docstring_formulas_are_typeset_and_code_stays_code():
     math = _load("docstring_math")
-    lines = ["The bracket ``[X, Z_i]`` with ``max_length`` steps, ``Nc >= n``.", "", "Example::", "",
-             "    ``Nc >= n`` in a literal block", ">>> f(``x``)"]
+    lines = [
+        "The bracket ``[X, Z_i]`` with ``max_length`` steps, ``Nc >= n``.",
+        "",
+        "Example::",
+        "",
+        "    ``Nc >= n`` in a literal block",
+        ">>> f(``x``)",
+    ]
     math.typeset_literals(lines)
     assert lines[0] == "The bracket :math:`[X, Z_i]` with ``max_length`` steps, :math:`N_c \\ge n`."
     assert lines[4] == "    ``Nc >= n`` in a literal block" and lines[5] == ">>> f(``x``)"
@@ -227,10 +251,13 @@ def test_every_formula_literal_of_the_engine_becomes_balanced_tex():
 
     math = _load("docstring_math")
     root = DOCS.parent / "liealg"
-    literals = {m for path in root.rglob("*.py")
-                for m in re.findall(r"(?<![`\w])``([^`]+?)``(?![`\w])", path.read_text(encoding="utf-8"))}
+    literals = {
+        m
+        for path in root.rglob("*.py")
+        for m in re.findall(r"(?<![`\w])``([^`]+?)``(?![`\w])", path.read_text(encoding="utf-8"))
+    }
     converted = {lit: tex for lit in literals if (tex := math.formula_tex(lit))}
-    assert len(converted) > 100                                       # most formulas of the engine
+    assert len(converted) > 100  # most formulas of the engine
     for lit, tex in converted.items():
         depth = 0
         for ch in tex.replace("\\{", "").replace("\\}", ""):

@@ -18,6 +18,7 @@ A screenshot of each page is saved under ``docs/_build/screenshots`` (a build ar
 Chromium or without a built site the test skips and says why (``.ci/run`` installs Chromium and
 builds the docs before the tests).
 """
+
 from __future__ import annotations
 
 import json
@@ -33,10 +34,13 @@ SITE = ROOT / "docs" / "_build" / "html"
 SHOTS = ROOT / "docs" / "_build" / "screenshots"
 BROWSER = next((shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome") if shutil.which(b)), None)
 #: Every page a reader opens: the site's pages and the API's module pages (not the highlighted sources).
-PAGES = sorted(p.relative_to(SITE).as_posix() for p in SITE.rglob("*.html")
-               if p.name not in ("genindex.html", "search.html", "py-modindex.html")
-               and not p.name.startswith("_measure-")
-               and p.relative_to(SITE).parts[0] in (p.name, "_generated"))
+PAGES = sorted(
+    p.relative_to(SITE).as_posix()
+    for p in SITE.rglob("*.html")
+    if p.name not in ("genindex.html", "search.html", "py-modindex.html")
+    and not p.name.startswith("_measure-")
+    and p.relative_to(SITE).parts[0] in (p.name, "_generated")
+)
 MEASURE = Path(__file__).with_name("page_measure.js")
 #: The tallest page allowed, in CSS pixels at 1280 px wide with folded blocks closed.
 HEIGHT_LIMIT = 20_000
@@ -52,14 +56,25 @@ pytestmark = [
     pytest.mark.skipif(not PAGES, reason="the docs are not built (sphinx-build -W -b html docs docs/_build/html)"),
 ]
 
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage", "--hide-scrollbars",
-         "--allow-file-access-from-files", "--virtual-time-budget=20000"]
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-dev-shm-usage",
+    "--hide-scrollbars",
+    "--allow-file-access-from-files",
+    "--virtual-time-budget=20000",
+]
 
 
 def _chromium(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([BROWSER, *FLAGS, "--enable-logging=stderr", "--v=0", *args],
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [BROWSER, *FLAGS, "--enable-logging=stderr", "--v=0", *args], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def measure(page: str) -> tuple[dict, str, str]:
@@ -74,8 +89,13 @@ def measure(page: str) -> tuple[dict, str, str]:
     finally:
         copy.unlink()
     found = re.findall(r'<pre id="page-measure">(.*?)</pre>', result.stdout, re.S)
-    data = json.loads(found[-1].replace("&lt;", "<").replace("&gt;", ">").replace("&nbsp;", "\u00a0")
-                      .replace("&amp;", "&")) if found else {}
+    data = (
+        json.loads(
+            found[-1].replace("&lt;", "<").replace("&gt;", ">").replace("&nbsp;", "\u00a0").replace("&amp;", "&")
+        )
+        if found
+        else {}
+    )
     return data, result.stdout, result.stderr
 
 
@@ -90,8 +110,9 @@ def test_page_loads_offline_with_every_formula_typeset_and_fits_its_column(page)
     assert not remote, f"{page}: resources from outside the site: {remote[:3]}"
     # MathJax replaces each \( ... \) / \[ ... \] span by an <mjx-container>; raw TeX left in a
     # math span means the formula was not typeset.
-    raw = (re.findall(r'<span class="math[^"]*">\s*\\[(\[]', dom)
-           + re.findall(r'<div class="math[^"]*">\s*<p>\s*\\\[', dom))
+    raw = re.findall(r'<span class="math[^"]*">\s*\\[(\[]', dom) + re.findall(
+        r'<div class="math[^"]*">\s*<p>\s*\\\[', dom
+    )
     assert not raw, f"{page}: {len(raw)} formula(s) left as raw TeX"
     errors = re.findall(r'<mjx-merror[^>]*data-mjx-error="([^"]*)"', dom)
     assert not errors and "<mjx-merror" not in dom, f"{page}: MathJax could not typeset: {errors[:3]}"
@@ -100,10 +121,12 @@ def test_page_loads_offline_with_every_formula_typeset_and_fits_its_column(page)
     assert sizes, f"{page}: the measuring script did not report ({log[-300:]})"
     limit = HEIGHT_LIMITS.get(page, HEIGHT_LIMIT)
     assert sizes["height"] <= limit, f"{page}: {sizes['height']} px tall (limit {limit})"
-    assert not sizes["wide_tables"], f"{page}: tables wider than the {sizes['column']:.0f}-px column " \
-                                     f"(section, px): {sizes['wide_tables'][:3]}"
-    assert not sizes["wide_code"], \
+    assert not sizes["wide_tables"], (
+        f"{page}: tables wider than the {sizes['column']:.0f}-px column (section, px): {sizes['wide_tables'][:3]}"
+    )
+    assert not sizes["wide_code"], (
         f"{page}: code blocks wider than their box (section, px, box): {sizes['wide_code'][:3]}"
+    )
     assert not sizes["json_cells"], f"{page}: raw JSON in table cells (section, text): {sizes['json_cells'][:3]}"
     small = [(src, pct) for src, pct in sizes["small_images"] if pct < 100 * IMAGE_SCALE_MIN]
     assert not small, f"{page}: images shown below {IMAGE_SCALE_MIN:.0%} of their size (src, %): {small[:3]}"

@@ -6,6 +6,7 @@ another's underscore name (``from .solver import _Problem``, ``solver._Problem``
 module does not offer: the last test lists every such import in ``liealg``, ``paper_checks`` and
 ``verify``.
 """
+
 import ast
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def find_cycle(graph: dict) -> list | None:
         stack.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == "open":
-                return stack[stack.index(nxt):] + [nxt]
+                return stack[stack.index(nxt) :] + [nxt]
             if nxt not in state:
                 found = visit(nxt)
                 if found:
@@ -139,8 +140,12 @@ def private_imports(path: Path, root: Path, packages=LAYERS) -> list:
                 if alias.name.split(".")[0] in packages and alias.asname:
                     bound[alias.asname] = alias.name
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and private(node.attr)
-                and bound.get(node.value.id, mod) != mod):
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name)
+            and private(node.attr)
+            and bound.get(node.value.id, mod) != mod
+        ):
             out.append((mod, node.lineno, f"{bound[node.value.id]}.{node.attr}"))
     return out
 
@@ -150,8 +155,9 @@ def test_the_private_import_finder_sees_both_forms(tmp_path):
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "a.py").write_text("_x = 1\ndef f():\n    return _x\n")
-    (pkg / "b.py").write_text("from .a import _x, f\nfrom pkg import a\nimport pkg.a as alias\n"
-                              "y = a._x + alias._x + f()\n")
+    (pkg / "b.py").write_text(
+        "from .a import _x, f\nfrom pkg import a\nimport pkg.a as alias\ny = a._x + alias._x + f()\n"
+    )
     found = sorted(hit[2] for hit in private_imports(pkg / "b.py", tmp_path, ("pkg",)))
     assert found == ["pkg.a._x", "pkg.a._x", "pkg.a._x"]
     assert private_imports(pkg / "a.py", tmp_path, ("pkg",)) == []
@@ -160,7 +166,7 @@ def test_the_private_import_finder_sees_both_forms(tmp_path):
 @pytest.mark.xfail(reason="rooms by idea pending", strict=False)
 def test_no_module_imports_an_underscore_name_of_another():
     root = PACKAGE.parent
-    hits = [hit for top in LAYERS for path in sorted((root / top).rglob("*.py"))
-            for hit in private_imports(path, root)]
+    hits = [hit for top in LAYERS for path in sorted((root / top).rglob("*.py")) for hit in private_imports(path, root)]
     assert not hits, f"{len(hits)} underscore imports across modules, e.g. " + "; ".join(
-        f"{m}:{line} takes {name}" for m, line, name in hits[:8])
+        f"{m}:{line} takes {name}" for m, line, name in hits[:8]
+    )

@@ -106,13 +106,19 @@ def _maps(plt, table, rows, ncs, combos, grid):
     (name_a, values_a), (name_b, values_b) = list(grid["axes"].items())
     first = grid["first"]
     steps = table["steps"]
-    fig, axes = plt.subplots(len(combos), len(ncs), figsize=(3.2 * len(ncs) + 1.2, 3.0 * len(combos) + 0.5),
+    # at most 3 panels a row, so that the figure reads at a page's width (about 7.5 in)
+    cols = min(len(ncs), 3)
+    per = -(-len(ncs) // cols)                   # rows of panels per combination
+    fig, axes = plt.subplots(len(combos) * per, cols, figsize=(2.3 * cols + 0.9, 2.3 * len(combos) * per + 0.5),
                              squeeze=False, layout="constrained")
+    for i in range(len(combos)):                 # the empty places of a last, shorter row
+        for j in range(len(ncs), per * cols):
+            axes[i * per + j // cols, j % cols].set_visible(False)
     cmap = plt.get_cmap("viridis").with_extremes(bad="white")
     image = None
     for i, (key, group) in enumerate(sorted(combos.items(), key=lambda kv: _order(kv[0]))):
         for j, nc in enumerate(ncs):
-            ax = axes[i, j]
+            ax = axes[i * per + j // cols, j % cols]
             data = np.full((len(values_a), len(values_b)), np.nan)
             for r in group:
                 if r["nc"] != nc:
@@ -136,7 +142,7 @@ def _maps(plt, table, rows, ncs, combos, grid):
                 ax.plot([values_b[b] for _, b in miss], [values_a[a] for a, _ in miss], "x", color="0.3", ms=5)
             ax.set_title(f"Nc = {nc}" + (f"; {_combo_label(key)}" if len(combos) > 1 else ""), fontsize=9)
             ax.set_xlabel(name_b)
-            if j == 0:
+            if j % cols == 0:
                 ax.set_ylabel(name_a)
     cbar = fig.colorbar(image, ax=axes.ravel().tolist(), shrink=0.85)
     cbar.set_label("steps to reach (×: not reached)")

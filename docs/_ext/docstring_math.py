@@ -8,26 +8,73 @@ digits, primes or subscripts), Greek letters, numbers, operators and a few known
 ``solve_ivp(...)``, ``s.n``, a string, ``None``) stays a literal.  Lines of examples (``>>>``) and
 literal blocks are left alone.
 """
+
 from __future__ import annotations
 
 import re
 
 #: Words that are mathematics, and how they are set.
 WORDS = {
-    "sum": r"\sum", "prod": r"\prod", "det": r"\det", "rank": r"\operatorname{rank}", "max": r"\max",
-    "min": r"\min", "log": r"\log", "exp": r"\exp", "sin": r"\sin", "cos": r"\cos", "tan": r"\tan",
-    "sqrt": r"\operatorname{sqrt}", "dim": r"\dim", "span": r"\operatorname{span}", "mod": r"\bmod",
-    "Nc": "N_c", "Np": "N_p", "Te": "T_e", "QQ": r"\mathbb{Q}", "ZZ": r"\mathbb{Z}", "RR": r"\mathbb{R}",
-    "alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "delta": r"\delta", "epsilon": r"\epsilon",
-    "theta": r"\theta", "phi": r"\phi", "psi": r"\psi", "nu": r"\nu", "mu": r"\mu", "lambda": r"\lambda",
-    "omega": r"\omega", "sigma": r"\sigma", "tau": r"\tau", "pi": r"\pi", "Delta": r"\Delta",
+    "sum": r"\sum",
+    "prod": r"\prod",
+    "det": r"\det",
+    "rank": r"\operatorname{rank}",
+    "max": r"\max",
+    "min": r"\min",
+    "log": r"\log",
+    "exp": r"\exp",
+    "sin": r"\sin",
+    "cos": r"\cos",
+    "tan": r"\tan",
+    "sqrt": r"\operatorname{sqrt}",
+    "dim": r"\dim",
+    "span": r"\operatorname{span}",
+    "mod": r"\bmod",
+    "Nc": "N_c",
+    "Np": "N_p",
+    "Te": "T_e",
+    "QQ": r"\mathbb{Q}",
+    "ZZ": r"\mathbb{Z}",
+    "RR": r"\mathbb{R}",
+    "alpha": r"\alpha",
+    "beta": r"\beta",
+    "gamma": r"\gamma",
+    "delta": r"\delta",
+    "epsilon": r"\epsilon",
+    "theta": r"\theta",
+    "phi": r"\phi",
+    "psi": r"\psi",
+    "nu": r"\nu",
+    "mu": r"\mu",
+    "lambda": r"\lambda",
+    "omega": r"\omega",
+    "sigma": r"\sigma",
+    "tau": r"\tau",
+    "pi": r"\pi",
+    "Delta": r"\Delta",
 }
 #: Operators, longest first, and how they are set.
-OPERATORS = [("**", "^"), ("<=", r"\le "), (">=", r"\ge "), ("!=", r"\ne "), ("->", r"\to "), ("..", r"\dots "),
-             ("*", r"\, "), ("⊂", r"\subset "), ("±", r"\pm "), ("≤", r"\le "), ("≥", r"\ge "),
-             ("·", r"\cdot "), ("×", r"\times ")]
-_NAME = re.compile(r"[A-Za-zα-ωΑ-Ω]\d*'*")                 # x, x0, u1, θ, z'
-_TOKEN = re.compile(r"\s+|\*\*|<=|>=|!=|->|\.\.|[A-Za-zα-ωΑ-Ω][A-Za-zα-ωΑ-Ω0-9]*'*|\d+(?:\.\d+)?|[-+*/=<>^_(){}\[\],|⊂±≤≥·×:;!]")
+OPERATORS = [
+    ("**", "^"),
+    ("<=", r"\le "),
+    (">=", r"\ge "),
+    ("!=", r"\ne "),
+    ("->", r"\to "),
+    ("..", r"\dots "),
+    ("*", r"\, "),
+    ("⊂", r"\subset "),
+    ("±", r"\pm "),
+    ("≤", r"\le "),
+    ("≥", r"\ge "),
+    ("·", r"\cdot "),
+    ("×", r"\times "),
+    (".", r"\cdot "),
+]
+_NAME = re.compile(r"[A-Za-zα-ωΑ-Ω]\d*'*")  # x, x0, u1, θ, z'
+_TOKEN = re.compile(
+    r"\s+|\*\*|<=|>=|!=|->|\.\.|[A-Za-zα-ωΑ-Ω][A-Za-zα-ωΑ-Ω0-9]*'*|\d+(?:\.\d+)?|(?<= )\.(?= )"
+    r"|[-+*/=<>^_(){}\[\],|⊂±≤≥·×:;!]"
+)
 _CODE = re.compile(r"[\"'`]\w|\w\.\w|\w=\w|==|::|--|\b(?:None|True|False|self|lambda|import)\b|\w+\(\w+=")
 
 
@@ -57,6 +104,8 @@ def formula_tex(text: str) -> str | None:
     [None, None, None, None, None, None, None, None]
     >>> formula_tex("{-2..2}^Nc"), formula_tex("Δ = span{g1, g2}")
     ('\\{-2\\dots 2\\}^{N_c}', 'Δ = \\operatorname{span}\\{g_{1}, g_{2}\\}')
+    >>> formula_tex("x . y = exp(A y_1) x + y")
+    'x \\cdot y = \\exp (A y_1) x + y'
     >>> formula_tex("dim Δ^(i) = i + 2")
     '\\dim Δ^{(i)} = i + 2'
 
@@ -64,19 +113,19 @@ def formula_tex(text: str) -> str | None:
     text = text.strip()
     if not text or _CODE.search(text) or len(text) > 120:
         return None
-    if re.fullmatch(r"\d+(?:\.\d+)?e[-+]?\d+", text):      # 1e-12
+    if re.fullmatch(r"\d+(?:\.\d+)?e[-+]?\d+", text):  # 1e-12
         mantissa, exp = text.split("e")
         return (f"{mantissa} \\times " if mantissa != "1" else "") + f"10^{{{int(exp)}}}"
     tokens = _TOKEN.findall(text)
     if "".join(tokens) != text:
-        return None                                      # a character outside the formula alphabet
-    out, k, groups = [], 0, []                           # groups: is each open brace a TeX group?
+        return None  # a character outside the formula alphabet
+    out, k, groups = [], 0, []  # groups: is each open brace a TeX group?
     while k < len(tokens):
         tok = tokens[k]
         nxt = tokens[k + 1] if k + 1 < len(tokens) else ""
         if tok.isspace():
             out.append(" ")
-        elif tok in ("_", "^"):                          # a sub/superscript: one name, number or {group}
+        elif tok in ("_", "^"):  # a sub/superscript: one name, number or {group}
             if nxt == "{":
                 out.append(tok + "{")
                 groups.append(True)
@@ -87,8 +136,8 @@ def formula_tex(text: str) -> str | None:
             elif tok == "^" and nxt in ("(", "-"):
                 out.append("^")
             else:
-                return None                              # x_max: a parameter's name, not a subscript
-        elif tok == "{":                                 # a set's brace, shown
+                return None  # x_max: a parameter's name, not a subscript
+        elif tok == "{":  # a set's brace, shown
             out.append(r"\{")
             groups.append(False)
         elif tok == "}":
@@ -98,7 +147,7 @@ def formula_tex(text: str) -> str | None:
         elif tok[0].isalpha():
             tex = _name_tex(tok)
             if tex is None or ("_{" in tex and k + 1 < len(tokens) and tokens[k + 1] == "_"):
-                return None                              # u1_j: a name, not a double subscript
+                return None  # u1_j: a name, not a double subscript
             out.append(tex + (" " if tex.startswith("\\") and tex[-1].isalpha() else ""))
         elif tok[0].isdigit():
             out.append(tok)
@@ -108,8 +157,8 @@ def formula_tex(text: str) -> str | None:
     if groups:
         return None
     tex = re.sub(r" +", " ", "".join(out)).strip()
-    tex = re.sub(r"\\(\w+) ([_^])", r"\\\1\2", tex)       # \sum _i -> \sum_i
-    tex = re.sub(r"\^\(([^()]*)\)", r"^{(\1)}", tex)         # Δ^(i) -> Δ^{(i)}
+    tex = re.sub(r"\\(\w+) ([_^])", r"\\\1\2", tex)  # \sum _i -> \sum_i
+    tex = re.sub(r"\^\(([^()]*)\)", r"^{(\1)}", tex)  # Δ^(i) -> Δ^{(i)}
     return tex if any(c.isalpha() for c in tex) else None
 
 

@@ -15,6 +15,7 @@ never reused once the code changes (``DOCS_NO_CACHE=1`` ignores the cache).  A r
 exits with an unexpected status or does not write its JSON stops the build with its stderr: a
 page never shows placeholder text in place of a result.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -104,25 +105,44 @@ def code_hash() -> str:
 def execute(run: Run, code: str, use_cache: bool = True) -> Result:
     """Run (or fetch from the cache) one command; raise :class:`ExtensionError` on failure."""
     script = ROOT / run.module if run.module.endswith(".py") else None
-    code += hashlib.sha256(script.read_bytes()).hexdigest() if script else ""   # a script is code too
+    code += hashlib.sha256(script.read_bytes()).hexdigest() if script else ""  # a script is code too
     key = hashlib.sha256((code + "\0" + json.dumps([run.module, *run.argv, PLOT_SUFFIX])).encode()).hexdigest()[:24]
     folder = CACHE / key
     meta_path = folder / "result.json"
     if use_cache and meta_path.exists():
         meta = json.loads(meta_path.read_text(encoding="utf-8"))
         plot = folder / ("plot" + PLOT_SUFFIX)
-        return Result(run, meta["returncode"], meta["stdout"], meta["stderr"], meta["seconds"],
-                      json=meta["json"], plot=plot if plot.exists() else None, cached=True)
+        return Result(
+            run,
+            meta["returncode"],
+            meta["stdout"],
+            meta["stderr"],
+            meta["seconds"],
+            json=meta["json"],
+            plot=plot if plot.exists() else None,
+            cached=True,
+        )
     tmp = folder.with_name(key + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     json_path, plot_path = tmp / "out.json", tmp / ("plot" + PLOT_SUFFIX)
-    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
-               MPLBACKEND="Agg", PYTHONHASHSEED="0")
+    env = dict(
+        os.environ,
+        PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+        MPLBACKEND="Agg",
+        PYTHONHASHSEED="0",
+    )
     start = time.perf_counter()
     try:
-        proc = subprocess.run(run.command(json_path, plot_path), cwd=ROOT, env=env, capture_output=True,
-                              text=True, timeout=run.timeout, stdin=subprocess.DEVNULL)
+        proc = subprocess.run(
+            run.command(json_path, plot_path),
+            cwd=ROOT,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=run.timeout,
+            stdin=subprocess.DEVNULL,
+        )
     except subprocess.TimeoutExpired as exc:
         raise ExtensionError(f"engine run `{run.shown()}` took more than {run.timeout:.0f} s") from exc
     seconds = time.perf_counter() - start
@@ -137,14 +157,20 @@ def execute(run: Run, code: str, use_cache: bool = True) -> Result:
         data = json.loads(json_path.read_text(encoding="utf-8"))
     if any("{plot}" in a for a in run.argv) and not plot_path.exists():
         raise ExtensionError(f"engine run `{run.shown()}` wrote no figure")
-    meta = {"returncode": proc.returncode, "stdout": proc.stdout, "stderr": proc.stderr,
-            "seconds": round(seconds, 3), "json": data}
+    meta = {
+        "returncode": proc.returncode,
+        "stdout": proc.stdout,
+        "stderr": proc.stderr,
+        "seconds": round(seconds, 3),
+        "json": data,
+    }
     (tmp / "result.json").write_text(json.dumps(meta), encoding="utf-8")
     shutil.rmtree(folder, ignore_errors=True)
     tmp.rename(folder)
     plot = folder / ("plot" + PLOT_SUFFIX)
-    return Result(run, proc.returncode, proc.stdout, proc.stderr, seconds, json=data,
-                  plot=plot if plot.exists() else None)
+    return Result(
+        run, proc.returncode, proc.stdout, proc.stderr, seconds, json=data, plot=plot if plot.exists() else None
+    )
 
 
 def machine() -> dict:
@@ -177,8 +203,9 @@ def generate(app) -> None:
     config = app.config
     start = time.perf_counter()
     toc = list(config.engine_pages_toc)
-    write_if_changed(GENERATED / "toctree.rst",
-                     ".. toctree::\n   :maxdepth: 1\n\n" + "".join(f"   {page}\n" for page in toc))
+    write_if_changed(
+        GENERATED / "toctree.rst", ".. toctree::\n   :maxdepth: 1\n\n" + "".join(f"   {page}\n" for page in toc)
+    )
     generators = {page: mod for page in toc if (mod := generator_for(page)) is not None}
     runs: list[Run] = []
     for mod in generators.values():

@@ -10,6 +10,7 @@ the page of the module that defines it.
 * ``api.rst`` shows ``import liealg``'s names (``liealg.__all__``) as one table linking to their
   homes, then the modules.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -25,14 +26,18 @@ def modules() -> list[str]:
     """Every public module of ``liealg``, subpackages' modules included (``liealg.nmpc.solver``)."""
     import liealg
 
-    return sorted(m.name for m in pkgutil.walk_packages(liealg.__path__, "liealg.")
-                  if not any(part.startswith("_") for part in m.name.split(".")))
+    return sorted(
+        m.name
+        for m in pkgutil.walk_packages(liealg.__path__, "liealg.")
+        if not any(part.startswith("_") for part in m.name.split("."))
+    )
 
 
 def home(obj, fallback: str) -> str:
     """The module that defines ``obj`` (its ``__module__``), else ``fallback``."""
-    return getattr(obj, "__module__", None) or fallback if (inspect.isfunction(obj) or inspect.isclass(obj)) \
-        else fallback
+    return (
+        getattr(obj, "__module__", None) or fallback if (inspect.isfunction(obj) or inspect.isclass(obj)) else fallback
+    )
 
 
 def public_names(name: str) -> list[str]:
@@ -78,17 +83,24 @@ def module_page(name: str) -> str:
     module = importlib.import_module(name)
     out = [heading(f"``{name}``", "="), f".. automodule:: {name}\n   :no-members:\n"]
     if hasattr(module, "__path__"):
-        subs = [m for m in modules() if m.startswith(name + ".") and "." not in m[len(name) + 1:]]
+        subs = [m for m in modules() if m.startswith(name + ".") and "." not in m[len(name) + 1 :]]
         if subs:
             out.append(".. rubric:: Modules\n\n" + "\n".join(f"* :mod:`{m}`" for m in subs) + "\n")
     if here:
         # names relative to the current module (set by automodule), as autosummary wants them
-        out.append(".. rubric:: Defined here\n\n.. autosummary::\n   :nosignatures:\n\n"
-                   + "".join(f"   {attr}\n" for attr in here))
+        out.append(
+            ".. rubric:: Defined here\n\n.. autosummary::\n   :nosignatures:\n\n"
+            + "".join(f"   {attr}\n" for attr in here)
+        )
     if elsewhere:
-        out.append(".. rubric:: Also offered here\n\n" + "\n".join(
-            f"* :{role(getattr(module, a))}:`{name}.{a} <{where}.{a}>` (defined in :mod:`{where}`)"
-            for a, where in elsewhere) + "\n")
+        out.append(
+            ".. rubric:: Also offered here\n\n"
+            + "\n".join(
+                f"* :{role(getattr(module, a))}:`{name}.{a} <{where}.{a}>` (defined in :mod:`{where}`)"
+                for a, where in elsewhere
+            )
+            + "\n"
+        )
     for attr in here:
         out.append(directive(name, attr))
     return "\n".join(out)
@@ -102,13 +114,14 @@ def render(config, context):
         importlib.import_module(name)  # an engine module that does not import stops the build
         files[f"api/{name}.rst"] = module_page(name)
     top = [a for a in liealg.__all__ if not a.startswith("__") and not inspect.ismodule(getattr(liealg, a))]
-    rows = [f"   {home(getattr(liealg, a), PACKAGE)[len(PACKAGE) + 1:]}.{a}\n" for a in top]
-    files["api-names.rst"] = (f".. currentmodule:: {PACKAGE}\n\n.. autosummary::\n   :nosignatures:\n\n"
-                              + "".join(rows))
+    rows = [f"   {home(getattr(liealg, a), PACKAGE)[len(PACKAGE) + 1 :]}.{a}\n" for a in top]
+    files["api-names.rst"] = f".. currentmodule:: {PACKAGE}\n\n.. autosummary::\n   :nosignatures:\n\n" + "".join(rows)
     groups: dict[str, list[str]] = {}
     for name in modules():
         groups.setdefault(name.split(".")[1] if name.count(".") > 1 else "", []).append(name)
-    toc = [".. toctree::\n   :maxdepth: 1\n   :caption: Modules\n\n"
-           + "".join(f"   _generated/api/{m}\n" for m in modules())]
+    toc = [
+        ".. toctree::\n   :maxdepth: 1\n   :caption: Modules\n\n"
+        + "".join(f"   _generated/api/{m}\n" for m in modules())
+    ]
     files["api-toc.rst"] = "\n".join(toc)
     return files

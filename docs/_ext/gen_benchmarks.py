@@ -9,6 +9,7 @@ that repeat its key columns, the further ones folded), the whole file as a downl
 output folded.  A recording made with other code (by content hash of the script and ``liealg``) is
 flagged.
 """
+
 from __future__ import annotations
 
 import json
@@ -50,8 +51,11 @@ def column_name(key: str) -> str:
     >>> column_name("before_ms"), column_name("loops_per_s"), column_name("nc")
     ('before (ms)', 'loops (per s)', 'Nc')
     """
-    special = {"all_targets_nc": "smallest Nc reaching the targets", "chained": "chained form",
-               "horizon_runs": "horizon runs"}
+    special = {
+        "all_targets_nc": "smallest Nc reaching the targets",
+        "chained": "chained form",
+        "horizon_runs": "horizon runs",
+    }
     return special.get(key) or key_label(key)
 
 
@@ -144,20 +148,26 @@ def records_tables(rows: list[dict], title: str = "") -> str:
         return ""
     keys = key_columns(flat_rows, columns)
     others = [c for c in columns if c not in keys]
-    widths = {c: 3 + max([header_width(column_name(c))] + [cell_width(r.get(c, "")) for r in flat_rows])
-              for c in columns}
+    widths = {
+        c: 3 + max([header_width(column_name(c))] + [cell_width(r.get(c, "")) for r in flat_rows]) for c in columns
+    }
     chunks = pack_columns(keys, others, widths, TABLE_BUDGET)
     out, more = [], []
     for k, chunk in enumerate(chunks):
         cols = keys + chunk
         body = [[value_rst(r.get(c), key=c, depth=2) for c in cols] for r in flat_rows[:MAX_ROWS]]
         caption = title + (f" (columns {k + 1} of {len(chunks)})" if len(chunks) > 1 else "")
-        (out if k == 0 else more).append(list_table([escape(column_name(c)) for c in cols], body,
-                                                    title=escape(caption.strip()), classes="numbers"))
+        (out if k == 0 else more).append(
+            list_table([escape(column_name(c)) for c in cols], body, title=escape(caption.strip()), classes="numbers")
+        )
     if more:  # the first table shows the rows; the other columns are one click away
         names = [column_name(c) for chunk in chunks[1:] for c in chunk]
-        out.append(folded(f"{len(names)} more columns: " + ", ".join(names[:6]) + (", …" if len(names) > 6 else ""),
-                          "\n".join(more)))
+        out.append(
+            folded(
+                f"{len(names)} more columns: " + ", ".join(names[:6]) + (", …" if len(names) > 6 else ""),
+                "\n".join(more),
+            )
+        )
     notes = []
     if len(rows) > MAX_ROWS:
         notes.append(f"the first {MAX_ROWS} of {len(rows)} rows are shown")
@@ -203,13 +213,19 @@ def _stale(record: dict, script: Path) -> str:
         sys.path.pop(0)
     if record.get("code_sha256") == code_sha256(str(script.relative_to(ROOT))):
         return ""
-    return (".. note::\n\n   The benchmark script or the engine (``liealg``) has changed since this recording; "
-            "the numbers are those of the code as it was then. Re-record to refresh them.\n")
+    return (
+        ".. note::\n\n   The benchmark script or the engine (``liealg``) has changed since this recording; "
+        "the numbers are those of the code as it was then. Re-record to refresh them.\n"
+    )
 
 
 #: Routes of ``bench_certificates`` drawn against n, with their labels.
-_ROUTES = (("flint-exact", "identity expanded in flint (exact)"), ("points", "exact random points (probabilistic)"),
-           ("sympy-derivation", "sympy derivation and expansion"), ("groebner", "Groebner basis (Buchberger)"))
+_ROUTES = (
+    ("flint-exact", "identity expanded in flint (exact)"),
+    ("points", "exact random points (probabilistic)"),
+    ("sympy-derivation", "sympy derivation and expansion"),
+    ("groebner", "Groebner basis (Buchberger)"),
+)
 
 
 def certificate_figure(record: dict, path: Path) -> bool:
@@ -237,8 +253,14 @@ def certificate_figure(record: dict, path: Path) -> bool:
     if table:
         fit = fits.get("horizon-table") or {}
         growth = f": x{fit['factor_per_n']:.2f} per n" if fit.get("factor_per_n") else ""
-        ax.plot([t["n"] for t in table], [t["seconds"] for t in table], "k--", marker="s", ms=3,
-                label="whole horizon table" + growth)
+        ax.plot(
+            [t["n"] for t in table],
+            [t["seconds"] for t in table],
+            "k--",
+            marker="s",
+            ms=3,
+            label="whole horizon table" + growth,
+        )
     ax.set_yscale("log")
     ax.set_xlabel("n (row Nc = n - 1)")
     ax.set_ylabel("seconds (median)")
@@ -260,9 +282,11 @@ def _rows_of(data):
 def render(config, context):
     found = files()
     if not found:
-        raise RuntimeError("no recorded benchmark in docs/_measurements/bench_*.json: record one with "
-                           "python docs/_measurements/record.py benchmarks/bench_xxx.py, or leave the page "
-                           "out of engine_pages_toc")
+        raise RuntimeError(
+            "no recorded benchmark in docs/_measurements/bench_*.json: record one with "
+            "python docs/_measurements/record.py benchmarks/bench_xxx.py, or leave the page "
+            "out of engine_pages_toc"
+        )
     out = []
     downloads = context["generated"] / "bench"
     downloads.mkdir(parents=True, exist_ok=True)
@@ -273,11 +297,13 @@ def render(config, context):
         out.append(heading(_title(record.get("title") or path.stem), "-"))
         m = record.get("machine") or {}
         load = m.get("load_1min_at_start")
-        out.append(f"``{record.get('command', '')}``, recorded {escape(record.get('date', '?'))} "
-                   f"({value_rst(record.get('seconds'))} s wall time) on {escape(m.get('cpu', '?'))}, "
-                   f"{m.get('cores', '?')} cores, Python {escape(m.get('python', '?'))}"
-                   + (f", load {load:.2f} at start" if load is not None else "")
-                   + f". Raw data: :download:`{path.name} </_generated/bench/{path.name}>`.\n")
+        out.append(
+            f"``{record.get('command', '')}``, recorded {escape(record.get('date', '?'))} "
+            f"({value_rst(record.get('seconds'))} s wall time) on {escape(m.get('cpu', '?'))}, "
+            f"{m.get('cores', '?')} cores, Python {escape(m.get('python', '?'))}"
+            + (f", load {load:.2f} at start" if load is not None else "")
+            + f". Raw data: :download:`{path.name} </_generated/bench/{path.name}>`.\n"
+        )
         out.append("")
         stale = _stale(record, script)
         if stale:
@@ -286,9 +312,11 @@ def render(config, context):
             figures = context["figures"]
             figures.mkdir(parents=True, exist_ok=True)
             if certificate_figure(record, figures / "bench-certificates.svg"):
-                out.append(".. figure:: /_generated/fig/bench-certificates.svg\n   :alt: certificate time "
-                           "against n\n\n   The cost of the unreachability certificate against n, route by route, "
-                           "from this recording (drawn by the build).\n")
+                out.append(
+                    ".. figure:: /_generated/fig/bench-certificates.svg\n   :alt: certificate time "
+                    "against n\n\n   The cost of the unreachability certificate against n, route by route, "
+                    "from this recording (drawn by the build).\n"
+                )
         tables = data_tables(_rows_of(record.get("data")))
         if tables:
             out.append(tables)

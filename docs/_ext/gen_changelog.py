@@ -1,5 +1,6 @@
 """The changelog page: ``CHANGELOG.md`` of the checkout, its Markdown subset turned into
 reStructuredText (``##`` headings, ``-`` items with their continuation lines, inline code)."""
+
 from __future__ import annotations
 
 import re

@@ -3,6 +3,7 @@
 The commands are the ones a reader types; their output is produced by running them during the
 build.  The tools listed are those registered in ``verify.cli.SUBCOMMANDS`` at build time.
 """
+
 from __future__ import annotations
 
 import re
@@ -14,15 +15,49 @@ from render import code_block, escape, heading
 #: An example invocation of each tool (arguments after ``python -m verify``), when it is registered.
 EXAMPLES = {
     "growth": [("growth", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1")],
-    "chained": [("chained", "--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0",
-                 "--field", "0,0,0,1")],
-    "horizon": [("horizon", "--n", "4"),
-                ("horizon", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1")],
-    "nmpc": [("nmpc", "--sim", "1", "--steps", "15"),
-             ("nmpc", "--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0", "--field", "0,0,0,1",
-              "--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--steps", "15")],
-    "sweep": [("sweep", "--sim", "1", "--nc", "3,5", "--x0-random", "4", "--seed", "0", "--steps", "12",
-               "--engine", "serial", "-q")],
+    "chained": [
+        ("chained", "--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0", "--field", "0,0,0,1")
+    ],
+    "horizon": [
+        ("horizon", "--n", "4"),
+        ("horizon", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1"),
+    ],
+    "nmpc": [
+        ("nmpc", "--sim", "1", "--steps", "15"),
+        (
+            "nmpc",
+            "--vars",
+            "xc,yc,theta,phi",
+            "--field",
+            "cos(theta),sin(theta),tan(phi),0",
+            "--field",
+            "0,0,0,1",
+            "--x0",
+            "0,0.5,0,0",
+            "--xmax",
+            "phi=1.2",
+            "--steps",
+            "15",
+        ),
+    ],
+    "sweep": [
+        (
+            "sweep",
+            "--sim",
+            "1",
+            "--nc",
+            "3,5",
+            "--x0-random",
+            "4",
+            "--seed",
+            "0",
+            "--steps",
+            "12",
+            "--engine",
+            "serial",
+            "-q",
+        )
+    ],
 }
 
 
@@ -58,8 +93,10 @@ def render(config, context):
     main = results[claims_run(5)]
     # terminal output keeps its columns: it scrolls inside its block instead of wrapping (language "none")
     out["verify-help.rst"] = code_block("$ python -m verify --help\n" + help_run.stdout, "none")
-    out["verify-n5.rst"] = (code_block("$ python -m verify --n 5\n" + main.stdout, "none")
-                            + f"\n(Run during this build; exit status {main.returncode}.)\n")
+    out["verify-n5.rst"] = (
+        code_block("$ python -m verify --n 5\n" + main.stdout, "none")
+        + f"\n(Run during this build; exit status {main.returncode}.)\n"
+    )
     tools = []
     for name in subcommands():
         tools.append(heading(f"python -m verify {name}", "~"))
@@ -70,7 +107,7 @@ def render(config, context):
         doc = (import_module(SUBCOMMANDS[name]).__doc__ or "").strip()
         if doc:
             tools.append(escape(doc.split("\n\n")[0]) + "\n")
-        tools.append(code_block(f"$ python -m verify {name} --help\n" + results[Run((name, '--help'))].stdout, "none"))
+        tools.append(code_block(f"$ python -m verify {name} --help\n" + results[Run((name, "--help"))].stdout, "none"))
         for example in EXAMPLES.get(name, []):
             run = next(r for r in results if r.argv == example)
             res = results[run]

@@ -5,6 +5,7 @@ The script is split at its banner comments (``# --- 1. Title ---``) and its outp
 printed, then the figure it drew.  Nothing on the page is typed: the code is the file, the output
 is this build's run.
 """
+
 from __future__ import annotations
 
 import re
@@ -33,7 +34,7 @@ def sections(source: str) -> list[tuple[str, str]]:
     out = []
     for k, mark in enumerate(marks):
         end = marks[k + 1].start() if k + 1 < len(marks) else len(source)
-        body = source[mark.end():end].strip("\n")
+        body = source[mark.end() : end].strip("\n")
         body = "\n".join(line for line in body.splitlines() if not re.match(r'\s*print\("## \w+"\)$', line))
         out.append((mark.group(2), body))
     return out
@@ -48,13 +49,15 @@ def outputs(stdout: str) -> list[str]:
 def render(config, context):
     res = context["results"][tutorial_run()]
     source = (ROOT / SCRIPT).read_text(encoding="utf-8")
-    head = source[:BANNER.search(source).start()].rstrip()
+    head = source[: BANNER.search(source).start()].rstrip()
     parts, printed = sections(source), outputs(res.stdout)
     if len(parts) != len(printed):
         raise RuntimeError(f"{SCRIPT}: {len(parts)} sections but {len(printed)} outputs")
-    out = ["The whole script, ready to copy: :download:`tutorial_unicycle.py </examples/tutorial_unicycle.py>` "
-           "(``python tutorial_unicycle.py figure.svg``). Its imports:\n",
-           code_block(head.split('"""', 2)[-1].strip(), "python")]
+    out = [
+        "The whole script, ready to copy: :download:`tutorial_unicycle.py </examples/tutorial_unicycle.py>` "
+        "(``python tutorial_unicycle.py figure.svg``). Its imports:\n",
+        code_block(head.split('"""', 2)[-1].strip(), "python"),
+    ]
     for (title, code), text in zip(parts, printed):
         out.append(heading(title, "-"))
         out.append(code_block(code, "python"))
@@ -65,7 +68,9 @@ def render(config, context):
         figures = context["figures"]
         figures.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(res.plot, figures / f"tutorial-unicycle{res.plot.suffix}")
-        out.append(f".. figure:: /_generated/fig/tutorial-unicycle{res.plot.suffix}\n   :alt: the unicycle's "
-                   f"closed loop\n\n   The closed loop of section 5: the path in the plane and the held moves "
-                   f"(drawn by the script during this build).\n")
+        out.append(
+            f".. figure:: /_generated/fig/tutorial-unicycle{res.plot.suffix}\n   :alt: the unicycle's "
+            f"closed loop\n\n   The closed loop of section 5: the path in the plane and the held moves "
+            f"(drawn by the script during this build).\n"
+        )
     return {"tutorial.rst": "\n".join(out)}

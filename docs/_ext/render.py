@@ -3,6 +3,7 @@
 Long formulas are broken so that they read in a browser: a sum is set one group of terms per
 line in an ``aligned`` environment, a matrix is shown entry by entry.
 """
+
 from __future__ import annotations
 
 import json
@@ -139,8 +140,13 @@ def indent(text: str, spaces: int = 3) -> str:
     return "\n".join(pad + line if line.strip() else "" for line in str(text).splitlines())
 
 
-def list_table(headers: Sequence[str], rows: Iterable[Sequence[str]], widths: Sequence[int] | None = None,
-               title: str = "", classes: str = "") -> str:
+def list_table(
+    headers: Sequence[str],
+    rows: Iterable[Sequence[str]],
+    widths: Sequence[int] | None = None,
+    title: str = "",
+    classes: str = "",
+) -> str:
     """A ``list-table``; each cell is reStructuredText (may span several lines)."""
     lines = [f".. list-table:: {title}".rstrip(), "   :header-rows: 1"]
     if widths:
@@ -183,9 +189,15 @@ def wrap_lines(text: str, width: int = CODE_COLUMNS) -> str:
         command = line.startswith("$ ")
         lead = len(line) - len(line.lstrip(" "))
         pad = " " * (lead + (4 if command else 2))
-        pieces = textwrap.wrap(line, width=width - (2 if command else 0), subsequent_indent=pad,
-                               break_long_words=True, break_on_hyphens=False, drop_whitespace=True,
-                               initial_indent=" " * lead)
+        pieces = textwrap.wrap(
+            line,
+            width=width - (2 if command else 0),
+            subsequent_indent=pad,
+            break_long_words=True,
+            break_on_hyphens=False,
+            drop_whitespace=True,
+            initial_indent=" " * lead,
+        )
         out.extend(p + " \\" for p in pieces[:-1]) if command else out.extend(pieces[:-1])
         out.append(pieces[-1])
     return "\n".join(out)
@@ -247,8 +259,10 @@ def verdict(status: str, strength: str | None = None) -> str:
 def folded(summary: str, body: str) -> str:
     """``body`` (reStructuredText) inside a collapsible HTML ``<details>`` block titled ``summary``."""
     title = summary.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    return (f".. raw:: html\n\n   <details class=\"folded\"><summary>{title}</summary>\n\n"
-            f"{body.rstrip()}\n\n.. raw:: html\n\n   </details>\n")
+    return (
+        f'.. raw:: html\n\n   <details class="folded"><summary>{title}</summary>\n\n'
+        f"{body.rstrip()}\n\n.. raw:: html\n\n   </details>\n"
+    )
 
 
 def math_block(latex: str, name: str = "") -> str:
@@ -422,10 +436,11 @@ def aligned_product(lhs: str, expr, width: int = 48) -> str:
     return equations([(lhs, product_lines(expr, width))])
 
 
-
 # --- evidence and measurements as tables ------------------------------------------------------
-_INTERNAL = re.compile(r"\s*\((?:see )?issues? \d+(?:,? points? [\d.,\s-]+)?\)"
-                       r"|\bissues? \d+(?:,? points? [\d.-]+)?:\s*")
+_INTERNAL = re.compile(
+    r"\s*\((?:see )?issues? \d+(?:,? points? [\d.,\s-]+)?\)"
+    r"|\bissues? \d+(?:,? points? [\d.-]+)?:\s*"
+)
 
 
 def public_title(text: str) -> str:
@@ -456,7 +471,7 @@ def key_label(key) -> str:
         return _SPECIAL_KEYS[key.lower()]
     for suffix, unit in _UNITS:
         if key.endswith(suffix) and len(key) > len(suffix):
-            return f"{key[:-len(suffix)].replace('_', ' ')} ({unit})"
+            return f"{key[: -len(suffix)].replace('_', ' ')} ({unit})"
     return key.replace("_", " ")
 
 
@@ -482,7 +497,7 @@ def number_text(value, digits: int = 4) -> str:
         return "NaN"
     if math.isinf(value):
         return "∞" if value > 0 else "−∞"
-    if value == int(value) and abs(value) < 10 ** digits:
+    if value == int(value) and abs(value) < 10**digits:
         return str(int(value))
     text = f"{value:.{digits - 1}e}" if value and not 1e-3 <= abs(value) < 10 ** (digits + 2) else f"{value:.{digits}g}"
     if "e" in text:
@@ -494,13 +509,17 @@ def number_text(value, digits: int = 4) -> str:
 
 def is_scalar(value) -> bool:
     """A value shown as it is in one cell: ``None``, a bool, a number, a short one-line string."""
-    return value is None or isinstance(value, (bool, int, float)) or (
-        isinstance(value, str) and len(value) <= 40 and "\n" not in value)
+    return (
+        value is None
+        or isinstance(value, (bool, int, float))
+        or (isinstance(value, str) and len(value) <= 40 and "\n" not in value)
+    )
 
 
 def _numeric(value) -> bool:
     return (isinstance(value, (int, float)) and not isinstance(value, bool)) or (
-        isinstance(value, str) and bool(_RATIONAL.match(value)))
+        isinstance(value, str) and bool(_RATIONAL.match(value))
+    )
 
 
 def _latex_number(value) -> str:
@@ -548,9 +567,15 @@ def _scalar_rst(value, key: str = "") -> str:
 
 
 def _is_records(value) -> bool:
-    return (isinstance(value, list) and value and all(isinstance(r, dict) for r in value)
-            and all(all(is_scalar(v) or (isinstance(v, list) and all(is_scalar(x) for x in v)) for v in r.values())
-                    for r in value))
+    return (
+        isinstance(value, list)
+        and value
+        and all(isinstance(r, dict) for r in value)
+        and all(
+            all(is_scalar(v) or (isinstance(v, list) and all(is_scalar(x) for x in v)) for v in r.values())
+            for r in value
+        )
+    )
 
 
 #: Columns of a table in a claim's evidence at most (a wider one is turned on its side).
@@ -563,14 +588,16 @@ def records_table(rows: Sequence[dict], max_rows: int = 40, hidden=HIDDEN_KEYS, 
     side (a row per key), else listed one record per item."""
     columns = [k for k in dict.fromkeys(k for r in rows for k in r) if k not in hidden]
     if len(columns) > MAX_EVIDENCE_COLUMNS:
-        name = columns[0] if columns[0] == "" else None          # a dict of dicts: its keys name the rows
+        name = columns[0] if columns[0] == "" else None  # a dict of dicts: its keys name the rows
         heads = [str(r.get(name, k + 1)) if name is not None else str(k + 1) for k, r in enumerate(rows)]
         keys = [c for c in columns if c != name]
         if len(rows) + 1 <= MAX_EVIDENCE_COLUMNS:
             body = [[escape(key_label(c))] + [value_rst(r.get(c), key=c, depth=2) for r in rows] for c in keys]
             return list_table([""] + [escape(key_label(h)) for h in heads], body, classes=classes)
-        items = ["* " + ", ".join(f"{escape(key_label(c))} = {value_rst(r.get(c), key=c, depth=2)}" for c in columns)
-                 for r in rows[:max_rows]]
+        items = [
+            "* " + ", ".join(f"{escape(key_label(c))} = {value_rst(r.get(c), key=c, depth=2)}" for c in columns)
+            for r in rows[:max_rows]
+        ]
         return "\n".join(items) + ("\n* …" if len(rows) > max_rows else "") + "\n"
     body = [[value_rst(r.get(c), key=c, depth=2) for c in columns] for r in rows[:max_rows]]
     table = list_table([escape(key_label(c)) for c in columns], body, classes=classes)
@@ -606,10 +633,16 @@ def value_rst(value, key: str = "", depth: int = 0) -> str:
             if len(value) > 2 and all(v == value[0] for v in value):
                 return f":math:`{_latex_number(value[0])}` (all {len(value)})"
             return vector_math(value)
-        if all(isinstance(v, list) and v and all(_numeric(x) for x in v) for v in value) and len(value) <= 8 \
-                and max(len(v) for v in value) <= 8:
+        if (
+            all(isinstance(v, list) and v and all(_numeric(x) for x in v) for v in value)
+            and len(value) <= 8
+            and max(len(v) for v in value) <= 8
+        ):
             rows = [" & ".join(_latex_number(x) for x in v) for v in value]
             return r":math:`\begin{pmatrix}" + r" \\ ".join(rows) + r"\end{pmatrix}`"
+        symbolic = [_symbol_tex(v) for v in value] if all(isinstance(v, str) for v in value) else []
+        if symbolic and all(symbolic) and len(value) <= 12:
+            return ":math:`(" + ", ".join(symbolic) + ")`"  # a vector of expressions: (1, 0, x_2)
         if all(is_scalar(v) for v in value):
             shown = ", ".join(_scalar_rst(v) for v in value[:12])
             return shown + (f", … ({len(value)} in all)" if len(value) > 12 else "")
@@ -622,11 +655,17 @@ def value_rst(value, key: str = "", depth: int = 0) -> str:
         return text + (f"\n* … ({len(value) - 8} more in the raw JSON)" if len(value) > 8 else "")
     if isinstance(value, dict):
         shown = {k: v for k, v in value.items() if k not in HIDDEN_KEYS}
-        if all(is_scalar(v) for v in shown.values()) and len(shown) <= 8 and all(
-                len(str(v)) <= 24 for v in shown.values()):
+        if (
+            all(is_scalar(v) for v in shown.values())
+            and len(shown) <= 8
+            and all(len(str(v)) <= 24 for v in shown.values())
+        ):
             return ", ".join(_pair(k, v) for k, v in shown.items()) or "—"
-        if shown and depth < 2 and all(isinstance(v, dict) and all(is_scalar(x) for x in v.values())
-                                       for v in shown.values()):
+        if (
+            shown
+            and depth < 2
+            and all(isinstance(v, dict) and all(is_scalar(x) for x in v.values()) for v in shown.values())
+        ):
             return records_table([{"": k, **v} for k, v in shown.items()], max_rows=40)
         if depth >= 2:
             return f"({len(shown)} fields: in the raw JSON)"
@@ -636,6 +675,17 @@ def value_rst(value, key: str = "", depth: int = 0) -> str:
 
 
 _SYMBOL = re.compile(r"^([A-Za-z]+)_?(\d+)$")
+
+
+def _symbol_tex(text: str) -> str | None:
+    """A number or a short expression of an engine's vector as TeX (``"x2"`` -> ``x_{2}``), else ``None``."""
+    if _numeric(text):
+        return _latex_number(text)
+    if len(text) > 24:
+        return None
+    from docstring_math import formula_tex
+
+    return formula_tex(text)
 
 
 def _pair(key, value) -> str:
@@ -673,10 +723,18 @@ def parts_table(parts: Sequence[dict]) -> str:
         name = next((part[k] for k in ("name", "what") if k in part), "")
         status = next((part[k] for k in ("verdict", "status") if k in part), None)
         rest = {k: v for k, v in part.items() if k not in first and k not in HIDDEN_KEYS}
-        details = "\n".join(f"* {escape(key_label(k))}: " + indent(value_rst(v, key=k, depth=1), 4).lstrip()
-                            for k, v in rest.items())
-        rows.append((text_with_math(str(name)) if "$" in str(name) else escape(str(name)),
-                     (verdict(status, part.get("strength")) if status in
-                      ("holds", "corrected", "fails", "unresolved") else escape(str(status or "—"))),
-                     details or "—"))
+        details = "\n".join(
+            f"* {escape(key_label(k))}: " + indent(value_rst(v, key=k, depth=1), 4).lstrip() for k, v in rest.items()
+        )
+        rows.append(
+            (
+                text_with_math(str(name)) if "$" in str(name) else escape(str(name)),
+                (
+                    verdict(status, part.get("strength"))
+                    if status in ("holds", "corrected", "fails", "unresolved")
+                    else escape(str(status or "—"))
+                ),
+                details or "—",
+            )
+        )
     return list_table(("part", "verdict", "numbers"), rows, widths=(26, 20, 54), classes="evidence parts")

@@ -3,6 +3,7 @@
 Run it from a checkout or with the package installed: ``python tutorial_unicycle.py [FIGURE.svg]``.
 Each section prints what it found; the documentation's tutorial page is this script and its output.
 """
+
 import sys
 
 import sympy as sp
@@ -42,22 +43,21 @@ if report.transform is not None:
 profile = horizon_profile(unicycle, origin)
 print("## horizon")
 for row in profile.rows:
-    reached = ["reached" if t.reached else "not reached" if t.reached is False else "undecided"
-               for t in row.targets]
+    reached = ["reached" if t.reached else "not reached" if t.reached is False else "undecided" for t in row.targets]
     print(f"Nc = {row.nc}: rank of ds/du = {row.jacobian_rank} ({row.rank_kind}); targets: {', '.join(reached)}")
 print("smallest Nc per target:", profile.minimal_nc)
 
 # --- 5. NMPC: a closed loop on the model of the fields ---------------------------------------------
 model = liealg.FieldModel(unicycle)
 settings = liealg.model_settings(model, Nc=3)
-start = [0.0, 0.5, 0.0]                      # a pure sideways offset: the hardest motion
+start = [0.0, 0.5, 0.0]  # a pure sideways offset: the hardest motion
 loop = liealg.simulate(settings, start, 12, model=model)
 print("## nmpc")
 print(f"model flows: {model.kind}; Np = {settings.Np}, Nc = {settings.Nc}")
 for k in (0, 3, 6, 12):
     print(f"after {k:2d} steps: |x| = {loop.residual(k):.3g}")
 
-if len(sys.argv) > 1:                         # the figure: the path in the plane, and the moves
+if len(sys.argv) > 1:  # the figure: the path in the plane, and the moves
     import matplotlib
 
     matplotlib.use("Agg")
