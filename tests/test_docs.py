@@ -33,7 +33,11 @@ def _load(name: str):
     spec = importlib.util.spec_from_file_location(name, DOCS / "_ext" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
-    spec.loader.exec_module(module)
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]                  # no half-imported module for the next test
+        raise
     return module
 
 
@@ -167,9 +171,10 @@ EXTENSIONS = sorted(p.stem for p in (DOCS / "_ext").glob("*.py"))
 
 
 @pytest.mark.parametrize("name", EXTENSIONS)
-def test_every_docs_extension_module_passes_its_doctests(name):
+def test_every_docs_extension_module_passes_its_doctests(name, monkeypatch):
     """The doctests of every module of docs/_ext run (they are not in a package pytest collects)."""
     pytest.importorskip("sphinx")
+    monkeypatch.syspath_prepend(str(DOCS / "_ext"))  # the extensions import each other by name, as in Sphinx
     module = _load(name)
     failed, _ = doctest.testmod(module, optionflags=FLAGS)
     assert failed == 0
