@@ -14,7 +14,7 @@ typeset it, and the test also fails on
 * an image shown below 80 % of its natural size (its text would be unreadable);
 * a heading with an internal reference (``issue 10``).
 
-A screenshot of each page is saved under ``docs/_build/screenshots`` (a build artefact).  Without
+A screenshot of each site page is saved under ``docs/_build/screenshots`` (a build artefact).  Without
 Chromium or without a built site the test skips and says why (``.ci/run`` installs Chromium and
 builds the docs before the tests).
 """
@@ -132,5 +132,6 @@ def test_page_loads_offline_with_every_formula_typeset_and_fits_its_column(page)
     assert not small, f"{page}: images shown below {IMAGE_SCALE_MIN:.0%} of their size (src, %): {small[:3]}"
     internal = [h for h in sizes.get("headings", []) if re.search(r"\bissues? \d+", h)]
     assert not internal, f"{page}: headings with internal references: {internal[:3]}"
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    _chromium(f"--screenshot={SHOTS / page.replace('/', '-').replace('.html', '.png')}", "--window-size=1280,1600", url)
+    if "/" not in page:  # a screenshot of each site page (the API's module pages are many and alike)
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        _chromium(f"--screenshot={SHOTS / page.replace('.html', '.png')}", "--window-size=1280,1600", url)
