@@ -11,9 +11,11 @@ Environment: ``DOCS_NO_CACHE=1`` reruns every engine run, ``DOCS_JOBS`` sets how
 time (default 2), ``DOCS_PAGES=a,b`` builds only those pages, ``DOCS_MATHJAX_PATH`` loads MathJax
 from another file (by default it is served from the built site).
 """
+
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -27,14 +29,19 @@ sys.path.insert(0, str(DOCS / "_ext"))
 project = "chained-nmpc"
 author = "the chained-nmpc authors"
 copyright = "2026, the chained-nmpc authors"
-release = "0.1.0"
+#: The version of pyproject.toml, shown on every page (the sidebar's title) and on the changelog.
+release = version = re.search(
+    r'^version = "([^"]+)"', (ROOT / "pyproject.toml").read_text(encoding="utf-8"), re.M
+).group(1)
 
 extensions = [
     "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "numpydoc",
     "engine_pages",
+    "docstring_math",
 ]
 
 # --- the pages --------------------------------------------------------------------------------
@@ -43,6 +50,7 @@ extensions = [
 #: placeholder text; its generator fails loudly when the page is listed and the piece is missing.
 engine_pages_toc = (
     "getting-started",
+    "tutorial",
     "claims",
     "errata",
     "formulas",
@@ -51,14 +59,25 @@ engine_pages_toc = (
     "gallery",
     "benchmarks",
     "api",
+    "changelog",
+    "cite",
 )
 if os.environ.get("DOCS_PAGES"):  # a quicker partial build while writing: DOCS_PAGES=claims,api
     engine_pages_toc = tuple(p.strip() for p in os.environ["DOCS_PAGES"].split(",") if p.strip())
 #: Every hand-written page that exists in docs/ (those not in the tuple above are excluded).
 _all_pages = {p.stem for p in DOCS.glob("*.rst")} - {"index"}
-exclude_patterns = ["_build", "_generated", "_measurements", "Thumbs.db", ".DS_Store"] + [
-    f"{page}.rst" for page in sorted(_all_pages - set(engine_pages_toc))
-]
+# The generated pieces are included by the pages; only the API's module pages are documents.
+exclude_patterns = [
+    "_build",
+    "_generated/*.rst",
+    "_generated/cache",
+    "_generated/fig",
+    "_generated/bench",
+    "_measurements",
+    "examples",
+    "Thumbs.db",
+    ".DS_Store",
+] + [f"{page}.rst" for page in sorted(_all_pages - set(engine_pages_toc))]
 #: Sizes of the claims runs shown on the claims page: n = 5 and a larger n.
 engine_pages_claims_n = (5, 7)
 #: Dimensions of the horizon table on the reachability page.
@@ -67,11 +86,14 @@ engine_pages_horizon_n = (3, 4, 5, 6)
 engine_pages_jobs = int(os.environ.get("DOCS_JOBS", "2"))
 
 root_doc = "index"
+# ``--n`` stays two hyphens and quotes stay straight: the text shows what a reader types.
+smartquotes = False
 templates_path: list[str] = []
 nitpicky = False
 
 # --- autodoc + numpydoc ---------------------------------------------------------------------
 autodoc_member_order = "bysource"
+autosummary_generate = False  # the module pages are written by docs/_ext/gen_api.py
 autodoc_typehints = "none"  # numpydoc's Parameters sections carry the types
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 numpydoc_show_class_members = False
@@ -90,9 +112,10 @@ def setup(app):
     if os.environ.get("DOCS_MATHJAX_PATH"):
         app.config.mathjax_path = os.environ["DOCS_MATHJAX_PATH"]
 
+
 # --- HTML ------------------------------------------------------------------------------------
 html_theme = "furo"
-html_title = "chained-nmpc"
+html_title = f"chained-nmpc {release}"
 html_static_path = ["_static"]
 html_css_files = ["engine.css"]
 html_theme_options = {
@@ -101,8 +124,12 @@ html_theme_options = {
 
 # Verdict badges used by the generated pages (``:v-holds:`holds```, ...).
 rst_prolog = "\n".join(
-    [f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
-     for status in ("holds", "corrected", "fails", "unresolved")]
-    + [f".. role:: s-{strength}\n   :class: strength strength-{strength}\n"
-       for strength in ("proof", "exact", "probabilistic", "validated", "numerical")]
+    [
+        f".. role:: v-{status}\n   :class: verdict verdict-{status}\n"
+        for status in ("holds", "corrected", "fails", "unresolved")
+    ]
+    + [
+        f".. role:: s-{strength}\n   :class: strength strength-{strength}\n"
+        for strength in ("proof", "exact", "probabilistic", "validated", "numerical")
+    ]
 )
