@@ -22,7 +22,11 @@ from .fields import DriftlessSystem
 from .flags import murray_sastry
 from .function_field import FunctionField, NotInField, angle_symbols
 
-__all__ = ["Transform", "verify_transform", "construct_transform", "input_symbols", "Candidate"]
+__all__ = ["Transform", "verify_transform", "construct_transform", "input_symbols", "Candidate", "DISPLAY_TERMS"]
+
+#: Largest part of a transformation (terms of numerator and denominator in the half-angle chart) made
+#: readable; a larger one (the x2 of three trailers has about 10,000 terms) stays exact but unexpanded.
+DISPLAY_TERMS = 3000
 
 
 @dataclass(frozen=True)
@@ -30,9 +34,11 @@ class Transform:
     """A change of coordinates ``x = φ(z)`` and feedback ``(v, w) = β(z) u``, checked exactly."""
 
     coordinates: tuple
-    """``φ(z)``, the new coordinates ``x1, ..., xn`` as sympy expressions of ``z``."""
+    """``φ(z)``, the new coordinates ``x1, ..., xn`` as readable sympy expressions of ``z``; an entry too
+    large to read (more than :data:`DISPLAY_TERMS` terms) is ``None``: it is exact in :meth:`chart_forms`
+    and :meth:`evaluate` (for a constructed one, ``x_k = L_f1 x_(k+1)``)."""
     feedback: tuple
-    """``(v, w)`` as sympy expressions of ``z`` and the original inputs."""
+    """``(v, w)`` as sympy expressions of ``z`` and the original inputs (``None`` when too large, as above)."""
     inputs: tuple
     """The original input symbols ``(u1, u2)``."""
     residual: tuple
@@ -58,6 +64,48 @@ class Transform:
     exact_parts: dict = _field(default_factory=dict, compare=False, repr=False)
     """The map, the feedback matrix and the two determinants as elements of :attr:`field`."""
 
+    def chart_forms(self) -> dict:
+        """Every part exactly, as text in the half-angle chart: ``{"variables": {name: meaning}, "x1": [numerator,
+        denominator], ..., "v": [...], "w": [...]}`` (FLINT's printing; ``t_a`` stands for ``tan(a/2)``)."""
+        F, parts = self.function_field, self.exact_parts
+        if F is None or not parts:
+            return {}
+        names = F.K.ctx.names()
+        meaning = {}
+        for name, sym in zip(names, F.chart_symbols):
+            a = next((a for a, t in F.tsyms.items() if t == sym), None)
+            meaning[name] = f"tan({a}/2)" if a is not None else str(sym)
+        out = {"variables": meaning}
+        for k, e in enumerate(parts["phi"], 1):
+            out[f"x{k}"] = [str(e.num), str(e.den)]
+        out["v"] = [str(parts["v"].num), str(parts["v"].den)]
+        out["w"] = [str(parts["w"].num), str(parts["w"].den)]
+        return out
+
+    def evaluate(self, z, u=(0.0, 0.0)) -> tuple:
+        """``(x, (v, w), G)`` at a point ``z`` (floats, in the coordinates' order) and inputs ``u``, in floating
+        point from the exact parts (every entry, however large; ``G = d(v, w)/du``)."""
+        import math
+
+        import numpy as np
+
+        F, parts = self.function_field, self.exact_parts
+        vals = []
+        for sym in F.chart_symbols:
+            a = next((a for a, t in F.tsyms.items() if t == sym), None)
+            if a is not None:
+                vals.append(math.tan(float(z[F.coords.index(a)]) / 2))
+            elif sym in F.coords:
+                vals.append(float(z[F.coords.index(sym)]))
+            else:
+                vals.append(float(u[list(self.inputs).index(sym)]) if sym in self.inputs else 0.0)
+        y = np.array(vals)
+        ev = _FloatEvaluator.of(self)
+        x = np.array([ev(e, y) for e in parts["phi"]])
+        vw = np.array([ev(parts["v"], y), ev(parts["w"], y)])
+        G = np.array([ev(e, y) for e in parts["G"]]).reshape(2, 2)
+        return x, vw, G
+
     @property
     def exact(self) -> bool:
         """The transformation maps the system onto the chained form identically, with a
@@ -70,6 +118,48 @@ class Transform:
         if not self.exact_parts or self.function_field is None:
             return None
         return not regular_at(self, point)[0]
+
+
+class _FloatEvaluator:
+    """Floating-point evaluation of the exact parts of a :class:`Transform` (vectorised over terms, cached)."""
+
+    _cache: dict = {}
+
+    @classmethod
+    def of(cls, t):
+        key = id(t.exact_parts)
+        hit = cls._cache.get(key)
+        if hit is None or hit[0] is not t.exact_parts:
+            if len(cls._cache) > 16:
+                cls._cache.clear()
+            hit = (t.exact_parts, cls())
+            cls._cache[key] = hit
+        return hit[1]
+
+    def __init__(self):
+        self._polys: dict = {}
+
+    def _poly(self, p):
+        import numpy as np
+
+        key = str(p) if len(p) < 64 else (len(p), str(p.leading_coefficient()), id(p))
+        if key not in self._polys:
+            d = p.to_dict()
+            E = np.array([list(m) for m in d], dtype=float) if d else np.zeros((0, 1))
+            c = np.array([float(v) for v in d.values()])
+            self._polys[key] = (E, c, p)
+        return self._polys[key]
+
+    def __call__(self, e, y):
+        import numpy as np
+
+        def value(p):
+            E, c, _ = self._poly(p)
+            if not len(c):
+                return 0.0
+            return float(np.prod(y[: E.shape[1]] ** E, axis=1) @ c)
+
+        return value(e.num) / value(e.den)
 
 
 def regular_at(t: Transform, point: Mapping) -> tuple:
@@ -103,23 +193,35 @@ def input_symbols(coords: Sequence[sp.Symbol]) -> tuple:
 
 
 def _det(M: list, K):
-    """Determinant over ``K`` by Gaussian elimination (``M`` square, entries in ``K``)."""
+    """Determinant over ``K`` by Gaussian elimination, the smallest nonzero entry as pivot at each step (so
+    that the large rows of a transformation, such as its ``x2``, are reduced last and least)."""
     M = [list(r) for r in M]
     n = len(M)
+    rows, cols = list(range(n)), list(range(n))
     det = K.one
-    for k in range(n):
-        piv = next((i for i in range(k, n) if M[i][k]), None)
-        if piv is None:
+    for _ in range(n):
+        best = None
+        for i in rows:
+            for j in cols:
+                e = M[i][j]
+                if e and (best is None or e.size() < best[0]):
+                    best = (e.size(), i, j)
+        if best is None:
             return K.zero
-        if piv != k:
-            M[k], M[piv] = M[piv], M[k]
+        _, i, j = best
+        # sign of the permutation: the pivot's position among the remaining rows and columns
+        if (rows.index(i) + cols.index(j)) % 2:
             det = -det
-        det = det * M[k][k]
-        inv = M[k][k].inverse()
-        for i in range(k + 1, n):
-            if M[i][k]:
-                f = M[i][k] * inv
-                M[i] = [a - f * b if b else a for a, b in zip(M[i], M[k])]
+        det = det * M[i][j]
+        inv = M[i][j].inverse()
+        rows.remove(i)
+        cols.remove(j)
+        for r in rows:
+            if M[r][j]:
+                f = M[r][j] * inv
+                for c in cols:
+                    if M[i][c]:
+                        M[r][c] = M[r][c] - f * M[i][c]
     return det
 
 
@@ -163,19 +265,8 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
     else:
         phi, v, w = parts["phi"], parts["v"], parts["w"]
     K = F.K
-    g = [F.vector(gi) for gi in system.fields]
-    U1, U2 = F.elem(u1), F.elem(u2)
-    zdot = tuple(U1 * a + U2 * b for a, b in zip(*g))
-    rhs = [v, w] + [phi[k - 1] * v for k in range(2, n)]
-    residual = [F.lie(p, zdot) - r for p, r in zip(phi, rhs)]
-    dv = (F.d(v, u1), F.d(v, u2))
-    dw = (F.d(w, u1), F.d(w, u2))
-    linear = (v - dv[0] * U1 - dv[1] * U2 == K.zero) and (w - dw[0] * U1 - dw[1] * U2 == K.zero) and \
-        not any(F.d(e, u) for e in dv + dw for u in (u1, u2))
-    J = [[F.d(p, c) for c in coords] for p in phi]
-    detJ = _det(J, K)
-    G = [dv[0], dv[1], dw[0], dw[1]]
-    detG = dv[0] * dw[1] - dv[1] * dw[0]
+    checked = _check(system, F, phi, v, w, (u1, u2))
+    residual, linear, G, detJ, detG = (checked[k] for k in ("residual", "linear", "G", "detJ", "detG"))
     exact_parts = {"phi": phi, "v": v, "w": w, "G": G, "detJ": detJ, "detG": detG}
     show = F.to_trig
     residual_e = tuple(sp.Integer(0) if not r else show(r) for r in residual)
@@ -185,16 +276,53 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
     if detJ and detG:
         found: dict = {}
         for e in list(phi) + [x for x in G if x]:
-            for q in F.factors(e)[2]:
+            for q in F.denominator_factors(e):
                 found.setdefault(sp.sstr(q), q)
         for e in (detJ, detG):
-            for q in F.factors(e)[1]:
+            for q in F.denominator_factors(e.inverse()):
                 found.setdefault(sp.sstr(q), q)
         factors = [found[k] for k in sorted(found)]
-    shown_phi = tuple(phi_e) if source == "given" else tuple(show(p) for p in phi)
-    shown_fb = (v_e, w_e) if source == "given" else (show(v), show(w))
+    def readable(p):
+        return show(p) if p.size() <= DISPLAY_TERMS else None
+
+    shown_phi = tuple(phi_e) if source == "given" else tuple(readable(p) for p in phi)
+    shown_fb = (v_e, w_e) if source == "given" else (readable(v), readable(w))
     return Transform(shown_phi, shown_fb, (u1, u2), residual_e, linear, detJ_e, detG_e,
                      tuple(_zero_set(f, coords) for f in factors), tuple(factors), source, h1, h2, F, exact_parts)
+
+
+def _check(system, F: FunctionField, phi, v, w, inputs, stop_early: bool = False) -> dict:
+    """The exact checks of a transformation in ``F``: the residual ``dφ/dt - X1(φ) v - X2(φ) w`` along the system,
+    linearity of ``(v, w)`` in ``u``, the feedback matrix ``G`` and the two determinants.  With ``stop_early``,
+    ``None`` as soon as one fails (the construction drops such a candidate without computing the rest)."""
+    n = system.dimension
+    coords = system.coords
+    u1, u2 = inputs
+    K = F.K
+    g = [F.vector(gi) for gi in system.fields]
+    U1, U2 = F.elem(u1), F.elem(u2)
+    zdot = tuple(U1 * a + U2 * b for a, b in zip(*g))
+    rhs = [v, w] + [phi[k - 1] * v for k in range(2, n)]
+    residual = []
+    for p, r in zip(phi, rhs):
+        residual.append(F.lie(p, zdot) - r)
+        if stop_early and residual[-1]:
+            return None
+    dv = (F.d(v, u1), F.d(v, u2))
+    dw = (F.d(w, u1), F.d(w, u2))
+    linear = (v - dv[0] * U1 - dv[1] * U2 == K.zero) and (w - dw[0] * U1 - dw[1] * U2 == K.zero) and \
+        not any(F.d(e, u) for e in dv + dw for u in (u1, u2))
+    if stop_early and not linear:
+        return None
+    G = [dv[0], dv[1], dw[0], dw[1]]
+    detG = dv[0] * dw[1] - dv[1] * dw[0]
+    if stop_early and not detG:
+        return None
+    J = [[F.d(p, c) for c in coords] for p in phi]
+    detJ = _det(J, K)
+    if stop_early and not detJ:
+        return None
+    return {"residual": residual, "linear": linear, "G": G, "detJ": detJ, "detG": detG}
 
 
 def _zero_set(f: sp.Expr, coords) -> str:
@@ -282,36 +410,54 @@ class FieldValues:
             self.values.append(vals)
 
 
-def first_integrals(F: FunctionField, distribution, family: Sequence, rng: random.Random | None = None) -> list:
-    """Rational combinations ``h = Σ c_m ψ_m`` of the family with ``L_Y h = 0`` for every ``Y`` (exactly).
+def first_integrals(F: FunctionField, distribution, family: Sequence, rng: random.Random | None = None,
+                    check: bool = True) -> list:
+    """Rational combinations ``h = Σ c_m ψ_m`` of the family with ``L_Y h = 0`` for every ``Y`` of a distribution.
 
     Candidates come from the values of ``L_Y ψ_m = Σ_j Y_j ∂_j ψ_m`` at exact random points (a
-    nullspace over ``QQ``); each is then checked as an identity in the field (a candidate that fails,
-    from unlucky points, is dropped after more points).  ``distribution`` is a list of fields or a
-    :class:`FieldValues` of them (reused across calls).  Returns ``(sympy expression, element)`` pairs
-    spanning the solutions found, each with a leading plus sign on its first coordinate.
+    nullspace over ``QQ``).  ``distribution`` is a list of fields, a :class:`FieldValues` of them (reused
+    across calls), or a :class:`PointwiseDistribution` (a basis of its values at each point).  With
+    ``check``, each candidate is then checked as an identity in the field (a candidate that fails, from
+    unlucky points, is dropped after more points); without, the caller checks what it builds from them
+    (:func:`construct_transform` verifies the whole transformation exactly).  Returns ``(sympy expression,
+    element)`` pairs spanning the solutions found, each with a plus sign on its first coordinate.
     """
-    values = distribution if isinstance(distribution, FieldValues) else FieldValues(F, distribution)
+    if isinstance(distribution, PointwiseDistribution):
+        values = distribution
+    else:
+        values = distribution if isinstance(distribution, FieldValues) else FieldValues(F, distribution)
+        values = PointwiseDistribution(values, None)
     psi = [F.elem(p) for p in family]
     dpsi = [[F.d(p, c) for c in F.coords] for p in psi]
     m, n = len(family), len(F.coords)
     good: list = []
-    want = m + 4
-    for _ in range(3):
-        values.ensure(want)
-        rows = []
-        for pt, Yv in zip(values.points[:want], values.values[:want]):
+    per_point = max(1, values.rank_hint())
+
+    def rows_at(count, skip=0):
+        out = []
+        for pt, Yv in itertools.islice(values.at(count), skip, None):
             dv = [[d.evaluate(pt) if d else flint.fmpq(0) for d in row] for row in dpsi]
             if any(v is None for r in dv for v in r):
                 continue
             for Y in Yv:
-                rows.append([sum((Y[j] * dv[k][j] for j in range(n) if Y[j] != 0 and dv[k][j] != 0), flint.fmpq(0))
-                             for k in range(m)])
+                out.append([sum((Y[j] * dv[k][j] for j in range(n) if Y[j] != 0 and dv[k][j] != 0), flint.fmpq(0))
+                            for k in range(m)])
+        return out
+
+    want = (m + 4 + per_point - 1) // per_point + 1
+    for _ in range(4):
+        rows = rows_at(want)
+        while len(rows) < m + 4 and want < 4 * (m + 4):
+            want += 2
+            rows = rows_at(want)
         basis = _nullspace_qq(rows, m)
+        # three fresh points more: a candidate that is a first integral only at the points used fails there
+        extra = rows_at(want + 3, skip=want)
+        basis = [c for c in basis if all(sum((ck * x for ck, x in zip(c, r) if ck), flint.fmpq(0)) == 0 for r in extra)]
         good = []
         for c in basis:
             h = sum((ck * x for ck, x in zip(c, psi) if ck), F.K.zero)
-            if all(not F.lie(h, Y) for Y in values.fields):
+            if not check or all(not F.lie(h, Y) for Y in values.fields()):
                 good.append((c, h))
         if len(good) == len(basis):
             break
@@ -323,6 +469,44 @@ def first_integrals(F: FunctionField, distribution, family: Sequence, rng: rando
             expr, val = -expr, -val
         out.append((expr, val))
     return out
+
+
+class PointwiseDistribution:
+    """A distribution known by a basis of its values at exact random points.
+
+    Built on the :class:`FieldValues` of fields ``B`` spanning a larger distribution and an optional
+    function ``h``: the distribution is ``span(B) ∩ ker dh`` (at each point, ``B_i - (dh(B_i)/dh(B_j)) B_j``
+    for a ``j`` with ``dh(B_j) ≠ 0``), or ``span(B)`` itself without ``h``.
+    """
+
+    def __init__(self, values: FieldValues, h=None):
+        self.values, self.h = values, h
+        F = values.F
+        self._dh = None if h is None else [F.d(h, c) for c in F.coords]
+
+    def rank_hint(self) -> int:
+        return len(self.values.fields) - (0 if self.h is None else 1)
+
+    def fields(self) -> list:
+        if self.h is not None:
+            raise ValueError("a distribution cut by ker dh is known at points only")
+        return self.values.fields
+
+    def at(self, count: int):
+        """``(point, basis of the values there)`` for ``count`` points (drawn as needed)."""
+        self.values.ensure(count)
+        for pt, Bv in zip(self.values.points[:count], self.values.values[:count]):
+            if self._dh is None:
+                yield pt, Bv
+                continue
+            dh = [d.evaluate(pt) if d else flint.fmpq(0) for d in self._dh]
+            if any(x is None for x in dh):
+                continue
+            s = [sum((a * b for a, b in zip(dh, B)), flint.fmpq(0)) for B in Bv]
+            j = next((i for i, x in enumerate(s) if x != 0), None)
+            if j is None:
+                continue  # dh vanishes on span(B) here: not a generic point for this h
+            yield pt, [[a - (s[i] / s[j]) * b for a, b in zip(Bv[i], Bv[j])] for i in range(len(Bv)) if i != j]
 
 
 def _leading_negative(expr: sp.Expr, coords) -> bool:
@@ -459,16 +643,15 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
     def at_ref(val):
         return F.value_at(val, ref)
 
-    # h1: first integrals of the Cauchy characteristic of Δ^(n-3) (n >= 4), or any function (n = 3)
-    if n >= 4:
-        from .flags import derived_flag
+    # Δ^(n-3): its basis is where h2 lives (D_(n-3) = Δ^(n-3) ∩ ker dh1, below); for n >= 4, h1 is a first
+    # integral of its Cauchy characteristic, for n = 3 any function with dh1 nonzero on Δ
+    from .flags import derived_flag
 
-        derived = derived_flag(system, seed, F)
-        if derived.dims != tuple(range(2, n + 1)):
-            return None, f"the derived flag has growth {derived.dims}, not {tuple(range(2, n + 1))}: no chained form", None
-        char = _characteristic(F, list(derived.vectors[: n - 1]))
-    else:
-        char = []
+    derived = derived_flag(system, seed, F)
+    if derived.dims != tuple(range(2, n + 1)):
+        return None, f"the derived flag has growth {derived.dims}, not {tuple(range(2, n + 1))}: no chained form", None
+    base = FieldValues(F, list(derived.vectors[: n - 1]))
+    char = _characteristic(F, list(derived.vectors[: n - 1])) if n >= 4 else []
     fallback = None
     count = 0
     char_values = FieldValues(F, char)
@@ -476,9 +659,7 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
         h1s = first_integrals(F, char_values, family, rng) if char else [(p, F.elem(p)) for p in family]
 
         def regular_normalisation(ev):
-            # regular at the point first; then the simplest normalisation L_g h1 (it divides g1 in f1,
-            # so every later bracket carries it: for the trailers, the last trailer's position gives a
-            # product of cosines, where a sum with other first integrals gives a longer sum)
+            # regular at the point first, then the simplest normalisation L_g h1 (f1 = g1 / L_g1 h1)
             a, b = F.lie(ev[1], G1), F.lie(ev[1], G2)
             va, vb = at_ref(a), at_ref(b)
             rank = 0 if (va not in (None, 0)) else (1 if (vb not in (None, 0)) else 2)
@@ -491,7 +672,7 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
                         else f"stopped after {max_candidates} candidates for h1")
                 return fallback if fallback else (None, note, None)
             count += 1
-            got = _with_h1(system, F, G1, G2, h1, H1, families, rng, point, (u1, u2), tried)
+            got = _with_h1(system, F, G1, G2, h1, H1, base, families, rng, point, (u1, u2), tried, deadline)
             if got is None:
                 continue
             t, note, normalised, regular = got
@@ -512,13 +693,51 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
     return None, f"no h1, h2 found among the candidate functions ({why})", None
 
 
-def _with_h1(system, F, G1, G2, h1, H1, families, rng, point, inputs, tried):
+def _lie_at(F: FunctionField, h, Y: tuple, point: Mapping):
+    """``L_Y h`` at a point of the coordinates, from the values of ``Y`` and ``dh`` there (exact)."""
+    cp = F.chart_point(point)
+    if cp is None:
+        return F.value_at(F.lie(h, Y), point)
+    total = flint.fmpq(0)
+    for c, y in zip(F.coords, Y):
+        if not y:
+            continue
+        d = F.d(h, c)
+        if not d:
+            continue
+        a, b = y.evaluate(cp), d.evaluate(cp)
+        if a is None or b is None:
+            return F.value_at(F.lie(h, Y), point)
+        total += a * b
+    return sp.Rational(int(total.p), int(total.q))
+
+
+def _lie_nonzero(F: FunctionField, h, Y: tuple) -> bool:
+    """Whether ``L_Y h`` is not identically zero: nonzero at an exact random point proves it, else decided exactly."""
+    for _ in range(3):
+        pt = F.random_point()
+        vals = [(y.evaluate(pt), F.d(h, c).evaluate(pt)) for c, y in zip(F.coords, Y) if y and F.d(h, c)]
+        if any(a is None or b is None for a, b in vals):
+            continue
+        if sum((a * b for a, b in vals), flint.fmpq(0)) != 0:
+            return True
+        break
+    return bool(F.lie(h, Y))
+
+
+def _with_h1(system, F, G1, G2, h1, H1, base, families, rng, point, inputs, tried, deadline=None):
     """The construction for one ``h1``: ``None`` if it gives no exact transformation, else
-    ``(transform, note, normalised, regular_at_point)``."""
+    ``(transform, note, normalised, regular_at_point)``.
+
+    For a ``h1`` that works, ``span{f2, ..., ad_f1^(n-3) f2}`` is ``Δ^(n-3) ∩ ker dh1`` (in the chained
+    coordinates both are ``span{e2, ..., e_(n-1)}``, and the construction's coordinates are chained ones), so
+    ``h2`` is sought among the first integrals of that intersection, known at exact points from a basis of
+    ``Δ^(n-3)`` (no bracket of the normalised fields is computed); the transformation built from it is then
+    verified exactly, which is what makes it one.
+    """
     n = system.dimension
     coords = system.coords
     u1, u2 = inputs
-    K = F.K
     a, b = F.lie(H1, G1), F.lie(H1, G2)
     if a:
         inv = a.inverse()
@@ -531,72 +750,42 @@ def _with_h1(system, F, G1, G2, h1, H1, families, rng, point, inputs, tried):
     else:
         tried.append(Candidate(str(h1), None, "dh1 vanishes on the distribution"))
         return None
-    # ad_f1^k f2, each new one independent at a point (a proof), and span{f2, ..., ad^k f2} involutive at
-    # that point for k <= n - 3 (necessary for h2: a bracket outside the span at a point is outside it)
-    ad = [tuple(f2)]
-    E = F.echelon()
-    E.add(ad[0])
-    for k in range(1, n - 1):
-        ad.append(F.bracket(f1, ad[-1]))
-        if not E.independent_at_point(ad[-1]):
-            tried.append(Candidate(str(h1), None, f"ad_f1^{k} f2 is not independent of the lower ones at a point"))
-            return None
-        E.add(ad[-1])
-        if k <= n - 3:
-            for i in range(k):
-                if E.independent_at_point(F.bracket(ad[i], ad[k])) if len(E) < n else False:
-                    tried.append(Candidate(str(h1), None, f"span{{f2, ..., ad^{k} f2}} is not involutive "
-                                                          f"([ad^{i} f2, ad^{k} f2] leaves it at a point)"))
-                    return None
-    if not E.independent_at_point(f1):
-        tried.append(Candidate(str(h1), None, f"f1 lies in span{{f2, ..., ad^{n - 2} f2}} at a point"))
-        return None
-    dist = ad[: n - 2]
     ref = {c: sp.sympify((point or {}).get(c, 0)) for c in coords}
+    dist = PointwiseDistribution(base, H1)
     best = None
     dh1 = tuple(F.d(H1, c) for c in coords)
-    dist_values = FieldValues(F, dist)
     for family in families:
-        h2s = first_integrals(F, dist_values, family, rng)
-
-        def key(ev):
-            val = F.value_at(F.lie(ev[1], ad[n - 2]), ref)
-            return 0 if val not in (None, 0) else 1
-
-        for h2, H2 in _ordered(h2s, key)[:12]:
-            if not F.lie(H2, ad[n - 2]):
-                continue
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        h2s = first_integrals(F, dist, family, rng, check=False)
+        for h2, H2 in _ordered(h2s, lambda ev: 0)[:12]:
             dh2 = tuple(F.d(H2, c) for c in coords)
-            if F.rank_rows([dh1, dh2]) < 2:
-                continue
+            E = F.echelon()
+            if not (E.add(dh1) and E.independent_at_point(dh2)):
+                continue  # h2 a function of h1 (or constant)
             chain = [H2]
             for _ in range(n - 2):
                 chain.append(F.lie(chain[-1], f1))
+            if not chain[-1]:
+                continue
             phi = [H1] + list(reversed(chain))
-            v = F.lie(H1, G1) * F.elem(u1) + F.lie(H1, G2) * F.elem(u2)
+            v = a * F.elem(u1) + b * F.elem(u2)
             w = F.lie(phi[1], G1) * F.elem(u1) + F.lie(phi[1], G2) * F.elem(u2)
+            if _check(system, F, phi, v, w, (u1, u2), stop_early=True) is None:
+                tried.append(Candidate(str(h1), str(h2), "not exact: dh2 does not annihilate the distribution "
+                                                         "(a first integral only at the points sampled)"))
+                continue
             parts = {"phi": phi, "v": v, "w": w}
             t = verify_transform(system, [None] * n, (None, None), (u1, u2), "constructed", h1, h2, F, parts)
-            if not t.exact:
-                tried.append(Candidate(str(h1), str(h2), "not exact (a bug: the construction should be)"))
-                continue
             note = f"Murray-Sastry construction with h1 = {h1}, h2 = {h2}"
-            if point is None:
-                regular, why = regular_at(t, ref)
-                if regular:
-                    tried.append(Candidate(str(h1), str(h2), "exact, regular at the origin"))
-                    return t, note, (f1, f2, H1), True
-                tried.append(Candidate(str(h1), str(h2), f"exact, singular at the origin: {why}"))
-                best = best or (t, note + f" (singular at the origin: {why})", (f1, f2, H1), False)
-                continue
+            where = "the origin" if point is None else "the point"
             regular, why = regular_at(t, ref)
             if regular:
-                tried.append(Candidate(str(h1), str(h2), "exact, regular at the point"))
+                tried.append(Candidate(str(h1), str(h2), f"exact, regular at {where}"))
                 return t, note, (f1, f2, H1), True
-            tried.append(Candidate(str(h1), str(h2), f"exact, singular at the point: {why}"))
-            best = best or (t, note + f" (singular at the point: {why})", (f1, f2, H1), False)
+            tried.append(Candidate(str(h1), str(h2), f"exact, singular at {where}: {why}"))
+            best = best or (t, note + f" (singular at {where}: {why})", (f1, f2, H1), False)
         if best is not None:
             return best
-    if best is None:
-        tried.append(Candidate(str(h1), None, "no h2 among the families of candidate functions"))
-    return best
+    tried.append(Candidate(str(h1), None, "no h2 among the families of candidate functions"))
+    return None

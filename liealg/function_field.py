@@ -381,6 +381,12 @@ class FunctionField:
         """``f`` as a sympy expression in the chart symbols (half-angle tangents are Dummies)."""
         return _poly_to_sympy(f.num, self.chart_symbols) / _poly_to_sympy(f.den, self.chart_symbols)
 
+    def denominator_factors(self, f: RF) -> dict:
+        """``{readable factor: exponent}`` of the denominator of ``f`` alone (where it is undefined), without
+        converting its numerator: the simple ``cos``/``sin`` factors, then the rest factored on its own
+        (``1 + cos a``, the trace of ``a = π`` outside the chart, dropped)."""
+        return _TrigForm(self).denominator(f)
+
     def factors(self, f: RF) -> tuple:
         """``(constant, {numerator factor: exponent}, {denominator factor: exponent})`` of ``f``, readable
         (the factors of :meth:`to_trig`)."""
@@ -654,16 +660,29 @@ class _TrigForm:
         return self._pow[key]
 
     def _homogenised(self, p, E: list):
-        out = self.ctx.from_dict({})
+        """``p`` (a chart polynomial) times ``Π (2/(1 + t_a²))^E_a`` as a polynomial in the plain variables and
+        ``(s_a, c_a)``: its terms grouped by their exponents of the ``t_a`` (one FLINT polynomial per group,
+        times the group's product of :meth:`_tpow`), then reduced by ``s² + c² = 1``."""
+        nv = self.ctx.nvars()
+        plain_pos = {i: len(self.S) + j for i, (kind, j) in self.where.items() if kind == "p"}
+        t_index = {i: j for i, (kind, j) in self.where.items() if kind == "t"}
+        groups: dict = {}
         for monom, coeff in p.to_dict().items():
-            term = self.ctx.from_dict({(0,) * self.ctx.nvars(): coeff})
+            m = [0] * nv
+            kt = [0] * len(self.S)
             for i, k in enumerate(monom[: len(self.F.chart_symbols)]):
-                kind, j = self.where[i]
-                if kind == "p":
-                    if k:
-                        term = term * self.P[j] ** int(k)
-                elif E[j]:
-                    term = term * self._tpow(j, int(k), E[j])
+                if k:
+                    if i in plain_pos:
+                        m[plain_pos[i]] = int(k)
+                    else:
+                        kt[t_index[i]] = int(k)
+            groups.setdefault(tuple(kt), {})[tuple(m)] = coeff
+        out = self.ctx.from_dict({})
+        for kt, terms in groups.items():
+            term = self.ctx.from_dict(terms)
+            for j, k in enumerate(kt):
+                if E[j]:
+                    term = term * self._tpow(j, k, E[j])
             out = out + term
         return self._reduce(out)
 
@@ -690,7 +709,7 @@ class _TrigForm:
         simple: dict = {}
         num, den = f.num, f.den
         for e, g in self._simple():
-            for _ in range(64):
+            for _ in range(64 if len(num) <= FACTOR_TERMS else 0):  # a long numerator is shown expanded
                 q, r = divmod(num, g.num)
                 if not r.is_zero():
                     break
@@ -710,6 +729,41 @@ class _TrigForm:
                 bottom[e] = bottom.get(e, 0) - k
         return const, top, bottom
 
+    def denominator(self, f: RF) -> dict:
+        den = f.den
+        out: dict = {}
+        # 1 + t_a² has no real zero (it is 2 / (1 + cos a)): not a place where f is undefined
+        for a in self.F.angles:
+            t = self.F.K.gens[self.F._tvar[a]]
+            unit = (self.F.K.one + t * t).num
+            while not den.is_constant():
+                q, r = divmod(den, unit)
+                if not r.is_zero():
+                    break
+                den = q
+        for e, g in self._simple():
+            for _ in range(64):
+                q, r = divmod(den, g.num)
+                if not r.is_zero():
+                    break
+                den = q * g.den
+                out[e] = out.get(e, 0) + 1
+        if not den.is_constant():
+            _, _, rest = self._general(RF(self.F.K, self.F.K.one.num, den))
+            for e, k in rest.items():
+                if any(sp.expand(e - (1 + sp.cos(a))) == 0 for a in self.F.angles):
+                    continue  # the trace of t_a = oo in a factor of odd degree, not a pole: decided below
+                out[e] = out.get(e, 0) + k
+        # a = pi is outside the chart (t_a = oo): a pole there when the numerator's degree in t_a is larger
+        for i, (kind, j) in self.where.items():
+            if kind == "t":
+                gap = int(f.num.degrees()[i]) - int(f.den.degrees()[i])
+                a = self.F.angles[j]
+                if gap > 0 and not any(sp.simplify(x.subs(a, sp.pi)) == 0 for x in out if x.has(a)):
+                    e = 1 + sp.cos(a)
+                    out[e] = out.get(e, 0) + (gap + 1) // 2
+        return out
+
     def _general(self, f: RF) -> tuple:
         F = self.F
         E = [0] * len(F.angles)
@@ -721,8 +775,8 @@ class _TrigForm:
         g = N.gcd(D)
         if not g.is_one():
             N, D = N // g, D // g
-        cn, fn = N.factor()
-        cd, fd = D.factor()
+        cn, fn = _factor(N)
+        cd, fd = _factor(D)
         const = sp.Rational(int(cn.p), int(cn.q)) / sp.Rational(int(cd.p), int(cd.q))
         num, den = {}, {}
         for target, factors in ((num, fn), (den, fd)):
@@ -762,6 +816,19 @@ class _TrigForm:
         top = sp.Mul(*(b**k for b, k in num.items() if k))
         bottom = sp.Mul(*(b**k for b, k in den.items() if k))
         return const * top / bottom
+
+
+#: Polynomials with more terms than this are shown expanded, not factored (factoring them costs more than
+#: the whole computation that produced them, and a long expression is read from the JSON anyway).
+FACTOR_TERMS = 400
+
+
+def _factor(p):
+    """``(constant, [(factor, exponent)])`` by FLINT, or the polynomial itself as one factor when very long."""
+    if len(p) > FACTOR_TERMS:
+        c = p.leading_coefficient()
+        return c, [(p / c, 1)]
+    return p.factor()
 
 
 def _double(arg):

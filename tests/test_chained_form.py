@@ -184,7 +184,7 @@ def test_a_growth_jump_on_a_hypersurface_is_the_singular_set():
     assert r.convertible_at_point is False and r.lie_at.dims == (2, 3, 3, 4) and r.derived_at.dims == (2, 3, 3)
     r = chained_form(system, point={x1: 1})
     assert r.convertible_at_point is True and r.transform.exact
-    assert [str(f) for f in r.transform.singular_factors] == ["x1"]
+    assert "x1" in [str(f) for f in r.transform.singular_factors] and r.transform_singular_at_point is False
     assert replay(system, r.transform) < 1e-12
 
 

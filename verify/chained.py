@@ -124,9 +124,13 @@ def run(args) -> int:
     transform = _parse_transform(args, coords)
     system = DriftlessSystem(coords, tuple(fields))
     start = time.perf_counter()
+    from .budget import clock_start
+
+    # the construction stops trying candidates before the budget ends, so that the verdict is still reported
+    deadline = time.perf_counter() + (clock_start() + 0.8 * args.budget - time.monotonic())
     try:
         report = chained_form(system, point=point, transform=transform, seed=args.seed,
-                              construct=not args.no_construct)
+                              construct=not args.no_construct, deadline=deadline)
     except NotRational as exc:
         raise UsageError(f"unsupported fields: {exc}") from None
     except ValueError as exc:
