@@ -263,6 +263,19 @@ class KrawczykResult:
     """Rigorous upper bound of ``max_t |θ(t)|`` over every control sequence with ``(u1_1, u1_2)`` in ``X``."""
     precision_bits: int = PREC
     """Working precision."""
+    phi_final: str = ""
+    """The final steering angle ``u2_1 + u2_2 + u2_3`` (exact rational, as a string)."""
+    phi_target: str = "0"
+    """The steering angle the target asks for (exact)."""
+    phi_exact: bool = False
+    """``phi_final == phi_target`` in exact rational arithmetic (the fourth equation, decided exactly)."""
+
+    @property
+    def reaches_target(self) -> bool:
+        """What the test proves: a unique ``(u1_1, u1_2)`` in the box, with ``u1_3`` from the heading
+        equation, reaches the whole target ``(xc, yc, θ, φ)`` exactly (``xc, yc`` by Krawczyk, ``θ``
+        by the exact elimination of ``u1_3``, ``φ`` by the exact sum of the steering rates)."""
+        return bool(self.unique_root and self.phi_exact)
 
 
 def upper_decimal(x: arb, digits: int = 12) -> str:
@@ -280,6 +293,10 @@ def upper_decimal(x: arb, digits: int = 12) -> str:
 def krawczyk_three_moves(mid: Sequence, rad: Sequence, u2s: Sequence, target: Sequence, l=1) -> KrawczykResult:
     """Krawczyk test for the 3-move system of :func:`three_move_system` on the box ``mid ± rad``.
 
+    ``target`` is ``(xt, yt, θt)`` or ``(xt, yt, θt, φt)`` (``φt`` exact, default 0): the final
+    steering angle ``sum u2s`` is compared with ``φt`` exactly, so
+    :attr:`KrawczykResult.reaches_target` covers all four equations.
+
     ``K(X) = m - Y F(m) + (I - Y J(X)) (X - m)`` with ``Y`` an approximate inverse of the
     Jacobian at the centre; ``J(X)`` is enclosed by ball evaluation of the differentiated
     integrals (:func:`move_integrals_arb`), so the test is rigorous.  ``mid``, ``rad`` are decimal
@@ -293,11 +310,14 @@ def krawczyk_three_moves(mid: Sequence, rad: Sequence, u2s: Sequence, target: Se
     >>> u2 = ("1/2", "-1/4", "-1/4")
     >>> target = moves_arb(["1", "-2", "1"], u2)[:3]
     >>> r = krawczyk_three_moves(("1", "-2"), ("1e-6", "1e-6"), u2, target)
-    >>> r.unique_root, r.u1_3["mid"][:8]
-    (True, '1.000000')
+    >>> r.unique_root, r.u1_3["mid"][:8], r.phi_final, r.reaches_target
+    (True, '1.000000', '0', True)
     >>> krawczyk_three_moves(("1.01", "-2"), ("1e-6", "1e-6"), u2, target).no_root
     True
     """
+    phi_t = Fraction(target[3]) if len(target) > 3 else Fraction(0)
+    target = tuple(target[:3])
+    phi_end = sum((Fraction(b) for b in u2s), Fraction(0))
     with ctx.workprec(PREC):
         m = [to_arb(c) for c in mid]
         r = [to_arb(c) for c in rad]
@@ -329,6 +349,9 @@ def krawczyk_three_moves(mid: Sequence, rad: Sequence, u2s: Sequence, target: Se
             J_box=tuple(ball_record(JX[p][q], 8) for p in range(2) for q in range(2)),
             u1_3=ball_record(a3X),
             theta_max_upper=upper_decimal(tmax),
+            phi_final=str(phi_end),
+            phi_target=str(phi_t),
+            phi_exact=phi_end == phi_t,
         )
 
 

@@ -292,6 +292,7 @@ def check_points(n: int, nc: int, rng: random.Random, points: int = POINTS, boun
                                f"independent points with probability <= ({n - 1}/{values})^{points} "
                                f"= {float(Fraction(n - 1, values) ** points):.1e}",
             "error_bound": float(Fraction(n - 1, values) ** points),
+            "degree": n - 1, "values": values,
             "seconds": round(time.perf_counter() - start, 4)}
 
 

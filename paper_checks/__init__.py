@@ -9,8 +9,8 @@ import importlib
 import traceback
 
 from .printed import printed_tex
-from .claim import (ESTIMATES, REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Timer, TooLarge,
-                    apply_strength_rule, check, plan)
+from .claim import (ESTIMATES, REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Part, Timer, TooLarge,
+                    apply_bound_rule, apply_parts_rule, apply_strength_rule, check, plan)
 
 #: The modules holding checks, in the order of the paper.
 SECTIONS = (
@@ -24,15 +24,20 @@ SECTIONS = (
 for _name in SECTIONS:
     importlib.import_module(_name)
 
-__all__ = ["Claim", "Context", "NotApplicable", "TooLarge", "STATUSES", "STRENGTHS", "REGISTRY", "ESTIMATES", "check",
+__all__ = ["Claim", "Part", "Context", "NotApplicable", "TooLarge", "STATUSES", "STRENGTHS", "REGISTRY", "ESTIMATES", "check",
            "plan", "run_check", "run_all"]
 
 
 def run_check(claim_id: str, ctx: Context) -> Claim:
     """Run one registered check; an exception becomes an ``unresolved`` verdict with the error.
 
-    The strength rule (:func:`~paper_checks.claim.apply_strength_rule`) is applied to every verdict:
-    a claim over a continuum decided on numerical evidence alone is reported ``unresolved``.
+    Three rules are applied to every verdict, in this order: the parts rule
+    (:func:`~paper_checks.claim.apply_parts_rule`: a claim that asserts several things is the
+    conjunction of its ``evidence["parts"]``), the strength rule
+    (:func:`~paper_checks.claim.apply_strength_rule`: a claim over a continuum decided on
+    numerical evidence alone is ``unresolved``) and the bound rule
+    (:func:`~paper_checks.claim.apply_bound_rule`: a probabilistic verdict states its
+    Schwartz-Zippel bound as numbers).
     """
     func = REGISTRY[claim_id]
 
@@ -56,7 +61,7 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
     claim.seconds = round(timer.seconds, 4)
     if claim.statement_tex is None:
         claim.statement_tex = printed_tex(claim_id)
-    return apply_strength_rule(claim)
+    return apply_bound_rule(apply_strength_rule(apply_parts_rule(claim)))
 
 
 def run_all(ctx: Context, only: list[str] | None = None, on_start=None, skipped: list | None = None) -> list[Claim]:

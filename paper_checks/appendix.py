@@ -26,6 +26,7 @@ beyond the paper ``P-closed-form``, ``detE-factored``, ``detF-factored``.
 """
 from __future__ import annotations
 
+import contextvars
 from fractions import Fraction
 from functools import lru_cache
 from math import comb, factorial
@@ -38,7 +39,7 @@ from liealg.polyring import evaluate as ap_eval
 from liealg.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
                              det_ring, to_flint)
 
-from .claim import ESTIMATES, Claim, Context, NotApplicable, check
+from .claim import ESTIMATES, Claim, Context, NotApplicable, Part, check, sz_bound
 
 #: Largest ``Nc`` decided by full expansion in the polynomial ring (above: exact random points).
 RING_LIMIT = 6
@@ -149,8 +150,20 @@ def _point_samples(rng, n: int, Nc: int) -> list:
     return _SAMPLES[key][1]
 
 
-def _sz(d: int, k: int = POINTS) -> str:
-    return f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= ({d}/{_N_VALUES})^{k}"
+#: The Schwartz-Zippel bounds stated by the check that is running (see :func:`_random_points`).
+_BOUNDS: contextvars.ContextVar = contextvars.ContextVar("appendix_bounds", default=None)
+SAMPLE_SET = f"integers uniform in [-{BOUND}, {BOUND}]"
+
+
+def _sz(d: int, k: int = POINTS, what: str = "") -> str:
+    """The Schwartz-Zippel bound of ``k`` points for a degree ``d`` identity, in words; also recorded as
+    numbers (:func:`paper_checks.claim.sz_bound`) for the evidence of the running check."""
+    rec = sz_bound(int(d), _N_VALUES, int(k), what=what, sample_set=SAMPLE_SET)
+    bounds = _BOUNDS.get()
+    if bounds is not None and rec not in bounds:
+        bounds.append(rec)
+    return (f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= "
+            f"({d}/{_N_VALUES})^{k} = {rec['error_bound']:.1e}")
 
 
 def _strength(all_ok: bool, used_points) -> str:
@@ -162,21 +175,30 @@ def _strength(all_ok: bool, used_points) -> str:
 
 
 def _random_points(check_func):
-    """Decorator: a ``probabilistic`` verdict's evidence gets its points, seed and Schwartz-Zippel bound."""
+    """Decorator: a ``probabilistic`` verdict's evidence gets its points, seed and Schwartz-Zippel bounds.
+
+    The bounds are the numbers :func:`_sz` recorded while the check ran (degree, values, points,
+    error bound, one record per distinct bound); a probabilistic verdict without one is left
+    undecided by the runner (:func:`paper_checks.claim.apply_bound_rule`).
+    """
     import functools
-    import re
 
     @functools.wraps(check_func)
     def wrapped(ctx: Context) -> Claim:
-        claim = check_func(ctx)
+        token = _BOUNDS.set([])
+        try:
+            claim = check_func(ctx)
+            bounds = list(_BOUNDS.get())
+        finally:
+            _BOUNDS.reset(token)
         if claim.strength == "probabilistic":
-            bounds = re.findall(r"Schwartz-Zippel: .*?\)\^\d+", claim.method)
             claim.evidence["random_points"] = {
                 "seed": ctx.seed,
                 "streams": f"random.Random('{ctx.seed}:{claim.id}...') (one stream per claim and size)",
                 "points_per_size": POINTS,
-                "coordinates": f"integers uniform in [-{BOUND}, {BOUND}] (small readable points in [-9, 9] where stated)",
-                "schwartz_zippel": bounds or "see method",
+                "coordinates": f"{SAMPLE_SET} (small readable points in [-9, 9] where stated)",
+                "bounds": bounds,
+                "error_bound": max((b["error_bound"] for b in bounds), default=None),
             }
         return claim
 
@@ -238,8 +260,28 @@ def estimate_seconds(claim_id: str, n: int, nc_max: int | None = None) -> float:
     return 0.05 + est
 
 
+#: The paper's words that make each Appendix claim one about a continuum (every control sequence of the sizes).
+SCOPE_WORDS = {
+    "A.16": "'the following group operation on the Lie group N = R^n': every x, y",
+    "A.16-left-invariance": "'the vector fields of system (6) are left-invariant': every point and translation",
+    "A.17": "'(10) can be expressed as a product': every control sequence and x0",
+    "A.18": "'x(j) = ...' for the j-th control pair: every (v_j, w_j)",
+    "A.22-sum": "'for all i': every row and every control sequence",
+    "A.24": "'if moreover s_i = 0 for all i <= Nc-1': every point of that set",
+    "A.25": "'for all q = 0..n-Nc': every point of the set s_1 = ... = s_{Nc-1} = 0",
+    "A.27": "every point of the set s_1 = ... = s_{Nc-1} = 0 with det E != 0",
+    "A.32": "every point of the set s_1 = ... = s_{Nc-1} = 0 with det E != 0",
+    "A.33": "'for all q = 1..n-Nc', 'hence s is not surjective': every control sequence",
+    "P-closed-form": "(beyond the paper) an identity in v_1..v_{Nc-1}",
+    "detE-factored": "(beyond the paper) an identity in v_1..v_{Nc-1}, and one point where Q_Nc = 0",
+}
+#: The words for the other formulas: an equation of the proof holds for every control sequence.
+SCOPE_DEFAULT = "an equation of the proof, in the controls: every control sequence of the sizes stated"
+
+
 def _budgeted(claim_id: str):
-    """Decorator: refuse the check (``TooLarge``, reported as unresolved) when its estimate exceeds the budget."""
+    """Decorator: refuse the check (``TooLarge``, reported as unresolved) when its estimate exceeds the budget;
+    a claim that does not say which words set its scope gets :data:`SCOPE_WORDS` (or :data:`SCOPE_DEFAULT`)."""
     import functools
 
     ESTIMATES[claim_id] = lambda ctx: estimate_seconds(claim_id, ctx.n, ctx.nc_max)
@@ -248,7 +290,10 @@ def _budgeted(claim_id: str):
         @functools.wraps(check_func)
         def wrapped(ctx: Context) -> Claim:
             ctx.require(estimate_seconds(claim_id, ctx.n, ctx.nc_max), f"{claim_id} for n = {ctx.n}")
-            return check_func(ctx)
+            claim = check_func(ctx)
+            if not claim.scope_words:
+                claim.scope_words = SCOPE_WORDS.get(claim_id, SCOPE_DEFAULT)
+            return claim
 
         return wrapped
 
@@ -292,18 +337,22 @@ def check_a16(ctx: Context) -> Claim:
     ident = group_product(x, zero) == list(x) and group_product(zero, x) == list(x)
     inv = group_product(x, group_inverse(x)) == zero and group_product(group_inverse(x), x) == zero
     alt = _group_product_reading_i1(x, exp_point(v, w, n, t)) == flow_by_integration(x, v, w, t)
-    ok = flow_ok and assoc and ident and inv
+    parts = [Part("group law", "x.y = exp(A y_1) x + y is a group operation on R^n (associative, identity 0, inverses)",
+                  "holds" if assoc and ident and inv else "fails", "exact", "continuum",
+                  numbers={"associative": assoc, "identity": ident, "inverse": inv}),
+             Part("underlies (6)", "it is the group operation that the vector fields of (6) underlie: x . e^{t(X1 v + X2 w)}(0) "
+                  "is the flow of (6) from x", "holds" if flow_ok else "fails", "exact", "continuum",
+                  numbers={"flow_is_group_translate": flow_ok})]
     return Claim(
         id="A.16", ref=REF + "(A.16)",
         statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
-        reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1",
-        status=_verdict(ok),
-        strength="exact",
+        reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1; two parts: a group law, and the one of (6)",
         method="identities in QQ[x, y, z, v, w, t] (sympy ring): associativity, identity 0, inverse "
                "-exp(-A x_1) x, and x . exp_point(v, w, t) = flow of (6) integrated term by term",
         sizes={"n": n},
         evidence={"summary": f"group axioms {'hold' if assoc and ident and inv else 'FAIL'}; exponential = ODE flow: "
                              f"{flow_ok}; reading a_{{i+1,i}} for i >= 1 gives the ODE flow: {alt}",
+                  "parts": [p.to_json() for p in parts],
                   "associative": assoc, "identity": ident, "inverse": inv, "flow_is_group_translate": flow_ok,
                   "reading_i_ge_1_matches_flow": alt},
     )
@@ -333,17 +382,17 @@ def check_a16_left(ctx: Context) -> Claim:
     Xt = X1(tau)
     push_r = [sum((prod_r[i].diff(tau[j]) * Xt[j] for j in range(n)), R.zero) for i in range(n)]
     right = push_r == X1(prod_r)
-    ok = all(results.values())
+    parts = [Part(name, f"{name} is left-invariant: dL_sigma(tau) {name}(tau) = {name}(sigma tau)",
+                  "holds" if r else "fails", "exact", "continuum") for name, r in results.items()]
     return Claim(
         id="A.16-left-invariance", ref=REF + "(A.16) and footnote 1",
         statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) = sigma tau",
-        reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16)",
-        status=_verdict(ok),
-        strength="exact",
+        reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16); one part per field",
         method="Jacobian of tau -> sigma . tau in QQ[sigma, tau] applied to X(tau), compared with X(sigma . tau)",
         sizes={"n": n},
         evidence={"summary": f"X1 left-invariant: {results['X1']}, X2 left-invariant: {results['X2']} "
-                             f"(X1 right-invariant: {right})", **results, "X1_right_invariant": right},
+                             f"(X1 right-invariant: {right})", **results, "X1_right_invariant": right,
+                  "parts": [p.to_json() for p in parts]},
     )
 
 
@@ -954,12 +1003,15 @@ def check_a29(ctx: Context) -> Claim:
         statement="P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! sum_{|I|=q} C(Nc+q-2, I_1) C(Nc+q-3-I_1, I_2) ... C(q+1-I_1-..-I_{Nc-3}, I_{Nc-2}) v^I; P_{Nc,0} = 1",
         reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; v_{Nc-1}^{I_{Nc-1}} has none. "
                 "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)",
-        status=_verdict(ok and p0),
-        strength=_strength(ok and p0, pn),
+        scope="continuum",
         method=(f"exact division det F_(Nc+q) / det F_Nc in QQ[v] compared with the printed sum for (Nc, q) = {rn}" if rn else "")
                + (f"; det F_(Nc+q) = P det F_Nc exactly at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
         sizes={"n": n, "Nc_q": rn + pn},
-        evidence={"summary": f"printed P equals det F_(Nc+q)/det F_Nc: {ok}; P_(Nc,0) = 1: {p0}"},
+        evidence={"summary": f"printed P equals det F_(Nc+q)/det F_Nc: {ok}; P_(Nc,0) = 1: {p0}",
+                  "parts": [Part("formula", "P_{Nc,q} as printed is the factor of U_{Nc-2,Nc-2} (= det F_{Nc+q}/det F_Nc)",
+                                 "holds" if ok else "fails", _strength(ok, pn), "continuum").to_json(),
+                            Part("P_{Nc,0} = 1", "P_{Nc,0} = 1", "holds" if p0 else "fails", "exact", "continuum",
+                                 numbers={"Nc": _nc_list(ctx, extend=True)}).to_json()]},
     )
 
 
@@ -1154,18 +1206,30 @@ def check_dete_factored(ctx: Context) -> Claim:
     ok_q = all(d["top_direction_reachable"] and d["det_E"] == "0" for d in q_zero.values()) and len(q_zero) == 2
     return Claim(
         id="detE-factored", ref=REF + "(A.31), beyond the paper",
-        statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of (A.31), irreducible",
+        statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of (A.31), "
+                  "irreducible; where Q_Nc = 0 (E singular) the top direction of Step 4 can still be reached",
         reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
-                "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!",
-        status=_verdict(ok),
-        strength="exact",
+                "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!; two parts: the factorisation, and a point with Q = 0 "
+                "where s_n is reached (Nc = n = 4, 5)",
+        scope="continuum",
         method="complete factorisation over QQ of the derived det E (python-flint fmpq_mpoly.factor) compared with the predicted factors",
         sizes={"n": n, "Nc": ncs},
         evidence={"summary": f"det E factors as predicted, Q irreducible: {ok} (Nc = {ncs}); at rational points with Q = 0 "
                              f"(Nc = n = 4, 5) E is singular yet the top direction s_n is reachable: {ok_q} -- det E != 0 is "
                              "a condition of the proof's elimination, not of the problem",
-                  "per_Nc": info, "Q_zero_points": q_zero},
+                  "per_Nc": info, "Q_zero_points": q_zero,
+                  "parts": [Part("factorisation", "det E = c_E prod (S_b - S_a) Q_Nc, Q_Nc irreducible (complete factorisation)",
+                                 "holds" if ok else "fails", "exact", "continuum", numbers={"per_Nc": info}).to_json(),
+                            Part("E singular, s_n reached", "at a rational point with Q_Nc = 0 (Nc = n = 4, 5) det E = 0 "
+                                 "and the top direction is reached (exact rank test)", "holds" if ok_q else "fails", "exact",
+                                 "instance", numbers={"points": q_zero}).to_json()]},
     )
+
+
+def _rank_degree(n: int) -> int:
+    """Degree bound of the minors of the rows (1, B_3..B_n) of :func:`liealg.appendix.top_direction_reachable`:
+    the row of ``s_k`` has degree ``k - 2`` in ``v``, so a minor has degree <= ``(n-1)(n-2)/2``."""
+    return (n - 1) * (n - 2) // 2
 
 
 @check("detF-factored")
@@ -1184,48 +1248,67 @@ def check_detf_factored(ctx: Context) -> Claim:
         want = _expected_factors(C, [C.v[Nc - 2]] + [C.run(a, b) for a, b in ap.genericity_factors(Nc)])
         ok &= got == want
         info[str(Nc)] = len(got)
+    parts = [Part("factorisation", "det F_Nc = c_F v_{Nc-1} prod (S_b - S_a) over the non-neighbouring nodes (complete "
+                  "factorisation over QQ)", "holds" if ok else "fails", "exact", "continuum",
+                  numbers={"Nc": ncs, "factor_counts": info},
+                  summary=f"the factors of det F_Nc are as predicted for Nc = {ncs}: {ok}")]
     # Step 4 (Nc = n): which v make the top direction (0, ..., 0, s_n != 0) reachable?
     rng = ctx.rng("detF-factored")
     Nc = n
     step4 = {"on_factor_zero_set": {}, "other_sets": {}}
-    step4_ok = True
     if Nc >= 4:
         for a, b in ap.genericity_factors(Nc):
-            vb = _generic_vbar(rng, Nc)
-            vb[b - 1] = -sum(vb[a - 1:b - 1])  # make v_a + ... + v_b = 0
-            r = ap.top_direction_reachable(vb, n)
-            step4["on_factor_zero_set"][f"v{a}+..+v{b}"] = r
-            step4_ok &= not r
+            seen = []
+            for _ in range(POINTS):
+                vb = _generic_vbar(rng, Nc)
+                vb[b - 1] = -sum(vb[a - 1:b - 1])  # make v_a + ... + v_b = 0: the other coordinates stay uniform
+                seen.append(ap.top_direction_reachable(vb, n))
+            step4["on_factor_zero_set"][f"v{a}+..+v{b}"] = not any(seen)
+        bound = _sz(_rank_degree(n), POINTS, what="a rank drop of (1, B_3..B_n) on a factor's zero set, per factor")
+        unreachable_ok = all(step4["on_factor_zero_set"].values())
+        parts.append(Part(
+            "unreachable on the zero sets", f"for Nc = n = {n} the top direction is unreachable wherever one of the sums "
+            "of 2..Nc-2 successive controls among v_1..v_(Nc-1) vanishes (generic point of each zero set)",
+            "holds" if unreachable_ok else "fails", "probabilistic" if unreachable_ok else "exact", "continuum",
+            numbers={"per_factor": step4["on_factor_zero_set"], "points_per_factor": POINTS},
+            summary=f"unreachable at {POINTS} random points of each of the {len(step4['on_factor_zero_set'])} zero sets "
+                    f"({bound})"))
         vb = _generic_vbar(rng, Nc)
         for name, idx in (("v_1 = 0", 0), (f"v_{Nc - 1} = 0", Nc - 2)):
             w = list(vb)
             w[idx] = Fraction(0)
-            step4["other_sets"][name] = ap.top_direction_reachable(w, n)
+            step4["other_sets"][name] = {"v": [_q(x) for x in ap.close_chain(w)], "reachable": ap.top_direction_reachable(w, n)}
         w = list(vb)
         w[-1] = -sum(w[:-1])  # S_{Nc-1} = 0, i.e. v_Nc = 0
-        step4["other_sets"][f"v_{Nc} = 0"] = ap.top_direction_reachable(w, n)
-        step4["other_sets"]["generic"] = ap.top_direction_reachable(vb, n)
-        step4_ok &= all(step4["other_sets"].values())
+        step4["other_sets"][f"v_{Nc} = 0"] = {"v": [_q(x) for x in ap.close_chain(w)], "reachable": ap.top_direction_reachable(w, n)}
+        step4["other_sets"]["generic"] = {"v": [_q(x) for x in ap.close_chain(vb)], "reachable": ap.top_direction_reachable(vb, n)}
+        reach_ok = all(r["reachable"] for r in step4["other_sets"].values())
+        parts.append(Part(
+            "reachable elsewhere", f"for Nc = n = {n} the top direction is reached at points where only v_1, v_(Nc-1) or "
+            "v_Nc vanishes (so these factors of det F and of the paper's condition do not matter), and at a generic point",
+            "holds" if reach_ok else "fails", "exact", "instance",
+            numbers={"points": step4["other_sets"]},
+            summary="reachable (exact rank test at each point): " + ", ".join(
+                f"{k}: {r['reachable']}" for k, r in step4["other_sets"].items())))
     return Claim(
         id="detF-factored", ref=REF + "(A.30) and Step 4, beyond the paper",
         statement="(not in the paper) det F_{Nc+q} = c_F v_{Nc-1} prod_{0<=a<b<=Nc-1, 2<=b-a<=Nc-2} (S_b - S_a) P_{Nc,q}; "
-                  "Step 4: the top direction is reached 'provided v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive v_i is null'",
+                  "for Nc = n the top direction of Step 4 is unreachable where one of the sums S_b - S_a vanishes, and "
+                  "reached at points where only v_1, v_{Nc-1} or v_Nc vanishes",
         reading="S_b - S_a = v_{a+1} + ... + v_b: all sums of 2..Nc-2 successive controls among v_1..v_{Nc-1} (the pairs of "
                 "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
-                "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!",
-        status=_verdict(ok and step4_ok),
-        strength=_strength(ok and step4_ok, True),
+                "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!; three parts: the factorisation, unreachability on each "
+                "factor's zero set (a generic point of it), reachability at the other points",
+        scope="continuum",
+        scope_words="an identity in v (every control sequence) and 'wherever one of the sums vanishes'",
         method="complete factorisation over QQ of the derived det F_Nc (flint) for Nc = %s; Step 4 by exact rank tests "
                "(is the row of s_n outside the span of the rows of s_2..s_{n-1}?) at random integer controls on each factor's "
-               "zero set and on v_1 = 0, v_{Nc-1} = 0, v_Nc = 0, for Nc = n" % ncs,
+               "zero set (a rank drop at a random point has the Schwartz-Zippel probability of the evidence) and at points "
+               "with v_1 = 0, v_{Nc-1} = 0, v_Nc = 0, for Nc = n" % ncs,
         sizes={"n": n, "Nc": ncs, "step4_Nc": n},
-        evidence={"summary": f"det F factors as predicted: {ok}; Step 4 (Nc = n = {n}): unreachable at a random point of each "
-                             f"factor's zero set, reachable at random points with v_1 = 0, v_(Nc-1) = 0, v_Nc = 0 (Q = 0: claim "
-                             f"detE-factored): {step4_ok}; the paper's condition "
-                             "is neither necessary nor sufficient (claim A.32-numerator)",
-                  "factor_counts": info, "step4": step4,
-                  "correct_condition": "for Nc = n the direction s_n is reachable with given v (v_Nc = -S_{Nc-1}) iff no sum of 2..Nc-2 "
-                                       "successive controls among v_1..v_{Nc-1} vanishes (checked at points, not proved)"},
+        evidence={"summary": "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts)
+                             + "; the paper's condition is neither necessary nor sufficient (claim A.32-numerator)",
+                  "parts": [p.to_json() for p in parts], "factor_counts": info, "step4": step4},
     )
 
 
@@ -1277,14 +1360,65 @@ def check_a32(ctx: Context) -> Claim:
     )
 
 
-def _paper_condition(Cp, Nc):
-    """Step 4 as printed: v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive v_i (i <= Nc-1) is 0."""
-    sums = [Cp.run(a, b) for a in range(1, Nc) for b in range(a, Nc) if b - a + 1 < Nc - 2]
+#: The readings of Step 4's "no sum of strictly less than Nc-2 successive controls v_i is null" that the
+#: transcription allows: which controls count (v_Nc = -S_{Nc-1} among them or not) and whether a single
+#: control is a "sum" (length 1) or only two and more are.
+STEP4_READINGS = {
+    "v_1..v_(Nc-1), lengths 1..Nc-3": (False, 1),
+    "v_1..v_(Nc-1), lengths 2..Nc-3": (False, 2),
+    "v_1..v_Nc, lengths 1..Nc-3": (True, 1),
+    "v_1..v_Nc, lengths 2..Nc-3": (True, 2),
+}
+
+
+def _paper_condition(Cp, Nc, reading: str = "v_1..v_(Nc-1), lengths 1..Nc-3") -> bool:
+    """Step 4 as printed, in one of :data:`STEP4_READINGS`: v_{Nc-1} != 0 and no sum of strictly less than
+    Nc-2 successive controls is 0."""
+    with_last, shortest = STEP4_READINGS[reading]
+    top = Nc if with_last else Nc - 1
+    sums = [Cp.run(a, b) for a in range(1, top + 1) for b in range(a, top + 1) if shortest <= b - a + 1 < Nc - 2]
     return Cp.v[Nc - 2] != 0 and all(x != 0 for x in sums)
 
 
 def _numerator_factors(Nc, C):
     return [C.v[Nc - 2]] + [C.S(i) for i in range(2, Nc - 1)] + [C.T(i) for i in range(2, Nc - 1)]
+
+
+def _numerator_at(Cp, Nc):
+    num = Fraction(1)
+    for f in _numerator_factors(Nc, Cp):
+        num *= f
+    return num
+
+
+def _readings_record(Cp, Nc) -> dict:
+    return {r: _paper_condition(Cp, Nc, r) for r in STEP4_READINGS}
+
+
+def _draw_with(rng, Nc: int, fix) -> list[Fraction] | None:
+    """Small integer v_1..v_{Nc-1} (in [-9, 9]) with ``fix(vb)`` applied, or None after 500 tries."""
+    for _ in range(500):
+        vb = [Fraction(rng.randint(-9, 9)) for _ in range(Nc - 1)]
+        fix(vb)
+        yield vb
+
+
+def _counterexample(rng, n: int, fix, want) -> dict | None:
+    """The first small-integer point of Step 4 at Nc = n, with ``fix`` applied, where ``want(record)`` holds."""
+    Nc = n
+    for vb in _draw_with(rng, Nc, fix):
+        Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
+        rec = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "numerator": _q(_numerator_at(Cp, Nc)),
+               "paper_condition_by_reading": _readings_record(Cp, Nc),
+               "top_direction_reachable": ap.top_direction_reachable(vb, n)}
+        if want(rec):
+            return rec
+    return None
+
+
+def _sum_words(Nc: int, C) -> str:
+    """The factors of the numerator at this Nc, as sums of controls (from the ring)."""
+    return " ".join(f"({f.as_expr()})" if len(f.terms()) > 1 else str(f.as_expr()) for f in _numerator_factors(Nc, C))
 
 
 @check("A.32-numerator")
@@ -1296,8 +1430,18 @@ def check_a32_numerator(ctx: Context) -> Claim:
         return _too_small(ctx, "A.32-numerator")
     n = ctx.n
     rng = ctx.rng("A.32-numerator")
+    if n < 4:  # Nc = 3: the numerator is v_2 and the condition reads v_2 != 0: nothing to correct
+        C = control_ring(3)
+        num, _ = ap.s_A32_printed(3, 0, C, "sums")
+        ok3 = num == C.v[1] * C.lam[0]
+        return Claim(id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
+                     statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null",
+                     reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3), strength="exact",
+                     scope_words="'provided that', 'that is if': every control sequence", method="identity in QQ[v, lambda]",
+                     sizes={"n": n, "Nc": [3]},
+                     evidence={"summary": f"for Nc = 3 the numerator is v_2 lambda_1: {ok3} (the interesting cases need n >= 4)"})
     ncs = list(range(4, n + 1))
-    exact_ok, cex, necessity = True, None, None
+    exact_ok = True
     ring_ncs, pts_ncs = [], []
     for Nc in ncs:
         if _use_ring(Nc, Nc):
@@ -1313,70 +1457,86 @@ def check_a32_numerator(ctx: Context) -> Claim:
             for _ in range(POINTS):
                 Cp = ControlPoint(Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))), lam=(Fraction(1),) + (Fraction(0),) * (Nc - 3))
                 num, _ = ap.s_A32_printed(Nc, 0, Cp, "sums")
-                prod = Fraction(1)
-                for f in _numerator_factors(Nc, Cp):
-                    prod *= f
-                exact_ok &= num * (-1) ** (Nc - 1) == prod
+                exact_ok &= num * (-1) ** (Nc - 1) == _numerator_at(Cp, Nc)
             pts_ncs.append(Nc)
-    # a counterexample to sufficiency: the paper's condition holds, the numerator is 0 (S_{Nc-2} = 0)
+    bound_words = f", exact at {POINTS} random integer points for Nc = {pts_ncs} ({_sz(3 * n)})" if pts_ncs else ""
+    every = lambda rec: all(rec["paper_condition_by_reading"].values())
+    none = lambda rec: not any(rec["paper_condition_by_reading"].values())
     Nc = n
-    for _ in range(200):
-        vb = [Fraction(rng.randint(-9, 9)) for _ in range(Nc - 1)]
-        vb[Nc - 3] = -sum(vb[:Nc - 3])  # S_{Nc-2} = 0
-        Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
-        if _paper_condition(Cp, Nc):
-            num = 1
-            for f in _numerator_factors(Nc, Cp):
-                num *= f
-            cex = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "numerator": _q(num),
-                   "top_direction_reachable": ap.top_direction_reachable(vb, n)}
-            break
-    # not necessary either: v_1 = 0 violates the paper's condition, the numerator is not 0 and s_n is reachable
-    for _ in range(200):
-        vb = [Fraction(rng.randint(-9, 9)) for _ in range(Nc - 1)]
-        vb[0] = Fraction(0)
-        Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
-        num = 1
-        for f in _numerator_factors(Nc, Cp):
-            num *= f
-        if num != 0 and (Nc < 4 or ap.Q_sum(Nc, Cp) != 0):
-            necessity = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "numerator": _q(num),
-                         "top_direction_reachable": ap.top_direction_reachable(vb, n)}
-            break
-    fails_as_printed = cex is not None and Fraction(cex["numerator"]) == 0 and not cex["top_direction_reachable"]
-    corrected = exact_ok and fails_as_printed
-    if n < 4:  # Nc = 3: the numerator is v_2 and the condition reads v_2 != 0: nothing to correct
-        C = control_ring(3)
-        num, _ = ap.s_A32_printed(3, 0, C, "sums")
-        ok3 = num == C.v[1] * C.lam[0]
-        return Claim(id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
-                     statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null",
-                     reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3), strength="exact",
-                     method="identity in QQ[v, lambda]", sizes={"n": n, "Nc": [3]},
-                     evidence={"summary": f"for Nc = 3 the numerator is v_2 lambda_1: {ok3} (the interesting cases need n >= 4)"})
+    C = control_ring(Nc)
+    # "that is if": the condition holds (every reading) yet the numerator is 0 (T_{Nc-2} = v_2 + ... + v_{Nc-1} = 0)
+    def t_zero(vb):
+        vb[1] = -sum(vb[2:Nc - 1])
+    cex = _counterexample(rng, n, t_zero, lambda r: every(r) and Fraction(r["numerator"]) == 0)
+    sufficiency = Part(
+        "condition gives a nonzero numerator", "'that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive "
+        "controls v_i is null': the condition makes the numerator of (A.32) nonzero",
+        "fails" if cex and not cex["top_direction_reachable"] else "unresolved", "exact" if cex else None, "continuum",
+        numbers={"counterexample": cex, "readings": list(STEP4_READINGS)},
+        summary=(f"at v = {cex['v']} the condition holds under every reading "
+                 f"({', '.join(f'{k}: {v}' for k, v in cex['paper_condition_by_reading'].items())}), yet T_(Nc-2) = 0 makes "
+                 f"the numerator {cex['numerator']} and s_n unreachable ({not cex['top_direction_reachable']})")
+        if cex else "no counterexample found")
+    # the converse ("that is": the two are the same condition): the numerator is nonzero, the condition fails
+    if Nc >= 5:
+        def interior(vb):
+            vb[2] = -vb[1]  # v_2 + v_3 = 0: a sum of 2 <= Nc-3 successive controls, not a factor of the numerator
+        cex2 = _counterexample(rng, n, interior, lambda r: none(r) and Fraction(r["numerator"]) != 0)
+    else:
+        def first_zero(vb):
+            vb[0] = Fraction(0)
+        cex2 = _counterexample(rng, n, first_zero, lambda r: Fraction(r["numerator"]) != 0)
+    by_reading = {r: (not cex2["paper_condition_by_reading"][r]) for r in STEP4_READINGS} if cex2 else {}
+    conv_status = "fails" if by_reading and all(by_reading.values()) else "unresolved"
+    converse = Part(
+        "nonzero numerator gives the condition", "'that is': a nonzero numerator means the condition holds (the two "
+        "are the same condition)", conv_status, "exact" if conv_status == "fails" else None, "continuum",
+        numbers={"counterexample": cex2, "fails_under_reading": by_reading},
+        summary=(f"at v = {cex2['v']} the numerator is {cex2['numerator']} (nonzero) but the condition fails under "
+                 + ("every reading" if all(by_reading.values()) else
+                    "the readings " + ", ".join(r for r, f in by_reading.items() if f) + " only (the others make the "
+                    "condition v_(Nc-1) != 0 alone, which a nonzero numerator implies)"))
+        if cex2 else "no counterexample found")
+    solutions = Part(
+        "nonzero numerator gives solutions", "'s(v) = e^X(0), X in g \\ g_(p-1), will have solutions provided that the "
+        "numerator in (A.32) is not null'",
+        "fails" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"] else "unresolved",
+        "exact" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"] else None, "continuum",
+        numbers={"counterexample": cex2 if Nc >= 5 else None},
+        summary=(f"at v = {cex2['v']} the numerator is nonzero yet s_n is unreachable (v_2 + v_3 = 0 is a factor of "
+                 f"det F: claim detF-factored)" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"]
+                 else f"not decided for Nc = {Nc} (no factor of det F outside the numerator)"))
+    identity = Part(
+        "numerator", "the numerator of (A.32) (reading 'sums') is (-1)^(Nc-1) v_(Nc-1) prod_(i=2)^(Nc-2) S_i T_i lambda_1",
+        "holds" if exact_ok else "fails", "probabilistic" if exact_ok and pts_ncs else "exact", "continuum",
+        numbers={"Nc_ring": ring_ncs, "Nc_points": pts_ncs},
+        summary=f"the numerator is this product for Nc = {ncs}: {exact_ok}")
+    correction = None
+    if exact_ok and sufficiency.status == "fails":
+        correction = (f"the numerator is not 0 iff $v_{{N_c-1}} \\ne 0$, $S_i = v_1 + \\dots + v_i \\ne 0$ and "
+                      f"$T_i = v_{{N_c-1}} + \\dots + v_{{N_c-i}} \\ne 0$ for $2 \\le i \\le N_c - 2$ (checked for "
+                      f"Nc = {ncs}; at Nc = {Nc} the factors are {_sum_words(Nc, C)}): the sums of up to $N_c - 2$ "
+                      f"successive controls that start at $v_1$ or end at $v_{{N_c-1}}$; and the top direction is lost "
+                      f"wherever any sum of $2, \\dots, N_c - 2$ successive controls among $v_1, \\dots, v_{{N_c-1}}$ "
+                      f"vanishes (claim detF-factored)"
+                      + (f", e.g. at v = {cex2['v']} where the numerator is {cex2['numerator']}" if Nc >= 5 and cex2 else ""))
+    parts = [identity, sufficiency, converse, solutions]
     return Claim(
         id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
         statement="for Nc = p+1 = n, s = e^X(0), X in g \\ g_{p-1}, has solutions provided the numerator in (A.32) is not null, "
                   "that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive controls v_i is null",
-        reading="'successive controls' among v_1..v_{Nc-1}; the numerator is v_{Nc-1} prod_{i=2}^{Nc-2} S_i T_i (P_{Nc,0} = 1), "
-                "reading 'sums' of (A.32)",
-        status="corrected" if corrected else ("fails" if not exact_ok else "unresolved"),
-        strength=_strength(exact_ok, pts_ncs),
-        correction="the numerator is not 0 iff $v_{N_c-1} \\ne 0$, $S_i = v_1 + \\dots + v_i \\ne 0$ and "
-                   "$T_i = v_{N_c-1} + \\dots + v_{N_c-i} \\ne 0$ for $2 \\le i \\le N_c - 2$ (sums of up to $N_c - 2$ "
-                   "successive controls that start at $v_1$ or end at $v_{N_c-1}$); the top direction itself is reachable "
-                   "with given $v$ iff no sum of $2, \\dots, N_c - 2$ successive controls among $v_1, \\dots, v_{N_c-1}$ "
-                   "vanishes (claim detF-factored, exact rank tests at points)",
-        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}"
-               + (f", exact at {POINTS} random integer points for Nc = {pts_ncs} ({_sz(3 * n)})" if pts_ncs else "")
-               + "; counterexamples with small "
-               "integer controls, decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
+        reading="the numerator of (A.32) in the reading 'sums' (P_{Nc,0} = 1); 'no sum of strictly less than Nc-2 successive "
+                "controls v_i is null' in each of the readings the transcription allows: "
+                + "; ".join(STEP4_READINGS) + " (v_Nc = -S_{Nc-1}). Every counterexample is checked under every reading",
+        correction=correction, scope="continuum",
+        scope_words="'provided that', 'that is if': every control sequence of Nc = n moves",
+        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}" + bound_words
+               + "; counterexamples with small integer controls at Nc = n, the condition evaluated under each reading, "
+               "reachability decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
         sizes={"n": n, "Nc": ncs, "counterexample_Nc": n},
-        evidence={"summary": (f"the paper's condition holds at v = {cex['v']} but S_(Nc-2) = 0 makes the numerator 0 and s_n "
-                              f"unreachable ({not cex['top_direction_reachable']})" if cex else "no counterexample found")
-                             + (f"; the condition is also stronger than needed (not claimed by the paper): v_1 = 0 at v = {necessity['v']} "
-                                f"breaks it yet s_n is reachable ({necessity['top_direction_reachable']})" if necessity else ""),
-                  "numerator_is_product": exact_ok, "sufficiency_counterexample": cex, "necessity_counterexample": necessity},
+        evidence={"summary": "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts),
+                  "parts": [p.to_json() for p in parts], "readings": list(STEP4_READINGS),
+                  "numerator_is_product": exact_ok, "sufficiency_counterexample": cex, "necessity_counterexample": cex2},
     )
 
 
@@ -1415,12 +1575,17 @@ def check_a33(ctx: Context) -> Claim:
         id="A.33", ref=REF + "(A.33)",
         statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0",
         reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)",
-        status=_verdict(ok and ring_ok and hence_ok),
-        strength=_strength(ok and ring_ok and hence_ok, True),
+        scope="continuum",
         method=f"exact points of the constraint set (s from the group product; {_sz(d)}); in QQ[v] "
+               f"and the consequence by exact rank tests at {POINTS} random v per Nc ({_sz(_rank_degree(n), what='the consequence, per Nc')}); "
                f"det F_(Nc+q) = P det F_Nc for (Nc, q) = {ring_pairs}, which with (A.27) gives (A.33)",
         sizes={"n": n, "Nc_q": pairs},
         evidence={"summary": f"s_(Nc+q) = s_Nc P_(Nc,q) at every constraint point: {ok}; det F_(Nc+q) = P det F_Nc: {ring_ok}; "
                              f"hence for Nc = 3..n-1 the direction s_n is unreachable at {POINTS} random v each (exact rank): {hence_ok}",
-                  "consequence_unreachable": hence},
+                  "consequence_unreachable": hence,
+                  "parts": [Part("(A.33)", "s_{Nc+q} = s_Nc P_{Nc,q}, q = 1..n-Nc, on s_1 = ... = s_{Nc-1} = 0",
+                                 "holds" if ok and ring_ok else "fails", _strength(ok and ring_ok, True), "continuum").to_json(),
+                            Part("hence", "for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0 (the row of s_n in the span of "
+                                 "the rows of s_2..s_{n-1} at a generic v)", "holds" if hence_ok else "fails",
+                                 _strength(hence_ok, True), "continuum", numbers={"per_Nc": hence}).to_json()]},
     )

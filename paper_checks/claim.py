@@ -11,8 +11,9 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
-__all__ = ["STATUSES", "STRENGTHS", "RIGOROUS", "SCOPES", "Claim", "Context", "TooLarge", "NotApplicable",
-           "check", "estimate", "ESTIMATES", "plan", "Timer", "apply_strength_rule"]
+__all__ = ["STATUSES", "STRENGTHS", "RIGOROUS", "SCOPES", "Claim", "Part", "Context", "Bounded", "TooLarge", "NotApplicable",
+           "check", "estimate", "ESTIMATES", "plan", "Timer", "apply_strength_rule", "apply_parts_rule",
+           "apply_bound_rule", "compose", "weakest", "strongest", "sz_bound", "missing_bounds"]
 
 #: The four verdicts, in the order the summary line lists them.
 STATUSES = ("holds", "corrected", "fails", "unresolved")
@@ -74,6 +75,8 @@ class Claim:
     """JSON-serialisable evidence; always has a one-line ``"summary"``."""
     seconds: float = 0.0
     """Wall time of the check."""
+    scope_words: str = ""
+    """The paper's words that set :attr:`scope` (e.g. ``"any rotation"``, ``"tend to"``, ``"with Nc = 5 ... converges"``)."""
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -82,9 +85,192 @@ class Claim:
             raise ValueError(f"unknown strength {self.strength!r}; expected one of {STRENGTHS}")
         if self.scope not in SCOPES:
             raise ValueError(f"unknown scope {self.scope!r}; expected one of {SCOPES}")
+        if self.evidence.get("parts"):  # the verdict of a claim with parts is their conjunction
+            apply_parts_rule(self)
 
     def to_json(self) -> dict:
         return asdict(self)
+
+
+@dataclass
+class Part:
+    """One of the things a claim's sentence asserts, with its own verdict, strength and numbers.
+
+    A claim whose sentence asserts several things lists them in ``evidence["parts"]`` (as
+    :meth:`to_json` dicts); the runner composes the claim's verdict from them (:func:`compose`).
+    """
+
+    name: str
+    """Short key of the part, e.g. ``"converges"``."""
+    asserts: str
+    """The words of the sentence this part checks (the paper's, or the reading of them)."""
+    status: str
+    """One of :data:`STATUSES` (``corrected``: false as printed, a corrected form was checked)."""
+    strength: str | None
+    """One of :data:`STRENGTHS` (``None`` only when undecided)."""
+    scope: str = "continuum"
+    """What the part quantifies over, one of :data:`SCOPES`."""
+    numbers: dict = field(default_factory=dict)
+    """The computed values the part's verdict rests on (JSON-serialisable)."""
+    summary: str = ""
+    """One line composed from :attr:`numbers`."""
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"unknown status {self.status!r} of part {self.name!r}")
+        if self.strength is not None and self.strength not in STRENGTHS:
+            raise ValueError(f"unknown strength {self.strength!r} of part {self.name!r}")
+        if self.scope not in SCOPES:
+            raise ValueError(f"unknown scope {self.scope!r} of part {self.name!r}")
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+def weakest(strengths) -> str | None:
+    """The weakest of the given strengths (``None`` if one is ``None`` or there is none)."""
+    strengths = list(strengths)
+    if not strengths or any(s is None for s in strengths):
+        return None
+    return max(strengths, key=STRENGTHS.index)
+
+
+def strongest(strengths) -> str | None:
+    """The strongest of the given strengths, ignoring ``None`` (``None`` if there is none)."""
+    strengths = [s for s in strengths if s is not None]
+    return min(strengths, key=STRENGTHS.index) if strengths else None
+
+
+def _part_after_strength_rule(part: dict) -> dict:
+    """A part decided on numerical evidence alone about a continuum is undecided (as a claim would be)."""
+    if part["status"] != "unresolved" and (part.get("strength") is None or (
+            part.get("scope", "continuum") == "continuum" and part["strength"] not in RIGOROUS)):
+        part = dict(part, numerical_verdict=part["status"], status="unresolved")
+    return part
+
+
+def compose(parts, correction: str | None = None) -> tuple[str, str | None, str]:
+    """The verdict of a claim from its parts: ``(status, strength, scope)``.
+
+    The rule, in one place: a claim whose sentence asserts several things ``holds`` only if every
+    part holds (strength: the weakest of the parts).  If a part ``fails`` (or holds only
+    ``corrected``), the conjunction is false: the claim is ``corrected`` when the check states what
+    holds instead (``correction``; strength: the weakest of the decided parts), and ``fails``
+    otherwise (strength: the strongest refutation among the failing parts).  Otherwise (a part
+    undecided, none false) it is ``unresolved``.  Each part first goes through the strength rule
+    (a part about a continuum decided on numerical evidence alone is undecided).  The scope is
+    ``continuum`` if any part's is.
+
+    Parameters
+    ----------
+    parts : list of Part or dict
+        The parts (``Part`` or its :meth:`Part.to_json`).
+    correction : str or None
+        What holds instead, if the check found it.
+
+    Examples
+    --------
+    >>> ok = Part("a", "x converges", "holds", "numerical", "instance")
+    >>> bad = Part("b", "and x grows", "fails", "numerical", "instance")
+    >>> compose([ok, ok])
+    ('holds', 'numerical', 'instance')
+    >>> compose([ok, bad]), compose([ok, bad], correction="x converges, x shrinks")[0]
+    (('fails', 'numerical', 'instance'), 'corrected')
+    """
+    parts = [_part_after_strength_rule(p.to_json() if isinstance(p, Part) else dict(p)) for p in parts]
+    if not parts:
+        raise ValueError("a claim composed from parts needs at least one part")
+    scope = "continuum" if any(p.get("scope", "continuum") == "continuum" for p in parts) else "instance"
+    false = [p for p in parts if p["status"] in ("fails", "corrected")]
+    if false:
+        if correction:
+            decided = [p["strength"] for p in parts if p["status"] != "unresolved"]
+            return "corrected", weakest(decided), scope
+        return "fails", strongest(p["strength"] for p in false), scope
+    if any(p["status"] == "unresolved" for p in parts):
+        return "unresolved", None, scope
+    return "holds", weakest(p["strength"] for p in parts), scope
+
+
+def apply_parts_rule(claim: Claim) -> Claim:
+    """Give a claim with ``evidence["parts"]`` the verdict :func:`compose` gives its parts (in place).
+
+    Called when the claim is made and again by the runner.  A check gives no verdict of its own
+    for such a claim (``status`` left ``"unresolved"``); if it does and it differs, the composed one
+    wins and ``evidence["parts_rule"]`` says what the check had said.  A correction is dropped when
+    every part holds (nothing to correct).
+    """
+    parts = claim.evidence.get("parts")
+    if not parts:
+        return claim
+    status, strength, scope = compose(parts, claim.correction)
+    if claim.status != "unresolved" and (status, strength, scope) != (claim.status, claim.strength, claim.scope):
+        claim.evidence["parts_rule"] = (f"the check said {claim.status!r} ({claim.strength}, {claim.scope}); "
+                                        f"its parts give {status!r} ({strength}, {scope})")
+    claim.status, claim.strength, claim.scope = status, strength, scope
+    if status == "holds":
+        claim.correction = None
+    return claim
+
+
+def sz_bound(degree: int, values: int, points: int, what: str = "", sample_set: str = "") -> dict:
+    """One Schwartz-Zippel bound as numbers: a nonzero polynomial of degree <= ``degree`` vanishes at
+    ``points`` independent uniform points of a set of ``values`` values per coordinate with
+    probability at most ``(degree/values)^points``.
+
+    Examples
+    --------
+    >>> sz_bound(10, 2**32 + 1, 3)["error_bound"] < 1e-25
+    True
+    """
+    if not (isinstance(degree, int) and degree >= 0 and isinstance(values, int) and values > 1
+            and isinstance(points, int) and points > 0):
+        raise ValueError(f"a Schwartz-Zippel bound needs integers degree >= 0, values > 1, points > 0; "
+                         f"got {degree!r}, {values!r}, {points!r}")
+    bound = min(1.0, (degree / values) ** points)
+    return {"what": what, "degree": degree, "sample_set": sample_set, "values": values, "points": points,
+            "error_bound": float(f"{bound:.3e}") if bound else 0.0}
+
+
+def missing_bounds(evidence: dict) -> str | None:
+    """Why a probabilistic verdict's evidence does not state its bound as numbers, or ``None`` if it does.
+
+    Required: ``evidence["random_points"]["bounds"]``, a non-empty list of :func:`sz_bound` records
+    (integer degree, values and points, a float error bound in ``[0, 1)``) and ``"seed"``.
+    """
+    rp = evidence.get("random_points")
+    if not isinstance(rp, dict):
+        return "no random_points record"
+    if "seed" not in rp:
+        return "random_points has no seed"
+    bounds = rp.get("bounds")
+    if not isinstance(bounds, list) or not bounds:
+        return "random_points has no list of bounds"
+    for b in bounds:
+        if not isinstance(b, dict):
+            return f"a bound is not a record: {b!r}"
+        for key in ("degree", "values", "points"):
+            if not isinstance(b.get(key), int) or isinstance(b.get(key), bool):
+                return f"a bound's {key} is not an integer: {b.get(key)!r}"
+        err = b.get("error_bound")
+        if not isinstance(err, float) or not 0.0 <= err < 1.0:
+            return f"a bound's error_bound is not a number in [0, 1): {err!r}"
+        if b["points"] <= 0 or b["values"] <= 1:
+            return f"a bound needs points > 0 and values > 1: {b!r}"
+    return None
+
+
+def apply_bound_rule(claim: Claim) -> Claim:
+    """A ``probabilistic`` verdict whose evidence does not state its bound as numbers is undecided (in place)."""
+    if claim.strength == "probabilistic" and claim.status != "unresolved":
+        why = missing_bounds(claim.evidence)
+        if why:
+            claim.evidence["bound_rule"] = f"a probabilistic verdict must state its Schwartz-Zippel bound: {why}"
+            claim.evidence["numerical_verdict"] = claim.status
+            claim.evidence["summary"] = (f"undecided by the bound rule ({why}); the check suggested "
+                                         f"{claim.status!r}: " + str(claim.evidence.get("summary", "")))
+            claim.status = "unresolved"
+    return claim
 
 
 def apply_strength_rule(claim: Claim) -> Claim:
@@ -147,6 +333,45 @@ class Context:
     def rng(self, claim_id: str) -> random.Random:
         """A random stream that depends only on the seed and the claim id (not on run order)."""
         return random.Random(f"{self.seed}:{claim_id}")
+
+
+class Bounded:
+    """A small least-recently-used cache with a size limit (``key in cache``, ``cache[key]``, ``cache[key] = value``).
+
+    For results the claims of one process share (rows, samples); unlike ``functools.lru_cache``
+    a caller can ask whether a key is there (to leave cached work out of a budget estimate).
+
+    Examples
+    --------
+    >>> c = Bounded(2); c["a"] = 1; c["b"] = 2; c["c"] = 3
+    >>> "a" in c, c["c"], len(c)
+    (False, 3, 2)
+    """
+
+    def __init__(self, maxsize: int) -> None:
+        from collections import OrderedDict
+
+        self.maxsize = int(maxsize)
+        self._data: "OrderedDict" = OrderedDict()
+
+    def __contains__(self, key) -> bool:
+        return key in self._data
+
+    def __getitem__(self, key):
+        self._data.move_to_end(key)
+        return self._data[key]
+
+    def __setitem__(self, key, value) -> None:
+        self._data[key] = value
+        self._data.move_to_end(key)
+        while len(self._data) > self.maxsize:
+            self._data.popitem(last=False)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def clear(self) -> None:
+        self._data.clear()
 
 
 class TooLarge(Exception):

@@ -35,15 +35,17 @@ from liealg.reachability import (
     exact_rank,
 )
 
-from .claim import Claim, Context, check, estimate
+from .claim import Bounded, Claim, Context, Part, check, estimate
 from .horizon_prose import RANK_EXPLANATION, certificate_json
+from .proposition1_proof import NECESSITY_STEPS, STEPS, SUFFICIENCY_STEPS, check_steps
 
 STATEMENT = (
     "Proposition 1: Solving Problem 1 for any (2,n) chained system (6) generically requires a control "
     "horizon Nc = p + 1 = n.  Remark 1: it is a sufficient and necessary condition on Nc."
 )
 
-_ROWS: dict = {}
+#: The rows of the horizon table the two claims share, by (n, Nc, seed) (bounded: 32 rows).
+_ROWS = Bounded(32)
 
 
 def _rows(ctx: Context, ncs, extra: float = 0.0) -> dict:
@@ -58,6 +60,15 @@ def _rows(ctx: Context, ncs, extra: float = 0.0) -> dict:
             _ROWS[key] = horizon_row(ctx.n, nc, ctx.rng(f"P1:{nc}"))
         out[nc] = _ROWS[key]
     return out
+
+
+def _bound_record(nc: int, ev: dict) -> dict:
+    """The Schwartz-Zippel bound of one probabilistic row, as numbers (:func:`paper_checks.claim.sz_bound`)."""
+    from .claim import sz_bound
+
+    return dict(sz_bound(int(ev["degree"]), int(ev["values"]), int(ev["points"]),
+                         what=f"Nc = {nc}: the node-polynomial identity", sample_set=str(ev.get("coordinates", ""))),
+                error_bound=float(ev["error_bound"]))
 
 
 def _degenerate_families(n: int, nc: int, rng) -> dict:
@@ -156,17 +167,19 @@ def check_p1_necessary(ctx: Context) -> Claim:
     exact_ncs = [nc for nc in ncs if per_nc[str(nc)].get("strength") == "exact"]
     prob_ncs = [nc for nc in ncs if per_nc[str(nc)].get("strength") == "probabilistic"]
     gb_ncs = [nc for nc in ncs if "groebner_basis" in per_nc[str(nc)]]
-    strength = "probabilistic" if "probabilistic" in strengths else "exact"
+    rows_strength = "probabilistic" if "probabilistic" in strengths else "exact"
+    steps = check_steps()
+    proof_steps = {k: steps[k] for k in NECESSITY_STEPS}
+    proof_ok = all(proof_steps.values())
+    rows_ok = not onto and not undecided and bool(ncs)
     if onto:
-        status = "fails"
-        strength = "exact"
+        status, strength = "fails", "exact"
         summary = (f"n = {n}: Nc = {onto} < n already reaches every target (exact witness); "
-                   "the claim holds only for n >= 3")
+                   "the claim holds only for n >= 3 (the argument for every n needs n >= 3: its step 'one move, n >= 3')")
     elif undecided or not ncs:
-        status = "unresolved"
+        status, strength = "unresolved", None
         summary = f"n = {n}: undecided for Nc = {undecided}"
     else:
-        status = "holds"
         parts = []
         if exact_ncs:
             parts.append(f"s_n = sum c_k s_k (node polynomial) expanded to 0 in Q[Y, w] for Nc = {exact_ncs}")
@@ -177,7 +190,12 @@ def check_p1_necessary(ctx: Context) -> Claim:
             parts.append(f"GB(s_1..s_{{n-1}}, s_n - 1) = {{1}} (Buchberger and F5B) for Nc = {gb_ncs}")
         else:
             parts.append(f"Groebner route skipped (n > {GROEBNER_MAX_N})")
-        summary = f"n = {n}: e_n is unreachable for every Nc = 1..{n - 1}, degenerate controls included: " + "; ".join(parts)
+        rows_words = f"n = {n}: e_n is unreachable for every Nc = 1..{n - 1}, degenerate controls included: " + "; ".join(parts)
+        status = "holds" if proof_ok else "unresolved"
+        strength = "proof" if proof_ok else None
+        summary = (f"every n >= 3, every Nc <= n - 1: the node-polynomial argument, its {len(proof_steps)} identities "
+                   f"checked in symbols ({sum(proof_steps.values())} hold); confirmed for this n by its certificates "
+                   f"({rows_strength}): {rows_words}")
     return Claim(
         id="P1-necessary",
         ref="Proposition 1 and Remark 1 (necessity); Appendix (A.33)",
@@ -186,14 +204,22 @@ def check_p1_necessary(ctx: Context) -> Claim:
         "shown by the hardest target e_n = (0,...,0,1) having no preimage in C^(2 Nc)",
         status=status,
         strength=strength,
-        method="Nullstellensatz identity s_n = sum_k c_k s_k with closed-form cofactors from the node polynomial, "
+        scope="continuum",
+        scope_words="'for any (2,n) chained system', 'generically requires': every n and every control sequence",
+        method="proof for every n >= 3: the node-polynomial argument of paper_checks.proposition1_proof, each identity "
+        "checked by sympy in symbols (n, k, m, Nc symbolic), the rest counting and linearity; confirmed for this n by the "
+        "Nullstellensatz identity s_n = sum_k c_k s_k with closed-form cofactors from the node polynomial, "
         "s from the group law: expanded in python-flint over Q[Y_0..Y_(Nc-1), w] (Y_j = s_1 - S_j) where it fits, "
         "else at exact random integer points (Schwartz-Zippel); for small sizes also derived in sympy (c_1 by exact "
         f"division) and expanded; exact Groebner bases over QQ (buchberger, recomputed by f5b) for n <= {GROEBNER_MAX_N}; "
         "generic Jacobian rank at an exact point",
-        sizes={"n": n, "Nc": ncs, "Nc_exact": exact_ncs, "Nc_probabilistic": prob_ncs, "Nc_groebner": gb_ncs},
+        sizes={"n": n, "Nc": ncs, "Nc_exact": exact_ncs, "Nc_probabilistic": prob_ncs, "Nc_groebner": gb_ncs,
+               "proof_covers": "every n >= 3 and every Nc <= n - 1"},
         evidence={
             "summary": summary,
+            "proof": {"steps": {k: {"says": STEPS[k], "holds": v} for k, v in proof_steps.items()},
+                      "argument": "paper_checks.proposition1_proof (its docstring: steps 1-5)", "all_hold": proof_ok,
+                      "confirmed_by_this_n": rows_ok, "rows_strength": rows_strength},
             "per_nc": per_nc,
             "degenerate_cases": "covered without case split: the Nullstellensatz identity is a polynomial identity "
             "valid at every (complex) point, so every control sequence (v_{Nc-1} = 0, vanishing or equal partial sums, "
@@ -207,9 +233,10 @@ def check_p1_necessary(ctx: Context) -> Claim:
                            "(per_nc[Nc]['nullstellensatz']['evidence']['seed'], replay in its 'replay')",
                 "points_per_row": {str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["points"] for nc in prob_ncs},
                 "schwartz_zippel": {str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["schwartz_zippel"] for nc in prob_ncs},
+                "bounds": [_bound_record(nc, per_nc[str(nc)]["nullstellensatz"]["evidence"]) for nc in prob_ncs],
             } if prob_ncs else None,
-            "not_covered": f"other n than {n} (run with --n); Nc >= n is P1-sufficient"
-            + (f"; for Nc = {prob_ncs} the identity is checked at random points only (probabilistic)" if prob_ncs else ""),
+            "not_covered": "n = 2 (the system is holonomic there: one move is onto); Nc >= n is P1-sufficient"
+            + (f"; for this n and Nc = {prob_ncs} the confirming identity is checked at random points only" if prob_ncs else ""),
         },
     )
 
@@ -227,12 +254,20 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         vs = [Fraction(x) for x in wit["v"]]
         ws = [Fraction(x) for x in wit["w"]]
         replayed = endpoint(vs, ws, n=n) == hardest_target(n)
+    steps = check_steps()
+    proof_steps = {k: steps[k] for k in SUFFICIENCY_STEPS}
+    proof_ok = all(proof_steps.values())
+    strength = "exact"
     if row.surjective is True and replayed:
-        status = "holds"
         cert = certificate_json(row.certificate)
-        summary = (f"n = {n}, Nc = n: A(v) has rank n-1 at v0 = {cert['sum0']['v']} (sum 0, minor {cert['sum0']['minor']['det']}) "
-                   f"and v1 = {cert['sum1']['v']} (sum 1, minor {cert['sum1']['minor']['det']}); with the dilation, s is onto; "
-                   f"e_n reached exactly by v = {wit['v']}, w = {wit['w']}")
+        rows_words = (f"n = {n}, Nc = n: A(v) has rank n-1 at v0 = {cert['sum0']['v']} (sum 0, minor {cert['sum0']['minor']['det']}) "
+                      f"and v1 = {cert['sum1']['v']} (sum 1, minor {cert['sum1']['minor']['det']}); with the dilation, s is onto; "
+                      f"e_n reached exactly by v = {wit['v']}, w = {wit['w']}")
+        status = "holds" if proof_ok else "unresolved"
+        strength = "proof" if proof_ok else None
+        summary = (f"every n: with v = (a, ..., a, s_1 - (n-1) a) the n nodes are distinct, so w -> (s_2..s_n) is onto "
+                   f"(the moment form: its {len(proof_steps)} identities checked in symbols, {sum(proof_steps.values())} "
+                   f"hold); confirmed for this n (exact): {rows_words}")
     elif row.surjective is False:
         status = "fails"
         summary = f"n = {n}: Nc = n does not reach e_n (Groebner basis {{1}})"
@@ -246,18 +281,24 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         reading="sufficiency: with Nc = n = p + 1 held moves (Te = 1) the endpoint map s is onto R^n (so, by left "
         "invariance, every initial configuration is steered to every final one)",
         status=status,
-        strength="exact",
-        method="s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, python-flint fmpq_mat) "
+        strength=strength,
+        scope="continuum",
+        scope_words="'sufficient ... condition', 'arbitrary initial and final configurations': every target",
+        method="proof for every n: the moment form and the distinct nodes of v = (a, ..., a, s_1 - (n-1) a) "
+        "(paper_checks.proposition1_proof, step 6, each identity checked by sympy in symbols); confirmed for this n: "
+        "s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, python-flint fmpq_mat) "
         "at witnesses v with sum 0 and sum 1; homogeneity of s_k in v from the dilation automorphism of the group "
         "law, checked in Q[l, x, y, v, w] (it covers every s_1 and every Nc); e_n witness replayed with the group law (A.16)",
-        sizes={"n": n, "Nc": [n, n + 1]},
+        sizes={"n": n, "Nc": [n, n + 1], "proof_covers": "every n >= 2, Nc = n"},
         evidence={
             "summary": summary,
+            "proof": {"steps": {k: {"says": STEPS[k], "holds": v} for k, v in proof_steps.items()},
+                      "argument": "paper_checks.proposition1_proof (its docstring: steps 1-4 and 6)", "all_hold": proof_ok},
             "certificate": certificate_json(row.certificate),
             "witness": wit,
             "jacobian_rank": row.jacobian_rank,
             "nc_plus_one": {"surjective": extra.surjective, "witness": extra.witness},
             "rank_note": RANK_EXPLANATION,
-            "not_covered": f"other n than {n} (run with --n); the general argument (docs) covers every n",
+            "not_covered": "Nc > n (more moves: pad with zero moves); the per-n certificates are for this n only",
         },
     )

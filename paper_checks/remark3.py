@@ -1,30 +1,33 @@
 """Remark 3 (Section III): the car (7) with 3 held moves, lateral motion and pure rotation.
 
-Claims (the car (7), wheelbase ``l = 1``, moves of ``Te = 1``, from the origin):
+Claims (the car (7), wheelbase ``l = 1``, moves of ``Te = 1``, from the origin), each sentence
+split into the things it asserts (``evidence["parts"]``, composed by
+:func:`paper_checks.claim.compose`):
 
 - ``R3-lateral``: a pure lateral displacement ``(0, d, 0, 0)`` is feasible with ``Nc = p = 3``
   piecewise-constant ``(u1, u2)`` moves in natural coordinates, "but it requires" ``θ`` to reach
   ``±π/2``.  Decided by a *validated counterexample*: a seeded double-precision search proposes
-  3 moves with ``max|θ| < π/2`` (they exist only with the steering angle within about ``1e-5``
-  of ``±π/2``), and :mod:`liealg.car_validated` proves with ball arithmetic (Krawczyk) that an
-  exact solution lies in a small box, and bounds ``max|θ|`` over the box.
+  3 moves with ``max|θ| < π/2`` (the search looks with the steering angle close to ``±π/2``, at
+  the margins of :data:`LATERAL_MARGINS`), and :mod:`liealg.car_validated` proves with ball
+  arithmetic (Krawczyk) that an exact solution lies in a small box, its final steering angle
+  exactly 0, and bounds ``max|θ|`` over the box.
 - ``R3-rotation``: a pure rotation ``(0, 0, Δθ, 0)`` is feasible with ``Nc = 3`` in natural and in
-  chained coordinates: exact chained witness, validated car witnesses for ``Δθ = π/4, π/2, π``.
+  chained coordinates: in chained form for every target ``(0, 0, c, 0)`` (exact, linear in
+  ``w``), in natural coordinates for every ``Δθ`` in ``[-π, π]`` (a parametric Krawczyk test over
+  a cover of ``[0, π]`` by intervals, :mod:`liealg.car_rotation`, and the exact reflection).
 - ``R3-why``: "that is why this motion is impossible for the car in the chained form (6) with
   ``Nc = 3``": the chained-form impossibility holds exactly, for Proposition 1's reason; the
   inference from the natural-coordinate statement does not (held ``(u1, u2)`` moves are not
-  held ``(v, w)`` moves under (8), and the premise is false by the counterexample).
+  held ``(v, w)`` moves under (8), and the premise is false by the counterexample): corrected.
 """
 from __future__ import annotations
 
 import copy
 import functools
-import json
 import math
 import time
 from decimal import Decimal, localcontext
 from fractions import Fraction
-from pathlib import Path
 
 import mpmath as mp
 from flint import arb, ctx as flint_ctx
@@ -39,8 +42,9 @@ from liealg.car_validated import (PREC, ball_record, krawczyk_three_moves, moves
 from liealg.group import endpoint
 from liealg.models import car_chained_coordinates
 from liealg.reachability import groebner_certificate, solve_exact, w_matrix
+from liealg.unreachability import check_nullstellensatz, nullstellensatz_certificate
 
-from .claim import Claim, Context, check
+from .claim import Claim, Context, Part, check
 
 #: Lateral displacement of the validated counterexample (exact), the steering margins
 #: ``ε = π/2 - max|φ|`` searched for it and the random starts per margin and sign.
@@ -63,9 +67,6 @@ KEEP = 4
 FAMILY_POINTS = 80
 #: Working precision of the polished roots.
 DPS = 30
-#: The recorded wide map (``benchmarks/bench_remark3_map.py``), summarised in R3-lateral's evidence.
-MAP_FILE = Path(__file__).resolve().parents[1] / "docs" / "_measurements" / "bench_remark3_map.json"
-
 
 def _search(ctx: Context, claim_id: str, target, keep: int, nontrivial: bool = True):
     """Seeded random starts of the 3-move double-precision solve; distinct converged solutions."""
@@ -194,7 +195,7 @@ def _validate_three_moves(guess, u2s, target) -> dict:
     """
     start = time.perf_counter()
     mid = refine_three_moves(guess, u2s, target)
-    kr = krawczyk_three_moves(mid, (KRAWCZYK_RAD, KRAWCZYK_RAD), u2s, target)
+    kr = krawczyk_three_moves(mid, (KRAWCZYK_RAD, KRAWCZYK_RAD), u2s, tuple(target) + (0,))
     with flint_ctx.workprec(PREC):
         _, _, a3 = three_move_system(arb(mid[0]), arb(mid[1]), u2s, target)
         u1_3 = a3.mid().str(25, radius=False)
@@ -213,6 +214,11 @@ def _validate_three_moves(guess, u2s, target) -> dict:
             "jacobian_over_box": list(kr.J_box),
             "u1_3_over_box": kr.u1_3,
             "precision_bits": kr.precision_bits,
+            "final_phi": {"sum_of_u2": kr.phi_final, "target": kr.phi_target, "equal_exactly": kr.phi_exact},
+            "proves": ("a unique (u1_1, u1_2) in the box gives xc, yc of the target (Krawczyk); u1_3 from the heading "
+                       "equation gives θ exactly; the final steering angle is the exact sum of the u2: all four "
+                       "coordinates of the target are reached exactly"),
+            "reaches_target": kr.reaches_target,
         },
         "max_abs_theta_upper": kr.theta_max_upper,
         "max_abs_theta_below_pi_over_2": bool(below),
@@ -247,32 +253,13 @@ def _lateral_witness(seed: int) -> dict:
     return out
 
 
-def _map_summary() -> dict | None:
-    """The recorded wide map (numerical, ``benchmarks/bench_remark3_map.py``), if it has been recorded."""
-    if not MAP_FILE.exists():
-        return None
-    record = json.loads(MAP_FILE.read_text(encoding="utf-8"))
-    data = record.get("data") or {}
-    windows = [r for r in data.get("rows", []) if r.get("d with max|θ| < π/2")]
-    general = data.get("general", {})
-    return {
-        "source": "benchmarks/bench_remark3_map.py, recorded " + str(record.get("date")) + " (double precision: "
-        "proposes, proves nothing)",
-        "command": record.get("command"),
-        "seed": data.get("seed"),
-        "grid": data.get("grid"),
-        "seconds": data.get("seconds"),
-        "branch_through_the_counterexample": data.get("rows"),
-        "symmetric_family_cells_inside": data.get("inside_symmetric"),
-        "general_rates": {k: general.get(k) for k in ("draws", "solved", "by_margin_decade")},
-        "reading": (
-            "on the branch through the counterexample, max|θ| < π/2 for d in "
-            + "; ".join(f"[{w['d with max|θ| < π/2'][0]:.3g}, {w['d with max|θ| < π/2'][1]:.3g}] at margin "
-                        f"{w['margin ε = π/2 - max|φ|']:.0e}" for w in windows)
-            + f"; the general random search found {sum(v.get('inside', 0) for v in general.get('by_margin_decade', {}).values())} "
-            f"motions inside |θ| < π/2 among {general.get('solved')} solutions"
-        ) if windows else "no window with max|θ| < π/2 recorded",
-    }
+def _headings_at_move_ends(u1s, u2s) -> list[str]:
+    """θ at the end of each move (ball midpoints, 6 digits): what the motion does, for the reader."""
+    out = []
+    with flint_ctx.workprec(PREC):
+        for k in range(1, len(u1s) + 1):
+            out.append(f"{float(moves_arb(u1s[:k], u2s[:k])[2].mid()):.6f}")
+    return out
 
 
 @check("R3-lateral")
@@ -282,9 +269,7 @@ def check_r3_lateral(ctx: Context) -> Claim:
     wit = copy.deepcopy(_lateral_witness(ctx.seed))
     val = wit["validated"]
     refl, scal = reflection_symmetry(), wheelbase_scaling()
-    gb = [str(g) for g in groebner_certificate(4, 3)]  # strings: the evidence is JSON
-    kernel = _chained_kernel_identity()
-    certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
+    certified = bool(val and val["krawczyk"]["reaches_target"] and val["max_abs_theta_below_pi_over_2"])
     replays = {}
     if certified:
         # the symmetries replayed in ball arithmetic on the decimal controls: mirror (d -> -d), wheelbase l = 2
@@ -298,21 +283,33 @@ def check_r3_lateral(ctx: Context) -> Claim:
                 gap = max(abs(e - to) for e, to in zip(end, [arb(0), to_arb(yt), arb(0), arb(0)]))
                 replays[name] = {"endpoint_gap_upper": f"{float(gap.upper()) * 1.01:.2e}",  # rounded up
                                  "max_abs_theta_upper": upper_decimal(theta_max_abs_arb(u1s, u2s, l=l))}
-    counterexample = None
+    counterexample, mechanism = None, None
+    feasible = Part("feasible", "a pure lateral motion is feasible by the car (7) with Nc = p = 3 held moves",
+                    "holds" if certified else "unresolved", "validated" if certified else None, "continuum")
+    requires = Part("requires θ = ±π/2", "every such motion makes the orientation reach θ = ±π/2 (read: max_t |θ(t)| "
+                    ">= π/2 for every 3-move sequence reaching (0, d, 0, 0))",
+                    "fails" if certified else "unresolved", "validated" if certified else None, "continuum")
     if certified:
         counterexample = {"u1": val["u1"], "u2": val["u2"], "l": "1", "Te": "1",
                           "endpoint": ["0", str(Decimal(LATERAL_D.numerator) / LATERAL_D.denominator), "0", "0"],
                           "max_abs_theta": val["max_abs_theta_upper"]}
-        status = "fails"
-        summary = (f"validated counterexample: 3 held moves reach (0, {LATERAL_D}, 0, 0) exactly with "
-                   f"max|θ| <= {val['max_abs_theta_upper']} < π/2 (Krawczyk, {PREC}-bit balls; steering up to "
-                   f"|φ| = {val['max_abs_phi']}, within {float(math.pi / 2 - float(val['max_abs_phi'])):.1e} of π/2); "
-                   f"by the exact reflection and wheelbase symmetries also (0, -d) and every l (d -> l d)")
+        margin = math.pi / 2 - float(val["max_abs_phi"])
+        heads = _headings_at_move_ends(val["u1"], val["u2"])
+        feasible.numbers = {"u1": val["u1"], "u2": val["u2"], "final_phi": val["krawczyk"]["final_phi"]}
+        feasible.summary = (f"3 held moves reach (0, {LATERAL_D}, 0, 0) exactly (Krawczyk, {PREC}-bit balls; final "
+                            f"steering angle {val['krawczyk']['final_phi']['sum_of_u2']} exactly)")
+        requires.numbers = {"max_abs_theta_upper": val["max_abs_theta_upper"], "max_abs_phi": val["max_abs_phi"],
+                            "steering_margin_to_pi_over_2": float(f"{margin:.3e}")}
+        requires.summary = (f"the same motion has max|θ| <= {val['max_abs_theta_upper']} < π/2 (steering up to "
+                            f"|φ| = {val['max_abs_phi']}, within {margin:.1e} of π/2)")
+        summary = (f"validated counterexample: {feasible.summary}, and {requires.summary}; by the exact reflection "
+                   f"and wheelbase symmetries also (0, -d) and every l (d -> l d)")
+        mechanism = (f"the counterexample steers to |φ| = {val['max_abs_phi']} (within {margin:.1e} of π/2), where the "
+                     f"car turns almost on the spot: θ at the ends of its moves is {', '.join(heads)}, with speeds "
+                     f"u1 = {', '.join(f'{float(a):.4g}' for a in val['u1'])}")
     elif val:
-        status = "unresolved"
         summary = "the search proposed a lateral motion with max|θ| < π/2, but the Krawczyk test did not certify it"
     else:
-        status = "unresolved"
         summary = "no lateral motion with max|θ| < π/2 found by the search (which proves nothing)"
     return Claim(
         id="R3-lateral",
@@ -320,40 +317,35 @@ def check_r3_lateral(ctx: Context) -> Claim:
         statement="Any translation along g\\g2, a pure transversal motion (along X4 = (0,0,0,1)), is clearly feasible "
         "by a car-like vehicle (3),(7) with Nc = p = 3, but it requires that the orientation reach values forbidden "
         "by (8) (θ = ±π/2).",
-        reading="car (7), l = 1, three held (u1, u2) moves of Te = 1 from (0,0,0,0) to (0, d, 0, 0), d != 0; "
-        "'requires' read as 'every such sequence has max_t |θ(t)| >= π/2'; refuted by one sequence with "
-        "max|θ| < π/2 whose existence is proved (the second sentence, 'that is why ... chained form', is R3-why)",
-        status=status,
-        strength="validated" if certified else "numerical",
+        reading="car (7), l = 1, three held (u1, u2) moves of Te = 1 from (0,0,0,0) to (0, d, 0, 0), d != 0; two parts: "
+        "'feasible' (one such sequence exists) and 'requires' read as 'every such sequence has max_t |θ(t)| >= π/2', "
+        "refuted by one sequence with max|θ| < π/2 whose existence is proved (the second sentence, 'that is why ... "
+        "chained form', is R3-why)",
+        scope="continuum",
+        scope_words="'any translation', 'it requires': every 3-move sequence reaching a lateral target",
         method="seeded double-precision search (graded Gauss-Legendre quadrature, fsolve) in the family "
         "u2 = (sβ, -2sβ, sβ) near β = π/2; then python-flint ball arithmetic: φ, θ in closed form, xc + i yc = "
         "Σ u1_k e^{iΘ_k} ∫_0^1 e^{i u1_k g_k(t)} dt enclosed by acb.integral (branch cut of log checked), the "
         "Jacobian by differentiating under the integral with the speeds as balls over the box, Krawczyk test "
-        "K(X) ⊂ int X (unique root); max|θ| bounded over the box at move ends and where φ = 0; symmetries "
+        "K(X) ⊂ int X (unique root) for (xc, yc), θ by the exact elimination of u1_3, the final φ as the exact sum "
+        "of the u2; max|θ| bounded over the box at move ends and where φ = 0; symmetries "
         "(reflection, wheelbase scaling) by exact symbolic push-forward of (7)",
         sizes={"n": 4, "Nc": [3], "d": str(LATERAL_D), "l": "1 (any l by scaling)",
                "search_margins": list(LATERAL_MARGINS), "krawczyk_half_width": KRAWCZYK_RAD},
         evidence={
             "summary": summary,
+            "parts": [feasible.to_json(), requires.to_json()],
             "counterexample": counterexample,
             "validation": val,
             "search": wit["search"],
             "symmetries": {"reflection (xc,-yc,-θ,-φ), u2 -> -u2: d -> -d, same max|θ|": refl,
                            "scaling (xc/l, yc/l, θ, φ), u1 -> u1/l: wheelbase l -> 1, d -> d/l": scal,
                            "replayed on the counterexample (ball arithmetic, decimal controls)": replays},
-            "map": _map_summary(),
-            "what_holds": {
-                "feasibility with Nc = 3 (the first half of the sentence)": certified,
-                "chained form (6), n = 4, Nc = 3: no held (v, w) sequence reaches (0,0,0,d), d != 0 (Groebner basis "
-                "of (s1, s2, s3, s4 - 1) is {1}; s is linear in w for fixed v, so d = 1 covers every d != 0)": gb == ["1"],
-                "chained kernel identity: s1 = s2 = s3 = 0 forces w = λ v (retracing), hence s4 = 0": kernel,
-            },
-            "mechanism": "with the steering angle within ε of ±π/2 the car turns almost on the spot: over a move "
-            "θ changes by about (u1/u2) ln(1/ε) while the rear axle moves by at most |u1|; the motions found turn, "
-            "drive back at a heading |θ| < π/2, and turn back. The previous search (|φ| <= 1.5, |u1| <= 12, d = 0.5) "
-            "stayed outside that region",
-            "not_covered": "the map of where such motions exist is numerical (see 'map'); only the one counterexample "
-            "and its mirror images are proved; no statement is proved about which (d, φ) admit one",
+            "map": "not part of this claim: where such motions exist is mapped numerically by "
+                   "benchmarks/bench_remark3_map.py (its recording is on the Benchmarks page)",
+            "mechanism": mechanism,
+            "not_covered": "only the one counterexample and its mirror images are proved; no statement is proved "
+            "about which (d, φ) admit one",
         },
     )
 
@@ -425,58 +417,85 @@ def check_r3_rotation(ctx: Context) -> Claim:
     )
 
 
+#: The chained system and horizon of R3-why: Nc = 3 held (v, w) moves of the (2,4) chained form (9).
+WHY_N, WHY_NC = 4, 3
+
+
 @check("R3-why")
 def check_r3_why(ctx: Context) -> Claim:
     """'That is why' the lateral motion is impossible in chained form with Nc = 3: is the inference valid?"""
-    ctx.progress("why: feedback (8) along held moves, Groebner certificate, lateral witness")
+    ctx.progress("why: feedback (8) along held moves, Groebner and node-polynomial certificates, lateral witness")
+    import sympy as sp
+
     fb = feedback_rates_along_held_move()
     xc, yc, th, ph = fb["coords"]
     u1, u2 = fb["inputs"]
-    import sympy as sp
-
     point = {th: sp.pi / 4, ph: sp.pi / 4, u1: 1, u2: 0}
     dv_at = sp.simplify(fb["dv_dt"].subs(point))
     dw_at = sp.simplify(fb["dw_dt"].subs({th: 0, ph: sp.pi / 4, u1: 1, u2: 0}))
     back = speed_rate_along_held_chained_move()
     held_differ = bool(fb["dv_dt_closed_form_holds"] and dv_at != 0 and dw_at != 0 and back["closed_form_holds"])
-    gb = [str(g) for g in groebner_certificate(4, 3)]  # strings: the evidence is JSON
+    # the conclusion, two exact routes: Groebner basis {1}, and the node-polynomial identity s_4 = sum c_k s_k
+    gb = [str(g) for g in groebner_certificate(WHY_N, WHY_NC)]  # strings: the evidence is JSON
+    R, cof = nullstellensatz_certificate(WHY_N, WHY_NC)
+    identity = check_nullstellensatz(WHY_N, WHY_NC, cof, R)
+    kernel = _chained_kernel_identity()
     wit = copy.deepcopy(_lateral_witness(ctx.seed))
     val = wit["validated"]
-    certified = bool(val and val["krawczyk"]["K_inside_box_interior"] and val["max_abs_theta_below_pi_over_2"])
+    certified = bool(val and val["krawczyk"]["reaches_target"] and val["max_abs_theta_below_pi_over_2"])
     chart = car_chained_coordinates(1)
-    image = [sp.nsimplify(e) for e in chart.subs({xc: 0, yc: sp.Rational(LATERAL_D.numerator, LATERAL_D.denominator),
-                                                  th: 0, ph: 0})]
-    image_ok = image == [0, 0, 0, sp.Rational(LATERAL_D.numerator, LATERAL_D.denominator)]
-    if held_differ and gb == ["1"] and certified and image_ok:
-        status = "fails"
-        summary = ("the conclusion holds (chained n = 4, Nc = 3: Groebner basis {1}, exact) but for Proposition 1's "
-                   "reason (Nc = 3 < n = 4), not because of θ = ±π/2: the premise is false (validated counterexample "
-                   f"of R3-lateral: max|θ| <= {val['max_abs_theta_upper']} < π/2; its chained image goes from 0 to "
-                   f"(0,0,0,{LATERAL_D}) inside the chart), and held (u1, u2) moves are not held (v, w) moves under (8) "
-                   "(dv/dt = -u1² sin θ tan φ, exact)")
-    else:
-        status = "unresolved"
-        summary = (f"held moves differ: {held_differ}; Groebner basis {gb}; lateral counterexample certified: "
-                   f"{certified}; chained image of the target {image}")
+    d = sp.Rational(LATERAL_D.numerator, LATERAL_D.denominator)
+    image = [sp.nsimplify(e) for e in chart.subs({xc: 0, yc: d, th: 0, ph: 0})]
+    image_ok = image == [0, 0, 0, d]
+    conclusion_ok = gb == ["1"] and identity
+    conclusion = Part(
+        "conclusion", f"this motion is impossible for the car in the chained form (6) with Nc = {WHY_NC} (read: no "
+                      f"{WHY_NC} held (v, w) moves of (9) reach (0, 0, 0, d), d != 0)",
+        "holds" if conclusion_ok else "fails", "exact", "continuum",
+        numbers={"groebner_basis_of_(s1,s2,s3,s4-1)": gb, "node_polynomial_identity_s4_=_sum_ck_sk": identity,
+                 "cofactors": [str(c.as_expr()) if hasattr(c, "as_expr") else str(c) for c in cof],
+                 "kernel_identity_w_=_lambda_v": kernel, "Nc": WHY_NC, "n": WHY_N},
+        summary=(f"Groebner basis of (s1, s2, s3, s4 - 1) = {{{', '.join(gb)}}} and s_4 = c_1 s_1 + c_2 s_2 + c_3 s_3 "
+                 f"identically in Q[v, w] ({'checked' if identity else 'NOT checked'} by expansion): no complex, hence "
+                 f"no real, sequence of {WHY_NC} moves reaches (0, 0, 0, 1) (s is linear in w, so d = 1 covers every "
+                 f"d != 0)"))
+    inference = Part(
+        "inference", "'that is why': the reason is that the lateral motion requires θ = ±π/2, where (8) is singular",
+        "fails" if (held_differ and certified and image_ok) else "unresolved",
+        "validated" if (held_differ and certified and image_ok) else None, "continuum",
+        numbers={"premise_false": certified, "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
+                 "held_moves_differ": held_differ, "chained_image_of_target": [str(e) for e in image]},
+        summary=("the premise is false (R3-lateral's validated counterexample: max|θ| <= "
+                 f"{val['max_abs_theta_upper'] if val else '?'} < π/2; its chained image goes from 0 to "
+                 f"({', '.join(str(e) for e in image)}) inside the chart), and held (u1, u2) moves are not held (v, w) "
+                 f"moves under (8) (dv/dt = -u1² sin θ tan φ, exact)"))
+    correction = None
+    if conclusion_ok:
+        correction = (f"The lateral motion is impossible for the chained form (9) with Nc = {WHY_NC} because Nc = {WHY_NC} "
+                      f"< n = {WHY_N} (Proposition 1), whatever θ does: {conclusion.summary}")
+    summary = f"conclusion: {conclusion.status} ({conclusion.summary}); inference: {inference.status} ({inference.summary})"
     return Claim(
         id="R3-why",
         ref="Remark 3 (the inference to the chained form (6))",
         statement="That is why this motion is impossible to achieve for the car modeled in the chained form (6) with Nc = 3.",
-        reading="'this motion' = the pure lateral motion, in chained coordinates (8) the target (0, 0, 0, d); the claim is "
-        "read as an inference: the natural-coordinate fact (a lateral 3-move motion requires θ = ±π/2, where (8) is "
-        "singular) is the reason why no three held (v, w) moves of (9) reach (0,0,0,d). The conclusion and the "
-        "inference are decided separately; the claim holds only if both do",
-        status=status,
-        strength="validated" if status == "fails" else "numerical",
+        reading="'this motion' = the pure lateral motion, in chained coordinates (8) the target (0, 0, 0, d); two parts: "
+        "the conclusion (no three held (v, w) moves of (9) reach (0,0,0,d)) and the inference (the natural-coordinate "
+        "fact that a lateral 3-move motion requires θ = ±π/2, where (8) is singular, is the reason). The claim holds "
+        "only if both do; corrected when the conclusion holds for another reason",
+        correction=correction, scope="continuum",
+        scope_words="'impossible': no control sequence of 3 moves at all",
         method="(i) exact symbolic Lie derivatives of the feedback (8) along (7) with (u1, u2) held, and of u1 along (9) "
-        "with (v, w) held, evaluated at exact points; (ii) Groebner basis over QQ (n = 4, Nc = 3); (iii) the validated "
-        "counterexample of R3-lateral (Krawczyk) and the exact chained image of its endpoint",
-        sizes={"n": 4, "Nc": [3], "d": str(LATERAL_D)},
+        "with (v, w) held, evaluated at exact points; (ii) Groebner basis over QQ and the node-polynomial identity "
+        "(liealg.unreachability, expanded) for n = 4, Nc = 3; (iii) the validated counterexample of R3-lateral "
+        "(Krawczyk) and the exact chained image of its endpoint",
+        sizes={"n": WHY_N, "Nc": [WHY_NC], "d": str(LATERAL_D)},
         evidence={
             "summary": summary,
-            "conclusion_chained_impossible": {"groebner_basis_n4_nc3": gb, "holds": gb == ["1"],
-                                              "reason": "Proposition 1: Nc = 3 < n = 4 held (v, w) moves cannot make "
-                                              "s surjective; no role for θ (the chained system (9) is global)"},
+            "parts": [conclusion.to_json(), inference.to_json()],
+            "conclusion_chained_impossible": {"groebner_basis_n4_nc3": gb, "holds": conclusion_ok,
+                                              "node_polynomial_identity": identity,
+                                              "reason": f"Proposition 1: Nc = {WHY_NC} < n = {WHY_N} held (v, w) moves "
+                                              "cannot make s surjective; no role for θ (the chained system (9) is global)"},
             "held_moves_differ": {
                 "dv_dt_along_held_u": str(fb["dv_dt"]), "closed_form -u1**2*sin(theta)*tan(phi) holds":
                     fb["dv_dt_closed_form_holds"],
@@ -489,7 +508,5 @@ def check_r3_why(ctx: Context) -> Claim:
             "premise_false": {"lateral_counterexample_certified": certified,
                               "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
                               "chained_image_of_target": [str(e) for e in image]},
-            "what_holds": "the chained-form impossibility (exact, Proposition 1's reason); the car itself reaches the "
-            "lateral target with 3 held (u1, u2) moves inside |θ| < π/2 (R3-lateral)",
         },
     )

@@ -8,7 +8,7 @@ from liealg.feedback import singular_factors, transformation_residual
 from liealg.fields import jacobian
 from liealg.filtration import filtration_at, generic_filtration, growth_everywhere, lie_algebra_span
 
-from .claim import Claim, Context, check, estimate
+from .claim import Claim, Context, Part, check, estimate
 
 
 @estimate("D2")
@@ -42,6 +42,8 @@ def check_d2(ctx: Context) -> Claim:
         reading="growth vector (dim g_1, ..., dim g_p) = (2, 3, ..., n) at every point, hence p = n - 1",
         status="holds" if holds else "fails",
         strength="exact",
+        scope="continuum",
+        scope_words="'the degree of nonholonomy of system (6)' (a regular system, Definition 1): at every point of R^n",
         method="exact: rank over QQ(x) of the brackets (generic); at every point, an R-basis of the whole Lie algebra "
                "(closed) with a nonzero constant minor per length; Taylor jets at a random rational point",
         sizes={"n": n},
@@ -90,7 +92,12 @@ def check_e1(ctx: Context) -> Claim:
     phi_inside = [z for z in phi_zeros if sp.sympify(z) in configuration]
     paper_set = sorted(["-pi/2", "pi/2"])
     singular_as_paper = theta_zeros == paper_set and not phi_inside
-    status = "holds" if exact and singular_as_paper else "fails"
+    parts = [Part("writes (7) as (9)", "the change of coordinates and feedback (8) write the car (7) as the (2,4) chained "
+                  "system (9)", "holds" if exact else "fails", "exact", "continuum",
+                  numbers={"residual": [str(r) for r in residual]}),
+             Part("singular at θ = ±π/2", "the feedback (8) is singular at θ = ±π/2 (and nowhere else in the configuration "
+                  "space, φ in (-π/2, π/2))", "holds" if singular_as_paper else "fails", "exact", "continuum",
+                  numbers={"theta_singular": theta_zeros, "phi_singular_inside": phi_inside})]
     extra = f"; also phi = {', '.join(phi_zeros)} (cos phi = 0), outside the configuration space phi in (-pi/2, pi/2)" if phi_zeros else ""
     return Claim(
         id="E1",
@@ -100,8 +107,8 @@ def check_e1(ctx: Context) -> Claim:
         reading="x = (xc, tan(phi)/(l cos^3 theta), tan(theta), yc), v = u1 cos(theta), "
                 "w = u2/(l cos^3(theta) cos^2(phi)) + 3 tan^2(phi) sin(theta) u1/(l^2 cos^4(theta)); "
                 "singular set = where x, the feedback or their inverses are undefined, theta, phi in (-pi, pi]",
-        status=status,
-        strength="exact",
+        scope="continuum",
+        scope_words="'the car-like vehicle can be written in chained form': every configuration and input",
         method="exact: dx/dt along (7) minus X1(x) v + X2 w, as rational functions of the half-angle tangents "
                "(cancel decides); denominators of x, (v, w), 1/det(dx/dz), 1/det(d(v,w)/du) factored and solved",
         sizes={"n": 4, "l": "symbolic > 0"},
@@ -115,5 +122,6 @@ def check_e1(ctx: Context) -> Claim:
             "theta_singular": theta_zeros,
             "phi_singular": phi_zeros,
             "phi_singular_inside_configuration_space": phi_inside,
+            "parts": [p.to_json() for p in parts],
         },
     )
