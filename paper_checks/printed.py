@@ -12,7 +12,17 @@ Conventions (the paper's): ``N_c`` the control horizon, :math:`S_m=\sum_{r\le m}
 """
 from __future__ import annotations
 
-__all__ = ["PRINTED_TEX", "printed_tex"]
+__all__ = ["PRINTED_TEX", "PRINTED_NUMBERS", "printed_tex"]
+
+#: Every number printed in the paper (its title block and body up to the references, author addresses
+#: left out), as written: equation, section and figure numbers, sizes, weights, initial states, axis
+#: ticks, timings.  A hand-written documentation page may state these and no other digit
+#: (``tests/test_typed.py``); any other number on a page is generated from a computation.
+PRINTED_NUMBERS = frozenset((
+    "0", "0.2", "0.25", "0.3", "0.5", "0.6", "1", "2", "3", "3.06", "4", "5", "6", "7", "8", "9", "10", "11", "12",
+    "13", "14", "15", "16", "17", "18", "19", "20", "21", "22", "23", "24", "25", "26", "27", "28", "29", "30", "31",
+    "32", "33", "50", "109", "114", "2012",
+))
 
 PRINTED_TEX: dict[str, str] = {
     "D2": r"\dot x_1 = v,\quad \dot x_2 = w,\quad \dot x_k = x_{k-1} v\ (3 \le k \le n);\qquad p = n - 1",

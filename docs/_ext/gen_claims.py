@@ -128,9 +128,24 @@ def value_cell(value) -> str:
     return json_block(value, max_lines=30)
 
 
+def parts_table(claim: dict) -> str:
+    """The parts of a claim (``evidence["parts"]``): what each asserts, its verdict and the line its numbers make.
+
+    The claim's verdict is their conjunction (:func:`paper_checks.claim.compose`); parts whose name
+    starts with ``instead:`` check what holds instead.
+    """
+    parts = (claim.get("evidence") or {}).get("parts") or []
+    if not parts:
+        return ""
+    rows = [(literal(p["name"]), text_with_math(p.get("asserts", "")), verdict(p["status"], p.get("strength")),
+             text_with_math(p.get("summary", ""))) for p in parts]
+    return list_table(("part", "asserts", "verdict", "computed"), rows, widths=(14, 36, 14, 36), classes="claim-parts")
+
+
 def evidence_rst(claim: dict) -> str:
     ev = dict(claim.get("evidence") or {})
     ev.pop("summary", None)
+    ev.pop("parts", None)  # shown as the table of parts
     tb = ev.pop("traceback", None)
     out = []
     if ev:
@@ -159,9 +174,10 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
             fields.append((name + suffix, statement_text(text) if key == "correction" else text_with_math(text)))
     scope = first.get("scope")
     if scope:
-        fields.append(("Quantifies over", "one given computation: it may be decided on numerical evidence"
+        fields.append(("Quantifies over", ("one given computation: it may be decided on numerical evidence"
                        if scope == "instance" else "a continuum: it is decided only on a proof, exact, "
-                       "probabilistic or validated check, never on numerics alone"))
+                       "probabilistic or validated check, never on numerics alone")
+                       + (f" (set by the paper's words {escape(first['scope_words'])})" if first.get("scope_words") else "")))
     for name, body in fields:
         if body and "\n" in body.strip():  # a directive (a displayed formula) goes on its own lines
             out.append(f":{name}:\n\n" + "\n".join(("   " + l) if l.strip() else "" for l in body.strip().splitlines()) + "\n")
@@ -183,6 +199,14 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
                      text_with_math(claim.get("evidence", {}).get("summary", ""))))
     out.append(list_table(("run --n", "verdict", "sizes covered", "time", "evidence (summary)"), rows,
                           widths=(6, 14, 20, 8, 52), classes="claim-runs"))
+    shown_parts: list[str] = []
+    for n, claim in per_n.items():
+        table = parts_table(claim)
+        if table and table not in shown_parts:
+            shown_parts.append(table)
+            which = "" if len(per_n) == 1 else f" (run for n = {n})"
+            out.append(f"The sentence asserts several things; the verdict is their conjunction{which}:\n")
+            out.append(table)
     groups: list[tuple[list[int], str]] = []  # runs with the same evidence are shown once
     for n, claim in per_n.items():
         body = evidence_rst(claim)

@@ -5,7 +5,7 @@ counterexample all come from the claims' JSON (the same runs as the claims page)
 """
 from __future__ import annotations
 
-from gen_claims import claims_by_n, claims_run, format_sizes, printed_math, verdicts_by_n
+from gen_claims import claims_by_n, claims_run, format_sizes, parts_table, printed_math, verdicts_by_n
 from render import escape, heading, json_block, label, list_table, literal, slug, statement_text, text_with_math
 
 #: Evidence keys that carry a counterexample or a witness, shown first.
@@ -62,6 +62,9 @@ def render(config, context):
             ev = c.get("evidence") or {}
             items = _counter_items(ev)
             body = [text_with_math(ev.get("summary", "")) + "\n"]
+            if ev.get("parts"):
+                body.append("The parts of the sentence and their verdicts:\n")
+                body.append(parts_table(c))
             if not items:
                 body.append(f"(No separate counterexample: the evidence above is the measurement; every "
                             f"number is in :ref:`the full record <{slug('claim-' + cid)}>`.)\n")

@@ -10,11 +10,13 @@ from __future__ import annotations
 import shutil
 
 from engine_pages import Run
+from liealg.nmpc import paper_settings
+from paper_checks.simulations import CONVERGED
 from gen_claims import claim_section, claims_by_n, claims_run
 from render import escape, heading, list_table, text_with_math, verdict
 
 SIMS = (1, 2, 3, 4)
-NMPC_CLAIMS = ("S1", "S2", "S3", "S4", "S1-short", "R4", "IV.6")
+NMPC_CLAIMS = ("S1", "S2", "S3", "S4", "S1-short", "R4", "IV.6", "IV.6-floor")
 
 
 def sim_run(k: int) -> Run:
@@ -81,6 +83,44 @@ def _median(values):
         return None
     mid = len(values) // 2
     return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2
+
+
+def _norm(x) -> float:
+    return sum(c * c for c in x) ** 0.5
+
+
+def shapes_section(results, claims) -> str:
+    """What this build's four closed loops do against the paper's Fig. 2, each sentence from the runs."""
+    out = [heading("Shapes against the paper's Fig. 2", "-")]
+    out.append("Read with the figures; every statement below is computed from the runs above (``nmpc --sim K``) and "
+               "from the claims' records.\n")
+    items = []
+    for k in SIMS:
+        data = results[sim_run(k)].json
+        xs, us = data["x"], data["u"]
+        steps = next((i for i, x in enumerate(xs) if _norm(x) <= CONVERGED), None)
+        x1 = [x[0] for x in xs[:11]]
+        ext = max(x1, key=abs)
+        ax = _need(claims, f"S{k}")["evidence"]["fig2_axis_ranges_paper"]
+        inside = ax["states"][0] <= min(min(r) for r in xs[:11]) and max(max(r) for r in xs[:11]) <= ax["states"][1]
+        bound = (paper_settings(k).u_max or (None,))[0]
+        umax = max(abs(c) for u in us for c in u)
+        sat = f"; its largest control is {_num(umax)}" + (f" (the bound {_num(bound)})" if bound else "")
+        items.append(f"**Simulation {k}.** The residual first falls below {CONVERGED:g} after "
+                     f"{steps if steps is not None else 'more than ' + str(len(xs) - 1)} samples (the paper's panels span "
+                     f"10 s); x₁ goes furthest to {_num(ext)} within the first 10 samples; the states "
+                     f"{'stay inside' if inside else 'leave'} the paper's axis range [{ax['states'][0]}, {ax['states'][1]}]"
+                     f"{sat}.")
+    s2 = next((p for p in (_need(claims, "S2")["evidence"].get("parts") or []) if p["name"] == "state_amplitude_greater"), None)
+    if s2:
+        items.append(f"**The paper's remark on simulation 2** (a greater state amplitude than simulation 1): "
+                     f"{verdict(s2['status'], s2.get('strength'))}, {escape(s2['summary'])} (claim S2).")
+    out.append("\n".join(f"* {i}" for i in items) + "\n")
+    out.append("The system (6) has the symmetry :math:`(v, w) \\mapsto (-v, -w)`, "
+               ":math:`x \\mapsto (-x_1, -x_2, x_3, -x_4, x_5)`, which fixes the start :math:`e_5` and the target, so "
+               "every optimal manoeuvre has a mirror image with the same cost: the sign of :math:`x_1` above says which of "
+               "the two this build's first-step search found.\n")
+    return "\n".join(out)
 
 
 def _claims5(config, context) -> dict:
@@ -181,12 +221,13 @@ def render(config, context):
     out.append(list_table(["Nc"] + [f"S{k}" for k in SIMS], rows,
                           title="failed solves / largest constraint violation / median solve time (ms)",
                           classes="numbers"))
+    out.append(shapes_section(results, claims))
     # --- the residual floor ----------------------------------------------------------------------
-    floor = _need(claims, "IV.6")
+    floor = _need(claims, "IV.6-floor")
     ev = floor["evidence"]
     out.append(heading("Why it stalls: the residual floor", "-"))
-    out.append(f"From the record of claim :ref:`IV.6 <nmpc-claim-iv-6>` ({escape(floor['ref'])}): "
-               f"verdict {verdict(floor['status'])}.\n")
+    out.append(f"From the record of claim :ref:`IV.6-floor <nmpc-claim-iv-6-floor>` ({escape(floor['ref'])}): "
+               f"verdict {verdict(floor['status'], floor.get('strength'))}.\n")
     out.append(f":Statement: {text_with_math(floor.get('statement', ''))}")
     out.append(f":Reading checked: {text_with_math(floor.get('reading', ''))}")
     if floor.get("correction"):

@@ -10,7 +10,7 @@ import json
 
 from engine_pages import Run
 from gen_claims import claim_section, claims_by_n, claims_run
-from render import equations, escape, heading, list_table, math_block, sum_lines
+from render import equations, escape, heading, list_table, math_block, sum_lines, text_with_math, verdict
 
 #: Sizes over which the steps of the general argument are re-checked during the build.
 GENERAL_N = (3, 4, 5, 6, 7, 8)
@@ -161,6 +161,25 @@ def render(config, context):
     return files
 
 
+def proof_steps_table() -> str:
+    """The identities of the argument for every n (paper_checks.proposition1_proof), re-checked in symbols now,
+    and what the claim P1-necessary says at n = 2 (where the system is holonomic)."""
+    from paper_checks import run_check
+    from paper_checks.claim import Context
+    from paper_checks.proposition1_proof import NECESSITY_STEPS, STEPS, SUFFICIENCY_STEPS, check_steps
+
+    steps = check_steps()
+    rows = [(escape(k), escape(STEPS[k]), "holds" if steps[k] else "**fails**",
+             ", ".join(w for w, group in (("necessity", NECESSITY_STEPS), ("sufficiency", SUFFICIENCY_STEPS)) if k in group))
+            for k in STEPS]
+    out = [list_table(("step", "identity (symbols stand for every n, k, m, Nc)", "checked", "used by"), rows,
+                      widths=(18, 52, 10, 20))]
+    two = run_check("P1-necessary", Context(n=2))
+    out.append(f"At :math:`n = 2` the claim ``P1-necessary`` is {verdict(two.status, two.strength)}: "
+               f"{text_with_math(two.evidence.get('summary', ''))} (``python -m verify --n 2``).\n")
+    return "\n".join(out)
+
+
 def general_argument() -> str:
     """The argument for every n, with each step re-checked by the engine for the sizes above."""
     import time
@@ -193,11 +212,21 @@ def general_argument() -> str:
         "by :math:`s_1`: :math:`s_n = \\sum_{k<n} c_k s_k` in :math:`\\mathbb Q[\\tilde v, \\tilde w]`. Hence "
         ":math:`1 = \\sum_k c_k s_k - (s_n - 1)`: no complex, hence no real, control sequence of "
         ":math:`N_c \\le n - 1` moves gives :math:`s_1 = \\dots = s_{n-1} = 0,\\ s_n = 1`, and :math:`s` "
-        "is not onto.\n\n"
+        "is not onto.\n"
+        "4. **Sufficiency** (:math:`N_c = n`). Write :math:`s_{m+1} = -\\frac{1}{m!}\\,\\mu\\big((s_1 - x)^m\\big)` "
+        "with :math:`\\mu(G) = \\sum_j w_j\\, G[S_{j-1}, S_j]` (the moment form for any :math:`s_1`). For "
+        ":math:`\\tilde v = (a, \\dots, a, s_1 - (n-1)a)`, :math:`a \\ne 0`, the nodes :math:`S_j = ja`, "
+        ":math:`j < n`, are :math:`n` distinct numbers. A left-kernel vector of :math:`\\tilde w \\mapsto "
+        "(s_2, \\dots, s_n)` is a polynomial :math:`p` of degree :math:`\\le n - 1` with :math:`p(s_1) = 0` and "
+        "every :math:`p[S_{j-1}, S_j] = 0`: it takes one value at all the nodes, :math:`p(S_{N_c}) = p(s_1) = 0`, "
+        "so it has :math:`n` roots and is 0. The map is onto for every :math:`s_1`: :math:`s` is onto.\n\n"
         "Steps 1 and 3 are identities between explicit polynomials; the engine re-checks them by "
         "expansion (``check_nullstellensatz`` recomputes :math:`s` from the group law) for each size "
-        "below, while this page was built. The argument itself is the general proof; the table is its "
-        "machine check for these sizes only.\n")
+        "below, while this page was built. For every :math:`n` at once, the claims ``P1-necessary`` and "
+        "``P1-sufficient`` rest on the argument of ``paper_checks.proposition1_proof``, whose identities are "
+        "checked in symbols (the next table); the table after it is the machine check of the certificates "
+        "for these sizes.\n")
+    out.append(proof_steps_table())
     rows = []
     for n in GENERAL_N:
         t0 = time.perf_counter()

@@ -26,10 +26,80 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 
 
+#: The packages of this repository whose modules a recording depends on when a benchmark imports them.
+PACKAGES = ("liealg", "paper_checks", "verify", "benchmarks")
+
+
+def _module_file(name: str) -> Path | None:
+    """The file of module ``name`` in this repository (``a.b`` -> ``a/b.py`` or ``a/b/__init__.py``), or None."""
+    if name.split(".")[0] not in PACKAGES:
+        return None
+    base = ROOT.joinpath(*name.split("."))
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = list(rel.parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every module name ``path`` imports anywhere (functions included), resolved against its package;
+    ``from a import b`` also names ``a.b`` (it may be a submodule), and every parent package runs too."""
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = _module_name(path) if path.is_relative_to(ROOT) else ""
+    package = here if path.name == "__init__.py" else here.rpartition(".")[0]
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = package.split(".") if package else []
+                base = ".".join(parts[: len(parts) - node.level + 1] + ([node.module] if node.module else []))
+            else:
+                base = node.module or ""
+            names.add(base)
+            names.update(f"{base}.{alias.name}" for alias in node.names)
+    out = set()
+    for name in names:
+        pieces = name.split(".")
+        out.update(".".join(pieces[:k]) for k in range(1, len(pieces) + 1))
+    return out
+
+
+def dependencies(script: str) -> list[Path]:
+    """The script and every module of this repository it imports, transitively (sorted, the script first).
+
+    Examples
+    --------
+    >>> deps = dependencies("benchmarks/bench_growth.py")
+    >>> deps[0].name, any(p.parts[-2:] == ("liealg", "filtration.py") for p in deps)
+    ('bench_growth.py', True)
+    """
+    start = (ROOT / script).resolve()
+    seen: dict[Path, None] = {start: None}
+    todo = [start]
+    while todo:
+        for name in _imports(todo.pop()):
+            path = _module_file(name)
+            if path is not None and path not in seen:
+                seen[path] = None
+                todo.append(path)
+    return [start] + sorted(p for p in seen if p != start)
+
+
 def code_sha256(script: str) -> str:
-    """Hash of the benchmark script and of the engine (``liealg``): what the numbers depend on."""
+    """Hash of the benchmark script and of every module of this repository it imports, transitively
+    (:func:`dependencies`): what the numbers depend on."""
     digest = hashlib.sha256()
-    for path in [ROOT / script, *sorted((ROOT / "liealg").rglob("*.py"))]:
+    for path in dependencies(script):
         digest.update(str(path.relative_to(ROOT)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
@@ -82,6 +152,7 @@ def main(argv: list[str]) -> int:
         "machine": info,
         "seconds": round(seconds, 1),
         "code_sha256": code_sha256(script),
+        "code_files": [str(p.relative_to(ROOT)) for p in dependencies(script)],
         "stdout": proc.stdout,
         "data": json.loads(json_path.read_text()) if json_path and json_path.exists() else None,
     }
