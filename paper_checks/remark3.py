@@ -37,6 +37,7 @@ from liealg.car import heading_integral_float
 from liealg.car_search import search_symmetric
 from liealg.car_symmetry import (feedback_rates_along_held_move, reflection_symmetry,
                                  speed_rate_along_held_chained_move, wheelbase_scaling)
+from liealg.car_rotation import FAMILIES, PREC as COVER_PREC, every_rotation, steering_inside
 from liealg.car_validated import (PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves,
                                   theta_max_abs_arb, three_move_system, to_arb, upper_decimal)
 from liealg.group import endpoint
@@ -350,16 +351,39 @@ def check_r3_lateral(ctx: Context) -> Claim:
     )
 
 
+@functools.lru_cache(maxsize=1)
+def _rotation_cover():
+    """The validated cover of every angle in [0, π] (deterministic, seed-free: computed once per process)."""
+    start = time.perf_counter()
+    covers = every_rotation()
+    return [c.to_json() for c in covers], all(c.complete for c in covers), round(time.perf_counter() - start, 2)
+
+
+def _chained_every_rotation() -> tuple:
+    """Chained form (9), n = 4, Nc = 3: v = (1, -2, 1) and w solving A(v) w = (0, 1, 0); then (v, c w) reaches
+    (0, 0, c, 0) for every c, checked in Q[c] (s is linear in w for fixed v, and s_1 = sum v = 0)."""
+    from sympy import QQ
+    from sympy.polys.rings import ring
+
+    vs = [Fraction(1), Fraction(-2), Fraction(1)]
+    ws = solve_exact(w_matrix(vs, 4), [0, 1, 0])
+    if ws is None:
+        return vs, None, False
+    R, cc = ring("c", QQ)
+    end = endpoint([R(QQ(v.numerator, v.denominator)) for v in vs],
+                   [cc * QQ(w.numerator, w.denominator) for w in ws], n=4)
+    return vs, ws, end == [R.zero, R.zero, cc, R.zero]
+
+
 @check("R3-rotation")
 def check_r3_rotation(ctx: Context) -> Claim:
-    """Pure rotation with Nc = 3 in any coordinates: exact chained witness, validated car witnesses."""
-    # chained form: exact witness for (0, 0, c, 0) with v = (1, -2, 1)
-    c = Fraction(1)
-    vs = [Fraction(1), Fraction(-2), Fraction(1)]
-    A = w_matrix(vs, 4)
-    ws = solve_exact(A, [0, c, 0])
-    chained_ok = ws is not None and endpoint(vs, ws, n=4) == [0, 0, c, 0]
-    # natural coordinates: search (double precision), then Krawczyk with exact rates
+    """Pure rotation with Nc = 3 in any coordinates: every angle, chained (exact) and natural (validated cover)."""
+    vs, ws, chained_ok = _chained_every_rotation()
+    ctx.progress("rotation: the parametric Krawczyk cover of every angle in [0, π]")
+    covers, covered, cover_seconds = _rotation_cover()
+    inside = all(steering_inside(f) for f in FAMILIES)
+    refl = reflection_symmetry()
+    # replayable witnesses at three angles (decimal controls any ODE solver can replay)
     natural = {}
     for k, (mult, label) in enumerate(ROTATIONS):
         ctx.progress(f"rotation Δθ = {label}: search and Krawczyk")
@@ -381,38 +405,56 @@ def check_r3_rotation(ctx: Context) -> Claim:
         else:
             entry["certified"] = False
         natural[label] = entry
-    all_ok = all(e["certified"] for e in natural.values())
-    if chained_ok and all_ok:
-        status = "holds"
-        summary = (f"chained: v = (1,-2,1), w = {[str(x) for x in ws]} reach (0,0,1,0) exactly (Δθ = π/4; any "
-                   f"|Δθ| < π/2 by dilation); natural: for Δθ = π/4, π/2, π an exact 3-move solution lies in a box of "
-                   f"half-width {KRAWCZYK_RAD} (Krawczyk, {PREC}-bit balls)")
-    else:
-        status = "unresolved"
-        summary = (f"chained witness {chained_ok}; natural-coordinate witnesses certified: "
-                   f"{ {k: e['certified'] for k, e in natural.items()} }")
+    witnesses_ok = all(e["certified"] for e in natural.values())
+    boxes = sum(c["boxes"] for c in covers)
+    chained = Part("chained coordinates", "in the chained form (9) every rotation (0, 0, c, 0) is reached by three held "
+                   "(v, w) moves (x3 = tan θ: every |Δθ| < π/2)", "holds" if chained_ok else "fails", "exact", "continuum",
+                   numbers={"v": [str(x) for x in vs], "w_for_c_=_1": None if ws is None else [str(x) for x in ws]},
+                   summary=f"v = (1, -2, 1), w = c ({', '.join(str(x) for x in ws) if ws else '?'}) reaches (0, 0, c, 0) "
+                           f"for every c (checked in Q[c])")
+    every = Part("natural coordinates, every angle", "in natural coordinates (7) every rotation (0, 0, Δθ, 0), Δθ in "
+                 "[-π, π], is reached by three held (u1, u2) moves",
+                 "holds" if covered and inside and refl else "unresolved", "validated" if covered and inside and refl else None,
+                 "continuum",
+                 numbers={"families": covers, "boxes": boxes, "steering_inside_(-π/2, π/2)": inside,
+                          "reflection_symmetry": refl, "seconds": cover_seconds},
+                 summary=(f"[0, π] covered by {boxes} parametric Krawczyk boxes ({len(covers)} families of exact rates, "
+                          f"{COVER_PREC}-bit balls): for every Δθ in each interval a unique exact solution in its box, final φ = 0 "
+                          f"exactly; [-π, 0) by the exact reflection u2 -> -u2; Δθ = 0 by the zero moves")
+                 if covered else f"the cover stopped at {min(c['covered_to'] for c in covers):.4f}")
+    witnesses = Part("replayable witnesses", "three rotations with decimal controls any ODE solver can replay",
+                     "holds" if witnesses_ok else "unresolved", "validated" if witnesses_ok else None, "instance",
+                     numbers={k: e["certified"] for k, e in natural.items()},
+                     summary=f"Δθ = {', '.join(natural)}: an exact 3-move solution in a box of half-width {KRAWCZYK_RAD}")
+    parts = [chained, every, witnesses]
+    summary = "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts)
     return Claim(
         id="R3-rotation",
         ref="Remark 3 (rotation along X3 = [X1,X2])",
         statement="Any motion along g2\\g1 (along X3 = [X1, X2] = (0, 0, -1, 0)), i.e. a pure rotation around the location "
         "of the rear wheels, can be achieved with Nc = 3, whatever the coordinate system the car-like vehicle is written in.",
-        reading="(a) chained form (9): three held (v, w) moves from 0 to (0, 0, tan Δθ, 0); (b) natural coordinates (7), "
-        "l = 1: three held (u1, u2) moves from (0,0,0,0) to (0, 0, Δθ, 0) for Δθ = π/4, π/2, π (the sizes checked; "
-        "'any motion' is not covered beyond them in natural coordinates)",
-        status=status,
-        strength="validated" if status == "holds" else "numerical",
-        method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1) (S_1 + S_2 = 0 makes s_4 vanish on "
-        "s_1 = s_2 = 0), replayed with the group law; (b) double-precision search from seeded random starts, the "
-        f"steering rates rounded to {RATE_DECIMALS} exact decimals, then Newton and a Krawczyk test in ball arithmetic "
-        "(python-flint acb.integral enclosures of the position integrals and of their derivatives)",
-        sizes={"n": 4, "Nc": [3], "delta_theta": [label for _, label in ROTATIONS], "krawczyk_half_width": KRAWCZYK_RAD},
+        reading="the two coordinate systems of the paper, one part each: (a) chained form (9): three held (v, w) moves "
+        "from 0 to (0, 0, c, 0), every c (= tan Δθ); (b) natural coordinates (7), l = 1: three held (u1, u2) moves from "
+        "(0,0,0,0) to (0, 0, Δθ, 0) for every Δθ in [-π, π]; (c) three witnesses with decimal controls, for replay",
+        scope="continuum",
+        scope_words="'any motion along g2\\g1', 'whatever the coordinate system': every angle, in both coordinate systems",
+        method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1), then (v, c w) replayed with the group "
+        "law in Q[c]; (b) the speeds scaled by the angle, u1 = Δθ â, make the position equations analytic in Δθ "
+        "(liealg.car_rotation); a parametric Krawczyk test (centred in Δθ, Jacobian in ball arithmetic by python-flint "
+        "acb.integral) over a chain of angle intervals covering [0, π], each box proposed by a floating-point "
+        "continuation; negative angles by the exact reflection symmetry; (c) double-precision search from seeded random "
+        f"starts, steering rates rounded to {RATE_DECIMALS} exact decimals, Newton and a Krawczyk test",
+        sizes={"n": 4, "Nc": [3], "delta_theta": "every angle in [-π, π]", "witnesses": [label for _, label in ROTATIONS],
+               "krawczyk_half_width": KRAWCZYK_RAD},
         evidence={
             "summary": summary,
+            "parts": [p.to_json() for p in parts],
             "chained_witness": {"v": [str(x) for x in vs], "w": None if ws is None else [str(x) for x in ws],
-                                "target": ["0", "0", str(c), "0"], "replayed": chained_ok},
+                                "target": ["0", "0", "1", "0"], "replayed": chained_ok, "every_c": chained_ok},
+            "cover": covers,
             "natural": natural,
-            "not_covered": "chained coordinates cover only |Δθ| < π/2 (x3 = tan θ); natural coordinates: the three "
-            "Δθ listed; other l follow by the wheelbase scaling (R3-lateral's symmetries)",
+            "not_covered": "chained coordinates cover only |Δθ| < π/2 (x3 = tan θ); l = 1 (other l by the wheelbase "
+            "scaling of R3-lateral's symmetries); the paper's other possible coordinate systems are not enumerated",
         },
     )
 

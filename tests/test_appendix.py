@@ -307,6 +307,29 @@ def test_appendix_claims_verdicts_at_n5():
     assert claims["A.32"].evidence["readings"] == {"sums": True, "products": False}
 
 
+@pytest.mark.parametrize("n", [5, 6, 7])
+def test_a32_numerator_counterexamples_hold_under_every_reading(n):
+    """Issue 19, point 6: the paper's condition holds under each reading the transcription allows, yet the
+    numerator vanishes (and s_n is unreachable); a nonzero numerator with the condition failing under every reading."""
+    import paper_checks
+    from paper_checks import appendix as pa
+    from paper_checks.claim import Context
+
+    c = paper_checks.run_check("A.32-numerator", Context(n=n))
+    assert c.status == "corrected" and c.correction
+    cex, cex2 = c.evidence["sufficiency_counterexample"], c.evidence["necessity_counterexample"]
+    assert set(cex["paper_condition_by_reading"]) == set(pa.STEP4_READINGS) == set(c.evidence["readings"])
+    assert all(cex["paper_condition_by_reading"].values()) and cex["numerator"] == "0"
+    assert cex["top_direction_reachable"] is False
+    assert not any(cex2["paper_condition_by_reading"].values()) and cex2["numerator"] != "0"
+    # replay the readings from the printed v
+    Cp = ControlPoint(n, tuple(Fraction(x) for x in cex["v"]))
+    assert all(pa._paper_condition(Cp, n, r) for r in pa.STEP4_READINGS)
+    assert pa._numerator_at(Cp, n) == 0
+    parts = {p["name"]: p["status"] for p in c.evidence["parts"]}
+    assert parts["condition gives a nonzero numerator"] == "fails" and parts["nonzero numerator gives solutions"] == "fails"
+
+
 @pytest.mark.parametrize("Nc", [4, 5, 6])
 def test_a32_numerator_factors_are_the_step4_numerator_conditions(Nc):
     """step4_conditions()["numerator"] multiplies to the numerator of (A.32) (q = 0, lambda_1 = 1)."""

@@ -210,6 +210,24 @@ def test_r3_lateral_fails_on_a_validated_counterexample(lateral_claim):
     assert sum(Fraction(b) for b in cx["u2"]) == 0  # φ ends at 0 exactly
     k = c.evidence["validation"]["krawczyk"]
     assert k["K_inside_box_interior"] and not k["K_disjoint_from_box"]
+    # the certificate itself proves the fourth coordinate: the exact sum of the steering rates
+    assert k["final_phi"] == {"sum_of_u2": "0", "target": "0", "equal_exactly": True} and k["reaches_target"]
+    assert [p["status"] for p in c.evidence["parts"]] == ["holds", "fails"]
+
+
+def test_krawczyk_refuses_a_sequence_whose_final_steering_angle_is_not_the_target():
+    u2 = ("1/2", "-1/4", "-1/8")  # sums to 1/8, not 0
+    target = moves_arb(["1", "-2", "1"], u2)[:3]
+    r = krawczyk_three_moves(("1", "-2"), ("1e-6", "1e-6"), u2, tuple(target) + (0,))
+    assert r.unique_root and not r.phi_exact and not r.reaches_target
+
+
+def test_no_claim_reads_the_docs_tree():
+    import inspect
+
+    from paper_checks import remark3
+
+    assert "_measurements" not in inspect.getsource(remark3).replace("bench_remark3_map.py (its recording", "")
 
 
 def test_r3_lateral_counterexample_replayed_by_solve_ivp(lateral_claim):
@@ -285,7 +303,13 @@ def test_r3_why_exact_facts_and_verdict():
     assert speed_rate_along_held_chained_move()["closed_form_holds"]
     assert groebner_certificate(4, 3) == [1]
     c = remark3.check_r3_why(Context(n=5, seed=0))
-    assert (c.status, c.strength) == ("fails", "validated")
+    # the conclusion holds for Proposition 1's reason (exact), the inference fails (validated): corrected
+    assert (c.status, c.strength) == ("corrected", "validated")
+    parts = {p["name"]: p for p in c.evidence["parts"]}
+    assert (parts["conclusion"]["status"], parts["conclusion"]["strength"]) == ("holds", "exact")
+    assert (parts["inference"]["status"], parts["inference"]["strength"]) == ("fails", "validated")
+    assert "Nc = 3 < n = 4 (Proposition 1)" in c.correction
+    assert parts["conclusion"]["numbers"]["node_polynomial_identity_s4_=_sum_ck_sk"]
     assert c.evidence["conclusion_chained_impossible"]["holds"]
     assert c.evidence["premise_false"]["chained_image_of_target"] == ["0", "0", "0", str(remark3.LATERAL_D)]
 

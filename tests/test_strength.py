@@ -10,7 +10,8 @@ import json
 import pytest
 
 import paper_checks
-from paper_checks.claim import RIGOROUS, SCOPES, STRENGTHS, Claim, Context, apply_strength_rule, check, REGISTRY
+from paper_checks.claim import (RIGOROUS, SCOPES, STRENGTHS, Claim, Context, Part, apply_bound_rule, apply_strength_rule,
+                                check, compose, missing_bounds, sz_bound, REGISTRY)
 from verify.cli import main
 
 
@@ -34,13 +35,62 @@ def test_no_continuum_claim_is_decided_on_numerical_strength(claims_n4):
             assert c.strength in RIGOROUS, (c.id, c.status, c.strength)
 
 
-def test_probabilistic_verdicts_state_points_seed_and_bound(claims_n4):
+def test_probabilistic_verdicts_state_their_bound_as_numbers(claims_n4):
+    """Degree, values, points and the resulting probability, as numbers (not a pointer to the method)."""
     probabilistic = [c for c in claims_n4 if c.strength == "probabilistic"]
     assert probabilistic, "the Appendix checks at random points should be probabilistic"
     for c in probabilistic:
-        text = json.dumps(c.evidence) + c.method
-        assert "Schwartz-Zippel" in text or "schwartz_zippel" in text, c.id
-        assert "seed" in text, c.id
+        assert missing_bounds(c.evidence) is None, (c.id, missing_bounds(c.evidence))
+        for b in c.evidence["random_points"]["bounds"]:
+            assert b["error_bound"] == pytest.approx(min(1.0, (b["degree"] / b["values"]) ** b["points"]), rel=1e-3), c.id
+
+
+def test_a_probabilistic_verdict_without_a_numeric_bound_is_undecided():
+    """The old detF-factored record ('schwartz_zippel': 'see method') would now be unresolved."""
+    old = {"summary": "s", "random_points": {"seed": 0, "points_per_size": 3, "schwartz_zippel": "see method"}}
+    c = apply_bound_rule(Claim("T", "", "every x", "", status="holds", strength="probabilistic", evidence=old))
+    assert c.status == "unresolved" and "bound" in c.evidence["bound_rule"]
+    bad = dict(old, random_points={"seed": 0, "bounds": [{"degree": "6", "values": 19, "points": 1, "error_bound": 0.3}]})
+    assert missing_bounds(bad) and "degree" in missing_bounds(bad)
+    good = dict(old, random_points={"seed": 0, "bounds": [sz_bound(6, 2**32 + 1, 3)]})
+    assert missing_bounds(good) is None
+
+
+def test_every_claim_says_which_words_set_its_scope(claims_n4):
+    for c in claims_n4:
+        assert c.scope_words.strip(), c.id
+
+
+def test_a_claim_with_a_failing_part_does_not_hold():
+    """The rule of issue 19, point 1: S2's 'the state amplitude is also greater' failing makes S2 corrected."""
+    ok = Part("converges", "the state converges", "holds", "numerical", "instance")
+    amplitude = Part("state_amplitude_greater", "the amplitude is greater", "fails", "numerical", "instance")
+    c = Claim("S2", "", "s", "", scope="instance", evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]})
+    assert c.status == "fails"  # no correction: fails
+    c = Claim("S2", "", "s", "", scope="instance", correction="converges; the amplitude is smaller",
+              evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]})
+    assert (c.status, c.strength) == ("corrected", "numerical")
+    # a check that says 'holds' anyway is overruled, and the record says so
+    c = Claim("S2", "", "s", "", status="holds", strength="numerical", scope="instance",
+              evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]})
+    assert c.status == "fails" and "parts give" in c.evidence["parts_rule"]
+    assert compose([ok, ok]) == ("holds", "numerical", "instance")
+
+
+def test_a_part_about_a_continuum_decided_on_numerics_leaves_the_claim_undecided():
+    ok = Part("exact part", "x", "holds", "exact")
+    numeric = Part("numeric part", "every y", "holds", "numerical", "continuum")
+    assert compose([ok, numeric])[0] == "unresolved"
+    assert compose([ok, Part("refuted", "every y", "fails", "numerical", "continuum")])[0] == "unresolved"
+
+
+def test_s2_is_the_conjunction_of_its_parts(claims_n4):
+    s2 = next(c for c in claims_n4 if c.id == "S2")
+    parts = s2.evidence["parts"]
+    assert {p["name"] for p in parts} >= {"converges", "constraints", "a_bit_longer", "state_amplitude_greater"}
+    assert (s2.status == "holds") == all(p["status"] == "holds" for p in parts)
+    if any(p["status"] != "holds" for p in parts):
+        assert s2.status in ("corrected", "fails")
 
 
 def _claim(status, strength, scope="continuum"):
