@@ -27,7 +27,9 @@ beyond the paper ``P-closed-form``, ``detE-factored``, ``detF-factored``.
 from __future__ import annotations
 
 import contextvars
+from dataclasses import dataclass
 from fractions import Fraction
+from typing import Callable
 from functools import lru_cache
 from math import comb, factorial
 
@@ -39,6 +41,7 @@ from liealg.polyring import evaluate as ap_eval
 from liealg.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
                              det_ring, to_flint)
 
+from .appendix_costs import MEASURED_SECONDS
 from .claim import ESTIMATES, Claim, Context, NotApplicable, Part, check, sz_bound
 
 #: Largest ``Nc`` decided by full expansion in the polynomial ring (above: exact random points).
@@ -129,28 +132,29 @@ def _generic_vbar(rng, Nc: int, bound: int = BOUND) -> list[Fraction]:
             return vb
 
 
-_SAMPLES: dict = {}
-
-
 def _point_samples(rng, n: int, Nc: int) -> list:
-    """``POINTS`` random ``(vbar, D at vbar)``, drawn once per ``(rng, n, Nc)`` and shared by every ``q``.
+    """``POINTS`` random ``(vbar, D at vbar)``, drawn once per ``(rng, n, Nc)`` in the running check and shared
+    by every ``q``.
 
     Each identity (one ``(Nc, q)``) is still decided at ``POINTS`` independent uniform points, so its
-    Schwartz-Zippel bound is unchanged; only the draws are shared between the identities.
+    Schwartz-Zippel bound is unchanged; only the draws are shared between the identities.  The draws
+    live in the running check's own cache (:data:`_SAMPLES`, set by :func:`_run_identity`), where the
+    stream is alive, so its ``id`` is not reused.
     """
+    cache = _SAMPLES.get()
+    if cache is None:  # called outside a check: draw, keep nothing
+        cache = {}
     key = (id(rng), n, Nc)
-    if key not in _SAMPLES:
+    if key not in cache:
         out = []
         for _ in range(POINTS):
             vb = _rand(rng, Nc - 1)
             out.append((vb, ap.D_at(n, vb)))
-        if len(_SAMPLES) > 64:
-            _SAMPLES.clear()
-        _SAMPLES[key] = (rng, out)  # the stream is kept alive, so its id is not reused
-    return _SAMPLES[key][1]
+        cache[key] = (rng, out)
+    return cache[key][1]
 
 
-#: The Schwartz-Zippel bounds stated by the check that is running (see :func:`_random_points`).
+#: The Schwartz-Zippel bounds stated by the check that is running (see :func:`_run_identity`).
 _BOUNDS: contextvars.ContextVar = contextvars.ContextVar("appendix_bounds", default=None)
 SAMPLE_SET = f"integers uniform in [-{BOUND}, {BOUND}]"
 
@@ -174,37 +178,6 @@ def _strength(all_ok: bool, used_points) -> str:
     return "probabilistic" if all_ok and used_points else "exact"
 
 
-def _random_points(check_func):
-    """Decorator: a ``probabilistic`` verdict's evidence gets its points, seed and Schwartz-Zippel bounds.
-
-    The bounds are the numbers :func:`_sz` recorded while the check ran (degree, values, points,
-    error bound, one record per distinct bound); a probabilistic verdict without one is left
-    undecided by the runner (:func:`paper_checks.claim.apply_bound_rule`).
-    """
-    import functools
-
-    @functools.wraps(check_func)
-    def wrapped(ctx: Context) -> Claim:
-        token = _BOUNDS.set([])
-        try:
-            claim = check_func(ctx)
-            bounds = list(_BOUNDS.get())
-        finally:
-            _BOUNDS.reset(token)
-        if claim.strength == "probabilistic":
-            claim.evidence["random_points"] = {
-                "seed": ctx.seed,
-                "streams": f"random.Random('{ctx.seed}:{claim.id}...') (one stream per claim and size)",
-                "points_per_size": POINTS,
-                "coordinates": f"{SAMPLE_SET} (small readable points in [-9, 9] where stated)",
-                "bounds": bounds,
-                "error_bound": max((b["error_bound"] for b in bounds), default=None),
-            }
-        return claim
-
-    return wrapped
-
-
 def _verdict(all_ok: bool, corrected: bool = False) -> str:
     if not all_ok:
         return "fails"
@@ -213,19 +186,10 @@ def _verdict(all_ok: bool, corrected: bool = False) -> str:
 
 # --------------------------------------------------------------------------- budgets
 
-#: Measured cost of each check at n = 12 (4x the wall time of ``verify --n 12`` on 2 shared cores under
-#: load; n = 16 measured 1.3-5x below the scaled estimates) and
-#: how it grows: ``"nc"`` with the points work sum_{Nc} n^2 Nc^2, ``"ncq"`` with sum_{Nc, q} n^2 Nc^2,
-#: ``"n3"`` with n^3 (symbolic identities in 3n variables), ``"const"`` not at all.  Integer sizes
-#: grow too: a further factor (n/12)^2.
-COSTS = {
-    "A.16": (0.1, "n3"), "A.16-left-invariance": (0.1, "n3"), "A.17": (6.0, "nc"), "A.18": (0.1, "n3"),
-    "A.19": (5.3, "nc"), "A.20": (3.0, "nc"), "A.21": (3.0, "nc"), "A.22": (4.8, "nc"),
-    "A.22-sum": (4.4, "nc"), "A.23": (1.7, "nc"), "A.24": (10.6, "nc"), "A.25": (4.0, "ncq"),
-    "A.26": (0.1, "ncq"), "A.27": (3.8, "ncq"), "A.28": (2.6, "ncq"), "A.29": (3.6, "ncq"),
-    "P-closed-form": (6.2, "ncq"), "A.30": (7.9, "ncq"), "A.31": (3.2, "nc"), "detE-factored": (0.2, "const"),
-    "detF-factored": (9.5, "nc"), "A.32": (15.4, "ncq"), "A.32-numerator": (0.7, "nc"), "A.33": (4.8, "ncq"),
-}
+#: The measured cost of each check at n = 12 (:mod:`paper_checks.appendix_costs`, written by
+#: ``benchmarks/bench_appendix_costs.py --write`` from a run, with the machine and date it ran on) times
+#: :data:`COST_MARGIN`; how it grows with n is each identity's ``work`` (:func:`_work`).
+COST_MARGIN = 4.0
 #: Seconds per term of ``s_n`` to derive the ring objects of one ``(n, Nc)`` (measured, loaded machine).
 RING_SECONDS_PER_TERM = 1e-3
 
@@ -243,7 +207,8 @@ def _work(n: int, family: str) -> float:
 def estimate_seconds(claim_id: str, n: int, nc_max: int | None = None) -> float:
     """A conservative wall-time estimate of an Appendix check at this size (for the budget).
 
-    The measured cost at n = 12 scaled by the growth of its work (:data:`COSTS`), plus the ring
+    The measured cost at n = 12 (:data:`MEASURED_SECONDS`, times :data:`COST_MARGIN`) scaled by the growth
+    of its work (the identity's ``work``), plus the ring
     derivations (``RING_SECONDS_PER_TERM`` per term of ``s_n``) of the sizes on the ring route;
     ``nc_max`` beyond ``n`` adds the extended sizes.
 
@@ -252,7 +217,8 @@ def estimate_seconds(claim_id: str, n: int, nc_max: int | None = None) -> float:
     >>> estimate_seconds("A.27", 12) < estimate_seconds("A.27", 16) < estimate_seconds("A.27", 20)
     True
     """
-    t12, family = COSTS[claim_id]
+    family = IDENTITY[claim_id].work
+    t12 = COST_MARGIN * max(MEASURED_SECONDS.get(claim_id, 0.0), 0.01)
     m = max(n, nc_max or 0)
     est = t12 * _work(max(m, 3), family) / _work(12, family)
     if family in ("nc", "ncq"):
@@ -279,27 +245,6 @@ SCOPE_WORDS = {
 SCOPE_DEFAULT = "an equation of the proof, in the controls: every control sequence of the sizes stated"
 
 
-def _budgeted(claim_id: str):
-    """Decorator: refuse the check (``TooLarge``, reported as unresolved) when its estimate exceeds the budget;
-    a claim that does not say which words set its scope gets :data:`SCOPE_WORDS` (or :data:`SCOPE_DEFAULT`)."""
-    import functools
-
-    ESTIMATES[claim_id] = lambda ctx: estimate_seconds(claim_id, ctx.n, ctx.nc_max)
-
-    def deco(check_func):
-        @functools.wraps(check_func)
-        def wrapped(ctx: Context) -> Claim:
-            ctx.require(estimate_seconds(claim_id, ctx.n, ctx.nc_max), f"{claim_id} for n = {ctx.n}")
-            claim = check_func(ctx)
-            if not claim.scope_words:
-                claim.scope_words = SCOPE_WORDS.get(claim_id, SCOPE_DEFAULT)
-            return claim
-
-        return wrapped
-
-    return deco
-
-
 # --------------------------------------------------------------------------- (A.16)-(A.18)
 
 def _state_ring(n: int, extra: str = ""):
@@ -324,9 +269,7 @@ def _group_product_reading_i1(x, y):
     return out
 
 
-@check("A.16")
-@_budgeted("A.16")
-def check_a16(ctx: Context) -> Claim:
+def _decide_a_16(ctx: Context) -> dict:
     """Group law (A.16): x.y = exp(A y1) x + y; its exponentials are the flows of (6)."""
     n = ctx.n
     R, x, y, z, v, w, t = _state_ring(n)
@@ -343,10 +286,7 @@ def check_a16(ctx: Context) -> Claim:
              Part("underlies (6)", "it is the group operation that the vector fields of (6) underlie: x . e^{t(X1 v + X2 w)}(0) "
                   "is the flow of (6) from x", "holds" if flow_ok else "fails", "exact", "continuum",
                   numbers={"flow_is_group_translate": flow_ok})]
-    return Claim(
-        id="A.16", ref=REF + "(A.16)",
-        statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
-        reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1; two parts: a group law, and the one of (6)",
+    return _outcome(
         method="identities in QQ[x, y, z, v, w, t] (sympy ring): associativity, identity 0, inverse "
                "-exp(-A x_1) x, and x . exp_point(v, w, t) = flow of (6) integrated term by term",
         sizes={"n": n},
@@ -358,9 +298,7 @@ def check_a16(ctx: Context) -> Claim:
     )
 
 
-@check("A.16-left-invariance")
-@_budgeted("A.16-left-invariance")
-def check_a16_left(ctx: Context) -> Claim:
+def _decide_a_16_left_invariance(ctx: Context) -> dict:
     """X1, X2 are left-invariant for (A.16): dL_sigma(tau) X(tau) = X(sigma tau)."""
     n = ctx.n
     R, sig, tau, _, _, _, _ = _state_ring(n)
@@ -384,10 +322,7 @@ def check_a16_left(ctx: Context) -> Claim:
     right = push_r == X1(prod_r)
     parts = [Part(name, f"{name} is left-invariant: dL_sigma(tau) {name}(tau) = {name}(sigma tau)",
                   "holds" if r else "fails", "exact", "continuum") for name, r in results.items()]
-    return Claim(
-        id="A.16-left-invariance", ref=REF + "(A.16) and footnote 1",
-        statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) = sigma tau",
-        reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16); one part per field",
+    return _outcome(
         method="Jacobian of tau -> sigma . tau in QQ[sigma, tau] applied to X(tau), compared with X(sigma . tau)",
         sizes={"n": n},
         evidence={"summary": f"X1 left-invariant: {results['X1']}, X2 left-invariant: {results['X2']} "
@@ -396,10 +331,7 @@ def check_a16_left(ctx: Context) -> Claim:
     )
 
 
-@check("A.17")
-@_budgeted("A.17")
-@_random_points
-def check_a17(ctx: Context) -> Claim:
+def _decide_a_17(ctx: Context) -> dict:
     """s(nu) = x0 e^{Y1}(0) ... e^{YNc}(0); with x0 = 0 WLOG, s = x(1) ... x(Nc)."""
     n = ctx.n
     rng = ctx.rng("A.17")
@@ -426,10 +358,7 @@ def check_a17(ctx: Context) -> Claim:
                 state = flow_by_integration(state, a, b)
             ok &= state == endpoint(vs, ws, x0=x0) == group_product(x0, endpoint(vs, ws, n=n))
             pts += 1
-    return Claim(
-        id="A.17", ref=REF + "(A.17)",
-        statement="s(nu) = x0 e^{Y_1}(0) e^{Y_2}(0) ... e^{Y_Nc}(0); x0 = 0 without loss of generality: s = x(1) x(2) ... x(Nc)",
-        reading="product left to right with the law (A.16); x(j) = e^{Y_j}(0); the general x0 is the left translate x0 . s_0",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, True),
         method=f"composition of the ODE flows of (6) (integrated term by term) versus the group product: identity in "
@@ -440,19 +369,14 @@ def check_a17(ctx: Context) -> Claim:
     )
 
 
-@check("A.18")
-@_budgeted("A.18")
-def check_a18(ctx: Context) -> Claim:
+def _decide_a_18(ctx: Context) -> dict:
     """x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)."""
     n = ctx.n
     R, v, w = ring("v,w", QQ)
     printed = [v, w] + [v ** (k - 2) * w * Fraction(1, factorial(k - 1)) for k in range(3, n + 1)]
     derived = flow_by_integration([R.zero] * n, v, w)
     ok = derived == printed == exp_point(v, w, n)
-    return Claim(
-        id="A.18", ref=REF + "(A.18)",
-        statement="x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)",
-        reading="component k >= 3 is v_j^{k-2} w_j/(k-1)! (T_e = 1)",
+    return _outcome(
         status=_verdict(ok),
         strength="exact",
         method="flow of (6) from 0 integrated term by term in QQ[v, w], compared with the printed vector",
@@ -491,13 +415,8 @@ def _method(ring_ncs, pts_ncs, what, d):
     return "; ".join(parts)
 
 
-@check("A.19")
-@_budgeted("A.19")
-@_random_points
-def check_a19(ctx: Context) -> Claim:
+def _decide_a_19(ctx: Context) -> dict:
     """s = [[1^T, 0], [0, 1^T], [0, B]] nu."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.19")
     n = ctx.n
 
     def ring_test(Nc):
@@ -514,11 +433,7 @@ def check_a19(ctx: Context) -> Claim:
         return s[0] == sum(vs) and s[1] == sum(ws) and all(s[i + 2] == sum(B[i][j] * ws[j] for j in range(Nc)) for i in range(n - 2))
 
     ok, rn, pn, fails = _ring_or_points(ctx, "A.19", ring_test, point_test)
-    return Claim(
-        id="A.19", ref=REF + "(A.19)",
-        statement="s(nu) = [1 0 .. 1 .. 0; 0 1 .. 0 .. 1; 0_{n-2,Nc} B(nu)] nu",
-        reading="nu = (v_1..v_Nc, w_1..w_Nc) stacked (not interleaved): s_1 = sum v, s_2 = sum w, (s_3..s_n) = B(v) w "
-                "with B independent of w (the interleaved reading is the same map with permuted columns)",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pn),
         method=_method(rn, pn, "s_1, s_2, linearity in w and B = ds/dw", n),
@@ -527,13 +442,8 @@ def check_a19(ctx: Context) -> Claim:
     )
 
 
-@check("A.20")
-@_budgeted("A.20")
-@_random_points
-def check_a20(ctx: Context) -> Claim:
+def _decide_a_20(ctx: Context) -> dict:
     """b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_r (sum_{q>j} v_q)^{i-r} v_j^r/((i-r)!(r+1)!)."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.20")
     n = ctx.n
 
     def ring_test(Nc):
@@ -545,10 +455,7 @@ def check_a20(ctx: Context) -> Claim:
         return ap.B_at(n, vs) == ap.B_printed(n, Nc, ControlPoint(Nc, tuple(vs)))
 
     ok, rn, pn, fails = _ring_or_points(ctx, "A.20", ring_test, point_test)
-    return Claim(
-        id="A.20", ref=REF + "(A.20)",
-        statement="b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_{r=0}^{i} (sum_{q=j+1}^{Nc} v_q)^{i-r} v_j^r / ((i-r)!(r+1)!), j <= Nc-1",
-        reading="row i = 1..n-2 gives s_{i+2}; equivalently b_{i,j} = ((tau_j+v_j)^{i+1} - tau_j^{i+1})/((i+1)! v_j), tau_j = sum_{q>j} v_q",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pn),
         method=_method(rn, pn, "B derived from the group product (coefficients of w) versus printed B", n - 2),
@@ -557,13 +464,8 @@ def check_a20(ctx: Context) -> Claim:
     )
 
 
-@check("A.21")
-@_budgeted("A.21")
-@_random_points
-def check_a21(ctx: Context) -> Claim:
+def _decide_a_21(ctx: Context) -> dict:
     """If s_1 = s_2 = 0: (s_3, ..., s_n) = Bbar(nu) wbar."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.21")
     n = ctx.n
 
     def ring_test(Nc):
@@ -584,10 +486,7 @@ def check_a21(ctx: Context) -> Claim:
         return s[0] == 0 and s[1] == 0 and all(s[i + 2] == sum(Bb[i][j] * wb[j] for j in range(Nc - 1)) for i in range(n - 2))
 
     ok, rn, pn, fails = _ring_or_points(ctx, "A.21", ring_test, point_test)
-    return Claim(
-        id="A.21", ref=REF + "(A.21)",
-        statement="if s_1 = s_2 = 0, (s_3, ..., s_n)(nu) = Bbar(nu) wbar, wbar = (w_1..w_{Nc-1})",
-        reading="s_1 = s_2 = 0 solved as v_Nc = -S_{Nc-1}, w_Nc = -(w_1+...+w_{Nc-1}); Bbar_{.,j} = (B_{.,j} - B_{.,Nc}) there",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pn),
         method=_method(rn, pn, "elimination by substitution in the endpoint polynomials; linearity in wbar", n),
@@ -596,13 +495,8 @@ def check_a21(ctx: Context) -> Claim:
     )
 
 
-@check("A.22")
-@_budgeted("A.22")
-@_random_points
-def check_a22(ctx: Context) -> Claim:
+def _decide_a_22(ctx: Context) -> dict:
     """bbar_{i,j} = (-1)^{i+1}/(i+1)! [S_{Nc-1}^i - sum_q C(i+1,q) v_j^{i-q} S_{j-1}^q]."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.22")
     n = ctx.n
     res = {}
     for sign in (-1, 1):
@@ -627,10 +521,7 @@ def check_a22(ctx: Context) -> Claim:
                 i, j = next((i, j) for i in range(n - 2) for j in range(Nc - 1) if a[i][j] != b[i][j])
                 cex = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "entry": [i + 1, j + 1], "plus_reading": _q(a[i][j]), "derived": _q(b[i][j])}
                 break
-    return Claim(
-        id="A.22", ref=REF + "(A.22)",
-        statement="bbar_{i,j} = (-1)^{i+1}/(i+1)! [ S_{Nc-1}^i -/+ sum_{q=0}^{i} C(i+1,q) v_j^{i-q} S_{j-1}^q ], i <= n-2, j <= Nc-1",
-        reading="both signs between the terms tried; row i gives s_{i+2}",
+    return _outcome(
         status=_verdict(ok_minus),
         strength=_strength(ok_minus, pn),
         method=_method(rn, pn, "Bbar derived (elimination in the endpoint polynomials) versus printed, each sign", n - 2),
@@ -641,13 +532,8 @@ def check_a22(ctx: Context) -> Claim:
     )
 
 
-@check("A.22-sum")
-@_budgeted("A.22-sum")
-@_random_points
-def check_a22_sum(ctx: Context) -> Claim:
+def _decide_a_22_sum(ctx: Context) -> dict:
     """sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.22-sum")
     n = ctx.n
     ncs = _nc_list(ctx, extend=True)
     ok = True
@@ -671,10 +557,7 @@ def check_a22_sum(ctx: Context) -> Claim:
                 Bd = ap.Bbar_at(rows, vb)
                 ok &= all(sum(vb[j] * Bd[i][j] for j in range(Nc - 1)) == 0 for i in range(rows - 2))
             pts_ncs.append(Nc)
-    return Claim(
-        id="A.22-sum", ref=REF + "(A.22), the sum after it",
-        statement="sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i",
-        reading="bbar as printed in (A.22), minus reading, rows i = 1..max(n, Nc+1)-2",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pts_ncs),
         method=f"identity in QQ[v] (sympy ring) for Nc = {ring_ncs}, where for Nc <= n also the derived residual of the "
@@ -685,13 +568,8 @@ def check_a22_sum(ctx: Context) -> Claim:
     )
 
 
-@check("A.23")
-@_budgeted("A.23")
-@_random_points
-def check_a23(ctx: Context) -> Claim:
+def _decide_a_23(ctx: Context) -> dict:
     """(s_3..s_n) = D lambda, D the first Nc-2 columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.23")
     n = ctx.n
 
     def ring_test(Nc):
@@ -707,10 +585,7 @@ def check_a23(ctx: Context) -> Claim:
         return all(s[i + 2] == sum(D[i][j] * lam[j] for j in range(Nc - 2)) for i in range(n - 2))
 
     ok, rn, pn, fails = _ring_or_points(ctx, "A.23", ring_test, point_test)
-    return Claim(
-        id="A.23", ref=REF + "(A.23)",
-        statement="(s_3, ..., s_n) = D(nu) lambda, D the Nc-2 first columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}",
-        reading="substitution w_j = lambda_j + v_j w_{Nc-1}/v_{Nc-1} (j <= Nc-2) in the eliminated endpoint map",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pn),
         method=_method(rn, pn, "the substitution done in the ring on v_{Nc-1} s (w_{Nc-1} must drop out)", n),
@@ -759,24 +634,12 @@ def _det_degree(pairs, which="F"):
     return max((Nc - 3) * (Nc - 2) // 2 + Nc + 2 * q - 2 for Nc, q in pairs)
 
 
-def _too_small(ctx, claim_id):
-    """Nothing to decide at this n (the objects of the Appendix need Nc >= 3): the claim is skipped."""
-    raise NotApplicable(f"the Appendix's objects need Nc >= 3 (det E: Nc >= 4), and n = {ctx.n}")
-
-
 def _nc_q_pairs(ctx):
     return [(Nc, q) for Nc, qs in _sizes(ctx) for q in qs]
 
 
-@check("A.24")
-@_budgeted("A.24")
-@_random_points
-def check_a24(ctx: Context) -> Claim:
+def _decide_a_24(ctx: Context) -> dict:
     """On s_i = 0 (i <= Nc-1): (0, s_Nc, ..., s_n) = [[C, E], [bbar_{k,1}, R_k]] lambda."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.24")
-    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
-        return _too_small(ctx, "A.24")
     n = ctx.n
     results = {"s-index": True, "row-index": True}
     cex = None
@@ -796,11 +659,7 @@ def check_a24(ctx: Context) -> Claim:
                 results[reading] &= ok
     shapes_ok = all(len(ap.E_matrix([[0] * (Nc - 2)] * (n - 2), Nc)) == Nc - 3 for Nc in range(3, n + 1))
     ok = results["s-index"] and shapes_ok
-    return Claim(
-        id="A.24", ref=REF + "(A.24)",
-        statement="(0_{1,Nc-3}, s_Nc, ..., s_n)^T = [C E; bbar_{Nc,1} R_Nc; ...; bbar_{n,1} R_n] lambda on s_1 = ... = s_{Nc-1} = 0",
-        reading="'s-index': the subscript k of bbar_{k,1}, R_k names s_k (row k-2 of (A.22)) -- holds; "
-                "'row-index': k is the row index of (A.22) (the row giving s_{k+2}) -- tried",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, True),
         method=f"exact points of the constraint set (v random integers, w = alpha v + beta K(v), K a polynomial kernel "
@@ -815,15 +674,8 @@ def check_a24(ctx: Context) -> Claim:
     )
 
 
-@check("A.25")
-@_budgeted("A.25")
-@_random_points
-def check_a25(ctx: Context) -> Claim:
+def _decide_a_25(ctx: Context) -> dict:
     """s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.25")
-    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
-        return _too_small(ctx, "A.25")
     n = ctx.n
     ok = True
     pairs = _nc_q_pairs(ctx)
@@ -835,10 +687,7 @@ def check_a25(ctx: Context) -> Claim:
                 _, _, b, Rk = ap.partition(D, Nc, Nc + q)
                 ok &= s[Nc + q - 1] == (b - sum(Rk[c] * y[c] for c in range(Nc - 3))) * lam[0]
     d = max(_constraint_degree(Nc, q) for Nc, q in pairs)
-    return Claim(
-        id="A.25", ref=REF + "(A.25)",
-        statement="s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1, q = 0..n-Nc",
-        reading="Schur complement of E in F, on s_1 = ... = s_{Nc-1} = 0, det E != 0; s-index reading of (A.24)",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, True),
         method=f"exact points of the constraint set, s from the group product; {_sz(d)}",
@@ -853,12 +702,8 @@ def _solve(E, c):
     return solve_fraction(E, c) if E else []
 
 
-@check("A.26")
-@_budgeted("A.26")
-def check_a26(ctx: Context) -> Claim:
+def _decide_a_26(ctx: Context) -> dict:
     """F_{Nc+q} = [[C, E], [bbar_{Nc+q,1}, R_{Nc+q}]]."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.26")
     n = ctx.n
     ok = True
     for Nc, qs in _sizes(ctx):
@@ -868,10 +713,7 @@ def check_a26(ctx: Context) -> Claim:
             Cb, Eb, b, Rk = ap.partition(Dfake, Nc, Nc + q)
             ok &= len(F) == Nc - 2 and all(len(r) == Nc - 2 for r in F)
             ok &= F == [[Cb[r]] + Eb[r] for r in range(Nc - 3)] + [[b] + Rk]
-    return Claim(
-        id="A.26", ref=REF + "(A.26)",
-        statement="F_{Nc+q} = [C E; bbar_{Nc+q,1} R_{Nc+q}]",
-        reading="a definition: the (Nc-2) x (Nc-2) matrix of the rows of D giving s_3..s_{Nc-1} and s_{Nc+q}",
+    return _outcome(
         status=_verdict(ok),
         strength="exact",
         method="block structure of the engine's F (liealg.appendix.F_matrix) against the partition (A.24)",
@@ -880,15 +722,8 @@ def check_a26(ctx: Context) -> Claim:
     )
 
 
-@check("A.27")
-@_budgeted("A.27")
-@_random_points
-def check_a27(ctx: Context) -> Claim:
+def _decide_a_27(ctx: Context) -> dict:
     """s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.27")
-    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
-        return _too_small(ctx, "A.27")
     n = ctx.n
     ok, ok_nosign, routes, schur = True, True, True, True
     ring_pairs = []
@@ -906,10 +741,7 @@ def check_a27(ctx: Context) -> Claim:
                 schur &= ap.schur_numerator(D, Nc, q, C.one) == _det(n, Nc, "F", q)[0] * (-1) ** (Nc - 3)
                 ring_pairs.append((Nc, q))
     d = max(_constraint_degree(Nc, q) for Nc, q in _nc_q_pairs(ctx))
-    return Claim(
-        id="A.27", ref=REF + "(A.27)",
-        statement="s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1",
-        reading="on s_1 = ... = s_{Nc-1} = 0 with det E != 0; the sign (-1)^{Nc-3} moves column C of F past E",
+    return _outcome(
         status=_verdict(ok and routes and schur),
         strength=_strength(ok and routes and schur, True),
         method=f"exact points of the constraint set, s from the group product, determinants of the derived rational "
@@ -929,13 +761,8 @@ def _det_at(D, Nc, q):
     return det_fraction(ap.F_matrix(D, Nc, q))
 
 
-@check("A.28")
-@_budgeted("A.28")
-@_random_points
-def check_a28(ctx: Context) -> Claim:
+def _decide_a_28(ctx: Context) -> dict:
     """F = L U; U_ii as printed."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.28")
     n = ctx.n
 
     def compare(mins, Up):
@@ -960,11 +787,7 @@ def check_a28(ctx: Context) -> Claim:
                     mins = [det_fraction([r[:k] for r in F[:k]]) for k in range(1, Nc - 1)]
                     ok &= compare(mins, ap.U_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))))
                 pn.append((Nc, q))
-    return Claim(
-        id="A.28", ref=REF + "(A.28)",
-        statement="F = L U, L unit lower triangular; U_ii = (-1)^{i+1}/(i+1)! (sum_{j=i+1}^{Nc-1} v_j) prod_{j=1}^{i-1} sum_{r=j}^{i} v_r "
-                  "(i <= Nc-3), U_{Nc-2,Nc-2} = (-1)^{Nc-1}/(Nc-1)! v_{Nc-1} prod_{j=1}^{Nc-3} (sum_{r=j}^{Nc-2} v_r) P_{Nc,q}",
-        reading="U_ii = Delta_i/Delta_{i-1} (leading principal minors of F); checked as Delta_i = U_11 ... U_ii; P as printed (A.29)",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pn),
         method=(f"leading principal minors by fraction-free elimination (Bareiss) over QQ[v] for (Nc, q) = {rn}" if rn else "")
@@ -974,13 +797,8 @@ def check_a28(ctx: Context) -> Claim:
     )
 
 
-@check("A.29")
-@_budgeted("A.29")
-@_random_points
-def check_a29(ctx: Context) -> Claim:
+def _decide_a_29(ctx: Context) -> dict:
     """P_{Nc,q} as the multinomial sum; P_{Nc,0} = 1."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.29")
     n = ctx.n
     rng = ctx.rng("A.29")
     ok, rn, pn, p0 = True, [], [], True
@@ -998,11 +816,7 @@ def check_a29(ctx: Context) -> Claim:
                 pn.append((Nc, q))
     for Nc in _nc_list(ctx, extend=True):
         p0 &= ap.P_printed(Nc, 0, control_ring(Nc)) == 1
-    return Claim(
-        id="A.29", ref=REF + "(A.29)",
-        statement="P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! sum_{|I|=q} C(Nc+q-2, I_1) C(Nc+q-3-I_1, I_2) ... C(q+1-I_1-..-I_{Nc-3}, I_{Nc-2}) v^I; P_{Nc,0} = 1",
-        reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; v_{Nc-1}^{I_{Nc-1}} has none. "
-                "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)",
+    return _outcome(
         scope="continuum",
         method=(f"exact division det F_(Nc+q) / det F_Nc in QQ[v] compared with the printed sum for (Nc, q) = {rn}" if rn else "")
                + (f"; det F_(Nc+q) = P det F_Nc exactly at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
@@ -1015,13 +829,8 @@ def check_a29(ctx: Context) -> Claim:
     )
 
 
-@check("P-closed-form")
-@_budgeted("P-closed-form")
-@_random_points
-def check_p_closed(ctx: Context) -> Claim:
+def _decide_p_closed_form(ctx: Context) -> dict:
     """P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1})."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "P-closed-form")
     n = ctx.n
     ok_printed = True
     pairs, ring_pairs, pts_pairs = [], [], []
@@ -1049,12 +858,7 @@ def check_p_closed(ctx: Context) -> Claim:
                 quo, rem = _det(n, Nc, "F", q)[0].div(_det(n, Nc, "F", 0)[0])
                 ok_derived &= not rem and quo == ap.P_closed_form_poly(Nc, q, C)
     ok = ok_printed and ok_derived
-    return Claim(
-        id="P-closed-form", ref=REF + "(A.29), beyond the paper",
-        statement="(not in the paper) P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1}), h_q the complete homogeneous symmetric polynomial",
-        reading="S_m = v_1 + ... + v_m. Why: on s_1 = ... = s_{Nc-1} = 0, s_k = (-1)^k/(k-1)! mu(x^{k-1}) with "
-                "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
-                "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pts_pairs),
         method=f"identity in QQ[v] (sympy ring) with the printed multinomial sum for (Nc, q) = {ring_pairs}"
@@ -1091,21 +895,11 @@ def _det_route_check(ctx, claim_id, which, printed):
     return ok, routes, rn, pn
 
 
-@check("A.30")
-@_budgeted("A.30")
-@_random_points
-def check_a30(ctx: Context) -> Claim:
+def _decide_a_30(ctx: Context) -> dict:
     """det F_{Nc+q} as printed."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.30")
-    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
-        return _too_small(ctx, "A.30")
     ok, routes, rn, pn = _det_route_check(ctx, "A.30", "F", lambda Nc, q, C: ap.det_F_printed(Nc, q, C))
     n = ctx.n
-    return Claim(
-        id="A.30", ref=REF + "(A.30)",
-        statement="det F_{Nc+q} = (-1)^{Nc(Nc-1)/2-1} v_{Nc-1} / prod_{i=1}^{Nc-1} i! * prod_{i=2}^{Nc-2} [prod_{j=1}^{Nc-i} sum_{r=j}^{j+i-1} v_r] P_{Nc,q}",
-        reading="P as printed (A.29)",
+    return _outcome(
         status=_verdict(ok and routes),
         strength=_strength(ok and routes, pn),
         method=(f"det F expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for (Nc, q) = {rn}" if rn else "")
@@ -1116,20 +910,11 @@ def check_a30(ctx: Context) -> Claim:
     )
 
 
-@check("A.31")
-@_budgeted("A.31")
-@_random_points
-def check_a31(ctx: Context) -> Claim:
+def _decide_a_31(ctx: Context) -> dict:
     """det E as printed."""
-    if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.31")
     ok, routes, rn, pn = _det_route_check(ctx, "A.31", "E", lambda Nc, q, C: ap.det_E_printed(Nc, C))
     n = ctx.n
-    return Claim(
-        id="A.31", ref=REF + "(A.31)",
-        statement="det E = (-1)^{Nc(Nc-1)/2+1} / prod_{i=1}^{Nc-2} i! * prod_{i=2}^{Nc-3} [prod_{j=2}^{Nc-1-i} sum_{r=j}^{j+i-1} v_r] "
-                  "* sum_{i=0}^{Nc-3} [prod_{j=1}^{i} S_j prod_{j=1}^{Nc-3-i} (-T_j)]",
-        reading="T_j = v_{Nc-1} + ... + v_{Nc-j}; E does not depend on n (rows s_3..s_{Nc-1}); Nc = 3 (empty E, det 1) left out",
+    return _outcome(
         status=_verdict(ok and routes),
         strength=_strength(ok and routes, pn),
         method=(f"det E expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for Nc = {[a for a, _ in rn]}" if rn else "")
@@ -1160,12 +945,8 @@ def _expected_factors(C, polys):
     return sorted(out.items())
 
 
-@check("detE-factored")
-@_budgeted("detE-factored")
-def check_dete_factored(ctx: Context) -> Claim:
+def _decide_dete_factored(ctx: Context) -> dict:
     """det E factors into interior sums of successive controls and the irreducible sum Q of (A.31)."""
-    if ctx.n < 4 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "detE-factored")
     n = ctx.n
     ok, info = True, {}
     ncs = [Nc for Nc in _nc_list(ctx, extend=True) if 4 <= Nc and _use_ring(Nc, Nc)]
@@ -1204,13 +985,7 @@ def check_dete_factored(ctx: Context) -> Claim:
                                "top_direction_reachable": ap.top_direction_reachable(vb, Nc)}
             break
     ok_q = all(d["top_direction_reachable"] and d["det_E"] == "0" for d in q_zero.values()) and len(q_zero) == 2
-    return Claim(
-        id="detE-factored", ref=REF + "(A.31), beyond the paper",
-        statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of (A.31), "
-                  "irreducible; where Q_Nc = 0 (E singular) the top direction of Step 4 can still be reached",
-        reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
-                "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!; two parts: the factorisation, and a point with Q = 0 "
-                "where s_n is reached (Nc = n = 4, 5)",
+    return _outcome(
         scope="continuum",
         method="complete factorisation over QQ of the derived det E (python-flint fmpq_mpoly.factor) compared with the predicted factors",
         sizes={"n": n, "Nc": ncs},
@@ -1232,13 +1007,8 @@ def _rank_degree(n: int) -> int:
     return (n - 1) * (n - 2) // 2
 
 
-@check("detF-factored")
-@_budgeted("detF-factored")
-@_random_points
-def check_detf_factored(ctx: Context) -> Claim:
+def _decide_detf_factored(ctx: Context) -> dict:
     """det F_{Nc} factors into v_{Nc-1} and the sums of 2..Nc-2 successive controls; what they mean for Step 4."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "detF-factored")
     n = ctx.n
     ok, info = True, {}
     ncs = [Nc for Nc in range(3, n + 1) if _use_ring(Nc, Nc)]
@@ -1290,15 +1060,7 @@ def check_detf_factored(ctx: Context) -> Claim:
             numbers={"points": step4["other_sets"]},
             summary="reachable (exact rank test at each point): " + ", ".join(
                 f"{k}: {r['reachable']}" for k, r in step4["other_sets"].items())))
-    return Claim(
-        id="detF-factored", ref=REF + "(A.30) and Step 4, beyond the paper",
-        statement="(not in the paper) det F_{Nc+q} = c_F v_{Nc-1} prod_{0<=a<b<=Nc-1, 2<=b-a<=Nc-2} (S_b - S_a) P_{Nc,q}; "
-                  "for Nc = n the top direction of Step 4 is unreachable where one of the sums S_b - S_a vanishes, and "
-                  "reached at points where only v_1, v_{Nc-1} or v_Nc vanishes",
-        reading="S_b - S_a = v_{a+1} + ... + v_b: all sums of 2..Nc-2 successive controls among v_1..v_{Nc-1} (the pairs of "
-                "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
-                "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!; three parts: the factorisation, unreachability on each "
-                "factor's zero set (a generic point of it), reachability at the other points",
+    return _outcome(
         scope="continuum",
         scope_words="an identity in v (every control sequence) and 'wherever one of the sums vanishes'",
         method="complete factorisation over QQ of the derived det F_Nc (flint) for Nc = %s; Step 4 by exact rank tests "
@@ -1312,15 +1074,8 @@ def check_detf_factored(ctx: Context) -> Claim:
     )
 
 
-@check("A.32")
-@_budgeted("A.32")
-@_random_points
-def check_a32(ctx: Context) -> Claim:
+def _decide_a_32(ctx: Context) -> dict:
     """(A.32): s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod (S_i T_i) P lambda_1 / ((Nc-1)! sum [...])."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.32")
-    if not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max): nothing to decide for n < 3
-        return _too_small(ctx, "A.32")
     n = ctx.n
     res = {"sums": True, "products": True}
     cex = None
@@ -1345,10 +1100,7 @@ def check_a32(ctx: Context) -> Claim:
                 ring_pairs.append((Nc, q))
     d = max(_constraint_degree(Nc, q) for Nc, q in _nc_q_pairs(ctx))
     ok = res["sums"] and ring_ok
-    return Claim(
-        id="A.32", ref=REF + "(A.32)",
-        statement="s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod_{i=2}^{Nc-2} (S_i T_i) P_{Nc,q} lambda_1 / ((Nc-1)! sum_{i=0}^{Nc-3} [prod_{j<=i} S_j prod_{j<=Nc-3-i} (-T_j)])",
-        reading="'sums': T_i = sum_{j=1}^{i} v_{Nc-j} -- holds; 'products': prod_{j=1}^{i} v_{Nc-j} in place of T_i -- tried",
+    return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, True),
         method=f"exact points of the constraint set, s from the group product ({_sz(d)}, plus {POINTS} points in [-9, 9]); and in QQ[v, lambda] "
@@ -1421,20 +1173,15 @@ def _sum_words(Nc: int, C) -> str:
     return " ".join(f"({f.as_expr()})" if len(f.terms()) > 1 else str(f.as_expr()) for f in _numerator_factors(Nc, C))
 
 
-@check("A.32-numerator")
-@_budgeted("A.32-numerator")
-@_random_points
-def check_a32_numerator(ctx: Context) -> Claim:
+def _decide_a_32_numerator(ctx: Context) -> dict:
     """Step 4: the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.32-numerator")
     n = ctx.n
     rng = ctx.rng("A.32-numerator")
     if n < 4:  # Nc = 3: the numerator is v_2 and the condition reads v_2 != 0: nothing to correct
         C = control_ring(3)
         num, _ = ap.s_A32_printed(3, 0, C, "sums")
         ok3 = num == C.v[1] * C.lam[0]
-        return Claim(id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
+        return _outcome(ref="Appendix, Step 4 (numerator of (A.32))",
                      statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null",
                      reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3), strength="exact",
                      scope_words="'provided that', 'that is if': every control sequence", method="identity in QQ[v, lambda]",
@@ -1521,13 +1268,7 @@ def check_a32_numerator(ctx: Context) -> Claim:
                       f"vanishes (claim detF-factored)"
                       + (f", e.g. at v = {cex2['v']} where the numerator is {cex2['numerator']}" if Nc >= 5 and cex2 else ""))
     parts = [identity, sufficiency, converse, solutions]
-    return Claim(
-        id="A.32-numerator", ref="Appendix, Step 4 (numerator of (A.32))",
-        statement="for Nc = p+1 = n, s = e^X(0), X in g \\ g_{p-1}, has solutions provided the numerator in (A.32) is not null, "
-                  "that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive controls v_i is null",
-        reading="the numerator of (A.32) in the reading 'sums' (P_{Nc,0} = 1); 'no sum of strictly less than Nc-2 successive "
-                "controls v_i is null' in each of the readings the transcription allows: "
-                + "; ".join(STEP4_READINGS) + " (v_Nc = -S_{Nc-1}). Every counterexample is checked under every reading",
+    return _outcome(
         correction=correction, scope="continuum",
         scope_words="'provided that', 'that is if': every control sequence of Nc = n moves",
         method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}" + bound_words
@@ -1540,13 +1281,8 @@ def check_a32_numerator(ctx: Context) -> Claim:
     )
 
 
-@check("A.33")
-@_budgeted("A.33")
-@_random_points
-def check_a33(ctx: Context) -> Claim:
+def _decide_a_33(ctx: Context) -> dict:
     """s_{Nc+q} = s_{Nc} P_{Nc,q} for q = 1..n-Nc."""
-    if ctx.n < 3 and not (ctx.nc_max and ctx.nc_max >= 4):
-        return _too_small(ctx, "A.33")
     n = ctx.n
     ok, ring_ok, ring_pairs, pairs = True, True, [], []
     for Nc, qs in _sizes(ctx, extend=True):
@@ -1571,10 +1307,7 @@ def check_a33(ctx: Context) -> Claim:
     for Nc in range(3, n):
         hence[str(Nc)] = not any(ap.top_direction_reachable(_generic_vbar(rng, Nc), n) for _ in range(POINTS))
     hence_ok = all(hence.values())
-    return Claim(
-        id="A.33", ref=REF + "(A.33)",
-        statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0",
-        reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)",
+    return _outcome(
         scope="continuum",
         method=f"exact points of the constraint set (s from the group product; {_sz(d)}); in QQ[v] "
                f"and the consequence by exact rank tests at {POINTS} random v per Nc ({_sz(_rank_degree(n), what='the consequence, per Nc')}); "
@@ -1589,3 +1322,209 @@ def check_a33(ctx: Context) -> Claim:
                                  "the rows of s_2..s_{n-1} at a generic v)", "holds" if hence_ok else "fails",
                                  _strength(hence_ok, True), "continuum", numbers={"per_Nc": hence}).to_json()]},
     )
+
+
+# --------------------------------------------------------------------------- the registry and the skeleton
+
+@dataclass(frozen=True)
+class Identity:
+    """One formula of the Appendix: what the paper prints and the function that decides it.
+
+    ``decide(ctx)`` computes and returns the rest of the claim record (method, sizes, evidence,
+    status and strength, or parts); :func:`_run_identity` is the skeleton every identity shares.
+    """
+
+    id: str
+    """Claim id."""
+    decide: Callable[[Context], dict]
+    """The computation: ``ctx -> {method, sizes, evidence, status, strength, ...}``."""
+    work: str
+    """How the cost grows with n (see :func:`_work`): ``"nc"``, ``"ncq"``, ``"n3"`` or ``"const"``."""
+    guard: int | None
+    """Smallest n at which the claim speaks (3: the objects need Nc >= 3; 4: det E needs Nc >= 4), unless
+    ``--nc-max`` >= 4 extends it; ``None``: every n."""
+    pairs: bool
+    """The claim is about the (Nc, q) pairs of Nc = 3..n only (not ``--nc-max``): nothing to decide without one."""
+    ref: str
+    statement: str
+    reading: str
+
+
+def _outcome(**fields) -> dict:
+    """The part of a claim record a ``decide`` function computes (the rest is in the registry)."""
+    return fields
+
+
+#: Points drawn by the running check, shared between its sizes (see :func:`_point_samples`): owned by that
+#: check (a fresh dict each time, dropped when it returns).
+_SAMPLES: contextvars.ContextVar = contextvars.ContextVar("appendix_samples", default=None)
+
+
+def _run_identity(identity: Identity, ctx: Context) -> Claim:
+    """The skeleton of every Appendix claim: the size guard, the budget, the computation, the record.
+
+    Raises :class:`~paper_checks.claim.NotApplicable` when the claim says nothing at this size and
+    :class:`~paper_checks.claim.TooLarge` when its estimate is over the budget.  A probabilistic
+    verdict gets its points, seed and Schwartz-Zippel bounds (the numbers :func:`_sz` recorded).
+    """
+    if identity.guard is not None and ctx.n < identity.guard and not (ctx.nc_max and ctx.nc_max >= 4):
+        raise NotApplicable(f"the Appendix's objects need Nc >= 3 (det E: Nc >= 4), and n = {ctx.n}")
+    if identity.pairs and not _nc_q_pairs(ctx):
+        raise NotApplicable(f"{identity.id} is about Nc = 3..n, and n = {ctx.n}")
+    ctx.require(estimate_seconds(identity.id, ctx.n, ctx.nc_max), f"{identity.id} for n = {ctx.n}")
+    tokens = _BOUNDS.set([]), _SAMPLES.set({})
+    try:
+        out = identity.decide(ctx)
+        bounds = list(_BOUNDS.get())
+    finally:
+        _BOUNDS.reset(tokens[0])
+        _SAMPLES.reset(tokens[1])
+    record = {"ref": identity.ref, "statement": identity.statement, "reading": identity.reading, "scope": "continuum",
+              "scope_words": SCOPE_WORDS.get(identity.id, SCOPE_DEFAULT), **out}
+    claim = Claim(id=identity.id, **record)
+    if claim.strength == "probabilistic":
+        claim.evidence["random_points"] = {
+            "seed": ctx.seed,
+            "streams": f"random.Random('{ctx.seed}:{claim.id}...') (one stream per claim and size)",
+            "points_per_size": POINTS,
+            "coordinates": f"{SAMPLE_SET} (small readable points in [-9, 9] where stated)",
+            "bounds": bounds,
+            "error_bound": max((b["error_bound"] for b in bounds), default=None),
+        }
+    return claim
+
+
+def _register(identity: Identity) -> None:
+    """Register the check of ``identity`` (a function of this module, named after it) and its estimate."""
+    def run(ctx: Context) -> Claim:
+        return _run_identity(identity, ctx)
+
+    run.__name__ = run.__qualname__ = identity.decide.__name__.replace("_decide_", "check_")
+    run.__doc__ = identity.decide.__doc__
+    run.__module__ = __name__
+    ESTIMATES[identity.id] = lambda ctx: estimate_seconds(identity.id, ctx.n, ctx.nc_max)
+    check(identity.id)(run)
+    globals()[run.__name__] = run
+
+
+#: Every formula of the Appendix, in the paper's order (the claims' order in a run).
+IDENTITIES: tuple[Identity, ...] = (
+    Identity('A.16', _decide_a_16, work='n3', guard=None, pairs=False,
+             ref=REF + "(A.16)",
+             statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
+             reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1; two parts: a group law, and the one of (6)"),
+    Identity('A.16-left-invariance', _decide_a_16_left_invariance, work='n3', guard=None, pairs=False,
+             ref=REF + "(A.16) and footnote 1",
+             statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) = sigma tau",
+             reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16); one part per field"),
+    Identity('A.17', _decide_a_17, work='nc', guard=None, pairs=False,
+             ref=REF + "(A.17)",
+             statement="s(nu) = x0 e^{Y_1}(0) e^{Y_2}(0) ... e^{Y_Nc}(0); x0 = 0 without loss of generality: s = x(1) x(2) ... x(Nc)",
+             reading="product left to right with the law (A.16); x(j) = e^{Y_j}(0); the general x0 is the left translate x0 . s_0"),
+    Identity('A.18', _decide_a_18, work='n3', guard=None, pairs=False,
+             ref=REF + "(A.18)",
+             statement="x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)",
+             reading="component k >= 3 is v_j^{k-2} w_j/(k-1)! (T_e = 1)"),
+    Identity('A.19', _decide_a_19, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.19)",
+             statement="s(nu) = [1 0 .. 1 .. 0; 0 1 .. 0 .. 1; 0_{n-2,Nc} B(nu)] nu",
+             reading="nu = (v_1..v_Nc, w_1..w_Nc) stacked (not interleaved): s_1 = sum v, s_2 = sum w, (s_3..s_n) = B(v) w "
+                    "with B independent of w (the interleaved reading is the same map with permuted columns)"),
+    Identity('A.20', _decide_a_20, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.20)",
+             statement="b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_{r=0}^{i} (sum_{q=j+1}^{Nc} v_q)^{i-r} v_j^r / ((i-r)!(r+1)!), j <= Nc-1",
+             reading="row i = 1..n-2 gives s_{i+2}; equivalently b_{i,j} = ((tau_j+v_j)^{i+1} - tau_j^{i+1})/((i+1)! v_j), tau_j = sum_{q>j} v_q"),
+    Identity('A.21', _decide_a_21, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.21)",
+             statement="if s_1 = s_2 = 0, (s_3, ..., s_n)(nu) = Bbar(nu) wbar, wbar = (w_1..w_{Nc-1})",
+             reading="s_1 = s_2 = 0 solved as v_Nc = -S_{Nc-1}, w_Nc = -(w_1+...+w_{Nc-1}); Bbar_{.,j} = (B_{.,j} - B_{.,Nc}) there"),
+    Identity('A.22', _decide_a_22, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.22)",
+             statement="bbar_{i,j} = (-1)^{i+1}/(i+1)! [ S_{Nc-1}^i -/+ sum_{q=0}^{i} C(i+1,q) v_j^{i-q} S_{j-1}^q ], i <= n-2, j <= Nc-1",
+             reading="both signs between the terms tried; row i gives s_{i+2}"),
+    Identity('A.22-sum', _decide_a_22_sum, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.22), the sum after it",
+             statement="sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i",
+             reading="bbar as printed in (A.22), minus reading, rows i = 1..max(n, Nc+1)-2"),
+    Identity('A.23', _decide_a_23, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.23)",
+             statement="(s_3, ..., s_n) = D(nu) lambda, D the Nc-2 first columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}",
+             reading="substitution w_j = lambda_j + v_j w_{Nc-1}/v_{Nc-1} (j <= Nc-2) in the eliminated endpoint map"),
+    Identity('A.24', _decide_a_24, work='nc', guard=3, pairs=True,
+             ref=REF + "(A.24)",
+             statement="(0_{1,Nc-3}, s_Nc, ..., s_n)^T = [C E; bbar_{Nc,1} R_Nc; ...; bbar_{n,1} R_n] lambda on s_1 = ... = s_{Nc-1} = 0",
+             reading="'s-index': the subscript k of bbar_{k,1}, R_k names s_k (row k-2 of (A.22)) -- holds; "
+                    "'row-index': k is the row index of (A.22) (the row giving s_{k+2}) -- tried"),
+    Identity('A.25', _decide_a_25, work='ncq', guard=3, pairs=True,
+             ref=REF + "(A.25)",
+             statement="s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1, q = 0..n-Nc",
+             reading="Schur complement of E in F, on s_1 = ... = s_{Nc-1} = 0, det E != 0; s-index reading of (A.24)"),
+    Identity('A.26', _decide_a_26, work='ncq', guard=3, pairs=False,
+             ref=REF + "(A.26)",
+             statement="F_{Nc+q} = [C E; bbar_{Nc+q,1} R_{Nc+q}]",
+             reading="a definition: the (Nc-2) x (Nc-2) matrix of the rows of D giving s_3..s_{Nc-1} and s_{Nc+q}"),
+    Identity('A.27', _decide_a_27, work='ncq', guard=3, pairs=True,
+             ref=REF + "(A.27)",
+             statement="s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1",
+             reading="on s_1 = ... = s_{Nc-1} = 0 with det E != 0; the sign (-1)^{Nc-3} moves column C of F past E"),
+    Identity('A.28', _decide_a_28, work='ncq', guard=3, pairs=False,
+             ref=REF + "(A.28)",
+             statement="F = L U, L unit lower triangular; U_ii = (-1)^{i+1}/(i+1)! (sum_{j=i+1}^{Nc-1} v_j) prod_{j=1}^{i-1} sum_{r=j}^{i} v_r "
+                      "(i <= Nc-3), U_{Nc-2,Nc-2} = (-1)^{Nc-1}/(Nc-1)! v_{Nc-1} prod_{j=1}^{Nc-3} (sum_{r=j}^{Nc-2} v_r) P_{Nc,q}",
+             reading="U_ii = Delta_i/Delta_{i-1} (leading principal minors of F); checked as Delta_i = U_11 ... U_ii; P as printed (A.29)"),
+    Identity('A.29', _decide_a_29, work='ncq', guard=3, pairs=False,
+             ref=REF + "(A.29)",
+             statement="P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! sum_{|I|=q} C(Nc+q-2, I_1) C(Nc+q-3-I_1, I_2) ... C(q+1-I_1-..-I_{Nc-3}, I_{Nc-2}) v^I; P_{Nc,0} = 1",
+             reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; v_{Nc-1}^{I_{Nc-1}} has none. "
+                    "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)"),
+    Identity('P-closed-form', _decide_p_closed_form, work='ncq', guard=3, pairs=False,
+             ref=REF + "(A.29), beyond the paper",
+             statement="(not in the paper) P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1}), h_q the complete homogeneous symmetric polynomial",
+             reading="S_m = v_1 + ... + v_m. Why: on s_1 = ... = s_{Nc-1} = 0, s_k = (-1)^k/(k-1)! mu(x^{k-1}) with "
+                    "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
+                    "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})"),
+    Identity('A.30', _decide_a_30, work='ncq', guard=3, pairs=True,
+             ref=REF + "(A.30)",
+             statement="det F_{Nc+q} = (-1)^{Nc(Nc-1)/2-1} v_{Nc-1} / prod_{i=1}^{Nc-1} i! * prod_{i=2}^{Nc-2} [prod_{j=1}^{Nc-i} sum_{r=j}^{j+i-1} v_r] P_{Nc,q}",
+             reading="P as printed (A.29)"),
+    Identity('A.31', _decide_a_31, work='nc', guard=4, pairs=False,
+             ref=REF + "(A.31)",
+             statement="det E = (-1)^{Nc(Nc-1)/2+1} / prod_{i=1}^{Nc-2} i! * prod_{i=2}^{Nc-3} [prod_{j=2}^{Nc-1-i} sum_{r=j}^{j+i-1} v_r] "
+                      "* sum_{i=0}^{Nc-3} [prod_{j=1}^{i} S_j prod_{j=1}^{Nc-3-i} (-T_j)]",
+             reading="T_j = v_{Nc-1} + ... + v_{Nc-j}; E does not depend on n (rows s_3..s_{Nc-1}); Nc = 3 (empty E, det 1) left out"),
+    Identity('detE-factored', _decide_dete_factored, work='const', guard=4, pairs=False,
+             ref=REF + "(A.31), beyond the paper",
+             statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of (A.31), "
+                      "irreducible; where Q_Nc = 0 (E singular) the top direction of Step 4 can still be reached",
+             reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
+                    "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!; two parts: the factorisation, and a point with Q = 0 "
+                    "where s_n is reached (Nc = n = 4, 5)"),
+    Identity('detF-factored', _decide_detf_factored, work='nc', guard=3, pairs=False,
+             ref=REF + "(A.30) and Step 4, beyond the paper",
+             statement="(not in the paper) det F_{Nc+q} = c_F v_{Nc-1} prod_{0<=a<b<=Nc-1, 2<=b-a<=Nc-2} (S_b - S_a) P_{Nc,q}; "
+                      "for Nc = n the top direction of Step 4 is unreachable where one of the sums S_b - S_a vanishes, and "
+                      "reached at points where only v_1, v_{Nc-1} or v_Nc vanishes",
+             reading="S_b - S_a = v_{a+1} + ... + v_b: all sums of 2..Nc-2 successive controls among v_1..v_{Nc-1} (the pairs of "
+                    "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
+                    "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!; three parts: the factorisation, unreachability on each "
+                    "factor's zero set (a generic point of it), reachability at the other points"),
+    Identity('A.32', _decide_a_32, work='ncq', guard=3, pairs=True,
+             ref=REF + "(A.32)",
+             statement="s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod_{i=2}^{Nc-2} (S_i T_i) P_{Nc,q} lambda_1 / ((Nc-1)! sum_{i=0}^{Nc-3} [prod_{j<=i} S_j prod_{j<=Nc-3-i} (-T_j)])",
+             reading="'sums': T_i = sum_{j=1}^{i} v_{Nc-j} -- holds; 'products': prod_{j=1}^{i} v_{Nc-j} in place of T_i -- tried"),
+    Identity('A.32-numerator', _decide_a_32_numerator, work='nc', guard=3, pairs=False,
+             ref="Appendix, Step 4 (numerator of (A.32))",
+             statement="for Nc = p+1 = n, s = e^X(0), X in g \\ g_{p-1}, has solutions provided the numerator in (A.32) is not null, "
+                      "that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive controls v_i is null",
+             reading="the numerator of (A.32) in the reading 'sums' (P_{Nc,0} = 1); 'no sum of strictly less than Nc-2 successive "
+                    "controls v_i is null' in each of the readings the transcription allows: "
+                    + "; ".join(STEP4_READINGS) + " (v_Nc = -S_{Nc-1}). Every counterexample is checked under every reading"),
+    Identity('A.33', _decide_a_33, work='ncq', guard=3, pairs=False,
+             ref=REF + "(A.33)",
+             statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0",
+             reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)"),
+)
+IDENTITY = {i.id: i for i in IDENTITIES}
+
+for _identity in IDENTITIES:
+    _register(_identity)

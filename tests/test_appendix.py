@@ -342,3 +342,22 @@ def test_a32_numerator_factors_are_the_step4_numerator_conditions(Nc):
     # the printed condition misses S_{Nc-2} (a sum of exactly Nc-2 successive controls)
     assert sympy.Add(*v[:Nc - 2]) not in ap.step4_conditions(Nc)["paper"]
     assert sympy.Add(*v[:Nc - 2]) in ap.step4_conditions(Nc)["numerator"]
+
+
+def test_appendix_claims_come_from_one_registry_and_one_skeleton():
+    """Issue 21, point 2: one table of identities, the size guard once, costs from a measurement."""
+    from paper_checks import appendix as pa
+    from paper_checks.appendix_costs import MEASURED_SECONDS
+    from paper_checks.claim import REGISTRY, Context, NotApplicable
+
+    ids = [cid for cid, f in REGISTRY.items() if f.__module__ == pa.__name__]
+    assert ids == [i.id for i in pa.IDENTITIES]
+    assert set(MEASURED_SECONDS) == set(ids)
+    assert {i.work for i in pa.IDENTITIES} <= {"nc", "ncq", "n3", "const"}
+    for identity in pa.IDENTITIES:
+        if identity.guard is None:
+            continue
+        with pytest.raises(NotApplicable):
+            pa._run_identity(identity, Context(n=2))
+    # the points a check draws are its own: nothing is kept between checks
+    assert pa._SAMPLES.get() is None

@@ -137,8 +137,15 @@ def parts_table(claim: dict) -> str:
     parts = (claim.get("evidence") or {}).get("parts") or []
     if not parts:
         return ""
+    def computed(p):
+        if p.get("summary"):
+            return text_with_math(p["summary"])
+        numbers = p.get("numbers") or {}
+        return literal(json.dumps(numbers, default=str)) if numbers and len(json.dumps(numbers, default=str)) <= 160 \
+            else (escape(", ".join(numbers)) if numbers else "")
+
     rows = [(literal(p["name"]), text_with_math(p.get("asserts", "")), verdict(p["status"], p.get("strength")),
-             text_with_math(p.get("summary", ""))) for p in parts]
+             computed(p)) for p in parts]
     return list_table(("part", "asserts", "verdict", "computed"), rows, widths=(14, 36, 14, 36), classes="claim-parts")
 
 
