@@ -23,9 +23,9 @@ def run(n: int, seed: int) -> dict:
     """The claims of the run for ``n``, as the JSON of ``python -m verify --json`` has them."""
     start = time.perf_counter()
     claims = paper_checks.run_all(Context(n=n, seed=seed))
-    return {"n": n, "seed": seed, "seconds": round(time.perf_counter() - start, 2),
-            "claims": [c.to_json() for c in claims],
-            "rows": [{"id": c.id, "status": c.status, "strength": c.strength, "seconds": c.seconds} for c in claims]}
+    records = [dict(c.to_json(), seconds=None) for c in claims]  # verdicts, not timings (timed elsewhere)
+    return {"n": n, "seed": seed, "seconds": round(time.perf_counter() - start, 2), "claims": records,
+            "rows": [{"id": c.id, "status": c.status, "strength": c.strength} for c in claims]}
 
 
 def main() -> None:
@@ -36,7 +36,7 @@ def main() -> None:
     args = parser.parse_args()
     out = run(args.n, args.seed)
     for row in out["rows"]:
-        print(f"{row['id']:<22} {row['status']:<10} {str(row['strength']):<14} {row['seconds']:.2f} s")
+        print(f"{row['id']:<22} {row['status']:<10} {row['strength']}")
     print(f"{len(out['rows'])} claims for n = {args.n} in {out['seconds']:.1f} s")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:

@@ -292,7 +292,7 @@ def cover(family: Family, lo: float, hi: float, width: float = 0.01, max_width: 
         mid = (a + b) / 2
         r0 = branch(family, mid, x)
         rb = branch(family, b, r0) if r0 is not None else None
-        ra = branch(family, a, r0) if r0 is not None else None
+        ra = x  # the root at a: the previous interval's end
         ok = False
         if r0 is not None and ra is not None and rb is not None:
             rad = [1.5 * max(abs(ra[i] - r0[i]), abs(rb[i] - r0[i])) + 1e-12 for i in range(2)]

@@ -113,6 +113,10 @@ def test_p1_necessary_is_as_strong_as_its_weakest_row(monkeypatch):
     monkeypatch.setattr(cert, "EXACT_TERM_LIMIT", 0)
     monkeypatch.setattr(proposition1, "_ROWS", {})
     claim = paper_checks.run_check("P1-necessary", Context(n=10, seed=7))
-    assert claim.status == "holds" and claim.strength == "probabilistic"
+    # the verdict rests on the argument for every n (proof); the rows of this n confirm it, as strong as the weakest
+    assert claim.status == "holds" and claim.strength == "proof"
+    assert claim.evidence["proof"]["rows_strength"] == "probabilistic" and claim.evidence["proof"]["confirmed_by_this_n"]
     assert claim.sizes["Nc_probabilistic"] and claim.evidence["random_points"]["seed"] == 7
+    assert all(b["degree"] == 9 and b["values"] == 4294967297 and b["points"] == 3
+               for b in claim.evidence["random_points"]["bounds"])
     assert all("(9/4294967297)^3" in b for b in claim.evidence["random_points"]["schwartz_zippel"].values())
