@@ -173,7 +173,7 @@ def _holds_instead(parts: list[Part], primary: tuple) -> str | None:
         return None
     held = [p.summary for p in parts if p.status == "holds"]
     instead = [p.numbers["instead"] for p in parts if p.status != "holds"]
-    return "; ".join(held + instead)
+    return "; ".join(instead) + "; what holds: " + "; ".join(held)
 
 
 def _sim_claim(ctx: Context, sim: int, statement: str, scope_words: str, extra_parts=None) -> Claim:
