@@ -1367,10 +1367,11 @@ def _run_identity(identity: Identity, ctx: Context) -> Claim:
     :class:`~paper_checks.claim.TooLarge` when its estimate is over the budget.  A probabilistic
     verdict gets its points, seed and Schwartz-Zippel bounds (the numbers :func:`_sz` recorded).
     """
+    too_small = f"the Appendix's objects need Nc >= 3 (det E: Nc >= 4), and n = {ctx.n}"
     if identity.guard is not None and ctx.n < identity.guard and not (ctx.nc_max and ctx.nc_max >= 4):
-        raise NotApplicable(f"the Appendix's objects need Nc >= 3 (det E: Nc >= 4), and n = {ctx.n}")
-    if identity.pairs and not _nc_q_pairs(ctx):
-        raise NotApplicable(f"{identity.id} is about Nc = 3..n, and n = {ctx.n}")
+        raise NotApplicable(too_small)
+    if identity.pairs and not _nc_q_pairs(ctx):  # these use Nc = 3..n only (not --nc-max)
+        raise NotApplicable(too_small)
     ctx.require(estimate_seconds(identity.id, ctx.n, ctx.nc_max), f"{identity.id} for n = {ctx.n}")
     tokens = _BOUNDS.set([]), _SAMPLES.set({})
     try:
