@@ -637,10 +637,10 @@ class _ExactMoves:
         extended = DriftlessSystem(system.coords, tuple(system.fields) + translations)
         flow = PolynomialFlow(extended, [0] * n)
         R, s = flow.polys(2)
-        gens = [sp.Symbol(str(g)) for g in R.gens]
+        gens = list(R.symbols)
         mm = m + n
-        x = sp.symbols(f"x0:{n}")
-        u = sp.symbols(f"u0:{m}")
+        x = [sp.Dummy(f"x{k}") for k in range(n)]     # Dummies: never a coordinate's name
+        u = [sp.Dummy(f"u{i}") for i in range(m)]
         subs = {}
         for i in range(mm):
             subs[gens[i]] = 0 if i < m else x[i - m]          # move 1: u = 0, v = x

@@ -403,7 +403,7 @@ class _Jets:
 
     def __init__(self, chart: RationalChart, point: tuple, order: int):
         self.n = len(chart.symbols)
-        self.R, *self.h = ring([f"h{i}" for i in range(self.n)], QQ)
+        self.R, *self.h = ring([sp.Dummy(f"h{i}") for i in range(self.n)], QQ)  # never a coordinate's name
         self.order = order
         self.shift = [self.R(QQ.convert(c)) + self.h[i] for i, c in enumerate(point)]
         self.K = chart.domain

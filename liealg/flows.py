@@ -179,7 +179,7 @@ class PolynomialFlow:
     >>> flow = PolynomialFlow(brockett, (0, 0, 0))
     >>> R, s = flow.polys(1)
     >>> s
-    [u1_1, u2_1, 0]
+    [_u1_1, _u2_1, 0]
     """
 
     kind = "exact"
@@ -196,9 +196,11 @@ class PolynomialFlow:
         self._float: dict = {}
 
     def polys(self, nc: int):
-        """``(R, s)``: the endpoint map of ``nc`` moves as elements of ``Q[u1_1..um_nc]``.
+        """``(R, s)``: the endpoint map of ``nc`` moves as elements of ``Q[u1_1..um_nc, t]``.
 
-        Generator ``ui_j`` is input ``i`` of move ``j`` (generators move-major).
+        Generator ``ui_j`` is input ``i`` of move ``j`` (generators move-major), the last one the
+        time ``t``; every generator is a :class:`sympy.Dummy`, so no name a user gives a
+        coordinate can clash with it.
         """
         if nc in self._cache:
             return self._cache[nc]
@@ -206,7 +208,7 @@ class PolynomialFlow:
         from sympy.polys.rings import ring
 
         names = [f"u{i}_{j}" for j in range(1, nc + 1) for i in range(1, self.m + 1)] + ["t"]
-        R, *gens = ring(",".join(names), QQ)
+        R, *gens = ring([sp.Dummy(name) for name in names], QQ)
         t = gens[-1]
         coords = self.system.coords
         Zpolys = [[sp.Poly(Z[k], *coords, domain=QQ) for k in range(self.n)] for Z in self.system.fields]
@@ -258,7 +260,7 @@ class PolynomialFlow:
         nc = len(U)
         if nc not in self._float:
             R, s = self.polys(nc)
-            syms = sp.symbols([str(g) for g in R.gens])
+            syms = list(R.symbols)
             exprs = [p.as_expr(*syms) for p in s]
             jac = [[sp.diff(e, g) for g in syms[:-1]] for e in exprs]
             self._float[nc] = (sp.lambdify(syms[:-1], exprs, "numpy"), sp.lambdify(syms[:-1], jac, "numpy"))
@@ -452,9 +454,10 @@ class ClosedFormFlow:
         self.point = tuple(sp.sympify(c) for c in point)
         n, m = self.n, self.m
         coords = system.coords
-        self.z0 = sp.symbols(f"z0_1:{n + 1}", real=True)
-        self.u = sp.symbols(f"u_1:{m + 1}", real=True)
-        t = self.t = sp.Symbol("t", real=True)
+        # parameters of one move: Dummies, so that no coordinate name can clash with them
+        self.z0 = tuple(sp.Dummy(f"z0_{k}", real=True) for k in range(1, n + 1))
+        self.u = tuple(sp.Dummy(f"u_{i}", real=True) for i in range(1, m + 1))
+        t = self.t = sp.Dummy("t", real=True)
         F = [sum((self.u[i] * system.fields[i][k] for i in range(m)), sp.Integer(0)) for k in range(n)]
         deps = [{coords.index(c) for c in F[k].free_symbols if c in coords} for k in range(n)]
         sinks = [not any(k in deps[j] for j in range(n)) for k in range(n)]
@@ -614,13 +617,15 @@ class NumericalFlow:
         coords = list(system.coords)
         n, m = self.n, self.m
         Zm = sp.Matrix.hstack(*system.fields)
-        u = sp.symbols(f"u_1:{m + 1}", real=True)
-        S = sp.Matrix(n, n + m, sp.symbols(f"s_0:{n * (n + m)}", real=True))
+        # inputs and sensitivities: Dummies, so that no coordinate name can clash with them
+        u = [sp.Dummy(f"u_{i}", real=True) for i in range(1, m + 1)]
+        S = sp.Matrix(n, n + m, [sp.Dummy(f"s_{k}", real=True) for k in range(n * (n + m))])
         A = sum((u[i] * system.fields[i].jacobian(coords) for i in range(m)), sp.zeros(n, n))
         dS = A * S + sp.Matrix.hstack(sp.zeros(n, n), Zm)
         flat = list(Zm * sp.Matrix(u)) + list(dS)
-        # one compiled right-hand side for the state and its sensitivities
-        self._f = sp.lambdify([list(coords) + list(S), list(u)], flat, "math", cse=True)
+        # one compiled right-hand side for the state and its sensitivities (common subexpressions
+        # named by Dummies too)
+        self._f = sp.lambdify([list(coords) + list(S), list(u)], flat, "math", cse=_dummy_cse)
 
     def _rhs(self, t, y, u):
         return self._f(y, u)
@@ -640,6 +645,11 @@ class NumericalFlow:
 
     def evaluate(self, U):
         return _compose_moves(np.array(self.point, float), U, self.m, self.move)
+
+
+def _dummy_cse(exprs):
+    """``sympy.cse`` with :class:`sympy.Dummy` temporaries (never the name of a coordinate)."""
+    return sp.cse(exprs, symbols=sp.numbered_symbols("c", cls=sp.Dummy), list=False)
 
 
 def held_flow(system: DriftlessSystem, point: Sequence):

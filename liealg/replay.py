@@ -51,7 +51,7 @@ def replay(system: DriftlessSystem, x0: Sequence[float], U, Te: float = 1.0, rto
     from scipy.integrate import solve_ivp
 
     coords = list(system.coords)
-    u = sp.symbols(f"u_1:{system.inputs + 1}", real=True)
+    u = [sp.Dummy(f"u_{i}", real=True) for i in range(1, system.inputs + 1)]  # never a coordinate's name
     rhs = sp.Matrix.hstack(*system.fields) * sp.Matrix(u)
     f = sp.lambdify([coords, list(u)], list(rhs), "math")
     U = np.asarray(U, dtype=float).reshape(-1, system.inputs)

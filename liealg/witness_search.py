@@ -268,8 +268,7 @@ def _groebner_with_timeout(flow: PolynomialFlow, nc: int, target: Sequence, seco
 
     global _JOB
     R0, s0 = flow.polys(nc)
-    names = [str(g) for g in R0.gens[:-1]]
-    R, *_ = ring(",".join(names), QQ, grevlex)
+    R, *_ = ring(R0.symbols[:-1], QQ, grevlex)   # the flow's Dummy generators, without t
     s = [R.from_dict({mon[:-1]: c for mon, c in p.terms()}) if p else R.zero for p in s0]
     tgt = [QQ(int(sp.Rational(c).p), int(sp.Rational(c).q)) for c in target]
     _JOB = (R, s, tgt)
