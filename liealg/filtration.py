@@ -550,12 +550,14 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
     _check_defined(system, full_point)
     chart = rational_chart(system, near=full_point)
     cpoint = chart.chart_point(full_point)
-    irrational = {k: v for k, v in cpoint.items() if not v.is_Rational}
+    irrational = [(c, s) for c, s in zip(system.coords, chart.symbols) if s in cpoint and not cpoint[s].is_Rational]
     if irrational:
+        # named by the user's coordinates (the chart's half-angle tangents are internal)
         raise ValueError(
-            "the point has no exact rational chart coordinates "
-            f"({', '.join(f'{k}={v}' for k, v in irrational.items())}); "
-            "give angles as multiples of pi/2 or with rational half-angle tangents"
+            "the point is not exact in the half-angle chart: "
+            + ", ".join(f"{c} = {full_point[c]} has the half-angle tangent {cpoint[s]}, not rational"
+                        for c, s in irrational)
+            + "; give an angle as a multiple of pi/2 or as 2*atan(p/q)"
         )
     z0 = tuple(sp.Rational(cpoint[s]) for s in chart.symbols)
     max_length = max_length or 3 * n

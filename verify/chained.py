@@ -19,7 +19,8 @@ import sys
 import time
 
 from .errors import UsageError
-from .parsing import parse_expression, parse_field, parse_point, parse_vars
+from .messages import not_rational, plain
+from .parsing import parse_field, parse_transform, parse_vars, resolve_point
 from .report import table, write_json
 
 
@@ -31,7 +32,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--field", action="append", required=True,
                         help="a vector field as comma-separated components; give exactly two (g1, then g2; "
                              "their inputs are u1, u2)")
-    parser.add_argument("--at", default=None, help='a point, e.g. "theta=0,phi=0" (default: generic only)')
+    parser.add_argument("--at", default=None, help='a point, e.g. "theta=0,phi=1/2"; coordinates left out are 0 '
+                                                   '(default: generic only)')
     parser.add_argument("--transform", default=None, metavar="X",
                         help='new coordinates x1..xn as n comma-separated expressions in the variables, optionally '
                              'prefixed "x=", e.g. "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc"; needs --inputs. '
@@ -45,49 +47,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", metavar="FILE", default=None, help="write the result as JSON (- for stdout)")
 
 
-def _split(text: str) -> list:
-    parts, depth, current = [], 0, []
-    for ch in text:
-        depth += ch in "(["
-        depth -= ch in ")]"
-        if ch == "," and depth == 0:
-            parts.append("".join(current).strip())
-            current = []
-        else:
-            current.append(ch)
-    parts.append("".join(current).strip())
-    return parts
-
-
 def _parse_transform(args, coords):
-    import sympy as sp
-
-    if (args.transform is None) != (args.inputs is None):
-        raise UsageError("--transform and --inputs go together (the new coordinates and the new inputs)")
-    if args.transform is None:
-        return None
-    names = {c.name for c in coords}
-    if names & {"u1", "u2"}:
-        raise UsageError("the original inputs are called u1, u2: rename the variables u1, u2")
-    text = args.transform.strip()
-    if text.startswith("x=") and "x" not in names:
-        text = text[2:]
-    parts = _split(text)
-    if len(parts) != len(coords):
-        raise UsageError(f"--transform: {len(parts)} coordinate(s) but --vars names {len(coords)} variable(s)")
-    phi = [parse_expression(p, coords, f"--transform, coordinate x{k}") for k, p in enumerate(parts, 1)]
-    u1, u2 = sp.symbols("u1 u2", real=True)
-    parts = _split(args.inputs)
-    if len(parts) != 2:
-        raise UsageError(f"--inputs: expected 2 expressions (v, w), got {len(parts)}")
-    feedback = []
-    for name, part in zip(("v", "w"), parts):
-        if "=" in part:
-            label, part = (t.strip() for t in part.split("=", 1))
-            if label != name:
-                raise UsageError(f"--inputs: expected {name}=..., got {label}=...")
-        feedback.append(parse_expression(part, tuple(coords) + (u1, u2), f"--inputs {name}"))
-    return phi, tuple(feedback), (u1, u2)
+    return parse_transform(args.transform, args.inputs, coords)
 
 
 def _yes(value) -> str:
@@ -103,7 +64,7 @@ def run(args) -> int:
     if len(args.field) != 2:
         raise UsageError(f"chained form needs exactly 2 fields, got {len(args.field)}")
     fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
-    point = parse_point(args.at, coords) if args.at else None
+    point = resolve_point(args.at, coords) if args.at else None
     transform = _parse_transform(args, coords)
     system = DriftlessSystem(coords, tuple(fields))
     start = time.perf_counter()
@@ -111,9 +72,9 @@ def run(args) -> int:
         report = chained_form(system, point=point, transform=transform, seed=args.seed,
                               construct=not args.no_construct)
     except NotRational as exc:
-        raise UsageError(f"unsupported fields: {exc}") from None
+        raise UsageError(not_rational(exc, "chained")) from None
     except ValueError as exc:
-        raise UsageError(str(exc)) from None
+        raise UsageError(plain(exc)) from None
     seconds = time.perf_counter() - start
     n = report.n
     stream = sys.stderr if args.json == "-" else sys.stdout  # --json -: stdout is pure JSON
@@ -123,7 +84,7 @@ def run(args) -> int:
 
 
     say(f"system: 2 fields on ({', '.join(map(str, coords))}), n = {n}")
-    say(f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — {report.reason}")
+    say(f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — {plain(report.reason)}")
     rows = [("holds" if c.holds else ("fails" if c.holds is False else "-"), c.where, c.name, c.detail)
             for c in report.conditions]
     say(table(("", "where", "condition", "detail"), rows, max_width=(5, 40, 100, 60)))
@@ -180,7 +141,7 @@ def _payload(report, coords, seconds) -> dict:
         "n": report.n,
         "point": {str(k): str(v) for k, v in report.point.items()} if report.point is not None else "generic",
         "convertible": report.convertible,
-        "reason": report.reason,
+        "reason": plain(report.reason),
         "conditions": [{"name": c.name, "holds": c.holds, "where": c.where, "fails_on": list(c.fails_on),
                         "detail": c.detail} for c in report.conditions],
         "singular": list(report.singular),

@@ -10,7 +10,8 @@ import time
 from .budget import BudgetExceeded, Deadline, check_budget
 from .errors import UsageError
 from .numbers import SEED_LIMIT, integer, real
-from .parsing import parse_field, parse_point, parse_vars
+from .messages import not_rational, one_input_warning, plain
+from .parsing import parse_field, parse_vars, point_text, resolve_point
 from .report import write_json
 
 #: Most fields ``growth`` accepts (more than the dimension is allowed, but bounded).
@@ -23,7 +24,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--vars", required=True, help="comma-separated coordinate names, e.g. x,y,theta")
     parser.add_argument("--field", action="append", required=True,
                         help="a vector field as comma-separated components (repeat for each field)")
-    parser.add_argument("--at", default=None, help='a point, e.g. "theta=pi/2,x=0" (default: generic)')
+    parser.add_argument("--at", default=None, help='a point, e.g. "theta=pi/2,x=1"; coordinates left out are 0 '
+                                                   '(default: generic)')
     parser.add_argument("--max-length", type=integer("--max-length", 1, MAX_LENGTH), default=None,
                         help=f"longest bracket to try at a point (default 3n, at most {MAX_LENGTH})")
     parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
@@ -53,8 +55,11 @@ def run(args) -> int:
     try:
         with deadline:
             fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
-            point = parse_point(args.at, coords) if args.at else None
+            point = resolve_point(args.at, coords) if args.at else None
             system = DriftlessSystem(coords, tuple(fields))
+            warning = one_input_warning(len(fields), len(coords))
+            if warning:
+                print(warning, file=sys.stderr)
             generic = generic_filtration(system, seed=args.seed)
             result = generic if point is None else filtration_at(system, point, max_length=args.max_length,
                                                                  seed=args.seed)
@@ -63,15 +68,15 @@ def run(args) -> int:
     except NotRational as exc:
         if deadline.expired:
             raise UsageError(deadline.message()) from None
-        raise UsageError(f"unsupported fields: {exc}") from None
+        raise UsageError(not_rational(exc, "growth")) from None
     except (ValueError, ZeroDivisionError, ArithmeticError, TypeError) as exc:
         if deadline.expired:
             raise UsageError(deadline.message()) from None
-        raise UsageError(f"cannot compute the filtration: {exc}".splitlines()[0]) from None
+        raise UsageError(f"cannot compute the filtration: {plain(exc)}") from None
     seconds = time.perf_counter() - start
 
     shown = None if point is None else {str(k): str(v) for k, v in result.point.items()}
-    where = "generic point" if point is None else "point " + ", ".join(f"{k}={v}" for k, v in shown.items())
+    where = "generic point" if point is None else "point " + point_text(result.point)
     print(f"system: {len(fields)} field(s) on ({', '.join(map(str, coords))}), at a {where}")
     for k, d in enumerate(result.dims, 1):
         print(f"  dim g_{k} = {d}")

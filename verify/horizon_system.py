@@ -15,7 +15,8 @@ import time
 import sympy as sp
 
 from .errors import UsageError
-from .parsing import _split_top_level, parse_expression, parse_field, parse_point, parse_vars
+from .messages import one_input_warning, plain
+from .parsing import _split_top_level, parse_expression, parse_field, parse_vars, point_text, resolve_point
 from .report import table, write_json
 
 
@@ -80,15 +81,17 @@ def run_system(args) -> int:
         raise UsageError("--field needs --vars")
     coords = parse_vars(args.vars)
     fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
-    given = parse_point(args.at, coords) if args.at else {}
-    point = {c: _number(sp.sympify(given.get(c, 0)), f"--at {c}") for c in coords}
+    point = {c: _number(v, f"--at {c}") for c, v in resolve_point(args.at, coords).items()}
     targets = [parse_target(t, len(coords), k) for k, t in enumerate(args.target or [], 1)]
     if not (args.budget > 0) or args.budget == float("inf"):
         raise UsageError(f"--budget must be a finite positive number of seconds, got {args.budget}")
     try:
         system = DriftlessSystem(coords, tuple(fields), name="user system")
     except ValueError as exc:
-        raise UsageError(str(exc)) from None
+        raise UsageError(plain(exc)) from None
+    warning = one_input_warning(system.inputs, system.dimension)
+    if warning:
+        print(warning, file=sys.stderr)
 
     flow, _ = held_flow(system, [point[c] for c in coords])
     chained_n = as_chained(system) if all(v == 0 for v in point.values()) else None
@@ -110,7 +113,7 @@ def run_system(args) -> int:
     total = time.perf_counter() - start
 
     names = ", ".join(map(str, coords))
-    where = ", ".join(f"{c}={v}" for c, v in point.items())
+    where = point_text(point)
     print(f"system: {m} field(s) on ({names}), held moves of Te = 1 from ({where})")
     print(f"flows: {prof.flow_kind} ({prof.flow_reason})")
     for k, t in enumerate(prof.targets, 1):
@@ -147,7 +150,7 @@ def run_system(args) -> int:
     if prof.chained_n is not None:
         print(f"(the (2,{prof.chained_n}) chained system: ranks, reached and onto as in verify horizon --n {prof.chained_n})")
     for note in prof.notes:
-        print(f"note: {note}")
+        print(f"note: {plain(note)}")
     if args.json:
         write_json(args.json, {
             "vars": [str(c) for c in coords],
@@ -160,7 +163,7 @@ def run_system(args) -> int:
             "degree": prof.degree,
             "chained_n": prof.chained_n,
             "seed": args.seed,
-            "notes": prof.notes,
+            "notes": [plain(note) for note in prof.notes],
             "seconds": round(total, 3),
         })
     return 0 if mn["all_targets"] is not None else 1

@@ -19,6 +19,8 @@ from .errors import UsageError
 N_LIMIT, NP_LIMIT, STEPS_LIMIT, MULTISTART_LIMIT = 30, 200, 10 ** 9, 64
 #: Largest weight alpha^(Np-1) of eq. (14): beyond it the cost overflows double precision.
 WEIGHT_LIMIT = 1e100
+#: The error below which ``--finish`` (given without a value) hands over to exact steering.
+FINISH_RADIUS = 1e-2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,7 +56,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
                         help="seed of the first-step search (default 0)")
     parser.add_argument("--finish", type=real("--finish", 0.0, MAGNITUDE, strict_low=True), default=None,
-                        help="terminal mode: exact n-move steering once ||x|| < FINISH (the fix of the residual floor)")
+                        nargs="?", const=FINISH_RADIUS, metavar="R",
+                        help="terminal mode: exact n-move steering once ||x - target|| < R (default R = "
+                             f"{FINISH_RADIUS:g}), the fix of the residual floor; for your model, through its "
+                             "chained form (constructed, or given with --transform/--inputs)")
+    parser.add_argument("--transform", default=None, metavar="X",
+                        help="your model, with --finish: its chained coordinates x1..xn, as chained --transform takes "
+                             "them (needs --inputs)")
+    parser.add_argument("--inputs", default=None, metavar="VW",
+                        help="your model, with --finish: the chained inputs v, w in the states and u1, u2, as chained "
+                             "--inputs takes them")
     parser.add_argument("--budget", type=real("--budget"), default=120.0,
                         help="refuse a run estimated (steps x cost per step) longer than this many seconds, and "
                              "stop one that runs longer (default 120)")
@@ -67,7 +78,7 @@ def _settings(args):
 
     from liealg.nmpc import PAPER_X0, paper_settings
 
-    for option in ("field", "target"):
+    for option in ("field", "target", "transform", "inputs"):
         if getattr(args, option) is not None:
             raise UsageError(f"--{option} needs --vars (your model); --sim runs the paper's chained system")
     if isinstance(args.xmax, dict):

@@ -7,6 +7,14 @@ runs :func:`liealg.nmpc.simulate` with it and prints the run; ``--json`` writes 
 simulations (``x``, ``u``, ``residual``, ``cost``, ``max_abs_u``, ``max_abs_x``, ``max_violation``,
 ``solve_ms``, ``failures``) and ``replay``: the reported states against ``solve_ivp`` (DOP853,
 ``rtol = atol = 1e-13``) along the reported moves, an integrator independent of the model's.
+
+``--finish R`` (2 fields): the model's transformation to the (2,n) chained form (constructed by
+:func:`liealg.chained_form.chained_form`, regular at the target if one is, or given with
+``--transform/--inputs`` and checked exactly) is found first; after the first step where
+``||x - target|| < R`` the closed loop hands over to exact steering through it
+(:func:`liealg.model_steering.steer_model`: ``n`` held ``(v, w)`` moves, applied as the state
+feedback ``u = G(z)^-1 (v, w)``); ``x``, ``u`` and the other keys are the NMPC's steps up to the
+hand-over, ``finish`` the steering (its states, moves, final error and replay).
 """
 from __future__ import annotations
 
@@ -14,6 +22,7 @@ import math
 import sys
 
 from .errors import UsageError
+from .messages import one_input_warning, plain
 
 __all__ = ["run_model"]
 
@@ -31,11 +40,14 @@ def _model(args):
         raise UsageError("--vars needs at least one --field (one per input of your model)")
     coords = parse_vars(args.vars)
     fields = tuple(parse_field(text, coords, k) for k, text in enumerate(args.field, 1))
+    warning = one_input_warning(len(fields), len(coords))
+    if warning:
+        print(warning, file=sys.stderr)
     try:
         system = DriftlessSystem(coords, fields, name="user model")
         return system, FieldModel(system)
     except (ValueError, ImportError) as exc:
-        raise UsageError(str(exc).splitlines()[0]) from None
+        raise UsageError(plain(exc)) from None
 
 
 def _vector(values: tuple, n: int, what: str) -> tuple:
@@ -66,8 +78,6 @@ def _settings(args, model):
         if len(args.xmax) not in (1, model.n):
             raise UsageError(f"--xmax: give one number, {model.n} (one per state) or NAME=VALUE pairs")
         changes["x_max"] = args.xmax[0] if len(args.xmax) == 1 else args.xmax
-    if args.finish is not None:
-        raise UsageError("--finish (the terminal steering mode) is for the paper's chained system, not your model")
     if args.n is not None:
         raise UsageError("--n is the chained system's dimension; your model's is the number of --vars")
     try:
@@ -82,11 +92,58 @@ def _settings(args, model):
     return s
 
 
+def _finish_transform(args, system, target):
+    """The exact transformation to chained form ``--finish`` steers through, and how it was obtained.
+
+    Given (``--transform/--inputs``, checked exactly) or constructed (at the target); refused in one
+    line when there is none, or when it is singular at the target.
+    """
+    import sympy as sp
+
+    from liealg.chained_form import chained_form
+    from liealg.chained_transform import verify_transform
+    from liealg.model_steering import ChainedChart, SingularPath, steer_model  # noqa: F401 - import errors here
+
+    from .parsing import parse_transform
+
+    if system.inputs != 2:
+        raise UsageError(f"--finish steers through the (2,n) chained form: it needs 2 fields, your model has "
+                         f"{system.inputs}")
+    given = parse_transform(args.transform, args.inputs, system.coords)
+    try:
+        if given is not None:
+            phi, feedback, inputs = given
+            t = verify_transform(system, phi, feedback, inputs, "given")
+            if not t.exact:
+                raise UsageError("--transform/--inputs: not a transformation to the chained form (the exact check "
+                                 "fails; see python -m verify chained with the same options)")
+            how = "given (--transform/--inputs), verified exactly"
+        else:
+            point = {c: sp.Rational(repr(float(v))) for c, v in zip(system.coords, target)}
+            report = chained_form(system, point=point, construct=True)
+            t = report.transform
+            if t is None or not t.exact:
+                why = plain(report.construction or report.reason) or "none found"
+                raise UsageError(f"--finish: no transformation to chained form for your model ({why}); give one "
+                                 f"with --transform/--inputs")
+            how = plain(report.construction)
+        chart = ChainedChart(system, t)
+    except ValueError as exc:
+        raise UsageError(f"--finish: {plain(exc)}") from None
+    if not chart.regular(target):
+        raise UsageError(f"--finish: the transformation to chained form is singular at the target "
+                         f"({_numbers(target)}): give a regular one with --transform/--inputs")
+    return t, chart, how
+
+
 def run_model(args) -> int:
     """The ``nmpc`` command on the user's model (``args`` from :func:`verify.nmpc.add_arguments`)."""
+    import dataclasses
+
     import numpy as np
 
     from liealg.field_model import ModelDomainError
+    from liealg.model_steering import SingularPath, first_within, steer_model
     from liealg.replay import replay
     from liealg.nmpc import simulate
 
@@ -94,6 +151,8 @@ def run_model(args) -> int:
     from .report import table, write_json
 
     budget = check_budget(args.budget)
+    if args.finish is None and (args.transform is not None or args.inputs is not None):
+        raise UsageError("--transform/--inputs are the chained form --finish steers through: give --finish too")
     system, model = _model(args)
     if args.x0 is None:
         raise UsageError("your model needs --x0 (the initial state, one number per --vars name)")
@@ -105,7 +164,7 @@ def run_model(args) -> int:
     try:
         model.predict(x0, np.zeros((1, model.m)))
     except ModelDomainError as exc:
-        raise UsageError(f"--x0 is outside the domain of the fields: {exc}") from None
+        raise UsageError(f"--x0 is outside the domain of the fields: {plain(exc)}") from None
     starts = s.multistart if s.multistart is not None else None
     estimate = model_nmpc_estimate(args.steps, model.kind, s.n, s.m, s.Np, s.Nc, starts)
     refuse_over(estimate, budget, f"nmpc on your model, --steps {args.steps} (Np = {s.Np}, Nc = {s.Nc}, "
@@ -113,20 +172,35 @@ def run_model(args) -> int:
                 + (", or install CasADi, pip install 'chained-nmpc[model]': its flows are about 60 times faster"
                    if model.kind == "scipy-dop853" else ""))
     deadline = Deadline(budget, f"nmpc on your model, --steps {args.steps}")
+    steering = handover = None
     try:
         with deadline, np.errstate(all="ignore"):
+            if args.finish is not None:   # the chained form first: a refusal comes before the closed loop
+                transform, chart, how = _finish_transform(args, system, target)
             cl = simulate(s, x0, args.steps, y_ref=target, model=model)
+            if args.finish is not None:
+                # the first step after the first move within the radius hands over to exact steering
+                k = first_within(cl.x[1:], target, args.finish)
+                if k is not None:
+                    handover = k + 1
+                    cl = dataclasses.replace(cl, x=cl.x[:handover + 1], y=cl.y[:handover + 1], u=cl.u[:handover],
+                                             reports=cl.reports[:handover])
+                    steering = steer_model(system, transform, cl.x[-1], target, s.Te, chart=chart)
             check = replay(system, x0, cl.u, s.Te)
     except BudgetExceeded:
         raise UsageError(deadline.message()) from None
     except ModelDomainError as exc:
-        raise UsageError(f"nmpc: the closed loop left the domain of the fields ({exc}); add state bounds "
+        raise UsageError(f"nmpc: the closed loop left the domain of the fields ({plain(exc)}); add state bounds "
                          f"(--xmax NAME=VALUE) away from it") from None
+    except SingularPath as exc:
+        raise UsageError(f"--finish: {plain(exc)}; give another transformation with --transform/--inputs or a "
+                         f"smaller --finish") from None
     if not (np.all(np.isfinite(cl.x)) and np.all(np.isfinite(cl.u))):
         raise UsageError("nmpc: the closed loop left double precision (non-finite states or moves)")
 
-    checkpoints = [k for k in CHECKPOINTS if k <= args.steps]
-    shown = checkpoints + ([args.steps] if args.steps not in checkpoints else [])
+    steps = len(cl.u)
+    checkpoints = [k for k in CHECKPOINTS if k <= steps]
+    shown = checkpoints + ([steps] if steps not in checkpoints else [])
     failures = cl.failures()
     solve_ms = [round(1e3 * r.seconds, 4) for r in cl.reports]
     max_x = cl.between_samples_max_abs()
@@ -144,6 +218,8 @@ def run_model(args) -> int:
     print(f"solve time: median {np.median(later):.2f} ms after the first step, first {solve_ms[0]:.0f} ms "
           f"(first-step search); failed solves: {len(failures)}", file=out)
     print(f"replay: the states against {check['method']} along the moves: max |difference| = {err:.1e}", file=out)
+    if args.finish is not None:
+        _print_finish(out, args.finish, handover, steering, how, model.names, target, s, args.steps)
     for f in failures:
         print(f"  step {f['step']}: {f['status']} (cost {f['cost']:.4g}, violation {f['violation']:.1e})", file=sys.stderr)
     if args.json:
@@ -165,6 +241,8 @@ def run_model(args) -> int:
                                                      "best_cost": fs.best_cost, "seconds": fs.seconds},
             "failures": failures,
             "replay": {"method": check["method"], "max_abs_difference": err},
+            **({} if args.finish is None else
+               {"finish": _finish_json(args.finish, handover, steering, how, transform, model.names, s)}),
         })
     if args.plot:
         from .nmpc import write_plot
@@ -173,6 +251,50 @@ def run_model(args) -> int:
         write_plot(lambda: plot_model_loop(cl, args.plot, names=model.names, title=f"Your model (Nc = {s.Nc})"),
                    args.plot, out)
     return 0
+
+
+def _violation(max_abs_x, s) -> float:
+    """Largest excess of ``max |x_i|`` along the steering over the state bounds (0 without bounds)."""
+    if s.x_max is None:
+        return 0.0
+    import numpy as np
+
+    return float(max(0.0, np.max(np.asarray(max_abs_x) - s.x_max_vector())))
+
+
+def _print_finish(out, radius, handover, steering, how, names, target, s, steps) -> None:
+    if steering is None:
+        print(f"finish: ||x - target|| stayed >= {radius:g} for {steps} steps: no exact steering", file=out)
+        return
+    n = len(steering.moves)
+    print(f"finish: from step {handover} (||x - target|| < {radius:g}), exact steering through the chained form "
+          f"({how}): {n} held (v, w) moves, applied as u = G(z)^-1 (v, w)", file=out)
+    print(f"  final state (step {handover + n}): ({_numbers(steering.x[-1])}); ||x - target|| = "
+          f"{steering.final_error:.1e}", file=out)
+    print(f"  max |u| = {steering.max_abs_u:.4g}, max |x_i| along it = "
+          f"{', '.join(f'{k}: {v:.4g}' for k, v in zip(names, steering.max_abs_x))}; max violation = "
+          f"{_violation(steering.max_abs_x, s):.2e}", file=out)
+    print(f"  replay: chained coordinates of the states ({steering.method}) against the exact chained flow of the "
+          f"moves: max |difference| = {steering.replay_error:.1e}", file=out)
+
+
+def _finish_json(radius, handover, steering, how, transform, names, s) -> dict:
+    out = {"radius": radius, "from_step": handover,
+           "transform": {"source": transform.source, "how": how,
+                         "coordinates": [str(e) for e in transform.coordinates],
+                         "inputs": {"v": str(transform.feedback[0]), "w": str(transform.feedback[1])}}}
+    if steering is None:
+        return out
+    out.update({
+        "moves": steering.moves.tolist(), "x": steering.x.tolist(), "chained": steering.chained.tolist(),
+        "u_first": steering.u_first.tolist(), "final": steering.x[-1].tolist(),
+        "final_error": steering.final_error, "max_abs_u": steering.max_abs_u,
+        "max_abs_x_by_state": dict(zip(names, map(float, steering.max_abs_x))),
+        "max_violation": _violation(steering.max_abs_x, s),
+        "replay": {"method": steering.method + ", chained coordinates against the exact chained flow",
+                   "max_abs_difference": steering.replay_error},
+    })
+    return out
 
 
 def _numbers(values) -> str:

@@ -9,7 +9,11 @@ Accepted
     numbers (``int`` and finite ``float`` literals; a float is read as the exact decimal it shows,
     ``0.1 -> 1/10``), the declared variables, the constants ``pi`` and ``E``, the operators
     ``+ - * / **`` and unary ``+ -``, and calls ``f(expr)`` of one argument to a function of
-    :data:`FUNCTIONS`.
+    :data:`FUNCTIONS`.  (The exact tools, ``growth`` and ``chained``, need fields rational in the
+    coordinates and in the half-angle tangents of angles; ``sqrt``, ``exp``, ``log``, the hyperbolic and
+    inverse functions of a coordinate are for the numerical ones, ``nmpc --vars`` and ``horizon --vars``.)
+    An expression that sympy turns into an absolute value (``sqrt(x**2)`` is ``|x|`` for real ``x``) is
+    refused: it is not differentiable where it vanishes.
 Refused (a :class:`~verify.errors.UsageError`, one line)
     everything else: attributes, subscripts, lambdas, comprehensions, strings and f-strings, keyword
     or starred arguments, comparisons, boolean operators, conditional and walrus expressions, any name
@@ -186,7 +190,9 @@ class _Builder:
             left, dl, vl = self.build(node.left, depth + 1)
             right, dr, vr = self.build(node.right, depth + 1)
             if isinstance(node.op, ast.Pow):
-                return self.power(left, dl, vl, right, dr, vr)
+                out = self.power(left, dl, vl, right, dr, vr)
+                self.check_smooth(out[0], node)
+                return out
             if isinstance(node.op, (ast.Add, ast.Sub)):
                 deg = max(dl, dr)
             else:
@@ -219,6 +225,7 @@ class _Builder:
             if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
                 raise self.fail(f"{func.id} is not finite there")
             self.check_constant(expr)
+            self.check_smooth(expr, node)
             return expr, max(deg, 1 if var else 0), var
         if isinstance(node, ast.Attribute):
             raise self.fail(f"attribute access (.{node.attr}) is not allowed")
@@ -256,6 +263,14 @@ class _Builder:
         expr = sp.Pow(base, exponent)
         self.check_constant(expr)
         return expr, deg, vb
+
+    def check_smooth(self, expr, node) -> None:
+        # the variables are real, so sympy writes sqrt(x**2) as Abs(x): a name never typed, and a
+        # function not differentiable where it vanishes (no Lie bracket there)
+        if expr.has(sp.Abs):
+            shown = ast.get_source_segment(self.text.strip(), node) or "it"
+            raise self.fail(f"{shown} is an absolute value for real variables (e.g. sqrt(x**2) = |x|), which "
+                            f"is not differentiable where it vanishes: write the field without it")
 
     def check_degree(self, deg) -> None:
         if deg > MAX_DEGREE:
