@@ -220,6 +220,9 @@ def steer_model(system: DriftlessSystem, transform, start: Sequence[float], targ
     Returns
     -------
     ModelSteering
+        The moves, the chained states they give exactly, the model's states by ``solve_ivp``, the
+        inputs at the start of each move, the largest inputs and states along the path, the replay
+        error and the final error.
 
     Raises
     ------

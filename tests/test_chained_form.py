@@ -279,7 +279,7 @@ def test_cli_json_has_the_issue_s_shape(tmp_path, capsys):
     data = json.loads(path.read_text())
     assert code == 0 and data["convertible"] is True
     assert all({"name", "holds", "where"} <= set(c) for c in data["conditions"])
-    assert {c["where"] for c in data["conditions"]} == {"generic", "at the point theta=0"}
+    assert {c["where"] for c in data["conditions"]} == {"generic", "at the point x=0, y=0, theta=0"}  # left out: 0
     assert isinstance(data["singular"], list)
     assert data["transform"]["coordinates"] == ["x", "tan(theta)", "y"] and data["transform"]["exact"] is True
     assert data["at_point"]["convertible"] is True

@@ -61,7 +61,8 @@ def test_growth_of_the_unicycle_generic_and_at_a_point(tmp_path, capsys):
     assert data["point"] == "generic"
     code, out, _ = run(base + ["--at", "theta=0", "--json", str(path)], capsys)
     data = json.loads(path.read_text())
-    assert data["point"] == {"theta": "0"} and data["growth"] == [2, 3] and data["regular"] is True
+    # a coordinate left out of --at is 0 (issue 18.7), and the JSON gives every coordinate
+    assert data["point"] == {"x": "0", "y": "0", "theta": "0"} and data["growth"] == [2, 3] and data["regular"] is True
 
 
 def test_growth_reports_a_failing_rank_condition(tmp_path, capsys):

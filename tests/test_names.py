@@ -20,7 +20,6 @@ import json
 import os
 import re
 import traceback
-from fractions import Fraction
 
 import pytest
 import sympy as sp
@@ -51,8 +50,9 @@ SYSTEMS = {
     "cycle3": (("a", "b", "c"), ("cos({c}),sin({c}),0", "0,0,1+{a}**2"), (0, 2)),
     # the (2,5) chained form with a coupling (two fields, for chained)
     "chain5": (("a", "b", "c", "d", "e"), ("1,0,{b},{c},{d}", "0,1,0,0,{a}"), (0, 1, 2, 3)),
-    # the unicycle with a coupled third component: trigonometric, two fields
-    "trig3": (("a", "b", "c"), ("cos({c}),sin({c}),0", "0,{a},1"), (0, 2)),
+    # the unicycle (two fields, an angle): names go to a and b, the angle stays c, so that a name such as
+    # t_c meets the half-angle tangent of c
+    "unicycle": (("a", "b", "c"), ("cos({c}),sin({c}),0", "0,0,1"), (0, 1)),
 }
 
 #: A point given by position (exact), for ``--at`` and the evaluation of expressions.
@@ -174,7 +174,7 @@ class _Recorder:
 RUNS = [("growth", "poly5"), ("growth", "trig6"), ("growth", "cycle3"),
         ("horizon", "poly5"), ("horizon", "trig6"), ("horizon", "cycle3"),
         ("nmpc", "poly5"), ("nmpc", "trig6"),
-        ("chained", "chain5"), ("chained", "trig3")]
+        ("chained", "chain5"), ("chained", "unicycle")]
 
 
 @pytest.fixture(scope="module")
@@ -271,8 +271,8 @@ def _chained_numbers(data: dict, names: tuple) -> dict:
     return out
 
 
-#: Names the chained form (the lead's modules) still refuses or shares (issue 18: made Dummy there).
-CHAINED_PENDING = ("u1", "u2", "t_c", "t_a", "t_0")
+#: Names the chained form (the lead's modules) still refuses: its inputs (issue 18: made Dummy there).
+CHAINED_PENDING = ("u1", "u2")
 
 
 def test_the_chained_form_gives_the_same_numbers_with_internal_names(neutral, tmp_path):
@@ -280,11 +280,17 @@ def test_the_chained_form_gives_the_same_numbers_with_internal_names(neutral, tm
     _check_renamed("chained", "chain5", neutral, tmp_path, names)
 
 
-@pytest.mark.xfail(reason="the chained form's own names (inputs u1, u2, half-angle tangents t_<angle>) are the "
-                          "lead engineer's part of issue 18 (liealg/chained_transform.py, rational_chart.py, ...)",
-                   strict=False)
-def test_the_chained_form_gives_the_same_numbers_with_its_own_names(neutral, tmp_path):
-    _check_renamed("chained", "trig3", neutral, tmp_path, list(CHAINED_PENDING))
+def test_the_chained_form_of_an_angle_system_gives_the_same_numbers_with_chart_names(neutral, tmp_path):
+    # the half-angle chart's own names (t_<angle>, t_0, ...) beside the angle c
+    names = [n for n in _candidates(neutral[1]) if n.startswith("t") and n not in CHAINED_PENDING]
+    assert "t_c" in names
+    _check_renamed("chained", "unicycle", neutral, tmp_path, names)
+
+
+@pytest.mark.xfail(reason="the chained form's inputs are the symbols u1, u2 (liealg/chained_transform.py refuses "
+                          "coordinates of those names): the lead engineer's part of issue 18", strict=False)
+def test_the_chained_form_gives_the_same_numbers_with_its_input_names(neutral, tmp_path):
+    _check_renamed("chained", "unicycle", neutral, tmp_path, list(CHAINED_PENDING))
 
 
 def test_the_nmpc_replay_of_a_state_named_u_1_is_the_model(tmp_path):

@@ -34,7 +34,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vars", default=None, help="your system: comma-separated coordinate names (then --field)")
     parser.add_argument("--field", action="append", default=None,
                         help="your system: a vector field as comma-separated components (repeat for each field)")
-    parser.add_argument("--at", default=None, help='your system: start point, e.g. "theta=0,x=1" (default: the origin)')
+    parser.add_argument("--at", default=None, help='your system: start point, e.g. "theta=0,x=1"; coordinates left out are 0 '
+                                                   '(default: the origin)')
     parser.add_argument("--target", action="append", default=None,
                         help='your system: a target state, e.g. "0,0.5,0,0" (repeatable; default: the top layer of the filtration)')
 

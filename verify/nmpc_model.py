@@ -102,7 +102,7 @@ def _finish_transform(args, system, target):
 
     from liealg.chained_form import chained_form
     from liealg.chained_transform import verify_transform
-    from liealg.model_steering import ChainedChart, SingularPath, steer_model  # noqa: F401 - import errors here
+    from liealg.model_steering import ChainedChart
 
     from .parsing import parse_transform
 
@@ -122,6 +122,9 @@ def _finish_transform(args, system, target):
             point = {c: sp.Rational(repr(float(v))) for c, v in zip(system.coords, target)}
             report = chained_form(system, point=point, construct=True)
             t = report.transform
+            if report.convertible is False:
+                raise UsageError(f"--finish: no transformation to chained form for your model: it is not "
+                                 f"feedback-equivalent to the (2,{system.dimension}) chained form ({plain(report.reason)})")
             if t is None or not t.exact:
                 why = plain(report.construction or report.reason) or "none found"
                 raise UsageError(f"--finish: no transformation to chained form for your model ({why}); give one "
