@@ -24,6 +24,7 @@ import numpy as np
 import sympy as sp
 
 from .fields import DriftlessSystem, bracket
+from .flows import _dummy_cse
 from .filtration import filtration_at
 from .models import chained
 
@@ -223,7 +224,7 @@ def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None =
 def _integrate(Y, coords, z0, s: float):
     from scipy.integrate import solve_ivp
 
-    f = sp.lambdify([list(coords)], list(Y), "math", cse=True)
+    f = sp.lambdify([list(coords)], list(Y), "math", cse=_dummy_cse)  # no temporary named like a coordinate
     start = np.array([float(sp.N(c)) for c in z0])
 
     def rhs(t, y):

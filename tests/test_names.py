@@ -139,9 +139,17 @@ def _same(a, b, names, path="", rtol=1e-9, atol=1e-12):
         assert isinstance(b, (int, float)) and abs(a - b) <= atol + rtol * max(abs(a), abs(b)), f"{path}: {a} != {b}"
     elif isinstance(a, str) and isinstance(b, str):
         back, forth = names
-        assert back(b) == a or forth(a) == b, f"{path}: {a!r} != {b!r}"
+        a, b = _untimed(a), _untimed(b)  # a search's record says how long it took
+        assert _untimed(back(b)) == a or _untimed(forth(a)) == b, f"{path}: {a!r} != {b!r}"
     else:
         assert a == b, f"{path}: {a!r} != {b!r}"
+
+
+def _untimed(text: str) -> str:
+    """``text`` with its durations (``0.077 s``, ``12 ms``) blanked."""
+    import re
+
+    return re.sub(r"\d+(\.\d+)?(e[-+]?\d+)? m?s\b", "<time>", text)
 
 
 def _valid(name: str) -> bool:
@@ -181,6 +189,7 @@ RUNS = [("growth", "poly5"), ("growth", "trig6"), ("growth", "cycle3"),
 def neutral(tmp_path_factory):
     """The neutral runs, recorded: ``(results, names)`` with every name to try and its creation site."""
     tmp = tmp_path_factory.mktemp("neutral")
+    import sympy.physics.units  # noqa: F401 -- sympy makes its unit symbols on this import, which simplify may trigger
     recorder = _Recorder()
     results = {}
     with pytest.MonkeyPatch.context() as mp:
@@ -225,7 +234,9 @@ def test_no_engine_module_outside_the_chained_form_makes_a_plain_symbol(neutral)
     # the library's models (liealg/models.py) are user-facing coordinates; the parser makes the user's
     _, sites = neutral
     allowed = {os.path.join("verify", "safe_expr.py"), os.path.join("liealg", "models.py")} | LEAD_FILES
-    made = {name: site for name, site in sites.items() if site[0] not in allowed}
+    # sympy's count_ops (inside simplify) names operations with Symbols of its own: markers, never in an expression
+    markers = {"ADD", "SUB", "MUL", "DIV", "NEG", "POW", "EXP", "SIN", "COS", "TAN", "LOG", "ATAN", "ABS"}
+    made = {name: site for name, site in sites.items() if site[0] not in allowed and name not in markers}
     assert not made, f"plain Symbols made by the engine (use sympy.Dummy): {made}"
 
 
@@ -253,15 +264,15 @@ def test_a_coordinate_named_like_an_internal_symbol_gives_the_same_numbers(comma
 def _chained_numbers(data: dict, names: tuple) -> dict:
     """The chained form's verdicts, and its transformation as numbers at :data:`POINT` (u = (1/3, 2/7))."""
     coords = parse_vars(",".join(names))
-    u1, u2 = sp.symbols("u1 u2", real=True)
+    t = data["transform"]
+    u1, u2 = sp.symbols(" ".join(t["input_symbols"]) if t else "u1 u2", real=True)
     at = {c: sp.Rational(v) for c, v in zip(coords, POINT)}
     at.update({u1: sp.Rational(1, 3), u2: sp.Rational(2, 7)})
 
     def value(text):
-        # the output is the engine's own sympy text of expressions in the user's names and u1, u2
+        # the output is the engine's own sympy text of expressions in the user's names and the inputs
         return float(sp.N(parse_expression(text, tuple(coords) + (u1, u2)).subs(at), 30))
 
-    t = data["transform"]
     out = {"convertible": data["convertible"], "holds": [c["holds"] for c in data["conditions"]],
            "singular": sorted(data["singular"]), "transform": None}
     if t is not None:
@@ -271,7 +282,7 @@ def _chained_numbers(data: dict, names: tuple) -> dict:
     return out
 
 
-#: Names the chained form (the lead's modules) still refuses: its inputs (issue 18: made Dummy there).
+#: The chained form's input names: a coordinate so named makes the inputs u_1, u_2 (input_symbols).
 CHAINED_PENDING = ("u1", "u2")
 
 
@@ -287,8 +298,6 @@ def test_the_chained_form_of_an_angle_system_gives_the_same_numbers_with_chart_n
     _check_renamed("chained", "unicycle", neutral, tmp_path, names)
 
 
-@pytest.mark.xfail(reason="the chained form's inputs are the symbols u1, u2 (liealg/chained_transform.py refuses "
-                          "coordinates of those names): the lead engineer's part of issue 18", strict=False)
 def test_the_chained_form_gives_the_same_numbers_with_its_input_names(neutral, tmp_path):
     _check_renamed("chained", "unicycle", neutral, tmp_path, list(CHAINED_PENDING))
 

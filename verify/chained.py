@@ -61,6 +61,9 @@ SHOWN = 240
 
 
 def _shown(e, k: int | None = None, n: int | None = None) -> str:
+    if e is None:
+        rule = f"L_f1 x{k + 1}" if k is not None and 2 <= k < (n or 0) else "exact"
+        return f"{rule} (too large to expand readably: exact in the JSON's chart_forms)"
     text = str(e)
     if len(text) <= SHOWN:
         return text
@@ -81,7 +84,7 @@ def run(args) -> int:
     if len(args.field) != 2:
         raise UsageError(f"chained form needs exactly 2 fields, got {len(args.field)}")
     fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
-    point = resolve_point(args.at, coords) if args.at else None
+    point = resolve_point(args.at, coords) if args.at is not None else None
     transform = _parse_transform(args, coords)
     system = DriftlessSystem(coords, tuple(fields))
     start = time.perf_counter()
@@ -183,8 +186,11 @@ def _payload(report, coords, seconds) -> dict:
         "singular": list(report.singular),
         "transform": None if t is None else {
             "source": t.source,
-            "coordinates": [str(e) for e in t.coordinates],
-            "inputs": {"v": str(t.feedback[0]), "w": str(t.feedback[1])},
+            "coordinates": [None if e is None else str(e) for e in t.coordinates],
+            "inputs": {"v": None if t.feedback[0] is None else str(t.feedback[0]),
+                       "w": None if t.feedback[1] is None else str(t.feedback[1])},
+            "input_symbols": [str(u) for u in t.inputs],
+            "chart_forms": t.chart_forms() if any(e is None for e in (*t.coordinates, *t.feedback)) else None,
             "exact": t.exact,
             "residual": [str(r) for r in t.residual],
             "linear_in_inputs": t.linear_in_inputs,
