@@ -177,16 +177,45 @@ def test_chained_of_three_trailers_stops_at_its_budget():
     assert_stopped(code, err, seconds, 2, "chained")
 
 
-def test_horizon_of_your_system_stops_at_its_budget_inside_a_witness_search():
-    # numerical flows (solve_ivp inside the searches), far targets: the searches alone outlast the budget
-    targets = [f"--target={t}" for t in ("5,5,5", "3,-2,7", "9,1,1", "1,9,-9", "-4,4,8", "2,2,-6")]
-    code, out, err, seconds = verify_program(["horizon", "--vars", "x,y,z", "--field", "1+z**2,0,y", "--field", "0,1,x",
-                                              "--nc-max", "1", "--budget", "6", "-q", *targets])
+def _in_process(argv, capsys):
+    """``verify.cli.main`` in this process (its soft wall clock), timed: ``(code, stderr, seconds)``."""
+    from verify.cli import main
+
+    start = time.monotonic()
+    code = main(argv)
+    return code, capsys.readouterr().err, time.monotonic() - start
+
+
+def test_horizon_of_your_system_stops_at_its_budget_inside_a_witness_search(monkeypatch, capsys):
+    # every flow evaluation of the search made slow (0.2 s): the searches alone outlast the budget by far
+    import liealg.profile_flow as pf
+
+    slow = pf.CasadiFlow.evaluate
+
+    def evaluate(self, U):
+        time.sleep(0.2)
+        return slow(self, U)
+
+    monkeypatch.setattr(pf.CasadiFlow, "evaluate", evaluate)
+    targets = [f"--target={t}" for t in ("5,5,5", "3,-2,7", "9,1,1", "1,9,-9")]
+    code, err, seconds = _in_process(["horizon", "--vars", "x,y,z", "--field", "1+z**2,0,y", "--field", "0,1,x",
+                                      "--nc-max", "1", "--budget", "6", "-q", *targets], capsys)
     assert_stopped(code, err, seconds, 6, "horizon")
 
 
-def test_nmpc_on_your_model_counts_the_model_construction_in_its_budget():
-    code, out, err, seconds = verify_program(["nmpc", *THREE_TRAILERS, "--x0", "0,0.5,0,0,0,0", "--budget", "3"])
+def test_nmpc_on_your_model_counts_the_model_construction_in_its_budget(monkeypatch, capsys):
+    # a model whose construction takes 30 s: the budget of 3 s, counted from the start, stops it there
+    import liealg.field_model as fm
+
+    build = fm.FieldModel.__init__
+
+    def slow_init(self, *args, **kwargs):
+        time.sleep(30)
+        build(self, *args, **kwargs)
+
+    monkeypatch.setattr(fm.FieldModel, "__init__", slow_init)
+    code, err, seconds = _in_process(["nmpc", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field",
+                                      "0,0,1", "--x0", "0,0.5,0", "--steps", "1", "--budget", "3"], capsys)
     assert_stopped(code, err, seconds, 3, "nmpc")
 
 

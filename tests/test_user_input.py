@@ -142,7 +142,6 @@ def test_plain_drops_internal_representations_and_names_fields_as_typed():
     (["growth", "-q", "--vars", "x,y", "--field", "1,exp(x)", "--field", "0,1"], "exp(x) is not rational"),
     (["growth", "-q", "--vars", "x,y", "--field", "1,log(1+x**2)", "--field", "0,1"], "is not rational"),
     (["growth", "-q", "--vars", "x,y", "--field", "1,sin(x*y)", "--field", "0,1"], "--field 1"),
-    (["chained", "--vars", "x,y,u1", "--field", "1,0,y", "--field", "0,1,0"], "u1"),
     (["nmpc", "--vars", "x,y,z", "--field", "1,0,0", "--field", "0,1,0", "--x0", "0,1,0", "--finish", "--steps", "1"],
      "no transformation to chained form"),
 ])
@@ -172,3 +171,14 @@ def test_one_field_gets_one_warning_line_on_stderr(command, extra):
     code, out, err, _ = invoke([command, "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0",
                                 "--field", "0,0,1"] + extra)
     assert "warning:" not in err
+
+
+def test_a_coordinate_named_u1_is_not_an_input_of_the_chained_form(tmp_path):
+    # the constructed feedback names its inputs u_1, u_2 when a coordinate is called u1 (no clash, no refusal)
+    path = tmp_path / "c.json"
+    code, out, err, _ = invoke(["chained", "--vars", "x,y,u1", "--field", "1,0,y", "--field", "0,1,0",
+                                "--json", str(path)])
+    data = json.loads(path.read_text())
+    assert code == 0, err
+    assert data["convertible"] is True and data["transform"]["exact"] is True
+    assert data["transform"]["input_symbols"] == ["u_1", "u_2"]
