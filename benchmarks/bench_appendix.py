@@ -9,7 +9,7 @@ Run by hand from the repository root (with the package installed, ``pip install 
 Part 1 derives, for Nc = n, the eliminated endpoint map, the matrix D of (A.23) and det F_Nc
 (the core of claims A.21-A.30) three ways in one run and prints the medians side by side with
 their ratios: sympy ``Expr`` arithmetic (symbols, ``expand``, ``subs``, ``Matrix.det``), the sympy
-polynomial ring over QQ (the route of :mod:`liealg.appendix`), and the ring derivation with the
+polynomial ring over QQ (the route of :mod:`liealg.chained.appendix`), and the ring derivation with the
 determinant by Bareiss on python-flint ``fmpq_mpoly``.  Part 2 times the whole appendix section
 of ``python -m verify`` (in-process) for growing n.
 """
@@ -22,9 +22,9 @@ import time
 
 import sympy
 
-from liealg import appendix as ap
-from liealg.group import endpoint
-from liealg.polyring import bareiss, control_ring, to_flint
+from liealg.chained import appendix as ap
+from liealg.chained.group import endpoint
+from liealg.exact.polyring import bareiss, control_ring, to_flint
 
 
 # ---------------------------------------------------------------- route 1: sympy Expr trees

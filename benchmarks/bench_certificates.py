@@ -6,11 +6,11 @@ Run by hand: ``python benchmarks/bench_certificates.py [--quick] [--json FILE]``
 Routes (all for the hardest row ``Nc = n - 1``, where each is most expensive):
 
 - ``flint-exact``: the node-polynomial identity ``s_n = sum c_k s_k`` expanded in python-flint over
-  ``Q[Y, w]`` (:func:`liealg.certificate.check_exact`), while its term products stay under
+  ``Q[Y, w]`` (:func:`liealg.chained.certificate.check_exact`), while its term products stay under
   ``--max-exact-terms``;
-- ``points``: the same identity at 3 exact random integer points (:func:`liealg.certificate.check_points`);
+- ``points``: the same identity at 3 exact random integer points (:func:`liealg.chained.certificate.check_points`);
 - ``sympy-derivation``: cofactors derived in sympy over ``Q[v, w]`` (``c_1`` by exact division) and the
-  identity expanded (:func:`liealg.reachability.nullstellensatz_certificate`), while ``s_n`` has at
+  identity expanded (:func:`liealg.chained.reachability.nullstellensatz_certificate`), while ``s_n`` has at
   most ``--max-sympy-terms`` terms;
 - ``groebner``: the reduced Groebner basis of ``(s_1..s_{n-1}, s_n - 1)`` by Buchberger, up to ``--groebner-max-n``;
 - ``horizon-table``: the whole ``verify horizon`` table (Nc = 1..n+1) for a few n.
@@ -28,8 +28,8 @@ import random
 import statistics
 import time
 
-from liealg import certificate as cert
-from liealg.reachability import (
+from liealg.chained import certificate as cert
+from liealg.chained.reachability import (
     check_nullstellensatz,
     groebner_certificate,
     horizon_table,

@@ -33,13 +33,13 @@ CHILD = r"""
 import json, sys, time
 import sympy as sp
 tool, vars_, fields, nc_max, construct = json.loads(sys.argv[1])
-from liealg.fields import DriftlessSystem
+from liealg.lie.fields import DriftlessSystem
 coords = tuple(sp.Symbol(v, real=True) for v in vars_.split(","))
 local = {c.name: c for c in coords}
 system = DriftlessSystem(coords, tuple(sp.Matrix([sp.sympify(e, locals=local) for e in f.split(",")]) for f in fields))
 t0, w0 = time.process_time(), time.perf_counter()
 if tool == "growth":
-    from liealg.filtration import generic_filtration
+    from liealg.lie.filtration import generic_filtration
     r = generic_filtration(system, seed=0)
     out = {"growth": list(r.growth)}
 elif tool == "chained":
@@ -48,7 +48,7 @@ elif tool == "chained":
     t = r.transform
     out = {"convertible": r.convertible, "transform": None if t is None else bool(t.exact)}
 else:
-    from liealg.horizon_profile import ProfileSettings, horizon_profile
+    from liealg.profile.horizon import ProfileSettings, horizon_profile
     point = {c: sp.Integer(0) for c in coords}
     p = horizon_profile(system, point, [], nc_max=nc_max, settings=ProfileSettings(seed=0))
     out = {"nc": p.rows[-1].nc if p.rows else 0, "all_targets": p.minimal_nc["all_targets"]}

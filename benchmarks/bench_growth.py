@@ -15,7 +15,7 @@ import time
 import sympy as sp
 
 from liealg import models
-from liealg.filtration import filtration_at, generic_filtration
+from liealg.lie.filtration import filtration_at, generic_filtration
 
 
 def timed(func, repeat):

@@ -11,8 +11,8 @@ import random
 import statistics
 import time
 
-from liealg.reachability import estimate_seconds, groebner_certificate, horizon_table, nullstellensatz_certificate
-from liealg.steering import steer, steer_float
+from liealg.chained.reachability import estimate_seconds, groebner_certificate, horizon_table, nullstellensatz_certificate
+from liealg.chained.steering import steer, steer_float
 
 
 def median_time(func, repeat: int) -> float:

@@ -1,9 +1,9 @@
-"""Benchmark: exact QQ linear algebra, before (Gauss-Jordan over Fractions) and after (liealg.qq on flint).
+"""Benchmark: exact QQ linear algebra, before (Gauss-Jordan over Fractions) and after (liealg.exact.qq on flint).
 
 Run by hand: ``python benchmarks/bench_linalg.py [--repeat R] [--json FILE]``.  For square integer
 matrices of size 10, 20, 30 (entries in [-99, 99], seeded) it times rank, determinant, solve and
 reduced echelon form by the engine's old pure-Python elimination (reproduced below as the
-baseline, as it was in ``liealg.polyring`` before the move to flint) and by :mod:`liealg.qq`, and
+baseline, as it was in ``liealg.exact.polyring`` before the move to flint) and by :mod:`liealg.exact.qq`, and
 checks that both give the same exact answers.  Prints medians and the ratio before/after.
 """
 
@@ -16,7 +16,7 @@ import statistics
 import time
 from fractions import Fraction
 
-from liealg import qq
+from liealg.exact import qq
 
 # --------------------------------------------------------------------------- the baseline ("before")
 

@@ -1,4 +1,4 @@
-"""Benchmark: integrators for the NMPC prediction model of a user's driftless system (liealg.field_model).
+"""Benchmark: integrators for the NMPC prediction model of a user's driftless system (liealg.flows.field_model).
 
 Run by hand: ``python benchmarks/bench_model_flow.py [--cases K] [--repeat R] [--json FILE]``.
 
@@ -11,7 +11,7 @@ R times (median; in rounds, every candidate once per round in turn, so that the 
 machine falls on all alike), and the build (construction and first call, which compiles) once.
 Candidates:
 
-- ``casadi-dop853 kK``: :class:`liealg.field_model.FieldModel` (the DOP853 tableau in K fixed
+- ``casadi-dop853 kK``: :class:`liealg.flows.field_model.FieldModel` (the DOP853 tableau in K fixed
   substeps per move, one CasADi SX function, each move's Jacobian by AD and the chain rule);
 - ``casadi-dop853 k8 full-AD``: the same scheme, the Jacobian of the whole prediction by
   ``casadi.jacobian`` (what the chain rule replaces);
@@ -37,9 +37,9 @@ import time
 import numpy as np
 import sympy as sp
 
-from liealg.field_model import DEFAULT_SUBSTEPS, FieldModel
+from liealg.flows.field_model import DEFAULT_SUBSTEPS, FieldModel
 from liealg.models import car, chained, trailers
-from liealg.replay import replay
+from liealg.flows.independent_replay import replay
 
 N = 10
 
@@ -97,7 +97,7 @@ class _Casadi:
                 Xs.append(state)
         else:
             env = {c: x[i] for i, c in enumerate(system.coords)}
-            from liealg.field_model import to_casadi
+            from liealg.flows.field_model import to_casadi
 
             rhs = sum(
                 (u[i] * ca.vertcat(*[to_casadi(c, env) for c in Z]) for i, Z in enumerate(system.fields)),

@@ -4,12 +4,12 @@ Run by hand: ``python benchmarks/bench_model_nmpc.py [--steps K] [--repeat R] [-
 recorded for the docs with ``python docs/_measurements/record.py benchmarks/bench_model_nmpc.py``.
 
 ``--routes`` runs each loop on each route side by side, in the same process: ``compiled`` (the
-CasADi moves as compiled C, :mod:`liealg.compiled_move`, compiled before the timing -- once per
+CasADi moves as compiled C, :mod:`liealg.flows.compiled_move`, compiled before the timing -- once per
 machine, then cached -- and the chained controller on its compiled engine) and ``vm`` (CasADi's
 virtual machine, ``FieldModel(jit=False)``, and the chained controller on its numpy engine): the
 before and after of issue 22.
 
-Closed loops of :func:`liealg.nmpc.simulate` with a :class:`liealg.field_model.FieldModel`, each
+Closed loops of :func:`liealg.nmpc.simulate` with a :class:`liealg.flows.field_model.FieldModel`, each
 run R times (the machine is shared: medians):
 
 - the car (7) in natural coordinates, from ``(0, 0.5, 0, 0)`` (the lateral offset of Remark 3) to the
@@ -34,10 +34,10 @@ import time
 
 import numpy as np
 
-from liealg.field_model import FieldModel  # pip install -e '.[model]'
+from liealg.flows.field_model import FieldModel  # pip install -e '.[model]'
 from liealg.models import car, chained, unicycle
 from liealg.nmpc import PAPER_X0, model_settings, paper_settings, simulate
-from liealg.replay import replay
+from liealg.flows.independent_replay import replay
 
 INF = math.inf
 

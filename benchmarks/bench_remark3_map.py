@@ -9,7 +9,7 @@ Double precision only: the map *proposes*; the claim certifies one counterexampl
 Two searches, both seeded:
 
 1. the symmetric family ``u2 = (sβ, -2sβ, sβ)``, ``β = π/2 - ε``, over a grid of lateral
-   displacements ``d`` and steering margins ``ε`` (:func:`liealg.car_search.search_symmetric`);
+   displacements ``d`` and steering margins ``ε`` (:func:`liealg.car.search.search_symmetric`);
 2. general steering rates: ``φ1 = u2_1`` and ``φ2 = u2_1 + u2_2`` drawn anywhere in
    ``(-π/2, π/2)`` (a third of the draws log-uniformly close to ``±π/2``, margin ``1e-9..1e-1``),
    speeds guessed on a log scale (``10^-2 .. 10^2``), the three speeds solved for a lateral target
@@ -28,7 +28,7 @@ import time
 from fractions import Fraction
 from pathlib import Path
 
-from liealg.car_search import search_symmetric, solve_speeds
+from liealg.car.search import search_symmetric, solve_speeds
 
 HALF_PI = math.pi / 2
 

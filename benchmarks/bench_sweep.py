@@ -6,7 +6,7 @@ Run by hand from a checkout, with the checkout on the path of the worker process
 
 # ---- the workload ------------------------------------------------------------------------------
 The jobs of ``python -m verify sweep --sim S --nc NC --x0-random STATES --seed 0 --steps STEPS``
-(liealg.sweep.make_jobs), run exactly as the command runs them: in process (liealg.sweep.run_job),
+(liealg.nmpc.sweep.make_jobs), run exactly as the command runs them: in process (liealg.nmpc.sweep.run_job),
 and on an embedded LocalCluster (worker processes, one thread each, 127.0.0.1) through
 verify.sweep.run_job_on_worker, submitted with ``client.map`` and collected with ``as_completed``.
 Every engine's rows are checked equal to the serial rows.  Every process is warmed up first
@@ -16,7 +16,7 @@ before the clock starts, as the command does; the cluster's start-up is timed ap
 # ---- wall and CPU -------------------------------------------------------------------------------
 The machine has 2 cores shared with other users: wall times measure the load as much as the code
 (a run records the load average).  So every run also counts CPU seconds, which the load barely
-changes: each job's own thread time (liealg.sweep.run_job), the CPU of the client process (which
+changes: each job's own thread time (liealg.nmpc.sweep.run_job), the CPU of the client process (which
 holds the LocalCluster's scheduler) and of every worker process (``client.run(time.process_time)``
 before and after).  The projection uses the CPU numbers; the wall numbers are what this machine gave.
 
@@ -55,7 +55,7 @@ import sys
 import time
 import uuid
 
-from liealg.sweep import make_jobs, random_states, run_job  # pip install -e . (and PYTHONPATH for workers)
+from liealg.nmpc.sweep import make_jobs, random_states, run_job  # pip install -e . (and PYTHONPATH for workers)
 from verify.sweep import warm_up
 
 

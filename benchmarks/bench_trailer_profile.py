@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import sympy as sp  # noqa: E402
 
-from liealg.horizon_profile import ProfileSettings, horizon_profile  # noqa: E402
+from liealg.profile.horizon import ProfileSettings, horizon_profile  # noqa: E402
 from liealg.models import trailers  # noqa: E402
 
 #: The default budget of ``verify horizon`` (seconds): the profile of 2 trailers to Nc = 5 must fit.

@@ -3,10 +3,27 @@
 The engine of chained-nmpc: pure functions over plain data (sympy column vectors over coordinate
 symbols, tuples of exact numbers).  It never prints and never parses command lines.
 
-The names below are the ones a user calls; everything else lives in the submodules
-(``liealg.models`` for the paper's systems -- the car (7) is ``liealg.models.car()``, since
-``liealg.car`` is the module of the car's flows --, ``liealg.appendix`` for the objects of the
-paper's proof, ``liealg.qq`` for exact linear algebra, ...).
+The names below are the ones a user calls; the rest lives in the rooms, one idea each (each
+room's docstring says what it holds and which other rooms it may use; imports go one way, from
+the bottom of this list up):
+
+- :mod:`liealg.exact` -- exact arithmetic over QQ (linear algebra, rational functions, the ring of
+  controls);
+- :mod:`liealg.lie` -- vector fields, brackets, the filtration of Definition 1, charts and flags;
+- :mod:`liealg.models` -- the systems of the paper (the car (7) is ``liealg.models.car()``) and
+  classic relatives;
+- :mod:`liealg.flows` -- flows of held inputs, the prediction model of a user's system, replays;
+- :mod:`liealg.chained_form` -- feedback equivalence to the chained form (6), its transformation
+  and singular set;
+- :mod:`liealg.chained` -- the (2,n) chained system: group (A.16), endpoint map, steering,
+  certificates, the horizon table of Proposition 1, the Appendix's objects;
+- :mod:`liealg.profile` -- the horizon profile of a user's system;
+- :mod:`liealg.car` -- the car (7) of Remark 3: held moves, symmetries, validated flows;
+- :mod:`liealg.nmpc` -- the NMPC of Sections IV-V, on the chained system or on a user's model;
+- :mod:`liealg.arguments` -- the checks of arguments at the doors of the public API.
+
+The flat module paths of before the rooms (``liealg.qq``, ``liealg.horizon_profile``, ...) still
+import: each is the module that now holds its code (:mod:`liealg._compat`).
 
 Examples
 --------
@@ -17,18 +34,34 @@ Examples
 >>> liealg.generic_filtration(unicycle).growth
 (2, 3)
 """
-from .fields import DriftlessSystem, bracket, jacobian
-from .filtration import (Filtration, degree_of_nonholonomy, filtration_at, generic_filtration, growth_vector,
+import importlib as _importlib
+
+from . import _compat
+
+_compat.install()
+
+from .lie.fields import DriftlessSystem, bracket, jacobian
+from .lie.filtration import (Filtration, degree_of_nonholonomy, filtration_at, generic_filtration, growth_vector,
                          is_regular, rank_condition)
-from .group import endpoint, flow, group_inverse, group_product, trajectory
+from .chained.group import endpoint, flow, group_inverse, group_product, trajectory
 from . import models
 from .models import chained, trailers, unicycle
-from .field_model import FieldModel
+from .flows.field_model import FieldModel
 from .nmpc import NMPCSettings, model_settings, paper_settings, simulate
-from .reachability import horizon_row, horizon_table
-from .steering import steer, steer_float
+from .chained.reachability import horizon_row, horizon_table
+from .chained.steering import steer, steer_float
 
 __version__ = "0.1.0"
+
+#: The rooms (subpackages) and flat modules, imported on first use as attributes (``liealg.profile``).
+_LAZY = ("exact", "lie", "flows", "chained_form", "chained", "profile", "car", "nmpc", "models", "arguments")
+
+
+def __getattr__(name: str):
+    # a room, or an old flat module path (liealg._compat.MOVED), imported on first access
+    if name in _LAZY or name in _compat.MOVED:
+        return _importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "__version__",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .fields import DriftlessSystem
+from .lie.fields import DriftlessSystem
 
 __all__ = ["chained", "car", "car_chained_coordinates", "car_chained_feedback", "chained_car", "unicycle", "trailers"]
 

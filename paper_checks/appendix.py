@@ -1,8 +1,8 @@
 """Appendix (proof of Proposition 1): every formula (A.16)-(A.33), derived by the engine and compared.
 
 The truth is never the printed formula: it is the group product of exact flows
-(:mod:`liealg.group`), with the eliminations of the proof done by the engine
-(:mod:`liealg.appendix`).  Two exact routes decide each identity:
+(:mod:`liealg.chained.group`), with the eliminations of the proof done by the engine
+(:mod:`liealg.chained.appendix`).  Two exact routes decide each identity:
 
 ring
     where the expansion is small (:func:`_use_ring`: ``Nc <= RING_LIMIT`` and ``s_n`` has at most
@@ -35,10 +35,10 @@ from math import comb, factorial
 
 from sympy import QQ, ring
 
-from liealg import appendix as ap
-from liealg.group import endpoint, exp_point, flow_by_integration, group_inverse, group_product
-from liealg.polyring import evaluate as ap_eval
-from liealg.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
+from liealg.chained import appendix as ap
+from liealg.chained.group import endpoint, exp_point, flow_by_integration, group_inverse, group_product
+from liealg.exact.polyring import evaluate as ap_eval
+from liealg.exact.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
                              det_ring, to_flint)
 
 from .appendix_costs import MEASURED_SECONDS
@@ -697,7 +697,7 @@ def _decide_a_25(ctx: Context) -> dict:
 
 
 def _solve(E, c):
-    from liealg.polyring import solve_fraction
+    from liealg.exact.polyring import solve_fraction
 
     return solve_fraction(E, c) if E else []
 
@@ -716,7 +716,7 @@ def _decide_a_26(ctx: Context) -> dict:
     return _outcome(
         status=_verdict(ok),
         strength="exact",
-        method="block structure of the engine's F (liealg.appendix.F_matrix) against the partition (A.24)",
+        method="block structure of the engine's F (liealg.chained.appendix.F_matrix) against the partition (A.24)",
         sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
         evidence={"summary": f"F is square of size Nc-2 with the blocks of (A.24): {ok}"},
     )
@@ -1002,7 +1002,7 @@ def _decide_dete_factored(ctx: Context) -> dict:
 
 
 def _rank_degree(n: int) -> int:
-    """Degree bound of the minors of the rows (1, B_3..B_n) of :func:`liealg.appendix.top_direction_reachable`:
+    """Degree bound of the minors of the rows (1, B_3..B_n) of :func:`liealg.chained.appendix.top_direction_reachable`:
     the row of ``s_k`` has degree ``k - 2`` in ``v``, so a minor has degree <= ``(n-1)(n-2)/2``."""
     return (n - 1) * (n - 2) // 2
 

@@ -1,19 +1,19 @@
 """The words that go with a row of the horizon table: what each certificate says, and what a rank shows.
 
-The engine (:func:`liealg.reachability.horizon_row`) returns data: kinds, sizes, Groebner bases and
+The engine (:func:`liealg.chained.reachability.horizon_row`) returns data: kinds, sizes, Groebner bases and
 cofactors as polynomials.  :func:`certificate_json` turns a row's certificate into the JSON record
 of ``verify horizon`` and of claim P1 (the keys they have always had), adding the sentences below
 and writing the polynomials as strings.
 """
 from __future__ import annotations
 
-from liealg.endpoint_jacobian import JACOBIAN_PRIME
+from liealg.chained.endpoint_jacobian import JACOBIAN_PRIME
 
 __all__ = ["RANK_EXPLANATION", "certificate_json", "row_json", "profile_row_json"]
 
-#: The certificate kinds of :func:`liealg.reachability.horizon_row`.
+#: The certificate kinds of :func:`liealg.chained.reachability.horizon_row`.
 KINDS = ("nullstellensatz", "groebner+nullstellensatz", "full-rank-in-w", "none")
-#: The certificate kinds of a target of :func:`liealg.horizon_profile.horizon_profile` that come with words.
+#: The certificate kinds of a target of :func:`liealg.profile.horizon.horizon_profile` that come with words.
 PROFILE_KINDS = ("krawczyk", "groebner")
 
 #: What a rank count does and does not prove (printed by ``verify horizon``).
@@ -124,7 +124,7 @@ def _profile_certificate(cert: dict) -> dict:
 
 
 def jacobian_json(jac: dict) -> dict:
-    """A rank certificate of :func:`liealg.endpoint_jacobian.generic_jacobian_rank` with its method in words."""
+    """A rank certificate of :func:`liealg.chained.endpoint_jacobian.generic_jacobian_rank` with its method in words."""
     out = dict(jac)
     if out.get("method") in JACOBIAN_METHOD:
         out["method"] = JACOBIAN_METHOD[out["method"]]
@@ -140,7 +140,7 @@ def row_json(row) -> dict:
 
 
 def profile_row_json(row) -> dict:
-    """``row.to_json()`` of a :class:`liealg.horizon_profile.ProfileRow`, its targets' certificates as
+    """``row.to_json()`` of a :class:`liealg.profile.horizon.ProfileRow`, its targets' certificates as
     :func:`certificate_json` writes them (the rows of a chained system carry ``horizon_row``'s)."""
     out = row.to_json()
     out["rank"] = jacobian_json(out["rank"])

@@ -5,7 +5,7 @@ Two claims, both decided for the ``n`` of the run, for every ``Nc`` they speak a
 - ``P1-necessary``: with ``Nc <= n - 1`` the endpoint map ``s`` (10) is not onto.  Certificate for
   each ``Nc``: the hardest target ``e_n`` is unreachable, because the explicit identity
   ``s_n = sum_{k<n} c_k s_k`` in ``Q[v, w]`` holds (a Nullstellensatz certificate whose cofactors
-  come from the node polynomial, :mod:`liealg.certificate`), expanded in python-flint where the
+  come from the node polynomial, :mod:`liealg.chained.certificate`), expanded in python-flint where the
   expansion fits (``exact``) and else at exact random points (``probabilistic``, Schwartz-Zippel
   bound in the evidence); for ``n <= 8`` also because the reduced Groebner basis of
   ``(s_1, ..., s_{n-1}, s_n - 1)`` is ``{1}`` (Buchberger, recomputed by F5B).  The claim's strength
@@ -23,8 +23,8 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from liealg.group import endpoint
-from liealg.reachability import (
+from liealg.chained.group import endpoint
+from liealg.chained.reachability import (
     GROEBNER_MAX_N,
     row_estimate_seconds,
     generating_function_holds,

@@ -8,13 +8,13 @@ split into the things it asserts (``evidence["parts"]``, composed by
   piecewise-constant ``(u1, u2)`` moves in natural coordinates, "but it requires" ``θ`` to reach
   ``±π/2``.  Decided by a *validated counterexample*: a seeded double-precision search proposes
   3 moves with ``max|θ| < π/2`` (the search looks with the steering angle close to ``±π/2``, at
-  the margins of :data:`LATERAL_MARGINS`), and :mod:`liealg.car_validated` proves with ball
+  the margins of :data:`LATERAL_MARGINS`), and :mod:`liealg.car.validated` proves with ball
   arithmetic (Krawczyk) that an exact solution lies in a small box, its final steering angle
   exactly 0, and bounds ``max|θ|`` over the box.
 - ``R3-rotation``: a pure rotation ``(0, 0, Δθ, 0)`` is feasible with ``Nc = 3`` in natural and in
   chained coordinates: in chained form for every target ``(0, 0, c, 0)`` (exact, linear in
   ``w``), in natural coordinates for every ``Δθ`` in ``[-π, π]`` (a parametric Krawczyk test over
-  a cover of ``[0, π]`` by intervals, :mod:`liealg.car_rotation`, and the exact reflection).
+  a cover of ``[0, π]`` by intervals, :mod:`liealg.car.rotation`, and the exact reflection).
 - ``R3-why``: "that is why this motion is impossible for the car in the chained form (6) with
   ``Nc = 3``": the chained-form impossibility holds exactly, for Proposition 1's reason; the
   inference from the natural-coordinate statement does not (held ``(u1, u2)`` moves are not
@@ -34,16 +34,16 @@ from flint import arb, ctx as flint_ctx
 
 from liealg.car import is_retracing, moves_float, solve_three_moves_float, solve_three_moves_mp, theta_max_abs
 from liealg.car import heading_integral_float
-from liealg.car_search import search_symmetric
-from liealg.car_symmetry import (feedback_rates_along_held_move, reflection_symmetry,
+from liealg.car.search import search_symmetric
+from liealg.car.symmetry import (feedback_rates_along_held_move, reflection_symmetry,
                                  speed_rate_along_held_chained_move, wheelbase_scaling)
-from liealg.car_rotation import FAMILIES, PREC as COVER_PREC, every_rotation, steering_inside
-from liealg.car_validated import (PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves,
+from liealg.car.rotation import FAMILIES, PREC as COVER_PREC, every_rotation, steering_inside
+from liealg.car.validated import (PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves,
                                   theta_max_abs_arb, three_move_system, to_arb, upper_decimal)
-from liealg.group import endpoint
+from liealg.chained.group import endpoint
 from liealg.models import car_chained_coordinates
-from liealg.reachability import groebner_certificate, solve_exact, w_matrix
-from liealg.unreachability import check_nullstellensatz, nullstellensatz_certificate
+from liealg.chained.reachability import groebner_certificate, solve_exact, w_matrix
+from liealg.chained.unreachability import check_nullstellensatz, nullstellensatz_certificate
 
 from .claim import Claim, Context, Part, check
 
@@ -440,7 +440,7 @@ def check_r3_rotation(ctx: Context) -> Claim:
         scope_words="'any motion along g2\\g1', 'whatever the coordinate system': every angle, in both coordinate systems",
         method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1), then (v, c w) replayed with the group "
         "law in Q[c]; (b) the speeds scaled by the angle, u1 = Δθ â, make the position equations analytic in Δθ "
-        "(liealg.car_rotation); a parametric Krawczyk test (centred in Δθ, Jacobian in ball arithmetic by python-flint "
+        "(liealg.car.rotation); a parametric Krawczyk test (centred in Δθ, Jacobian in ball arithmetic by python-flint "
         "acb.integral) over a chain of angle intervals covering [0, π], each box proposed by a floating-point "
         "continuation; negative angles by the exact reflection symmetry; (c) double-precision search from seeded random "
         f"starts, steering rates rounded to {RATE_DECIMALS} exact decimals, Newton and a Krawczyk test",
@@ -528,7 +528,7 @@ def check_r3_why(ctx: Context) -> Claim:
         scope_words="'impossible': no control sequence of 3 moves at all",
         method="(i) exact symbolic Lie derivatives of the feedback (8) along (7) with (u1, u2) held, and of u1 along (9) "
         "with (v, w) held, evaluated at exact points; (ii) Groebner basis over QQ and the node-polynomial identity "
-        "(liealg.unreachability, expanded) for n = 4, Nc = 3; (iii) the validated counterexample of R3-lateral "
+        "(liealg.chained.unreachability, expanded) for n = 4, Nc = 3; (iii) the validated counterexample of R3-lateral "
         "(Krawczyk) and the exact chained image of its endpoint",
         sizes={"n": WHY_N, "Nc": [WHY_NC], "d": str(LATERAL_D)},
         evidence={

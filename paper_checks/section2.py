@@ -4,9 +4,9 @@ from __future__ import annotations
 import sympy as sp
 
 from liealg import models
-from liealg.feedback import singular_factors, transformation_residual
-from liealg.fields import jacobian
-from liealg.filtration import filtration_at, generic_filtration, growth_everywhere, lie_algebra_span
+from liealg.chained_form.feedback import singular_factors, transformation_residual
+from liealg.lie.fields import jacobian
+from liealg.lie.filtration import filtration_at, generic_filtration, growth_everywhere, lie_algebra_span
 
 from .claim import Claim, Context, Part, check, estimate
 

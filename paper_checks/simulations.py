@@ -28,11 +28,11 @@ from fractions import Fraction
 
 import numpy as np
 
-from liealg.group import trajectory
+from liealg.chained.group import trajectory
 from liealg.nmpc import (MULTISTART_STEERED, PAPER_X0, NMPCSettings, first_search, paper_settings, predict,
                          simulate, solve, stationary_zero_plan)
 from liealg.nmpc import MULTISTART as SCHEDULE_MULTISTART
-from liealg.steering import steer
+from liealg.chained.steering import steer
 
 from .claim import Claim, Context, Part, check
 
@@ -520,7 +520,7 @@ def _exact(x) -> Fraction:
 def problem1_plan(x0, s: NMPCSettings, step) -> tuple[list, list]:
     """An exact plan of problem (2) whose prediction ends exactly at the target 0 (a solution of Problem 1).
 
-    The ``Nc``-move steering of :func:`liealg.steering.steer`, its last move divided by
+    The ``Nc``-move steering of :func:`liealg.chained.steering.steer`, its last move divided by
     ``m = Np - Nc + 1``: held for ``m`` samples (the tail of (2)) it makes the same move.  Returns
     the ``Np`` moves ``(vs, ws)`` of the prediction (exact Fractions).
     """
@@ -626,7 +626,7 @@ def check_iv6(ctx: Context) -> Claim:
                  f"undecided; the closed loop's residual floor is claim IV.6-floor"),
         scope="continuum",
         scope_words="'tend to': a limit as the end weight grows, over every alpha >= 1",
-        method="exact: a plan u* solving Problem 1 (liealg.steering.steer, the last move spread over the held tail) "
+        method="exact: a plan u* solving Problem 1 (liealg.chained.steering.steer, the last move spread over the held tail) "
                "replayed by the group law in Fractions; then alpha^(Np-1) ||x_Np(u_alpha)||^2 <= J(u_alpha) <= J(u*) "
                "bounds the terminal error of any global minimiser by sqrt(S/alpha), S = sum_{j<Np} ||x_j(u*)||^2; "
                "confirmed in floating point by the optima of liealg.nmpc.first_search (u* among its starts) at the "
@@ -727,7 +727,7 @@ def check_iv6_floor(ctx: Context) -> Claim:
         correction=correction, scope="instance",
         scope_words="given computations: errors 1e-2 e_k of one simulation's settings",
         method="closed loops of liealg.nmpc.simulate (simulation 1 settings, no constraints); the fix is "
-               "simulate(..., finish=r): exact n-move steering (liealg.steering.steer_float, moves scaled by the "
+               "simulate(..., finish=r): exact n-move steering (liealg.chained.steering.steer_float, moves scaled by the "
                "homogeneous norm) once ||e|| < r; the zero plan's stationarity by liealg.nmpc.stationary_zero_plan",
         sizes={"n": N, "n_asked": ctx.n, "Np": 10, "Nc": list(FLOOR_NCS), "alpha": list(FLOOR_ALPHAS)},
         evidence={"summary": ("floor after 25 steps from 1e-2 e_k: " + ", ".join(f"{k} {v:.1e}" for k, v in by_dir.items())

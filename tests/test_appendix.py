@@ -8,9 +8,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from liealg import appendix as ap
-from liealg.group import endpoint
-from liealg.polyring import (ControlPoint, bareiss, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
+from liealg.chained import appendix as ap
+from liealg.chained.group import endpoint
+from liealg.exact.polyring import (ControlPoint, bareiss, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
                              det_ring, evaluate, to_flint)
 
 rationals = st.fractions(min_value=-6, max_value=6, max_denominator=10)
@@ -275,7 +275,7 @@ def test_evaluate_matches_point_arithmetic():
     assert evaluate(ap.Q_sum(4, C), pt) == ap.Q_sum(4, ControlPoint(4, tuple(vals)))
 
 
-@pytest.mark.parametrize("module", ["liealg.appendix", "liealg.polyring", "liealg.group"])
+@pytest.mark.parametrize("module", ["liealg.chained.appendix", "liealg.exact.polyring", "liealg.chained.group"])
 def test_module_examples_run(module):
     import doctest
     import importlib

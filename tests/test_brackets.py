@@ -3,7 +3,7 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from liealg.fields import bracket, is_zero_field
+from liealg.lie.fields import bracket, is_zero_field
 
 Z = sp.symbols("z1:4")
 MONOMIALS = [sp.Integer(1), *Z, Z[0] * Z[1], Z[2] ** 2]

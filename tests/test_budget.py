@@ -52,7 +52,7 @@ def test_main_run_refuses_n_20_up_front_in_one_line(capsys):
 
 
 def test_horizon_estimate_admits_n_16_and_refuses_huge_n():
-    from liealg.reachability import estimate_seconds
+    from liealg.chained.reachability import estimate_seconds
 
     assert estimate_seconds(16) < 60
     assert estimate_seconds(40) > 120
@@ -188,7 +188,7 @@ def _in_process(argv, capsys):
 
 def test_horizon_of_your_system_stops_at_its_budget_inside_a_witness_search(monkeypatch, capsys):
     # every flow evaluation of the search made slow (0.2 s): the searches alone outlast the budget by far
-    import liealg.profile_flow as pf
+    import liealg.profile.casadi_flow as pf
 
     slow = pf.CasadiFlow.evaluate
 
@@ -205,7 +205,7 @@ def test_horizon_of_your_system_stops_at_its_budget_inside_a_witness_search(monk
 
 def test_nmpc_on_your_model_counts_the_model_construction_in_its_budget(monkeypatch, capsys):
     # a model whose construction takes 30 s: the budget of 3 s, counted from the start, stops it there
-    import liealg.field_model as fm
+    import liealg.flows.field_model as fm
 
     build = fm.FieldModel.__init__
 
@@ -284,7 +284,7 @@ def _gone(pid: int) -> bool:
 
 
 def test_a_command_stuck_in_c_is_killed_at_its_budget_with_the_processes_it_started():
-    proc, seconds = _stuck_program("import liealg.filtration as f", "f.generic_filtration = stuck",
+    proc, seconds = _stuck_program("import liealg.lie.filtration as f", "f.generic_filtration = stuck",
                                    ["growth", "--vars", "x,y", "--field", "1,0", "--field", "0,x", "--budget", "1"])
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()

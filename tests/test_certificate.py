@@ -7,9 +7,9 @@ from fractions import Fraction
 import flint
 import pytest
 
-from liealg import certificate as cert
-from liealg.polyring import to_flint
-from liealg.reachability import check_nullstellensatz, horizon_row, nullstellensatz_certificate
+from liealg.chained import certificate as cert
+from liealg.exact.polyring import to_flint
+from liealg.chained.reachability import check_nullstellensatz, horizon_row, nullstellensatz_certificate
 
 
 def _flint_cofactors_in_v(n: int, nc: int, R):

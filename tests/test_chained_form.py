@@ -8,8 +8,8 @@ import sympy as sp
 
 from liealg import models
 from liealg.chained_form import chained_form, construct_transform, derived_flag, lie_flag, verify_transform
-from liealg.fields import DriftlessSystem
-from liealg.filtration import filtration_at, generic_filtration
+from liealg.lie.fields import DriftlessSystem
+from liealg.lie.filtration import filtration_at, generic_filtration
 from verify.cli import main
 
 

@@ -1,4 +1,4 @@
-"""liealg.field_model: the NMPC prediction model of a user's driftless system (issue 11, point 3)."""
+"""liealg.flows.field_model: the NMPC prediction model of a user's driftless system (issue 11, point 3)."""
 from fractions import Fraction
 
 import numpy as np
@@ -6,9 +6,9 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings, strategies as st
 
-from liealg.field_model import FieldModel, ModelDomainError, domain_guards
+from liealg.flows.field_model import FieldModel, ModelDomainError, domain_guards
 from liealg.flows import PolynomialFlow
-from liealg.group import trajectory
+from liealg.chained.group import trajectory
 from liealg.models import car, chained, trailers
 
 pytest.importorskip("casadi")
@@ -149,7 +149,7 @@ def test_without_casadi_auto_falls_back_to_scipy(monkeypatch):
 def test_to_casadi_agrees_with_sympy_and_refuses_the_unknown():
     import casadi as ca
 
-    from liealg.field_model import to_casadi
+    from liealg.flows.field_model import to_casadi
 
     x, y = sp.symbols("x y")
     X, Y = ca.SX.sym("x"), ca.SX.sym("y")
@@ -164,9 +164,9 @@ def test_to_casadi_agrees_with_sympy_and_refuses_the_unknown():
         to_casadi(x + y, {x: X})
 
 
-# -- the compiled route (liealg.compiled_move): the same values as CasADi's virtual machine -------
+# -- the compiled route (liealg.flows.compiled_move): the same values as CasADi's virtual machine -------
 def _compiled_car():
-    from liealg.compiled_move import compiler
+    from liealg.flows.compiled_move import compiler
 
     if compiler() is None:
         pytest.skip("no C compiler (the compiled route is off)")

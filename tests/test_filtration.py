@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from liealg import models
-from liealg.fields import DriftlessSystem
-from liealg.filtration import (
+from liealg.lie.fields import DriftlessSystem
+from liealg.lie.filtration import (
     degree_of_nonholonomy,
     filtration_at,
     generic_filtration,

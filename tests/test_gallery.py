@@ -65,7 +65,7 @@ def test_example_commands_are_what_the_cli_accepts():
 
 @pytest.mark.parametrize("key", sorted(KNOWN_GROWTH))
 def test_growth_vector_is_the_known_one(key):
-    from liealg.filtration import generic_filtration
+    from liealg.lie.filtration import generic_filtration
 
     system, _ = by_key(key).system()
     result = generic_filtration(system, seed=0)

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from sympy import QQ, ring
 
-from liealg.group import (endpoint, exp_point, exp_shift, flow, flow_by_integration, group_inverse, group_product,
+from liealg.chained.group import (endpoint, exp_point, exp_shift, flow, flow_by_integration, group_inverse, group_product,
                           identity, trajectory)
 
 rationals = st.fractions(min_value=-5, max_value=5, max_denominator=12)

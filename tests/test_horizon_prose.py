@@ -3,7 +3,7 @@ import random
 
 import sympy as sp
 
-from liealg.reachability import groebner_certificate, horizon_row
+from liealg.chained.reachability import groebner_certificate, horizon_row
 from paper_checks.horizon_prose import RANK_EXPLANATION, certificate_json, row_json
 
 #: Strings of the engine's certificates that are formulas or replay recipes, not explanations.

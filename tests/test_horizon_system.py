@@ -15,11 +15,11 @@ import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from liealg.fields import DriftlessSystem
+from liealg.lie.fields import DriftlessSystem
 from liealg.flows import ClosedFormFlow, LieSeriesFlow, NumericalFlow, PolynomialFlow, held_flow, triangular_order
-from liealg.horizon_profile import ProfileSettings, as_chained, horizon_profile, profile_row, top_layer_directions
+from liealg.profile.horizon import ProfileSettings, as_chained, horizon_profile, profile_row, top_layer_directions
 from liealg.models import car, chained, trailers, unicycle
-from liealg.reachability import horizon_table
+from liealg.chained.reachability import horizon_table
 from verify.cli import main
 
 
@@ -382,7 +382,7 @@ def test_lie_series_flow_is_the_chained_flow_in_disguise():
 
 
 def test_bracket_flows_exact_or_integrated():
-    from liealg.profile_targets import bracket_flow
+    from liealg.profile.targets import bracket_flow
 
     x, y = sp.symbols("x y", real=True)
     # a polynomial flow: the Lie series of (1, x) ends at order 2: (x, y) -> (x + s, y + s x + s^2/2)
@@ -395,7 +395,7 @@ def test_bracket_flows_exact_or_integrated():
 
 
 def test_car_default_target_is_the_lateral_move():
-    from liealg.profile_targets import top_layer_targets
+    from liealg.profile.targets import top_layer_targets
 
     sysc = car()
     targets, sources, _ = top_layer_targets(sysc, _origin(sysc))
@@ -409,7 +409,7 @@ def test_car_default_target_is_the_lateral_move():
 
 def test_two_trailers_lateral_target_reached_at_nc3_with_large_moves():
     """Issue 18.6: (0,1,0,-1,-1) is reached by three held moves (a search confined to small moves missed it)."""
-    from liealg.profile_flow import search_flow
+    from liealg.profile.casadi_flow import search_flow
 
     system = trailers(2)
     flow, reason = search_flow(system, (0,) * 5)
@@ -448,9 +448,9 @@ def test_undecided_target_states_its_search(tmp_path, capsys):
 def test_search_stops_at_the_deadline():
     import time
 
-    from liealg.witness_search import _search
+    from liealg.profile.witness_search import _search
 
-    from liealg.profile_flow import search_flow
+    from liealg.profile.casadi_flow import search_flow
 
     flow, _ = search_flow(trailers(2), (0,) * 5)
     flow.evaluate(np.ones((3, 2)))  # compile outside the clock

@@ -742,7 +742,7 @@ def test_simulate_refuses_a_nan_start_and_a_bad_step_count():
 
 
 def test_the_endpoint_map_checks_the_start():
-    from liealg.group import endpoint
+    from liealg.chained.group import endpoint
 
     with pytest.raises(ValueError, match="x0 has 2 components but n = 3"):
         endpoint([0, 1], [1, 0], x0=[0, 0], n=3)

@@ -36,8 +36,8 @@ LIKELY = ("u1", "u2", "u_1", "u_2", "u1_1", "u2_1", "u0", "s_0", "s_1", "t", "t_
           "v1", "w1", "lambda_1", "tau", "x0", "x1", "z0_1", "h0", "c0", "I", "N", "S", "math")
 
 #: The lead engineer's modules (chained form): their own names are made Dummy there (issue 18).
-LEAD_FILES = {"liealg/function_field.py", "liealg/flags.py", "liealg/chained_form.py",
-              "liealg/chained_transform.py", "liealg/feedback.py", "liealg/rational_chart.py"}
+LEAD_FILES = {"liealg/lie/function_field.py", "liealg/lie/flags.py", "liealg/chained_form/equivalence.py",
+              "liealg/chained_form/transform.py", "liealg/chained_form/feedback.py", "liealg/lie/charts.py"}
 
 #: The systems: coordinates, fields as templates over them, the coordinates the fields depend on
 #: (every name is tried on one of those).

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from liealg import group
+from liealg.chained import group
 from liealg.nmpc import (
     PAPER_X0,
     NMPCSettings,
@@ -31,7 +31,7 @@ small = st.fractions(min_value=-2, max_value=2, max_denominator=50)
 
 
 def _exact_states(x0, u, s: NMPCSettings, substeps: int = 1):
-    """Exact (Fraction) states of the prediction at every sub-step, via liealg.group."""
+    """Exact (Fraction) states of the prediction at every sub-step, via liealg.chained.group."""
     moves = expand_moves(np.zeros((s.Nc, 2)), s.Np, s.tail)  # shape only
     idx = [min(j, s.Nc - 1) if (j < s.Nc or s.tail == "hold") else None for j in range(len(moves))]
     x = list(x0)

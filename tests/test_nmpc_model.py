@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from liealg.field_model import FieldModel
+from liealg.flows.field_model import FieldModel
 from liealg.models import car, chained
 from liealg.nmpc import (PAPER_X0, NMPCSettings, model_settings, move_matrix, paper_settings, simulate, solve)
-from liealg.replay import replay
+from liealg.flows.independent_replay import replay
 
 from test_hostile import assert_one_line_error, invoke  # the same subprocess runner and one-line check
 

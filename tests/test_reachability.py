@@ -10,8 +10,8 @@ from hypothesis import given, strategies as st
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
-from liealg.group import endpoint
-from liealg.reachability import (
+from liealg.chained.group import endpoint
+from liealg.chained.reachability import (
     check_nullstellensatz,
     endpoint_polys,
     exact_rank,

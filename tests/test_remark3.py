@@ -25,7 +25,7 @@ from liealg.models import car
 
 
 def _ivp(u1s, u2s):
-    """The ODE of liealg.models.car(1), integrated move by move (independent of liealg.car)."""
+    """The ODE of liealg.models.car(1), integrated move by move (independent of liealg.car.moves)."""
     system = car(1)
     z = sp.Matrix(system.coords)
     u1, u2 = sp.symbols("u1 u2")
@@ -111,8 +111,8 @@ def test_r3_chained_kernel_identity_and_rotation_witness():
     """Chained form n = 4, Nc = 3: s_1 = s_2 = s_3 = 0 forces w = λ v; yet (0, 0, 1, 0) is reached."""
     from fractions import Fraction
 
-    from liealg.group import endpoint
-    from liealg.reachability import solve_exact, w_matrix
+    from liealg.chained.group import endpoint
+    from liealg.chained.reachability import solve_exact, w_matrix
     from paper_checks import remark3
 
     assert remark3._chained_kernel_identity()
@@ -165,7 +165,7 @@ from fractions import Fraction
 
 from flint import arb
 
-from liealg.car_validated import krawczyk_three_moves, moves_arb, theta_max_abs_arb
+from liealg.car.validated import krawczyk_three_moves, moves_arb, theta_max_abs_arb
 from paper_checks.claim import Context
 
 
@@ -290,8 +290,8 @@ def test_r3_rotation_validated_witnesses_replayed_by_solve_ivp(rotation_claim):
 
 
 def test_r3_why_exact_facts_and_verdict():
-    from liealg.car_symmetry import feedback_rates_along_held_move, speed_rate_along_held_chained_move
-    from liealg.reachability import groebner_certificate
+    from liealg.car.symmetry import feedback_rates_along_held_move, speed_rate_along_held_chained_move
+    from liealg.chained.reachability import groebner_certificate
     from paper_checks import remark3
 
     fb = feedback_rates_along_held_move()
@@ -315,7 +315,7 @@ def test_r3_why_exact_facts_and_verdict():
 
 
 def test_car_symmetries_are_exact_and_a_wrong_map_is_refused():
-    from liealg.car_symmetry import pushforward_identity, reflection_symmetry, wheelbase_scaling
+    from liealg.car.symmetry import pushforward_identity, reflection_symmetry, wheelbase_scaling
 
     assert reflection_symmetry() and wheelbase_scaling()
     # reflecting yc alone is not a symmetry, nor scaling without u1 -> u1/l

@@ -2,7 +2,7 @@
 import sympy as sp
 
 from liealg import models
-from liealg.feedback import transformation_residual
+from liealg.chained_form.feedback import transformation_residual
 from paper_checks import run_check
 from paper_checks.claim import Context
 

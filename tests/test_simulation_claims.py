@@ -3,7 +3,7 @@ from fractions import Fraction
 
 import pytest
 
-from liealg.group import trajectory
+from liealg.chained.group import trajectory
 from liealg.nmpc import PAPER_X0, paper_settings
 from paper_checks import simulations as sims
 from paper_checks.claim import Context

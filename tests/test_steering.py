@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from liealg.group import endpoint
-from liealg.steering import default_v, relative_target, steer, steer_float
+from liealg.chained.group import endpoint
+from liealg.chained.steering import default_v, relative_target, steer, steer_float
 
 rationals = st.fractions(min_value=-10, max_value=10, max_denominator=9)
 
@@ -81,10 +81,10 @@ def test_steer_float_agrees_with_exact_steering():
 
 # --------------------------------------------------------------------------- a user's model, through its chained form
 
-from liealg.chained_transform import verify_transform  # noqa: E402
-from liealg.fields import DriftlessSystem  # noqa: E402
-from liealg.group import endpoint as chained_endpoint  # noqa: E402
-from liealg.model_steering import ChainedChart, SingularPath, chained_moves, first_within, steer_model  # noqa: E402
+from liealg.chained_form.transform import verify_transform  # noqa: E402
+from liealg.lie.fields import DriftlessSystem  # noqa: E402
+from liealg.chained.group import endpoint as chained_endpoint  # noqa: E402
+from liealg.nmpc.model_steering import ChainedChart, SingularPath, chained_moves, first_within, steer_model  # noqa: E402
 from liealg import models  # noqa: E402
 import sympy as sp  # noqa: E402
 

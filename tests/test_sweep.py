@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from liealg.sweep import job_seed, make_jobs, random_states, run_job, steps_to_reach
+from liealg.nmpc.sweep import job_seed, make_jobs, random_states, run_job, steps_to_reach
 from verify.cli import main
 
 TINY = ["--sim", "1", "--nc", "3,5", "--x0-random", "2", "--seed", "0", "--steps", "4"]

@@ -91,10 +91,10 @@ def _exp(base: float, power: float) -> float:
 # --------------------------------------------------------------------------- estimates
 
 def horizon_estimate(n: int, nc_max: int) -> float:
-    """Seconds of the horizon table: :func:`liealg.reachability.estimate_seconds` (overflow-safe) for the rows
+    """Seconds of the horizon table: :func:`liealg.chained.reachability.estimate_seconds` (overflow-safe) for the rows
     up to ``Nc = n + 1``, and the rows beyond at their measured cost (n = 3: 2 s at Nc = 10, 6-8 s at
     Nc = 15-20 on a loaded machine; taken as ``0.03 Nc^2 n / 3`` s each)."""
-    from liealg.reachability import estimate_seconds
+    from liealg.chained.reachability import estimate_seconds
 
     if n > HORIZON_N_LIMIT:
         return math.inf

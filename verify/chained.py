@@ -77,8 +77,8 @@ def _yes(value) -> str:
 
 def run(args) -> int:
     from liealg.chained_form import chained_form
-    from liealg.fields import DriftlessSystem
-    from liealg.rational_chart import NotRational
+    from liealg.lie.fields import DriftlessSystem
+    from liealg.lie.charts import NotRational
 
     coords = parse_vars(args.vars)
     if len(args.field) != 2:

@@ -97,7 +97,7 @@ class Example:
         """The system as the commands parse it: ``(DriftlessSystem, point)`` (point: every coordinate, exact)."""
         import sympy as sp
 
-        from liealg.fields import DriftlessSystem
+        from liealg.lie.fields import DriftlessSystem
 
         from .parsing import parse_field, parse_point, parse_vars
 

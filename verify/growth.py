@@ -37,9 +37,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from liealg.fields import DriftlessSystem
-    from liealg.filtration import filtration_at, generic_filtration
-    from liealg.rational_chart import NotRational
+    from liealg.lie.fields import DriftlessSystem
+    from liealg.lie.filtration import filtration_at, generic_filtration
+    from liealg.lie.charts import NotRational
 
     budget = check_budget(args.budget)
     coords = parse_vars(args.vars)

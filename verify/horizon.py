@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         from .horizon_system import run_system
 
         return run_system(args)
-    from liealg.reachability import horizon_table
+    from liealg.chained.reachability import horizon_table
     from paper_checks.horizon_prose import RANK_EXPLANATION, row_json
 
     from .budget import BudgetExceeded, Deadline, check_budget, horizon_estimate, refuse_over

@@ -1,7 +1,7 @@
 """``verify horizon --vars ... --field ...``: the horizon profile of the user's own driftless system.
 
 Reads the system as ``growth`` does, the point (``--at``, default the origin; coordinates not
-given are 0) and the targets (``--target``, full states), asks :mod:`liealg.horizon_profile` for
+given are 0) and the targets (``--target``, full states), asks :mod:`liealg.profile.horizon` for
 the rows and prints them (no mathematics here).
 
 Exit status: 0 when the smallest Nc reaching every target is found with certified witnesses
@@ -112,10 +112,10 @@ def _source_text(source: dict) -> str:
 
 
 def run_system(args) -> int:
-    from liealg.fields import DriftlessSystem
-    from liealg.horizon_profile import ProfileSettings, estimate_seconds, horizon_profile
+    from liealg.lie.fields import DriftlessSystem
+    from liealg.profile.horizon import ProfileSettings, estimate_seconds, horizon_profile
     from liealg.flows import held_flow
-    from liealg.horizon_profile import as_chained
+    from liealg.profile.horizon import as_chained
     from paper_checks.horizon_prose import profile_row_json
 
     if not args.field:
@@ -132,7 +132,7 @@ def run_system(args) -> int:
         system = DriftlessSystem(coords, tuple(fields), name="user system")
     except ValueError as exc:
         raise UsageError(plain(exc)) from None
-    from liealg.filtration import check_defined
+    from liealg.lie.filtration import check_defined
 
     try:                 # a point off the fields' domain is refused, as growth refuses it
         check_defined(system, point)

@@ -1,7 +1,7 @@
 """``verify nmpc --vars ... --field ... --x0 X0``: the paper's NMPC on the user's own driftless model.
 
 Reads the model as ``growth`` and ``horizon`` do (:mod:`verify.parsing`: no text is evaluated),
-builds its prediction model (:class:`liealg.field_model.FieldModel`: exact flows where the fields
+builds its prediction model (:class:`liealg.flows.field_model.FieldModel`: exact flows where the fields
 are polynomial and triangular, else a fixed-step Runge-Kutta scheme of order 8 with its Jacobian),
 runs :func:`liealg.nmpc.simulate` with it and prints the run; ``--json`` writes the keys of the
 simulations (``x``, ``u``, ``residual``, ``cost``, ``max_abs_u``, ``max_abs_x``, ``max_violation``,
@@ -9,10 +9,10 @@ simulations (``x``, ``u``, ``residual``, ``cost``, ``max_abs_u``, ``max_abs_x``,
 ``rtol = atol = 1e-13``) along the reported moves, an integrator independent of the model's.
 
 ``--finish R`` (2 fields): the model's transformation to the (2,n) chained form (constructed by
-:func:`liealg.chained_form.chained_form`, regular at the target if one is, or given with
+:func:`liealg.chained_form.equivalence.chained_form`, regular at the target if one is, or given with
 ``--transform/--inputs`` and checked exactly) is found first; after the first step where
 ``||x - target|| < R`` the closed loop hands over to exact steering through it
-(:func:`liealg.model_steering.steer_model`: ``n`` held ``(v, w)`` moves, applied as the state
+(:func:`liealg.nmpc.model_steering.steer_model`: ``n`` held ``(v, w)`` moves, applied as the state
 feedback ``u = G(z)^-1 (v, w)``); ``x``, ``u`` and the other keys are the NMPC's steps up to the
 hand-over, ``finish`` the steering (its states, moves, final error and replay).
 """
@@ -31,8 +31,8 @@ CHECKPOINTS = (10, 20, 40)
 
 
 def _model(args):
-    from liealg.field_model import FieldModel
-    from liealg.fields import DriftlessSystem
+    from liealg.flows.field_model import FieldModel
+    from liealg.lie.fields import DriftlessSystem
 
     from .parsing import parse_field, parse_vars
 
@@ -101,8 +101,8 @@ def _finish_transform(args, system, target):
     import sympy as sp
 
     from liealg.chained_form import chained_form
-    from liealg.chained_transform import verify_transform
-    from liealg.model_steering import ChainedChart
+    from liealg.chained_form.transform import verify_transform
+    from liealg.nmpc.model_steering import ChainedChart
 
     from .parsing import parse_transform
 
@@ -145,9 +145,9 @@ def run_model(args) -> int:
 
     import numpy as np
 
-    from liealg.field_model import ModelDomainError
-    from liealg.model_steering import SingularPath, first_within, steer_model
-    from liealg.replay import replay
+    from liealg.flows.field_model import ModelDomainError
+    from liealg.nmpc.model_steering import SingularPath, first_within, steer_model
+    from liealg.flows.independent_replay import replay
     from liealg.nmpc import simulate
 
     from .budget import BudgetExceeded, Deadline, check_budget, model_nmpc_estimate, refuse_over

@@ -9,7 +9,7 @@ The initial states: ``--x0 "0,0,0,0,1;0.2,-0.6,0.25,-0.3,0.5"`` (explicit, ``;``
 ``--x0-grid "x4=-1:1:5,x5=-1:1:5"`` (a grid over one or two coordinates, the others from ``--x0-base``,
 default 0); with none of them, the simulation's own initial state.  The rows do not depend on the
 engine or the number of workers: each job's multistart is seeded by a hash of ``--seed`` and the
-job's coordinates (:func:`liealg.sweep.job_seed`).  Timing is reported beside the rows, not in them.
+job's coordinates (:func:`liealg.nmpc.sweep.job_seed`).  Timing is reported beside the rows, not in them.
 ``--json FILE``: ``{"engine", "workers", "scheduler", "sim", "steps", "seed", "reach", "grid", "jobs",
 "seconds", "loops_per_second", "rows": [{"index", "state", "x0", "nc", "alpha", "u_max", "x_max",
 "residual", "final_residual", "steps_to_reach", "max_violation", "failures", "first_cost", ...}],
@@ -265,7 +265,7 @@ def validate(args) -> None:
 def plan(args) -> tuple:
     """``(states, state_source, jobs)`` from the (validated, :func:`validate`) arguments."""
     from liealg.nmpc import PAPER_X0
-    from liealg.sweep import grid_states, make_jobs, random_states
+    from liealg.nmpc.sweep import grid_states, make_jobs, random_states
 
     validate(args)
     n = args.n
@@ -366,18 +366,18 @@ class Progress:
 
 # ---- the engines ------------------------------------------------------------------------------
 def code_fingerprint() -> dict:
-    """Where ``liealg`` is imported from and a hash of the code a job runs (``liealg/*.py`` and this
-    file), to check that the workers run the client's code; importing it warms a worker up."""
+    """Where ``liealg`` is imported from and a hash of the code a job runs (every ``.py`` file of
+    ``liealg``, its rooms included, and this file), to check that the workers run the client's code; importing it warms a worker up."""
     import hashlib
     from pathlib import Path
 
     import liealg
-    import liealg.sweep  # noqa: F401  (the engine, imported once per worker before the timing)
+    import liealg.nmpc.sweep  # noqa: F401  (the engine, imported once per worker before the timing)
 
     root = Path(liealg.__file__).resolve().parent
     digest = hashlib.sha256()
-    for path in sorted(root.glob("*.py")) + [Path(__file__).resolve()]:
-        digest.update(path.name.encode())
+    for path in sorted(root.rglob("*.py")) + [Path(__file__).resolve()]:
+        digest.update(path.relative_to(root.parent).as_posix().encode())
         digest.update(path.read_bytes())
     return {"liealg": str(root), "sha256": digest.hexdigest()[:16]}
 
@@ -385,7 +385,7 @@ def code_fingerprint() -> dict:
 def warm_up() -> float:
     """Run one tiny closed loop (the engine's lazy imports and first-call costs, about 1.5 s on a
     fresh process), so that the sweep's time counts closed loops, not start-up; returns its seconds."""
-    from liealg.sweep import make_jobs, run_job
+    from liealg.nmpc.sweep import make_jobs, run_job
 
     start = time.perf_counter()
     run_job(make_jobs(1, [(0.0, 0.0, 0.0, 0.0, 1.0)], nc=(2,), steps=1, multistart=1)[0])
@@ -393,7 +393,7 @@ def warm_up() -> float:
 
 
 def run_serial(jobs: list, progress: Progress) -> list:
-    from liealg.sweep import run_job
+    from liealg.nmpc.sweep import run_job
 
     results = []
     for job in jobs:
@@ -423,7 +423,7 @@ def run_job_on_worker(job: dict) -> tuple:
     (:mod:`liealg.nmpc` is not thread-safe), so a worker with several threads must not run two at once."""
     from distributed import get_worker
 
-    from liealg.sweep import run_job
+    from liealg.nmpc.sweep import run_job
 
     with _ONE_AT_A_TIME:
         return run_job(job) + (get_worker().address,)

@@ -4,8 +4,8 @@ the page of the module that defines it.
 
 * A module's public names are its ``__all__``, else the functions, classes and constants it defines
   whose names do not start with ``_``.
-* A name a module offers but another defines (``liealg.reachability.w_matrix`` is
-  ``liealg.surjectivity.w_matrix``; ``liealg.nmpc.simulate``) is listed with a link to its home,
+* A name a module offers but another defines (``liealg.chained.reachability.w_matrix`` is
+  ``liealg.chained.surjectivity.w_matrix``; ``liealg.nmpc.simulate``) is listed with a link to its home,
   never described twice.
 * ``api.rst`` shows ``import liealg``'s names (``liealg.__all__``) as one table linking to their
   homes, then the modules.

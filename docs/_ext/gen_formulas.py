@@ -1,4 +1,4 @@
-"""The derived-formulas page: the objects of the proof, from :mod:`liealg.appendix`, in LaTeX.
+"""The derived-formulas page: the objects of the proof, from :mod:`liealg.chained.appendix`, in LaTeX.
 
 Everything shown is computed here by the engine (``B_derived``, ``Bbar_derived``, ``D_derived``,
 ``P_closed_form``, ``det_F_factored``, ``det_E_factored``, ``genericity_factors``) and printed
@@ -29,14 +29,14 @@ def _display(ring_expr):
 
 
 def render(config, context):
-    from liealg import appendix
+    from liealg.chained import appendix
 
     out = []
     # ------------------------------------------------------------------ B (A.19)-(A.20)
     out.append(heading("B(ν̃): the endpoint map is linear in w̃ (A.19)–(A.20)", "-"))
     out.append("With :math:`x_0 = 0`, :math:`(s_3, \\dots, s_n) = B(\\tilde v)\\,\\tilde w`; entry "
                ":math:`b_{i,j}` is the coefficient of :math:`w_j` in :math:`s_{i+2}`, taken from the "
-               "endpoint map computed by the group product (``liealg.appendix.B_derived``).\n")
+               "endpoint map computed by the group product (``liealg.chained.appendix.B_derived``).\n")
     for n, nc in B_SIZES:
         _, B = appendix.B_derived(n, nc)
         out.append(heading(f"n = {n}, Nc = {nc}: B is {len(B)} × {len(B[0])}", "~"))
@@ -70,7 +70,7 @@ def render(config, context):
                               + ", ".join(sympy.latex(to_expr(r)) for r in residual) + ")"))
     # ------------------------------------------------------------------ P (A.29), closed form
     out.append(heading("The closed form of :math:`P_{N_c,q}`", "-"))
-    out.append("``liealg.appendix.P_closed_form`` gives :math:`P_{N_c,q}` of (A.29) in the partial sums "
+    out.append("``liealg.chained.appendix.P_closed_form`` gives :math:`P_{N_c,q}` of (A.29) in the partial sums "
                ":math:`S_m = v_1 + \\dots + v_m` as"
                "\n\n.. math::\n\n   P_{N_c,q} = \\frac{(-1)^q\\,(N_c-1)!}{(N_c+q-1)!}\\, "
                "h_q(S_1, \\dots, S_{N_c-1}),\n\n"

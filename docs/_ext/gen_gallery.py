@@ -279,7 +279,7 @@ def nmpc_render(ex: Example, results: dict, context: dict | None = None) -> str:
            + f"\n(Run during this build in {res.seconds:.1f} s, exit status {res.returncode}.)\n"]
     out.append(f"The paper's controller (Section IV: held moves after Nc, Internal Model Control, the bounds) on "
                f"this model, Np = {d['np']}, Nc = {d['nc']}, alpha = {d['alpha']:g}; its prediction model has "
-               f"*{escape(d['flows'])}* flows (:class:`liealg.field_model.FieldModel`), the process is the "
+               f"*{escape(d['flows'])}* flows (:class:`liealg.flows.field_model.FieldModel`), the process is the "
                f"model's flow made accurate to about 1e-12.\n")
     steps = sorted(d["residual"], key=int)
     fs = d["first_search"] or {}

@@ -185,13 +185,13 @@ def general_argument() -> str:
     import time
 
 
-    from liealg import reachability as rc
+    from liealg.chained import reachability as rc
     from render import to_expr
 
     out = [heading("The general argument: no Nc ≤ n − 1 reaches eₙ", "-")]
     out.append(
         "The certificates of the tables below are per :math:`n`. The engine's node-polynomial certificate "
-        "(``liealg.reachability.nullstellensatz_certificate``) rests on an argument that covers every "
+        "(``liealg.chained.reachability.nullstellensatz_certificate``) rests on an argument that covers every "
         ":math:`n`:\n\n"
         "1. **Moment form** (``moment_identity_holds``). With :math:`S_j = v_1 + \\dots + v_j` and "
         ":math:`X = S_{N_c} = s_1`, for :math:`k = 2, \\dots, n`\n\n"

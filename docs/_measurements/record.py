@@ -80,7 +80,7 @@ def dependencies(script: str) -> list[Path]:
     Examples
     --------
     >>> deps = dependencies("benchmarks/bench_growth.py")
-    >>> deps[0].name, any(p.parts[-2:] == ("liealg", "filtration.py") for p in deps)
+    >>> deps[0].name, any(p.parts[-3:] == ("liealg", "lie", "filtration.py") for p in deps)
     ('bench_growth.py', True)
     """
     start = (ROOT / script).resolve()

@@ -9,7 +9,7 @@ indices (``x[0]`` is the paper's ``x_1``)::
 a polynomial of degree ``k`` in ``t``.  The prediction (11)-(12) is therefore exact: no ODE
 solver is in the loop, and the Jacobian of the predicted states with respect to the moves is
 analytic (forward sensitivities through the lower-triangular flow matrices ``exp(A v t)``).
-:mod:`liealg.group` is the exact reference; the tests compare this vectorised float version with
+:mod:`liealg.chained.group` is the exact reference; the tests compare this vectorised float version with
 it in exact Fractions.
 
 Index convention (the printed (1)-(2) is off by one, see the transcription).  At time ``k`` the
@@ -41,13 +41,18 @@ The rooms: :mod:`.settings` (the settings and the simulations' data), :mod:`.ref
 reference evaluator, one move at a time, and the exact extrema between samples),
 :mod:`.prediction` (states at any times with the Jacobian, and the cost), :mod:`.samples` (the
 solver's fast evaluation of the samples), :mod:`.model_problem` (the same problem on a user's
-model, :class:`liealg.field_model.FieldModel`: ``simulate(..., model=...)``), :mod:`.solver`
+model, :class:`liealg.flows.field_model.FieldModel`: ``simulate(..., model=...)``), :mod:`.solver`
 (one optimisation), :mod:`.first_step`
 (the first step's search over many starts), :mod:`.closed_loop` (Fig. 1), :mod:`.engine` (which
 inner loop runs: ``NMPCSettings.engine``) and :mod:`.compiled` (the same Levenberg-Marquardt loop,
 box QP and evaluations compiled by numba, the optional extra ``fast``; the numpy loop of
-:mod:`.solver` is the reference the tests hold it to).  Every public name is
-re-exported here: ``from liealg.nmpc import simulate`` is the way to import.
+:mod:`.solver` is the reference the tests hold it to); and around the loop, :mod:`.model_steering`
+(exact steering of a user's 2-input model through its chained form, the ``finish`` of a closed
+loop on a model) and :mod:`.sweep` (many independent closed loops: the jobs, their seeds, one pure
+job function).  Every public name is re-exported here: ``from liealg.nmpc import simulate`` is the
+way to import.
+
+May use: :mod:`liealg.arguments`, :mod:`liealg.lie`, :mod:`liealg.flows`, :mod:`liealg.chained`.
 """
 from __future__ import annotations
 
@@ -58,6 +63,8 @@ from .reference import flow_float, homogeneous_norm, interval_max_abs
 from .model_problem import ModelProblem, move_matrix
 from .settings import MULTISTART, MULTISTART_STEERED, PAPER_X0, NMPCSettings, model_settings, paper_settings
 from .solver import SolveReport, solve
+from .model_steering import ChainedChart, ModelSteering, SingularPath, chained_moves, first_within, steer_model
+from .sweep import ROW_KEYS, grid_states, job_seed, make_jobs, random_states, run_job, steps_to_reach
 
 __all__ = [
     "NMPCSettings",
@@ -86,4 +93,19 @@ __all__ = [
     "stationary_zero_plan",
     "zero_plan_gradient",
     "homogeneous_norm",
+    # model_steering
+    "SingularPath",
+    "ChainedChart",
+    "ModelSteering",
+    "chained_moves",
+    "steer_model",
+    "first_within",
+    # sweep
+    "job_seed",
+    "random_states",
+    "grid_states",
+    "make_jobs",
+    "run_job",
+    "steps_to_reach",
+    "ROW_KEYS",
 ]

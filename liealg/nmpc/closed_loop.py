@@ -35,7 +35,7 @@ class ClosedLoop:
     first_search: "FirstSearch | None" = None
     """What the first-step search tried (:func:`first_search`); ``None`` when the first plan was given."""
     model: object = None
-    """The user's model (a :class:`~liealg.field_model.FieldModel`), or ``None``: the chained system."""
+    """The user's model (a :class:`~liealg.flows.field_model.FieldModel`), or ``None``: the chained system."""
 
     #: Points per sampling period where :meth:`between_samples_max_abs` samples a user's model.
     CHECK_POINTS = 32
@@ -115,11 +115,11 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     finish : float, optional
         The fix of the residual floor (a terminal ingredient, dual mode): once the error
         ``||y_p - y_ref||`` is below ``finish`` (and ``Nc >= n``), the exact n-move steering of
-        :func:`liealg.steering.steer_float` from the model state to ``y_d`` is applied open loop
+        :func:`liealg.chained.steering.steer_float` from the model state to ``y_d`` is applied open loop
         (moves of size ``homogeneous_norm(error)``), then the NMPC resumes.  ``None``: the paper's
         NMPC alone.
     model : FieldModel, optional
-        A user's model (:class:`liealg.field_model.FieldModel`; ``s.n``, ``s.m``, ``s.Te`` its
+        A user's model (:class:`liealg.flows.field_model.FieldModel`; ``s.n``, ``s.m``, ``s.Te`` its
         dimensions and move length, e.g. from :func:`liealg.nmpc.model_settings`): the same
         controller predicts with it; the process and the parallel model are its flow made accurate
         to about 1e-12 (:func:`liealg.nmpc.model_problem.accurate_flow`).
@@ -215,8 +215,8 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
 
 def _steering_reports(start, y_d, s: NMPCSettings) -> list:
     """The n exact steering moves from ``start`` to ``y_d`` as n one-move reports (dual mode)."""
-    from ..group import group_inverse, group_product
-    from ..steering import steer_float
+    from ..chained.group import group_inverse, group_product
+    from ..chained.steering import steer_float
 
     t0 = time.perf_counter()
     e = np.array(group_product(group_inverse([float(c) for c in y_d]), [float(c) for c in start]))

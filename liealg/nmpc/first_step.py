@@ -106,7 +106,7 @@ def steering_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings) 
     """Initial plans built from exact steering (Proposition 1), for ``Nc >= n``.
 
     For ``m = n, ..., min(Nc, n + 3)`` moves and each step ``a`` of :data:`STEERING_STEPS`, the
-    ``m``-move steering of :func:`liealg.steering.steer_float` from ``x0`` to ``y_d`` (first
+    ``m``-move steering of :func:`liealg.chained.steering.steer_float` from ``x0`` to ``y_d`` (first
     ``m - 1`` moves of ``v`` equal to ``a``, computed here in floats by :func:`_steer_moves`),
     followed by zero moves and clipped to the bounds on ``(v, w)``: plans that reach the target,
     whose basins hold low minima of the first problem.
@@ -135,12 +135,12 @@ def steering_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings) 
 
 
 def _steer_moves(x0, y_d, m: int, a: float):
-    """The ``m`` unit-time moves ``(v, w)`` of :func:`liealg.steering.steer_float` from ``x0`` to ``y_d``
+    """The ``m`` unit-time moves ``(v, w)`` of :func:`liealg.chained.steering.steer_float` from ``x0`` to ``y_d``
     with the ``v`` moves ``(a, ..., a, s_1 - (m-1) a)`` (``None`` if that ``v`` makes the map
     ``w -> (s_2..s_n)`` rank deficient).  The same construction in floats, without the exact
-    machinery that :mod:`liealg.steering` imports (sympy): for fixed ``v`` the endpoint from the
+    machinery that :mod:`liealg.chained.steering` imports (sympy): for fixed ``v`` the endpoint from the
     identity is linear in ``w``, its columns the endpoints of ``(v, e_j)``."""
-    from ..group import group_inverse, group_product
+    from ..chained.group import group_inverse, group_product
 
     rel = np.array(group_product(group_inverse([float(c) for c in x0]), [float(c) for c in y_d]), dtype=float)
     n = len(rel)

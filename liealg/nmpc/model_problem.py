@@ -1,4 +1,4 @@
-"""The least-squares problem of one NMPC step on a user's model (a :class:`~liealg.field_model.FieldModel`).
+"""The least-squares problem of one NMPC step on a user's model (a :class:`~liealg.flows.field_model.FieldModel`).
 
 The same cost (1), (13), (14) and bounds as on the chained system, with the model's ``m`` inputs:
 the ``Nc`` free moves ``z = (u_1, ..., u_Nc)`` (``m`` numbers each) give the ``Np`` moves of the
@@ -6,7 +6,7 @@ prediction by a constant matrix ``E`` (the moves after ``Nc`` held at the last f
 and the model gives the states at the move ends and their Jacobian with respect to the moves, so
 the residuals' Jacobian is ``J_model E`` scaled.  State bounds are imposed at ``substeps`` points
 per move, by a second model of period ``Te / substeps``.  Where the model leaves its domain
-(:class:`~liealg.field_model.ModelDomainError`) the cost is ``+inf``: the Levenberg-Marquardt step
+(:class:`~liealg.flows.field_model.ModelDomainError`) the cost is ``+inf``: the Levenberg-Marquardt step
 is rejected and damped, an explored start is ranked last.
 
 It offers what :func:`liealg.nmpc.solver._lm`, ``_slsqp`` and ``_refine`` read of a problem
@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ..field_model import FieldModel, ModelAccuracyError, ModelDomainError
+from ..flows.field_model import FieldModel, ModelAccuracyError, ModelDomainError
 from .prediction import _move_index, _residual_scale
 from .settings import NMPCSettings
 
@@ -64,7 +64,7 @@ def accurate_flow(model: FieldModel, x, u, tol: float = 1e-12, max_substeps: int
     tol : float
         Agreement required between successive step counts.
     max_substeps : int
-        Most fixed steps tried; beyond, :class:`~liealg.field_model.ModelAccuracyError`.
+        Most fixed steps tried; beyond, :class:`~liealg.flows.field_model.ModelAccuracyError`.
 
     Returns
     -------
@@ -133,7 +133,7 @@ class ModelProblem:
 
     Examples
     --------
-    >>> from liealg.field_model import FieldModel
+    >>> from liealg.flows.field_model import FieldModel
     >>> from liealg.models import unicycle
     >>> model = FieldModel(unicycle())
     >>> s = NMPCSettings(n=3, m=2, Np=2, Nc=1)

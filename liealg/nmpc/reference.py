@@ -4,7 +4,7 @@ A control ``(v, w)`` held for ``t`` moves ``x`` to ``x . e^{t(X1 v + X2 w)}(0)``
 for the group law (A.16)); with 0-based indices ``x_0(t) = x_0 + v t`` and
 ``x_k(t) = sum_{m<k} (v t)^m / m! x_{k-m} + v^{k-1} w t^k / k!``.  :func:`flow_float` and its
 sensitivities (:class:`_Model`) are what the fast evaluators of :mod:`.prediction` and
-:mod:`.samples` are tested against (and :mod:`liealg.group` in exact Fractions); the closed loop
+:mod:`.samples` are tested against (and :mod:`liealg.chained.group` in exact Fractions); the closed loop
 steps the process and the parallel model with it.  :func:`interval_max_abs` gives the exact
 extrema between samples, :func:`homogeneous_norm` the size of an error under the dilations of (6).
 """
@@ -70,7 +70,7 @@ class _Model:
 
 
 def flow_float(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.ndarray:
-    """State after holding ``(v, w)`` for ``Te`` from ``x`` (float version of :func:`liealg.group.flow`).
+    """State after holding ``(v, w)`` for ``Te`` from ``x`` (float version of :func:`liealg.chained.group.flow`).
 
     Examples
     --------

@@ -455,7 +455,7 @@ def _violation(prob: _Problem, z) -> float:
 
 def make_problem(x0, y_d, s: NMPCSettings, model=None):
     """The least-squares problem of one NMPC step: on the exact chained model (``model=None``) or
-    on a user's model (a :class:`liealg.field_model.FieldModel`, :class:`.model_problem.ModelProblem`)."""
+    on a user's model (a :class:`liealg.flows.field_model.FieldModel`, :class:`.model_problem.ModelProblem`)."""
     if model is None:
         return _Problem(x0, y_d, s)
     return ModelProblem(model, x0, y_d, s)
