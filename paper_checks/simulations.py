@@ -337,13 +337,13 @@ def _bfgs_fd(nc: int, x, plan):
     """One paper-like solve: scipy BFGS with 2-point finite differences on the exact discrete model."""
     from scipy.optimize import minimize
 
-    from liealg.nmpc.solver import _Problem
+    from liealg.nmpc.solver import Problem
 
     s = paper_settings(1, Nc=nc)
     scale = float(s.weights()[-1])
     # the cost (1) by the controller's two-product evaluation (the same values as liealg.nmpc.cost,
     # tested against it; the general evaluation would make this baseline ten times slower)
-    prob = _Problem(np.array(x, dtype=float), np.zeros(N), s)
+    prob = Problem(np.array(x, dtype=float), np.zeros(N), s)
     f = lambda z: prob.cost_of(np.asarray(z, dtype=float)) / scale
     t0 = time.perf_counter()
     res = minimize(f, np.asarray(plan, dtype=float).ravel(), method="BFGS", options={"gtol": 1e-6, "maxiter": 400})

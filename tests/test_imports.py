@@ -222,7 +222,7 @@ def test_every_old_module_path_imports_with_its_names(old):
     if old == "liealg.nmpc.compiled":
         pytest.importorskip("numba", reason="liealg.nmpc.compiled is the optional extra 'fast'")
     module = importlib.import_module(old)
-    names = getattr(module, "__all__", [])
+    names = module.__all__
     missing = [name for name in names if not hasattr(module, name)]
     assert not missing, f"{old} lacks {missing}"
     assert not set(OLD_ALL.get(old, ())) - set(names), f"{old} lost names of its __all__"
@@ -310,7 +310,6 @@ def test_the_private_import_finder_sees_both_forms(tmp_path):
     assert private_imports(pkg / "a.py", tmp_path, ("pkg",)) == []
 
 
-@pytest.mark.xfail(reason="rooms by idea pending", strict=False)
 def test_no_module_imports_an_underscore_name_of_another():
     root = PACKAGE.parent
     hits = [hit for top in LAYERS for path in sorted((root / top).rglob("*.py")) for hit in private_imports(path, root)]

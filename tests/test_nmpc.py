@@ -163,13 +163,13 @@ def test_cli_json_has_the_documented_keys(tmp_path, capsys):
 def test_lm_reaches_scipy_least_squares_cost_with_bounds():
     from scipy.optimize import least_squares
 
-    from liealg.nmpc.solver import _Problem
+    from liealg.nmpc.solver import Problem
 
     s = paper_settings(2)
     x0 = np.array([0.3, -0.2, 0.1, 0.05, -0.02])
     start = np.full((5, 2), 0.3)
     rep = solve(x0, np.zeros(5), s, guess=start)
-    prob = _Problem(x0, np.zeros(5), s)
+    prob = Problem(x0, np.zeros(5), s)
     lb, ub = s.bounds()
     ref = least_squares(lambda z: prob.residual_jac(z)[0], start.ravel(), jac=lambda z: prob.residual_jac(z)[1],
                         bounds=(lb, ub), method="trf", xtol=1e-14, ftol=1e-14, gtol=1e-14)
@@ -307,7 +307,7 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
     least_squares (trf, tight tolerances) from the same start; the reported cost is the recomputed one."""
     from scipy.optimize import least_squares
 
-    from liealg.nmpc.solver import _Problem
+    from liealg.nmpc.solver import Problem
 
     s = paper_settings(sim)
     cl = simulate(paper_settings(sim, multistart=4), PAPER_X0[sim], 7)
@@ -315,7 +315,7 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
     for k in range(1, 7):
         warm = np.vstack([cl.reports[k - 1].u[1:], cl.reports[k - 1].u[-1:]])
         rep = solve(cl.x[k], np.zeros(5), s, guess=warm)
-        prob = _Problem(cl.x[k], np.zeros(5), s)
+        prob = Problem(cl.x[k], np.zeros(5), s)
         lb, ub = s.bounds()
         ref = least_squares(lambda z: prob.residual_jac(z)[0], warm.ravel(), jac=lambda z: prob.residual_jac(z)[1],
                             bounds=(lb, ub), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=3000)
@@ -330,12 +330,12 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
 
 def test_residual_jacobian_is_consistent_with_the_cost():
     """r^T r is the cost over alpha^(Np-1), and J is the derivative of r (central differences)."""
-    from liealg.nmpc.solver import _Problem
+    from liealg.nmpc.solver import Problem
 
     s = paper_settings(1, q1=(1, 2, 3, 4, 5))
     rng = np.random.default_rng(5)
     x0, z, yd = rng.normal(size=5), rng.normal(size=10), rng.normal(size=5)
-    prob = _Problem(x0, yd, s)
+    prob = Problem(x0, yd, s)
     r, J = prob.residual_jac(z)
     assert float(r @ r) * s.alpha ** (s.Np - 1) == pytest.approx(cost(x0, z.reshape(5, 2), yd, s), rel=1e-12)
     h = 1e-6
@@ -346,16 +346,16 @@ def test_residual_jacobian_is_consistent_with_the_cost():
 
 def test_early_exit_loses_at_most_the_stated_relative_tolerance():
     """The solve that stops on the Gauss-Newton predicted decrease is within tol of a long tight run."""
-    from liealg.nmpc.solver import _lm, _Problem
+    from liealg.nmpc.solver import levenberg_marquardt, Problem
 
     s = paper_settings(1)
     cl = simulate(paper_settings(1, multistart=4), PAPER_X0[1], 6)
     for k in range(1, 6):
         warm = np.vstack([cl.reports[k - 1].u[1:], cl.reports[k - 1].u[-1:]])
         rep = solve(cl.x[k], np.zeros(5), s, guess=warm)
-        prob = _Problem(cl.x[k], np.zeros(5), s)
+        prob = Problem(cl.x[k], np.zeros(5), s)
         lb, ub = s.bounds()
-        _, f_tight, _, _ = _lm(prob, warm.ravel(), lb, ub, 2000, 1e-15)
+        _, f_tight, _, _ = levenberg_marquardt(prob, warm.ravel(), lb, ub, 2000, 1e-15)
         assert rep.success
         assert rep.cost <= f_tight * prob.unscale * (1 + 1e-6) + 1e-15
 
@@ -383,7 +383,7 @@ def _box_qp_by_faces(A, g, lo, hi):
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 5), st.integers(0, 2 ** 32 - 1))
 def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
-    from liealg.nmpc.solver import _box_qp, _dposv
+    from liealg.nmpc.solver import _box_qp, lapack_dposv
 
     rng = np.random.default_rng(seed)
     M = rng.normal(size=(n + 2, n))
@@ -393,7 +393,7 @@ def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
     hi = rng.uniform(0, 1, size=n) * (rng.uniform(size=n) > 0.2)
     at_lo = (lo == 0) & (g > 0)
     at_hi = (hi == 0) & (g < 0)
-    p, info = _box_qp(A, g, lo, hi, at_lo, at_hi, _dposv())
+    p, info = _box_qp(A, g, lo, hi, at_lo, at_hi, lapack_dposv())
     assert info == 0
     assert np.all(p >= lo) and np.all(p <= hi)
     val, ref = _box_qp_by_faces(A, g, lo, hi)
@@ -401,7 +401,7 @@ def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
     assert np.allclose(p, ref, atol=1e-7)
     # a rejected step's re-solve: more damping, started from this solution and its working set
     A2 = A + rng.uniform(0.1, 10.0) * np.diag(np.diag(A))
-    p2, info = _box_qp(A2, g, lo, hi, p <= lo, p >= hi, _dposv(), p0=p)
+    p2, info = _box_qp(A2, g, lo, hi, p <= lo, p >= hi, lapack_dposv(), p0=p)
     val2, ref2 = _box_qp_by_faces(A2, g, lo, hi)
     assert info == 0 and np.all(p2 >= lo) and np.all(p2 <= hi)
     assert np.allclose(p2, ref2, atol=1e-7)

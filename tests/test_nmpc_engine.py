@@ -45,10 +45,10 @@ def _engines(s):
 @settings(max_examples=40, deadline=None)
 @given(problems())
 def test_compiled_gram_matches_the_numpy_gram(problem):
-    from liealg.nmpc.solver import _Problem
+    from liealg.nmpc.solver import Problem
 
     s, x0, yd, z = problem
-    ref, com = (_Problem(x0, yd, e) for e in _engines(s))
+    ref, com = (Problem(x0, yd, e) for e in _engines(s))
     G0, G1 = ref.gram(z.ravel()), com.gram(z.ravel())
     assert np.allclose(G1, G0, rtol=1e-11, atol=1e-11 * np.abs(G0).max())
     (r0, J0), (r1, J1) = ref.residual_jac(z.ravel()), com.residual_jac(z.ravel())
@@ -76,9 +76,9 @@ def test_compiled_states_and_jacobian_match_predict_with_jacobian(problem, subst
 
 def _plan_gap(s, x0, yd, u, v) -> tuple:
     """``(||J (v - u)||^2, r^T r)`` at ``u`` (scaled residuals): how far apart two plans are as the cost sees them."""
-    from liealg.nmpc.solver import _Problem
+    from liealg.nmpc.solver import Problem
 
-    G = _Problem(x0, yd, replace(s, engine="numpy")).gram(np.ravel(u))
+    G = Problem(x0, yd, replace(s, engine="numpy")).gram(np.ravel(u))
     d = np.ravel(v) - np.ravel(u)
     return float(d @ G[1:, 1:] @ d), float(G[0, 0])
 
@@ -125,7 +125,7 @@ def test_compiled_solve_matches_the_numpy_solve_under_state_bounds(problem):
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 8), st.integers(0, 2 ** 32 - 1), st.booleans())
 def test_compiled_box_qp_matches_the_numpy_box_qp(nv, seed, warm):
-    from liealg.nmpc.solver import _box_qp, _dposv
+    from liealg.nmpc.solver import _box_qp, lapack_dposv
 
     rng = np.random.default_rng(seed)
     M = rng.normal(size=(nv + 2, nv))
@@ -135,7 +135,7 @@ def test_compiled_box_qp_matches_the_numpy_box_qp(nv, seed, warm):
     hi = rng.uniform(0, 1, size=nv) * (rng.uniform(size=nv) > 0.2)
     at_lo, at_hi = (lo == 0) & (g > 0), (hi == 0) & (g < 0)
     p0 = np.clip(rng.normal(size=nv), lo, hi) if warm else None
-    ref, info0 = _box_qp(A, g, lo, hi, at_lo, at_hi, _dposv(), p0=p0)
+    ref, info0 = _box_qp(A, g, lo, hi, at_lo, at_hi, lapack_dposv(), p0=p0)
     got, info1 = resolve_engine("compiled").box_qp(A, g, lo, hi, at_lo, at_hi, np.zeros(nv) if p0 is None else p0, warm)
     assert info0 == info1 == 0
     assert np.allclose(got, ref, rtol=1e-9, atol=1e-9)

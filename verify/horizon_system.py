@@ -16,7 +16,7 @@ import sympy as sp
 
 from .errors import UsageError
 from .messages import one_input_warning, plain
-from .parsing import _split_top_level, parse_expression, parse_field, parse_vars, point_text, resolve_point
+from .parsing import split_top_level, parse_expression, parse_field, parse_vars, point_text, resolve_point
 from .report import table, write_json
 
 
@@ -31,7 +31,7 @@ def _number(expr: sp.Expr, what: str) -> sp.Expr:
 
 def parse_target(text: str, n: int, index: int) -> list:
     """``"0,0.5,0,0"`` -> exact numbers (decimals read as rationals); length must be ``n``."""
-    parts = _split_top_level(text)
+    parts = split_top_level(text)
     if len(parts) != n:
         raise UsageError(f"--target {index}: {len(parts)} component(s) but --vars names {n} variable(s)")
     return [_number(parse_expression(p, (), f"--target {index}, component {k}"), f"--target {index}, component {k}")

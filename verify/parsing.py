@@ -14,7 +14,7 @@ __all__ = ["parse_vars", "parse_expression", "parse_field", "parse_point", "reso
            "parse_transform"]
 
 
-def _split_top_level(text: str) -> list:
+def split_top_level(text: str) -> list:
     """Split on commas that are not inside parentheses: ``"sin(a),f(x,y)"`` -> 2 parts."""
     parts, depth, current = [], 0, []
     for ch in text:
@@ -33,7 +33,7 @@ def _split_top_level(text: str) -> list:
 
 def parse_field(text: str, symbols: tuple, index: int) -> sp.Matrix:
     """``"cos(theta),sin(theta),0"`` -> a column vector; its length must match the variables."""
-    parts = _split_top_level(text)
+    parts = split_top_level(text)
     if len(parts) != len(symbols):
         raise UsageError(
             f"--field {index}: {len(parts)} component(s) but --vars names {len(symbols)} variable(s)"
@@ -45,7 +45,7 @@ def parse_point(text: str, symbols: tuple) -> dict:
     """``"theta=pi/2,x=1"`` -> ``{theta: pi/2, x: 1}``; names must be variables, values constants."""
     point = {}
     by_name = {s.name: s for s in symbols}
-    for item in _split_top_level(text):
+    for item in split_top_level(text):
         if "=" not in item:
             raise UsageError(f"--at: expected name=value, got {item!r}")
         name, value = (t.strip() for t in item.split("=", 1))
@@ -114,12 +114,12 @@ def parse_transform(transform: str | None, inputs: str | None, symbols: tuple):
     text = transform.strip()
     if text.startswith("x=") and "x" not in names:
         text = text[2:]
-    parts = _split_top_level(text)
+    parts = split_top_level(text)
     if len(parts) != len(symbols):
         raise UsageError(f"--transform: {len(parts)} coordinate(s) but --vars names {len(symbols)} variable(s)")
     phi = [parse_expression(p, symbols, f"--transform, coordinate x{k}") for k, p in enumerate(parts, 1)]
     u1, u2 = sp.symbols("u1 u2", real=True)   # typed by the user in --inputs: user-facing names
-    parts = _split_top_level(inputs)
+    parts = split_top_level(inputs)
     if len(parts) != 2:
         raise UsageError(f"--inputs: expected 2 expressions (v, w), got {len(parts)}")
     feedback = []

@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 from flint import acb, arb, ctx
 
-from .validated import _g_factory, heading_integral_arb, to_arb
+from .validated import g_factory, heading_integral_arb, to_arb
 
 __all__ = ["Family", "FAMILIES", "SPLIT", "rescaled_float", "branch", "krawczyk_rotation", "cover", "CoverResult",
            "every_rotation", "steering_inside"]
@@ -141,7 +141,7 @@ def _integrals(a1: arb, a2: arb, eps: arb, u2s, what: Sequence[str], l=1):
     E = acb(eps)
     out = []
     for k in range(3):
-        gk = _g_factory(phis[k], bs[k], l)
+        gk = g_factory(phis[k], bs[k], l)
         A, T = acb(a[k]), acb(Th[k])
         phi = lambda t, an, A=A, T=T, gk=gk: T + A * gk(t, an)
         fs = {"C": lambda t, an, phi=phi: (E * phi(t, an)).cos(),

@@ -33,6 +33,7 @@ from typing import Sequence
 from flint import acb, arb, ctx
 
 __all__ = [
+    "g_factory",
     "PREC",
     "to_arb",
     "ball_record",
@@ -98,7 +99,7 @@ def heading_integral_arb(phi0: Fraction, b: Fraction, l=1) -> arb:
     return -((p0 + bb).cos() / p0.cos()).log() / (ll * bb)
 
 
-def _g_factory(phi0: Fraction, b: Fraction, l):
+def g_factory(phi0: Fraction, b: Fraction, l):
     """``t -> g(t)`` on complex balls, checking the branch cut of log when asked."""
     ll = acb(to_arb(l))
     p0 = to_arb(phi0)
@@ -120,7 +121,7 @@ def move_integrals_arb(phi0: Fraction, b: Fraction, a: arb, l=1, derivative: boo
     half_pi = arb.pi() / 2
     if not (abs(to_arb(phi0)) < half_pi and abs(to_arb(phi0 + b)) < half_pi):
         raise ValueError("the steering angle is not certified inside (-π/2, π/2) on the move")
-    g = _g_factory(phi0, b, l)
+    g = g_factory(phi0, b, l)
     ia = acb(0, 1) * acb(a)
     integrand = lambda t, analytic: (ia * g(t, analytic)).exp()
     I = acb.integral(integrand, 0, 1)

@@ -95,7 +95,7 @@ import sympy as sp
 from .transform import Candidate, Transform, construct_transform, input_symbols, regular_at, verify_transform
 from ..lie.fields import DriftlessSystem
 from ..lie.filtration import filtration_at
-from ..lie.flags import Flag, _names, derived_flag, derived_flag_at, lie_flag, murray_sastry, system_field
+from ..lie.flags import Flag, derived_flag, derived_flag_at, lie_flag, murray_sastry, system_field
 from ..lie.function_field import NotInField
 from .singularities import SingularSet, singular_set
 
@@ -180,6 +180,11 @@ class ChainedReport:
 # --- the test ------------------------------------------------------------------------------------
 
 
+def _names(point):
+    """A point with its names and values as strings (for the messages of the test)."""
+    return {str(k): str(v) for k, v in point.items()} if point is not None else None
+
+
 def _point_text(point) -> str:
     return ", ".join(f"{k}={v}" for k, v in _names(point).items())
 
@@ -211,7 +216,7 @@ def _short(e, width: int = 80) -> str:
 
 def _pole_factors(system, F) -> list:
     """Readable factors of the fields' denominators (where a field is undefined), with their zero sets."""
-    from .transform import _zero_set
+    from .transform import zero_set_text
 
     seen, out = set(), []
     for g in system.fields:
@@ -221,7 +226,7 @@ def _pole_factors(system, F) -> list:
                 continue
             _, _, den = F.factors(x)
             for f in den:
-                z = _zero_set(f, system.coords)
+                z = zero_set_text(f, system.coords)
                 if z not in seen:
                     seen.add(z)
                     out.append(z)

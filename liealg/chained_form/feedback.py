@@ -13,7 +13,7 @@ from typing import Sequence
 import sympy as sp
 
 from ..lie.fields import DriftlessSystem, jacobian
-from ..lie.charts import _to_sin_cos, angle_coordinates
+from ..lie.charts import to_sin_cos, angle_coordinates
 
 __all__ = ["half_angle_rational", "transformation_residual", "singular_factors"]
 
@@ -27,7 +27,7 @@ def half_angle_rational(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> sp.Expr:
     >>> half_angle_rational(sp.sin(th) ** 2 + sp.cos(th) ** 2, [th])
     1
     """
-    e = _to_sin_cos(sp.sympify(expr))
+    e = to_sin_cos(sp.sympify(expr))
     rep = {}
     for a in angles:
         t = sp.Dummy(f"t_{a.name}")  # never a name a user can type
@@ -69,7 +69,7 @@ def singular_factors(exprs: Sequence[sp.Expr], variables: Sequence[sp.Symbol]) -
     """
     factors = set()
     for e in exprs:
-        num, den = sp.fraction(sp.together(_to_sin_cos(sp.sympify(e))))
+        num, den = sp.fraction(sp.together(to_sin_cos(sp.sympify(e))))
         for f, _ in sp.factor_list(den)[1] if den.free_symbols else []:
             if f.free_symbols & set(variables):
                 factors.add(f)

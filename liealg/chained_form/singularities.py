@@ -501,7 +501,7 @@ def _label(F: FunctionField, f, point: dict | None) -> tuple:
     """``(factor, zero set)`` for an irreducible chart factor: a simple ``cos``/``sin`` of an angle or of a sum or
     difference of two whose numerator it divides, with the branch it is (from a rational point of it), else the
     trig form of ``f`` itself (whose zero set may add ``a = π`` for an odd degree in ``t_a``)."""
-    from .transform import _zero_set
+    from .transform import zero_set_text
 
     for e, g in _TrigFactors.of(F):
         if divmod(g.num, f)[1].is_zero():
@@ -515,7 +515,7 @@ def _label(F: FunctionField, f, point: dict | None) -> tuple:
                     branch = f" ({sp.sstr(arg)} = {sp.sstr(sols[0])} mod 2 pi)"
             return e, f"{sp.sstr(e)} = 0{branch}"
     expr = _polynomial_form(F, f)
-    return expr, _zero_set(expr, F.coords)
+    return expr, zero_set_text(expr, F.coords)
 
 
 def _solutions(e: sp.Expr) -> list:

@@ -22,7 +22,16 @@ from ..lie.fields import DriftlessSystem
 from ..lie.flags import murray_sastry
 from ..lie.function_field import FunctionField, NotInField, angle_symbols
 
-__all__ = ["Transform", "verify_transform", "construct_transform", "input_symbols", "Candidate", "DISPLAY_TERMS"]
+__all__ = [
+    "Transform",
+    "verify_transform",
+    "construct_transform",
+    "input_symbols",
+    "Candidate",
+    "DISPLAY_TERMS",
+    "regular_at",
+    "zero_set_text",
+]
 
 #: Largest part of a transformation (terms of numerator and denominator in the half-angle chart) made
 #: readable; a larger one (the x2 of three trailers has about 10,000 terms) stays exact but unexpanded.
@@ -288,7 +297,7 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
     shown_phi = tuple(phi_e) if source == "given" else tuple(readable(p) for p in phi)
     shown_fb = (v_e, w_e) if source == "given" else (readable(v), readable(w))
     return Transform(shown_phi, shown_fb, (u1, u2), residual_e, linear, detJ_e, detG_e,
-                     tuple(_zero_set(f, coords) for f in factors), tuple(factors), source, h1, h2, F, exact_parts)
+                     tuple(zero_set_text(f, coords) for f in factors), tuple(factors), source, h1, h2, F, exact_parts)
 
 
 def _check(system, F: FunctionField, phi, v, w, inputs, stop_early: bool = False) -> dict:
@@ -325,7 +334,16 @@ def _check(system, F: FunctionField, phi, v, w, inputs, stop_early: bool = False
     return {"residual": residual, "linear": linear, "G": G, "detJ": detJ, "detG": detG}
 
 
-def _zero_set(f: sp.Expr, coords) -> str:
+def zero_set_text(f: sp.Expr, coords) -> str:
+    """``"f = 0"``, with the solutions in ``(-pi, pi]`` when ``f`` is trigonometric in one coordinate.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> th = sp.Symbol("theta")
+    >>> zero_set_text(sp.cos(th), (th,))
+    'cos(theta) = 0 (theta = -pi/2, pi/2 in (-pi, pi])'
+    """
     text = f"{sp.sstr(f)} = 0"
     syms = sorted(f.free_symbols & set(coords), key=str)
     if len(syms) == 1 and f.has(sp.sin, sp.cos, sp.tan):

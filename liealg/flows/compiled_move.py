@@ -28,7 +28,7 @@ import threading
 
 import numpy as np
 
-__all__ = ["JIT_AFTER", "cache_dir", "compiler", "CompiledMove", "library_for", "start_compile"]
+__all__ = ["JIT_AFTER", "cache_dir", "compiler", "CompiledMove", "library_for", "start_compile", "c_source"]
 
 #: Evaluations of a model after which its move is compiled (in the background).
 JIT_AFTER = 200

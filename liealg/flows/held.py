@@ -42,6 +42,8 @@ import sympy as sp
 from ..lie.fields import DriftlessSystem
 
 __all__ = [
+    "arb_of",
+    "dummy_cse",
     "triangular_order",
     "is_polynomial_system",
     "PolynomialFlow",
@@ -664,7 +666,7 @@ class ClosedFormFlow:
         from flint import arb, arb_mat
 
         n, m = self.n, self.m
-        z = [_arb_of(c) for c in self.point]
+        z = [arb_of(c) for c in self.point]
         nc = len(U)
         J = arb_mat(n, nc * m)
         for j, u in enumerate(U):
@@ -677,7 +679,7 @@ class ClosedFormFlow:
         return z, J
 
 
-def _arb_of(value):
+def arb_of(value):
     """An ``arb`` enclosing an exact sympy number (rationals exactly, others by evaluation)."""
     from flint import arb
 
@@ -725,7 +727,7 @@ class NumericalFlow:
         flat = list(Zm * sp.Matrix(u)) + list(dS)
         # one compiled right-hand side for the state and its sensitivities (common subexpressions
         # named by Dummies too)
-        self._f = sp.lambdify([list(coords) + list(S), list(u)], flat, "math", cse=_dummy_cse)
+        self._f = sp.lambdify([list(coords) + list(S), list(u)], flat, "math", cse=dummy_cse)
 
     def _rhs(self, t, y, u):
         return self._f(y, u)
@@ -747,7 +749,7 @@ class NumericalFlow:
         return _compose_moves(np.array(self.point, float), U, self.m, self.move)
 
 
-def _dummy_cse(exprs):
+def dummy_cse(exprs):
     """``sympy.cse`` with :class:`sympy.Dummy` temporaries (never the name of a coordinate)."""
     return sp.cse(exprs, symbols=sp.numbered_symbols("c", cls=sp.Dummy), list=False)
 

@@ -18,7 +18,7 @@ from sympy import QQ
 
 from .fields import DriftlessSystem
 
-__all__ = ["NotRational", "RationalChart", "rational_chart", "angle_coordinates"]
+__all__ = ["NotRational", "RationalChart", "rational_chart", "angle_coordinates", "to_sin_cos"]
 
 _TRIG = (sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc)
 
@@ -70,7 +70,16 @@ def angle_coordinates(system: DriftlessSystem) -> set:
     return found
 
 
-def _to_sin_cos(expr: sp.Expr) -> sp.Expr:
+def to_sin_cos(expr: sp.Expr) -> sp.Expr:
+    """``expr`` with ``tan``, ``cot``, ``sec``, ``csc`` written through ``sin`` and ``cos``, trigonometric sums expanded.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a = sp.Symbol("a")
+    >>> to_sin_cos(sp.tan(a) + sp.sec(a))
+    sin(a)/cos(a) + 1/cos(a)
+    """
     expr = expr.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
     expr = expr.replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
     expr = expr.replace(sp.sec, lambda a: 1 / sp.cos(a))
@@ -144,7 +153,7 @@ def rational_chart(system: DriftlessSystem, near: Mapping | None = None) -> Rati
     for k, field in enumerate(system.fields, 1):
         entries = []
         for i, entry in enumerate(field):
-            e = _to_sin_cos(sp.sympify(entry))
+            e = to_sin_cos(sp.sympify(entry))
             for atom in e.atoms(sp.sin, sp.cos):
                 arg = atom.args[0]
                 if not (arg.free_symbols <= angles) or atom not in replace:

@@ -267,11 +267,6 @@ def _rank_int(M: list) -> int:
     return flint.fmpq_mat(M).rank()
 
 
-def _names(point):
-    """A point with its names and values as strings (for the messages of the test)."""
-    return {str(k): str(v) for k, v in point.items()} if point is not None else None
-
-
 def _rank_at(F: FunctionField, vectors, point: Mapping) -> int:
     """Exact rank of the values of ``vectors`` (over ``K``) at a point of the coordinates."""
     if not vectors:

@@ -28,8 +28,8 @@ the analytic Jacobian and the box bounds on ``(v, w)``: each step minimises the 
 model (2Nc x 2Nc normal equations, Cholesky by LAPACK ``dposv``), exactly on the box when there
 are bounds (a small active-set method, :func:`_box_qp`; clipping a free step instead stalls for
 hundreds of iterations when bounds bind).  The samples with their Jacobian are two matrix products
-per evaluation, and ``J^T J``, ``J^T r``, ``r^T r`` one Gram product (:class:`_SampleLayout`,
-:meth:`_Problem.gram`), no loop over the horizon (the layout keeps work buffers: one evaluation at
+per evaluation, and ``J^T J``, ``J^T r``, ``r^T r`` one Gram product (:class:`.samples.SampleLayout`,
+:meth:`.solver.Problem.gram`), no loop over the horizon (the layout keeps work buffers: one evaluation at
 a time per process, not thread-safe).  When bounds on the states are
 given and the Levenberg-Marquardt plan violates them on the prediction (checked at the samples and
 at ``substeps`` points inside every interval), the plan is re-solved by SLSQP with analytic

@@ -1,6 +1,6 @@
 """The compiled inner loop of the chained NMPC (numba): one Levenberg-Marquardt solve in one call.
 
-The same method as :func:`liealg.nmpc.solver._lm` and :func:`liealg.nmpc.solver._box_qp` -- the same
+The same method as :func:`liealg.nmpc.solver.levenberg_marquardt` and :func:`liealg.nmpc.solver._box_qp` -- the same
 steps, damping, working sets and stopping tests, in the same order -- written as loops over
 scalars and compiled by numba (``cache=True``: compiled once per machine, then loaded from
 ``__pycache__``).  The pure-numpy solver stays the reference: the tests compare the two on random
@@ -327,7 +327,7 @@ def _box_qp(A, g, lo, hi, at_lo, at_hi, p0, use_p0, held_lo, held_hi, p, fi, hj,
 
 @njit(cache=True)
 def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
-    """Levenberg-Marquardt on the box ``lb <= z <= ub``: :func:`liealg.nmpc.solver._lm`, step for step.
+    """Levenberg-Marquardt on the box ``lb <= z <= ub``: :func:`liealg.nmpc.solver.levenberg_marquardt`, step for step.
 
     Returns ``(z, f, converged, iterations, evaluations, factorised)``: ``f = r^T r`` at ``z``, the
     number of Gram evaluations and of iterations that formed the damped matrix (the flop model).

@@ -4,7 +4,7 @@
 (the optional extra ``fast``: ``pip install 'chained-nmpc[fast]'``) and ``"numpy"`` otherwise; the
 environment variable ``CHAINED_NMPC_ENGINE=numpy`` makes ``"auto"`` mean ``"numpy"`` (e.g. to keep a
 process free of numba's import and first compilation).  Both engines run the same method, step for
-step (:mod:`.compiled` against :func:`.solver._lm`), and the tests compare them.  A user's model
+step (:mod:`.compiled` against :func:`.solver.levenberg_marquardt`), and the tests compare them.  A user's model
 (:class:`.model_problem.ModelProblem`) always runs on the numpy loop.
 """
 from __future__ import annotations

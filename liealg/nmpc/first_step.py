@@ -9,7 +9,7 @@ import numpy as np
 
 from .reference import flow_float, homogeneous_norm
 from .settings import MULTISTART, NMPCSettings, paper_settings  # noqa: F401  (paper_settings: the doctests)
-from .solver import SolveReport, _dposv, _lm, _Problem, _refine, _violation, make_problem
+from .solver import Problem, SolveReport, lapack_dposv, levenberg_marquardt, make_problem, refine_plan
 
 __all__ = ["FirstSearch", "first_search", "search_starts", "steering_starts", "STEERING_STEPS"]
 
@@ -71,11 +71,11 @@ def search_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, co
     return out
 
 
-def _explore(prob: _Problem, z0: np.ndarray, s: NMPCSettings, iterations: int):
+def _explore(prob: Problem, z0: np.ndarray, s: NMPCSettings, iterations: int):
     """At most ``iterations`` LM iterations from ``z0`` on the box of ``(v, w)`` (state bounds ignored),
     stopped at the relative tolerance ``s.first_tol``: a plan near the bottom of its basin."""
     lb, ub = prob.bounds
-    z, _, _, it = _lm(prob, z0, lb, ub, iterations, max(s.tol, s.first_tol))
+    z, _, _, it = levenberg_marquardt(prob, z0, lb, ub, iterations, max(s.tol, s.first_tol))
     return z, it
 
 
@@ -212,7 +212,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     >>> rep.success, fs.best_cost == rep.cost, fs.starts >= 2
     (True, True, True)
     """
-    _dposv()
+    lapack_dposv()
     t0 = time.perf_counter()
     if starts is not None:
         count = int(starts)
@@ -247,7 +247,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     for z0 in candidates:
         z, it = _explore(prob, z0, s, explore)
         iters += it
-        pool.append(((_violation(prob, z) > 1e-6, prob.cost_of(z)), z))
+        pool.append(((prob.violation(z) > 1e-6, prob.cost_of(z)), z))
     # the structured starts (zero, continuation, steering) compete among themselves: an explored
     # cost after a few iterations predicts the basin poorly, and they are few
     chosen_structured = _lowest(pool[:structured], refine)
@@ -255,7 +255,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     chosen = _lowest(pool, refine) + chosen_structured
     results = []
     for _, z in chosen:
-        z, c, status, viol, stage, it = _refine(prob, z, s)
+        z, c, status, viol, stage, it = refine_plan(prob, z, s)
         iters += it
         results.append(((viol > 1e-6, c), z, status, viol, stage))
     results.sort(key=lambda item: item[0])

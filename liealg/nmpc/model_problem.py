@@ -9,7 +9,7 @@ per move, by a second model of period ``Te / substeps``.  Where the model leaves
 (:class:`~liealg.flows.field_model.ModelDomainError`) the cost is ``+inf``: the Levenberg-Marquardt step
 is rejected and damped, an explored start is ranked last.
 
-It offers what :func:`liealg.nmpc.solver._lm`, ``_slsqp`` and ``_refine`` read of a problem
+It offers what :func:`liealg.nmpc.solver.levenberg_marquardt`, ``_slsqp`` and :func:`~liealg.nmpc.solver.refine_plan` read of a problem
 (``gram``, ``residual_jac``, ``cost_of``, ``state_constraints``, ``violation``, ``bounds``, ...).
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..flows.field_model import FieldModel, ModelAccuracyError, ModelDomainError
-from .prediction import _move_index, _residual_scale
+from .prediction import move_index, residual_scale
 from .settings import NMPCSettings
 
 __all__ = ["ModelProblem", "move_matrix", "with_period", "accurate_flow"]
@@ -110,7 +110,7 @@ def move_matrix(Np: int, Nc: int, m: int, tail: str = "hold", repeat: int = 1) -
     E = np.zeros((Np * repeat * m, Nc * m))
     eye = np.eye(m)
     for j in range(Np):
-        c = _move_index(j, Nc, tail)
+        c = move_index(j, Nc, tail)
         if c is None:
             continue
         for r in range(repeat):
@@ -151,7 +151,7 @@ class ModelProblem:
         self.x0 = np.array(x0, dtype=float)
         self.y_d = np.asarray(y_d, dtype=float)
         self.nvar = s.m * s.Nc
-        self.scale = _residual_scale(s)
+        self.scale = residual_scale(s)
         self._scale_flat = self.scale.ravel()
         self.unscale = float(s.weights()[-1])
         self.bounds = s.bounds()

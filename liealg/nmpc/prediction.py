@@ -9,7 +9,17 @@ import numpy as np
 
 from .settings import NMPCSettings
 
-__all__ = ["expand_moves", "predict", "predict_with_jacobian", "cost", "zero_plan_gradient", "stationary_zero_plan"]
+__all__ = [
+    "expand_moves",
+    "predict",
+    "predict_with_jacobian",
+    "cost",
+    "zero_plan_gradient",
+    "stationary_zero_plan",
+    "move_index",
+    "states_at_offsets",
+    "residual_scale",
+]
 
 
 def expand_moves(u: np.ndarray, Np: int, tail: str = "hold") -> np.ndarray:
@@ -21,7 +31,14 @@ def expand_moves(u: np.ndarray, Np: int, tail: str = "hold") -> np.ndarray:
     return np.vstack([u, np.tile(fill, (Np - len(u), 1))])
 
 
-def _move_index(j: int, Nc: int, tail: str) -> int | None:
+def move_index(j: int, Nc: int, tail: str) -> int | None:
+    """The free move that interval ``j`` of the horizon uses: ``j`` itself, the last one (``tail="hold"``), or none.
+
+    Examples
+    --------
+    >>> move_index(1, 3, "hold"), move_index(5, 3, "hold"), move_index(5, 3, "zero")
+    (1, 2, None)
+    """
     if j < Nc:
         return j
     return Nc - 1 if tail == "hold" else None
@@ -45,7 +62,7 @@ class _Layout:
         M = len(offsets)
         self.n, self.Np, self.Nc, self.M = n, Np, Nc, M
         self.t = np.asarray(offsets, dtype=float)
-        idx = np.array([(_move_index(j, Nc, tail) if _move_index(j, Nc, tail) is not None else -1)
+        idx = np.array([(move_index(j, Nc, tail) if move_index(j, Nc, tail) is not None else -1)
                         for j in range(Np)])
         self.live = (idx >= 0).astype(float)
         self.idx0 = np.maximum(idx, 0)
@@ -93,7 +110,7 @@ def _powers_last(z: np.ndarray, count: int, inv: np.ndarray) -> np.ndarray:
     return out
 
 
-def _evaluate(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
+def states_at_offsets(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     """States at the targets (interval i, offset t), shape (Np*M, n), and the Jacobian (Np*M, n, 2Nc)."""
     n, T, Np = s.n, s.Te, s.Np
     u = np.asarray(u, dtype=float).reshape(-1, 2)
@@ -135,7 +152,7 @@ def _evaluate(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     if L.t[-1] == T:
         Xs = X.reshape(Np, L.M, n)[:, -1, :]
     else:
-        Xs = _evaluate(x0, u, s, (T,), False)[0]
+        Xs = states_at_offsets(x0, u, s, (T,), False)[0]
     # local derivatives over a full period (sources r+1 = move r)
     # d/dv: k=0: T; k>=2: T (x_{r+1,k-1} - b_{r,k-1}) + w T^2 C[k-2]/k ; d/dw: k=1: T; k>=2: T C[k-1]/k
     dsrc = np.zeros((Np + 1, n + 1, 2))
@@ -170,7 +187,7 @@ def predict(x0: Sequence[float], u, s: NMPCSettings) -> np.ndarray:
     >>> predict([0, 0, 0, 0, 1], [[1.0, 2.0]], NMPCSettings(Np=1, Nc=1)).tolist()
     [[1.0, 2.0, 1.0, 0.3333333333333333, 1.0833333333333333]]
     """
-    return _evaluate(x0, u, s, (float(s.Te),), False)[0]
+    return states_at_offsets(x0, u, s, (float(s.Te),), False)[0]
 
 
 def predict_with_jacobian(x0: Sequence[float], u, s: NMPCSettings, substeps: int = 1):
@@ -182,7 +199,7 @@ def predict_with_jacobian(x0: Sequence[float], u, s: NMPCSettings, substeps: int
     ``substeps = 1`` these are the samples ``x(k+1..k+Np | k)`` of (11).
     """
     offsets = tuple(float(s.Te) * m / substeps for m in range(1, substeps + 1))
-    return _evaluate(x0, u, s, offsets, True)
+    return states_at_offsets(x0, u, s, offsets, True)
 
 
 def cost(x0, u, y_d, s: NMPCSettings) -> float:
@@ -200,7 +217,7 @@ def cost(x0, u, y_d, s: NMPCSettings) -> float:
     return float(np.sum(s.weights()[:, None] * s.q1_vector()[None, :] * e * e))
 
 
-def _residual_scale(s: NMPCSettings) -> np.ndarray:
+def residual_scale(s: NMPCSettings) -> np.ndarray:
     """sqrt of the weights, normalised so that the last weight is 1 (shape (Np, n))."""
     w = s.weights() / s.weights()[-1]
     return np.sqrt(w[:, None] * s.q1_vector()[None, :])

@@ -5,13 +5,15 @@ import functools
 
 import numpy as np
 
-from .prediction import _move_index
+from .prediction import move_index
 from .settings import NMPCSettings
 
+__all__ = ["SampleLayout", "sample_layout", "fill_samples", "samples_t"]
 
-class _SampleLayout:
+
+class SampleLayout:
     """Constants and work buffers of the sample-only prediction (targets ``x(k+1..k+Np|k)``), per shape
-    (built once per shape by :func:`_sample_layout`).
+    (built once per shape by :func:`sample_layout`).
 
     With ``a_r = v_r Te`` and ``E_s = a_0 + ... + a_{s-1}`` the first coordinate gained after ``s``
     moves, and the sources ``src_0 = x0``, ``src_{r+1} = b_r = g_r`` (the increment of move ``r``),
@@ -37,7 +39,7 @@ class _SampleLayout:
     def __init__(self, n: int, Np: int, Nc: int, tail: str, Te: float):
         self.n, self.Np, self.Nc, self.T = n, Np, Nc, float(Te)
         T = self.T
-        idx = [(-1 if _move_index(j, Nc, tail) is None else _move_index(j, Nc, tail)) for j in range(Np)]
+        idx = [(-1 if move_index(j, Nc, tail) is None else move_index(j, Nc, tail)) for j in range(Np)]
         npow = max(n - 1, 1)                  # powers m = 0..n-2 of exp(A tau)
         NS = Np + 2                           # sources s = 0..Np, and the pseudo-source of a^e/e!
         self.npow = npow
@@ -123,12 +125,12 @@ class _SampleLayout:
 
 
 @functools.lru_cache(maxsize=32)
-def _sample_layout(n: int, Np: int, Nc: int, tail: str, Te: float) -> _SampleLayout:
+def sample_layout(n: int, Np: int, Nc: int, tail: str, Te: float) -> SampleLayout:
     """The layout of one shape, built once (its work buffers are reused: one evaluation at a time)."""
-    return _SampleLayout(n, Np, Nc, tail, Te)
+    return SampleLayout(n, Np, Nc, tail, Te)
 
 
-def _fill(L: _SampleLayout, x0: np.ndarray, z: np.ndarray, jac: bool = True) -> np.ndarray:
+def fill_samples(L: SampleLayout, x0: np.ndarray, z: np.ndarray, jac: bool = True) -> np.ndarray:
     """Evaluate the plan ``z`` into ``L.B``: rows ``0..n-1`` the samples ``X^T``, then ``S^T`` (if ``jac``).
 
     Returns the buffer itself (overwritten by the next evaluation of this shape).
@@ -158,9 +160,9 @@ def _fill(L: _SampleLayout, x0: np.ndarray, z: np.ndarray, jac: bool = True) -> 
     return L.B
 
 
-def _samples_t(x0: np.ndarray, z: np.ndarray, L: _SampleLayout, jac: bool = True):
+def samples_t(x0: np.ndarray, z: np.ndarray, L: SampleLayout, jac: bool = True):
     """Transposed samples ``X^T`` (n, Np) and Jacobian ``S^T`` (2Nc, n, Np) of the plan ``z`` (fresh arrays)."""
-    B = _fill(L, x0, z, jac)
+    B = fill_samples(L, x0, z, jac)
     XT = B[:L.n].copy()
     if not jac:
         return XT, None
@@ -172,9 +174,9 @@ def _samples(x0: np.ndarray, z: np.ndarray, s: NMPCSettings, jac: bool = True, L
 
     Same values as :func:`predict_with_jacobian` with ``substeps = 1`` (tested against it and
     against the exact group law), with about 20 array operations and no loop over the horizon;
-    this is what the solver evaluates (in the transposed layout of :func:`_samples_t`).
+    this is what the solver evaluates (in the transposed layout of :func:`samples_t`).
     """
     if L is None:
-        L = _sample_layout(s.n, s.Np, len(z) // 2, s.tail, float(s.Te))
-    XT, ST = _samples_t(np.array(x0, dtype=float), np.asarray(z, dtype=float).ravel(), L, jac)
+        L = sample_layout(s.n, s.Np, len(z) // 2, s.tail, float(s.Te))
+    XT, ST = samples_t(np.array(x0, dtype=float), np.asarray(z, dtype=float).ravel(), L, jac)
     return XT.T, (None if ST is None else ST.transpose(2, 1, 0))

@@ -10,12 +10,12 @@ from typing import Sequence
 import numpy as np
 
 from .engine import resolve_engine
-from .prediction import _evaluate, _move_index, _residual_scale, predict_with_jacobian
-from .samples import _fill, _sample_layout, _samples_t
+from .prediction import states_at_offsets, move_index, residual_scale, predict_with_jacobian
+from .samples import fill_samples, sample_layout, samples_t
 from .model_problem import ModelProblem
 from .settings import NMPCSettings
 
-__all__ = ["SolveReport", "solve"]
+__all__ = ["SolveReport", "solve", "Problem", "make_problem", "levenberg_marquardt", "refine_plan", "lapack_dposv"]
 
 
 @dataclass
@@ -50,21 +50,21 @@ class SolveReport:
 def _constants(s: NMPCSettings) -> tuple:
     """What every problem of the settings ``s`` shares (residual scale, layout, flop model, bounds, the
     compiled kernels or ``None``, the move index of each interval), computed once per settings."""
-    sc = _residual_scale(s)
+    sc = residual_scale(s)
     npow = max(s.n - 1, 1)
     nv = 2 * s.Nc
     # flops of one evaluation: the two products D P and Z P, and the scaling
     ev = 2 * s.Np * npow * (s.Np + 1) * s.n * (1 + nv) + 2 * s.Np * s.n * nv
     ev += 2 * s.Np * s.n * (nv + 1) ** 2 + s.Np * s.n * (nv + 1)      # the Gram product and scaling
-    idx = np.array([-1 if _move_index(j, s.Nc, s.tail) is None else _move_index(j, s.Nc, s.tail)
+    idx = np.array([-1 if move_index(j, s.Nc, s.tail) is None else move_index(j, s.Nc, s.tail)
                     for j in range(s.Np)], dtype=np.int64)
     xm = s.x_max_vector()
-    return (sc, float(s.weights()[-1]), _sample_layout(s.n, s.Np, s.Nc, s.tail, s.Te), np.ascontiguousarray(sc.T),
+    return (sc, float(s.weights()[-1]), sample_layout(s.n, s.Np, s.Nc, s.tail, s.Te), np.ascontiguousarray(sc.T),
             ev, s.bounds(), s.u_max is not None, np.eye(2 * s.Nc), resolve_engine(s.engine), idx,
             np.ascontiguousarray(sc), None if xm is None else np.ascontiguousarray(np.minimum(xm, 1e300)))
 
 
-class _Problem:
+class Problem:
     """The least-squares problem of one NMPC step, counting its evaluations.
 
     With the compiled engine (``s.engine``, :mod:`.engine`) the evaluations and the
@@ -93,7 +93,7 @@ class _Problem:
         """``G = [r J]^T [r J]`` at ``z`` (shape (2Nc+1, 2Nc+1)): all the Gauss-Newton method reads.
 
         ``G[0, 0] = r^T r``, ``G[0, 1:] = J^T r`` and ``G[1:, 1:] = J^T J`` for the scaled
-        residuals and Jacobian of :meth:`residual_jac`: one evaluation (:func:`_fill`), one scaling
+        residuals and Jacobian of :meth:`residual_jac`: one evaluation (:func:`fill_samples`), one scaling
         and one product, so an iteration never forms ``J`` as an array of its own.
         """
         self.nfev += 1
@@ -105,7 +105,7 @@ class _Problem:
                               self._scale_c, G)
             return G
         L = self._layout
-        B = _fill(L, self.x0, z)
+        B = fill_samples(L, self.x0, z)
         B3 = B.reshape(1 + self.nvar, L.n, L.Np)
         np.multiply(B3, self._scaleT, out=B3)
         if self._ydsc is not None:
@@ -127,7 +127,7 @@ class _Problem:
             r = ((X - self.y_d) * self.scale).T.ravel()
             J = (S * self.scale[:, :, None]).transpose(1, 0, 2).reshape(-1, self.nvar)
             return r, J
-        XT, ST = _samples_t(self.x0, z, self._layout)
+        XT, ST = samples_t(self.x0, z, self._layout)
         XT -= self._ydT
         XT *= self._scaleT
         ST *= self._scaleT
@@ -141,7 +141,7 @@ class _Problem:
             X, _ = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1,
                                        False)
             return float(np.sum(((X - self.y_d) * self.scale) ** 2)) * self.unscale
-        XT, _ = _samples_t(self.x0, np.asarray(z, dtype=float), self._layout, False)
+        XT, _ = samples_t(self.x0, np.asarray(z, dtype=float), self._layout, False)
         return float(np.sum(((XT - self._ydT) * self._scaleT) ** 2)) * self.unscale
 
     def state_constraints(self, z):
@@ -171,14 +171,14 @@ class _Problem:
             return float(self.kernels.max_violation(self.x0, np.ascontiguousarray(z, dtype=float), self._idx,
                                                     float(s.Te), s.substeps, self._xmax))
         offsets = tuple(float(s.Te) * m / s.substeps for m in range(1, s.substeps + 1))
-        X, _ = _evaluate(self.x0, z, s, offsets, False)
+        X, _ = states_at_offsets(self.x0, z, s, offsets, False)
         return float(max(0.0, np.max(np.abs(X) - s.x_max_vector())))
 
 
 _DPOSV = None
 
 
-def _dposv():
+def lapack_dposv():
     """LAPACK ``dposv`` (imported on first use: importing scipy.linalg takes a tenth of a second)."""
     global _DPOSV
     if _DPOSV is None:
@@ -262,7 +262,7 @@ def _box_qp(A: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo:
     return p, 0
 
 
-def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
+def levenberg_marquardt(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
     """Levenberg-Marquardt on the box ``lb <= z <= ub`` (Nielsen's damping update).
 
     Each iteration minimises the damped Gauss-Newton model
@@ -271,7 +271,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     ``mu``), with bounds exactly on the box ``lb - z <= dz <= ub - z`` by a small active-set
     method (:func:`_box_qp`, warm-started with the variables at a bound whose gradient pushes
     outwards).  ``J^T J``, ``J^T r`` and ``r^T r`` come together from one Gram product per
-    evaluated point (:meth:`_Problem.gram`).  Stops ("converged") on a projected-gradient cosine
+    evaluated point (:meth:`Problem.gram`).  Stops ("converged") on a projected-gradient cosine
     <= 1e-8, on a relative cost decrease <= ``tol`` of an accepted step, on a relative step
     <= ``tol``, or -- without evaluating the step -- when the model predicts a relative decrease
     <= ``tol`` for an (almost) undamped step (``mu <= 1e-6`` relative to ``diag(J^T J)``: the
@@ -287,7 +287,7 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     kernels = getattr(prob, "kernels", None)
     if kernels is not None:
         return _lm_compiled(prob, kernels, z0, lb, ub, boxed, max_iter, tol)
-    dposv = _dposv()
+    dposv = lapack_dposv()
     z = np.clip(z0, lb, ub) if boxed else np.array(z0, dtype=float)
     G = prob.gram(z)
     mu = None
@@ -378,8 +378,8 @@ def _lm(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter
     return z, f, status, it
 
 
-def _lm_compiled(prob: _Problem, kernels, z0, lb, ub, boxed: bool, max_iter: int, tol: float):
-    """:func:`_lm` as one compiled call; the counts (evaluations, flop model) as the numpy loop keeps them."""
+def _lm_compiled(prob: Problem, kernels, z0, lb, ub, boxed: bool, max_iter: int, tol: float):
+    """:func:`levenberg_marquardt` as one compiled call; the counts (evaluations, flop model) as the numpy loop keeps them."""
     z, f, converged, it, nev, nfact = kernels.lm(
         prob.x0, prob.y_d, prob._idx, float(prob.s.Te), prob._scale_c, np.ascontiguousarray(z0, dtype=float),
         np.ascontiguousarray(lb, dtype=float), np.ascontiguousarray(ub, dtype=float), bool(boxed), int(max_iter),
@@ -393,7 +393,7 @@ def _lm_compiled(prob: _Problem, kernels, z0, lb, ub, boxed: bool, max_iter: int
     return z, f, ("converged" if converged else "max_iter"), int(it)
 
 
-def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
+def _slsqp(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_iter: int, tol: float):
     """SLSQP with the analytic gradient of the cost and of the state constraints.
 
     Only the constraint rows that are near active at the start (``|x| >= 3 x_max / 4``) are passed
@@ -449,7 +449,7 @@ def _slsqp(prob: _Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_i
     return z, res, nit
 
 
-def _violation(prob: _Problem, z) -> float:
+def _violation(prob: Problem, z) -> float:
     return prob.violation(z)
 
 
@@ -457,14 +457,14 @@ def make_problem(x0, y_d, s: NMPCSettings, model=None):
     """The least-squares problem of one NMPC step: on the exact chained model (``model=None``) or
     on a user's model (a :class:`liealg.flows.field_model.FieldModel`, :class:`.model_problem.ModelProblem`)."""
     if model is None:
-        return _Problem(x0, y_d, s)
+        return Problem(x0, y_d, s)
     return ModelProblem(model, x0, y_d, s)
 
 
-def _refine(prob: _Problem, z: np.ndarray, s: NMPCSettings):
+def refine_plan(prob: Problem, z: np.ndarray, s: NMPCSettings):
     """Full solve from an explored plan: LM to convergence, then SLSQP if a state bound is violated."""
     lb, ub = prob.bounds
-    z, f, status, it = _lm(prob, z, lb, ub, 3 * s.max_iter, s.tol)
+    z, f, status, it = levenberg_marquardt(prob, z, lb, ub, 3 * s.max_iter, s.tol)
     viol = _violation(prob, z)
     stage = "lm"
     if viol > 1e-9 and np.isfinite(f):      # (f = inf: off a user's model's domain, nothing to repair)
@@ -548,7 +548,7 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
         fast = _solve_compiled(x0, y_d, s, guess, t0)
         if fast is not None:
             return fast
-    _dposv()                          # a one-time import is not solve time
+    lapack_dposv()                          # a one-time import is not solve time
     t0 = time.perf_counter()
     prob = make_problem(x0, y_d, s, model)
     lb, ub = prob.bounds
@@ -562,12 +562,12 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
     if s.x_max is not None:
         explore = min(explore, 60)  # a long LM run is wasted when its plan violates the state bounds
     for z0 in candidates:
-        z, f, status, it = _lm(prob, z0, lb, ub, explore, s.tol)
+        z, f, status, it = levenberg_marquardt(prob, z0, lb, ub, explore, s.tol)
         iters += it
         viol = _violation(prob, z)
         if status == "max_iter" and explore < s.max_iter and viol <= 1e-9 and len(candidates) == 1:
             # the cap under state bounds is for plans that violate them: a feasible one goes on
-            z, f, status, it = _lm(prob, z, lb, ub, s.max_iter - explore, s.tol)
+            z, f, status, it = levenberg_marquardt(prob, z, lb, ub, s.max_iter - explore, s.tol)
             iters += it
             viol = _violation(prob, z)
         stage = "lm"
@@ -588,7 +588,7 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
     if len(candidates) > 1:
         # multistart: each start explores (15 LM iterations, bounds on u only); the lowest
         # cost is then refined (LM, then SLSQP if it violates the state bounds)
-        z, c, status, viol, refined, it = _refine(prob, z, s)
+        z, c, status, viol, refined, it = refine_plan(prob, z, s)
         iters += it
         stage = refined if refined != "lm" else stage
     method = stage if len(candidates) == 1 else f"{stage}, multistart({len(candidates)})"

@@ -25,7 +25,15 @@ import sympy as sp
 from ..lie.fields import DriftlessSystem
 from ..flows.held import NumericalFlow, held_flow
 
-__all__ = ["CasadiFlow", "search_flow", "replay_endpoint", "polish_on_solve_ivp", "polish", "REPLAY_TOLERANCE"]
+__all__ = [
+    "CasadiFlow",
+    "search_flow",
+    "replay_endpoint",
+    "polish_on_solve_ivp",
+    "polish",
+    "REPLAY_TOLERANCE",
+    "REPLAY_METHOD",
+]
 
 #: ``rtol = atol`` of the ``solve_ivp`` replay of a numerical witness.
 REPLAY_TOLERANCE = 1e-13

@@ -8,8 +8,18 @@ import random
 from dataclasses import dataclass, field
 from fractions import Fraction
 
-__all__ = ["ProfileSettings", "TargetResult", "ProfileRow", "Profile"]
+__all__ = [
+    "ProfileSettings",
+    "TargetResult",
+    "ProfileRow",
+    "Profile",
+    "STRENGTH_ORDER",
+    "float_str",
+    "exact_str",
+    "random_controls",
+]
 
+#: The strengths of a rank or a witness, strongest first (to keep the strongest of several).
 STRENGTH_ORDER = {"exact": 0, "validated": 1, "numerical": 2}
 
 
@@ -131,14 +141,38 @@ class Profile:
     """Per target: where it comes from (``{"kind": "top-layer bracket flow", "bracket", "s", "flow", ...}``
     or ``{"kind": "given"}``)."""
 
-def _dec(x: float) -> str:
+def float_str(x: float) -> str:
+    """A float as the records write it: ``repr`` (the shortest string that reads back the same double).
+
+    Examples
+    --------
+    >>> float_str(0.1), float_str(2)
+    ('0.1', '2.0')
+    """
     return repr(float(x))
 
 
-def _exact_str(x) -> str:
+def exact_str(x) -> str:
+    """An exact number as the records write it: ``"p/q"`` for a rational, ``str`` for anything else.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> exact_str(Fraction(6, 4)), exact_str(3)
+    ('3/2', '3')
+    """
     return str(Fraction(x)) if isinstance(x, (int, Fraction)) else str(x)
 
 
-def _random_controls(rng: random.Random, nc: int, m: int, scale: float = 0.5):
+def random_controls(rng: random.Random, nc: int, m: int, scale: float = 0.5):
+    """``nc`` moves of ``m`` inputs each, uniform in ``[-scale, scale]``, drawn from ``rng``.
+
+    Examples
+    --------
+    >>> import random
+    >>> moves = random_controls(random.Random(0), 2, 3)
+    >>> len(moves), len(moves[0]), all(abs(u) <= 0.5 for move in moves for u in move)
+    (2, 3, True)
+    """
     return [[scale * (2 * rng.random() - 1) for _ in range(m)] for _ in range(nc)]
 

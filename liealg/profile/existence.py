@@ -10,8 +10,8 @@ from typing import Sequence
 import numpy as np
 import sympy as sp
 
-from ..flows.held import NotEnclosable, _arb_of
-from .data import _dec
+from ..flows.held import NotEnclosable, arb_of
+from .data import float_str
 
 __all__ = ["krawczyk"]
 
@@ -40,7 +40,7 @@ def krawczyk(flow, target: Sequence, U: np.ndarray, radii=(1e-12, 1e-10, 1e-8, 1
     _, _, piv = qr(J, pivoting=True)
     free = sorted(int(c) for c in piv[:n])
     x = U.ravel().astype(float).copy()
-    fixed_str = {c: _dec(float(f"{x[c]:.15g}")) for c in range(nc * m) if c not in free}
+    fixed_str = {c: float_str(float(f"{x[c]:.15g}")) for c in range(nc * m) if c not in free}
     for c, s in fixed_str.items():
         x[c] = float(s)
     tgt = np.array([float(sp.N(c, 30)) for c in target])
@@ -58,7 +58,7 @@ def krawczyk(flow, target: Sequence, U: np.ndarray, radii=(1e-12, 1e-10, 1e-8, 1
         return None
     C = np.linalg.inv(g[1][:, free])
     Cb = arb_mat([[arb(float(c)) for c in row] for row in C])
-    strings = {c: _dec(x[c]) for c in free}
+    strings = {c: float_str(x[c]) for c in free}
     strings.update(fixed_str)
     target_b = [_ball_of(c) for c in target]
 
@@ -97,5 +97,5 @@ def krawczyk(flow, target: Sequence, U: np.ndarray, radii=(1e-12, 1e-10, 1e-8, 1
 
 
 def _ball_of(value):
-    return _arb_of(value)
+    return arb_of(value)
 

@@ -43,14 +43,14 @@ import sympy as sp
 from ..lie.fields import DriftlessSystem
 from .existence import krawczyk
 from .data import STRENGTH_ORDER  # noqa: F401 -- importable from here, as before the split
-from .data import Profile, ProfileRow, ProfileSettings, TargetResult, _exact_str
+from .data import Profile, ProfileRow, ProfileSettings, TargetResult, exact_str
 from .casadi_flow import search_flow
-from .ranks import _rank_ball_or_numerical, _rank_exact
+from .ranks import rank_ball_or_numerical, rank_exact
 from .targets import as_chained, default_targets, top_layer_directions, top_layer_targets
 from ..chained.reachability import estimate_seconds as chained_estimate
 from ..chained.reachability import horizon_row
-from .witness_search import (_Clock, _continuation, _levenberg_marquardt, _numerical_witness, _target_exact,
-                             _target_search, exact_components)
+from .witness_search import (Clock, continuation, levenberg_marquardt, numerical_witness, target_exact,
+                             target_search, exact_components)
 
 __all__ = [
     "ProfileSettings",
@@ -95,7 +95,7 @@ def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, t
     for target in targets:
         sign = _chained_sign(target, n)
         if sign is None:
-            results.append(_target_exact(flow, target, nc, trng, settings, {"rank": hr.jacobian_rank}, deadline))
+            results.append(target_exact(flow, target, nc, trng, settings, {"rank": hr.jacobian_rank}, deadline))
             continue
         cert = dict(hr.certificate)
         cert["strength"] = hr.certificate.get("strength") if hr.hardest_reachable is not None else None
@@ -111,7 +111,7 @@ def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, t
             if z != [_fraction(c) for c in target]:  # the exact replay decides, not the symmetry argument
                 results.append(TargetResult(strs, None, coverage="the transferred witness does not replay exactly"))
                 continue
-            wit = {"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact",
+            wit = {"u": [[exact_str(c) for c in u] for u in U], "strength": "exact",
                    "replayed": hr.witness["replayed"] if sign > 0 else "s(u) == target exactly (rational arithmetic)"}
             results.append(TargetResult(strs, True, certificate=cert, witness=wit))
         else:
@@ -147,7 +147,7 @@ def _from_previous(flow, target, previous: TargetResult, settings, deadline=None
         if exact is not None and z == [_fraction(c) for c in exact]:
             return TargetResult(strs, True, certificate={"kind": "exact-witness", "strength": "exact", "method": how,
                                                          "replayed": "s(u) == target exactly (rational arithmetic)"},
-                                witness={"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact"}), None
+                                witness={"u": [[exact_str(c) for c in u] for u in U], "strength": "exact"}), None
     U = np.vstack([_witness_array(previous.witness), np.zeros((1, flow.m))])
     if flow.kind in ("exact", "validated") and previous.witness.get("strength") == "numerical":
         return None, None  # Krawczyk failed there: a fresh search may find a point where it holds
@@ -157,13 +157,13 @@ def _from_previous(flow, target, previous: TargetResult, settings, deadline=None
             cert["certificate"]["found_by"] = how
             return TargetResult(strs, True, certificate=cert["certificate"], witness=cert["witness"]), None
         return None, U
-    got = _numerical_witness(flow, target, U, settings, how, None, deadline)
+    got = numerical_witness(flow, target, U, settings, how, None, deadline)
     return got, (U if got is None else None)
 
 
 def _continue_from_reached(flow, targets, results, settings, deadline=None) -> None:
     """For undecided targets, continue in the target from the witnesses of reached targets of the same row."""
-    clock = _Clock(settings.search_seconds, deadline)
+    clock = Clock(settings.search_seconds, deadline)
     for k, res in enumerate(results):
         if res.reached is not None:
             continue
@@ -173,11 +173,11 @@ def _continue_from_reached(flow, targets, results, settings, deadline=None) -> N
             U0 = _witness_array(other.witness)
             if res.search is not None:  # the record says what was tried after the search
                 res.search.setdefault("continued_from_targets", []).append(j + 1)
-            U, r, _ = _continuation(flow, U0, targets[j], targets[k], clock, settings.move_limit)
+            U, r, _ = continuation(flow, U0, targets[j], targets[k], clock, settings.move_limit)
             if U is None:
                 continue
             tgt = np.array([float(c) for c in targets[k]])
-            U, r = _levenberg_marquardt(flow, tgt, U, settings.max_iterations, 1e-13, settings.move_limit, clock)
+            U, r = levenberg_marquardt(flow, tgt, U, settings.max_iterations, 1e-13, settings.move_limit, clock)
             how = f"continuation in the target from the witness of target {j + 1}"
             if U is None or r >= 1e-8:
                 continue
@@ -188,7 +188,7 @@ def _continue_from_reached(flow, targets, results, settings, deadline=None) -> N
                     results[k] = TargetResult(res.target, True, certificate=cert["certificate"], witness=cert["witness"],
                                               search=res.search)
                     break
-            got = _numerical_witness(flow, targets[k], U, settings, how + "; Gauss-Newton on solve_ivp", res.search, deadline)
+            got = numerical_witness(flow, targets[k], U, settings, how + "; Gauss-Newton on solve_ivp", res.search, deadline)
             if got is not None:
                 results[k] = got
                 break
@@ -209,10 +209,10 @@ def profile_row(flow, nc: int, targets: list, settings: ProfileSettings, chained
         row = _chained_row(chained_n, nc, chained_rng, flow, targets, settings, rng, deadline)
     else:
         if flow.kind == "exact":
-            rank = _rank_exact(flow, nc, rng, settings)
+            rank = rank_exact(flow, nc, rng, settings)
             kind = "exact"
         else:
-            kind, rank = _rank_ball_or_numerical(flow, nc, rng, settings)
+            kind, rank = rank_ball_or_numerical(flow, nc, rng, settings)
         results = []
         for k, target in enumerate(targets):
             before = previous.targets[k] if previous is not None and k < len(previous.targets) else None
@@ -222,9 +222,9 @@ def profile_row(flow, nc: int, targets: list, settings: ProfileSettings, chained
                 continue
             extra = [start_u] if start_u is not None else []
             if flow.kind == "exact":
-                results.append(_target_exact(flow, target, nc, rng, settings, rank, deadline, extra))
+                results.append(target_exact(flow, target, nc, rng, settings, rank, deadline, extra))
             else:
-                results.append(_target_search(flow, target, nc, rng, settings, rank, deadline, extra))
+                results.append(target_search(flow, target, nc, rng, settings, rank, deadline, extra))
         _continue_from_reached(flow, targets, results, settings, deadline)
         notes = []
         if rank["rank"] < flow.n and rank.get("certified"):

@@ -12,13 +12,19 @@ from fractions import Fraction
 import numpy as np
 
 from ..flows.held import NotEnclosable, PolynomialFlow
-from .data import ProfileSettings, _dec, _random_controls
+from .data import ProfileSettings, float_str, random_controls
 from ..exact.qq import exact_rank
 
-__all__ = []
+__all__ = ["rank_exact", "rank_ball_or_numerical"]
 
 
-def _rank_exact(flow: PolynomialFlow, nc: int, rng: random.Random, settings: ProfileSettings) -> dict:
+def rank_exact(flow: PolynomialFlow, nc: int, rng: random.Random, settings: ProfileSettings) -> dict:
+    """The generic rank of ``s`` for exact flows: the best exact rank at rational controls, certified over ``QQ(u)`` when short.
+
+    The rank at ``settings.rank_points`` random rational controls is a lower bound; when it falls short of
+    ``min(n, m Nc)``, the rank of the Jacobian over the field ``QQ(u)`` decides.  Returns the row's rank record
+    (``rank``, ``upper_bound``, ``strength`` ``"exact"``, ``point``, ``certified``, ``method``).
+    """
     n, m = flow.n, flow.m
     upper = min(n, m * nc)
     best, best_point = -1, None
@@ -75,7 +81,7 @@ def _singular_margin(Jf: np.ndarray, rel: float = 1e-8):
 
 def _evaluate_safely(flow, rng, nc, m, scale=0.5, tries=6):
     for _ in range(tries):
-        U = _random_controls(rng, nc, m, scale)
+        U = random_controls(rng, nc, m, scale)
         got = flow.evaluate(U)
         if got is not None and np.all(np.isfinite(got[1])):
             return U, got
@@ -83,7 +89,12 @@ def _evaluate_safely(flow, rng, nc, m, scale=0.5, tries=6):
     return None, None
 
 
-def _rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: ProfileSettings) -> tuple[str, dict]:
+def rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: ProfileSettings) -> tuple[str, dict]:
+    """The generic rank of ``s`` for enclosed or numerical flows: ``(strength, record)``.
+
+    The numerical rank (singular values, with the margin to the next one) at random controls; for enclosed
+    flows, a minor whose ball excludes 0 makes the rank ``validated``.
+    """
     n, m = flow.n, flow.m
     upper = min(n, m * nc)
     best = {"rank": -1}
@@ -94,12 +105,12 @@ def _rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: Profile
         Jf = got[1]
         rnum, sv, margin = _singular_margin(Jf)
         entry = {"rank": rnum, "numerical_rank": rnum, "singular_values": [float(f"{s:.6g}") for s in sv],
-                 "margin": margin, "point": [[_dec(c) for c in u] for u in U]}
+                 "margin": margin, "point": [[float_str(c) for c in u] for u in U]}
         if flow.kind == "validated":
             from flint import arb
 
             try:
-                Ub = [[arb(_dec(c)) for c in u] for u in U]
+                Ub = [[arb(float_str(c)) for c in u] for u in U]
                 _, J = flow.evaluate_ball(Ub)
                 r, rows, cols, det = _minor_rank_ball(J, Jf)
                 entry.update({"rank": r, "minor": {"rows": rows, "columns": cols, "det": det}})

@@ -24,7 +24,7 @@ import numpy as np
 import sympy as sp
 
 from ..lie.fields import DriftlessSystem, bracket
-from ..flows.held import _dummy_cse
+from ..flows.held import dummy_cse
 from ..lie.filtration import filtration_at
 from ..models import chained
 
@@ -224,7 +224,7 @@ def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None =
 def _integrate(Y, coords, z0, s: float):
     from scipy.integrate import solve_ivp
 
-    f = sp.lambdify([list(coords)], list(Y), "math", cse=_dummy_cse)  # no temporary named like a coordinate
+    f = sp.lambdify([list(coords)], list(Y), "math", cse=dummy_cse)  # no temporary named like a coordinate
     start = np.array([float(sp.N(c)) for c in z0])
 
     def rhs(t, y):

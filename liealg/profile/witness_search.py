@@ -29,11 +29,19 @@ import sympy as sp
 from ..flows.held import PolynomialFlow
 from .existence import krawczyk
 from ..exact.polyring import row_echelon_fraction
-from .data import ProfileSettings, TargetResult, _dec, _exact_str
+from .data import ProfileSettings, TargetResult, float_str, exact_str
 from .casadi_flow import REPLAY_METHOD, polish
 from ..exact.qq import nullspace, solve_exact
 
-__all__ = []
+__all__ = [
+    "Clock",
+    "levenberg_marquardt",
+    "continuation",
+    "exact_components",
+    "target_exact",
+    "numerical_witness",
+    "target_search",
+]
 
 #: Residual on the search's flow under which a run counts as converged (exact / enclosed, numerical flows).
 _RUN_TOL = {"exact": 1e-13, "validated": 1e-13, "numerical": 1e-12}
@@ -41,7 +49,7 @@ _RUN_TOL = {"exact": 1e-13, "validated": 1e-13, "numerical": 1e-12}
 _CANDIDATE = 1e-8
 
 
-class _Clock:
+class Clock:
     """The search's own wall-clock cap and the caller's deadline (``time.perf_counter()``), whichever comes first."""
 
     def __init__(self, cap: float, deadline: float | None = None):
@@ -72,8 +80,8 @@ class _Counted:
         return self.flow.evaluate(U)
 
 
-def _levenberg_marquardt(flow, target: np.ndarray, U0: np.ndarray, iterations: int = 60, tol: float = 1e-13,
-                         move_limit: float = np.inf, clock: _Clock | None = None, max_step: float | None = None):
+def levenberg_marquardt(flow, target: np.ndarray, U0: np.ndarray, iterations: int = 60, tol: float = 1e-13,
+                         move_limit: float = np.inf, clock: Clock | None = None, max_step: float | None = None):
     """Levenberg-Marquardt on ``s(u) = target``: steps ``J^T (J J^T + mu I)^{-1} r``; returns ``(u, residual)``.
 
     At most ``iterations`` steps (one flow evaluation each); a step to ``max|u| > move_limit`` is
@@ -125,7 +133,7 @@ def _levenberg_marquardt(flow, target: np.ndarray, U0: np.ndarray, iterations: i
     return x.reshape(nc, m), res
 
 
-def _continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, clock: _Clock | None = None,
+def continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, clock: Clock | None = None,
                   move_limit: float = np.inf, max_steps: int = 96):
     """Follow solutions of ``s(u) = (1 - l) source + l target`` from a solution ``U`` for ``source``.
 
@@ -143,7 +151,7 @@ def _continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, clock
             return None, np.inf, runs
         nl = min(1.0, lam + dl)
         runs += 1
-        Y, r = _levenberg_marquardt(flow, (1 - nl) * a + nl * b, X, iterations=20, tol=1e-10,
+        Y, r = levenberg_marquardt(flow, (1 - nl) * a + nl * b, X, iterations=20, tol=1e-10,
                                     move_limit=move_limit, clock=clock)
         if Y is not None and r < _CANDIDATE:
             X, lam, res = Y, nl, r
@@ -183,7 +191,7 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
     clock (``settings.search_seconds`` and ``deadline``) between flow evaluations.  The record
     states the caps, what was run, the evaluations, the time and why the search ended.
     """
-    clock = _Clock(settings.search_seconds, deadline)
+    clock = Clock(settings.search_seconds, deadline)
     counted = _Counted(flow)
     tgt = np.array([float(c) for c in target])
     tol = _RUN_TOL.get(flow.kind, 1e-13)
@@ -220,7 +228,7 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
         if U0 is None:
             record["outside_domain"] = record.get("outside_domain", 0) + 1
             continue
-        U, res = _levenberg_marquardt(counted, tgt, U0, settings.max_iterations, tol, settings.move_limit, clock,
+        U, res = levenberg_marquardt(counted, tgt, U0, settings.max_iterations, tol, settings.move_limit, clock,
                                       max_step)
         key = box if box == "given" else f"{box:g}"
         record["runs"] += 1
@@ -244,10 +252,10 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
             if got is None:
                 continue
             record["homotopies"] += 1
-            U, res, steps = _continuation(counted, U0, got[0], tgt, clock, settings.move_limit)
+            U, res, steps = continuation(counted, U0, got[0], tgt, clock, settings.move_limit)
             record["homotopy_corrector_runs"] += steps
             if U is not None:
-                U, res = _levenberg_marquardt(counted, tgt, U, settings.max_iterations, tol, settings.move_limit, clock)
+                U, res = levenberg_marquardt(counted, tgt, U, settings.max_iterations, tol, settings.move_limit, clock)
                 if res < best_res:
                     best_u, best_res = U, res
             if best_res < tol:
@@ -276,16 +284,16 @@ def _dilated(counted, flow, tgt, nc, rng, settings, tol, clock, record, best_u, 
             if U0 is None:
                 continue
             record["dilation_runs"] += 1
-            U, res = _levenberg_marquardt(counted, far, U0, settings.max_iterations, tol, settings.move_limit, clock)
+            U, res = levenberg_marquardt(counted, far, U0, settings.max_iterations, tol, settings.move_limit, clock)
             if U is None or res >= _CANDIDATE:
                 continue
             record["dilations_solved"] += 1
-            X, _, steps = _continuation(counted, U, far, tgt, clock, settings.move_limit)
+            X, _, steps = continuation(counted, U, far, tgt, clock, settings.move_limit)
             record["homotopy_corrector_runs"] += steps
             if X is None:
                 continue
             record["dilations_followed"] += 1
-            X, res = _levenberg_marquardt(counted, tgt, X, settings.max_iterations, tol, settings.move_limit, clock)
+            X, res = levenberg_marquardt(counted, tgt, X, settings.max_iterations, tol, settings.move_limit, clock)
             if res < best_res:
                 best_u, best_res = X, res
             if best_res < tol:
@@ -496,7 +504,13 @@ def _groebner_seconds(settings: ProfileSettings, deadline: float | None) -> floa
     return max(0.0, min(settings.groebner_seconds, deadline - time.perf_counter()))
 
 
-def _target_exact(flow, target, nc, rng, settings, rank, deadline: float | None = None, extra_starts=()) -> TargetResult:
+def target_exact(flow, target, nc, rng, settings, rank, deadline: float | None = None, extra_starts=()) -> TargetResult:
+    """Whether exact (polynomial) flows reach ``target`` with ``nc`` moves: exact rational moves, else the search.
+
+    Exact moves where the equations are affine in some inputs' moves (the others fixed at random
+    rationals); else the multistart search with Krawczyk's test, and a Groebner basis ``{1}`` that
+    proves the target unreachable.
+    """
     strs = [str(c) for c in target]
     exact = exact_components(target)
     if exact is not None:
@@ -510,7 +524,7 @@ def _target_exact(flow, target, nc, rng, settings, rank, deadline: float | None 
             return TargetResult(strs, True,
                                 certificate={"kind": "exact-witness", "strength": "exact", "method": how,
                                              "replayed": "s(u) == target exactly (rational arithmetic)"},
-                                witness={"u": [[_exact_str(c) for c in u] for u in U], "strength": "exact"})
+                                witness={"u": [[exact_str(c) for c in u] for u in U], "strength": "exact"})
     # rank < n: Sard, not a certificate for one target; try the numerical search + Krawczyk
     U, res, record = _search(flow, target, nc, rng, settings, extra_starts, deficient=rank["rank"] < flow.n,
                              deadline=deadline)
@@ -529,7 +543,7 @@ def _target_exact(flow, target, nc, rng, settings, rank, deadline: float | None 
                 search=record)
     if U is not None and res < settings.tolerance:
         return TargetResult(strs, True, certificate={"kind": "residual", "strength": "numerical", "residual": f"{res:.3g}"},
-                            witness={"u": [[_dec(c) for c in u] for u in U], "strength": "numerical", "residual": f"{res:.3g}"},
+                            witness={"u": [[float_str(c) for c in u] for u in U], "strength": "numerical", "residual": f"{res:.3g}"},
                             search=record)
     gb_text = ("the Groebner basis is not {1} (complex solutions exist)" if gb else
                f"no Groebner basis within {seconds:g} s" if exact is not None else "the target is not rational")
@@ -538,7 +552,7 @@ def _target_exact(flow, target, nc, rng, settings, rank, deadline: float | None 
                         search=record)
 
 
-def _numerical_witness(flow, target, U, settings, how: str, record: dict | None, deadline=None):
+def numerical_witness(flow, target, U, settings, how: str, record: dict | None, deadline=None):
     """Polish ``U`` on ``solve_ivp`` and replay it: a numerical :class:`TargetResult`, or ``None`` (replay too far)."""
     tgt = np.array([float(c) for c in target])
     U, replayed = polish(flow, tgt, U, deadline=deadline)
@@ -550,12 +564,18 @@ def _numerical_witness(flow, target, U, settings, how: str, record: dict | None,
     return TargetResult([str(c) for c in target], True,
                         certificate={"kind": "residual", "strength": "numerical", "residual": text,
                                      "replay": REPLAY_METHOD, "method": how},
-                        witness={"u": [[_dec(c) for c in u] for u in U], "strength": "numerical", "residual": text,
+                        witness={"u": [[float_str(c) for c in u] for u in U], "strength": "numerical", "residual": text,
                                  "replayed": REPLAY_METHOD},
                         search=record)
 
 
-def _target_search(flow, target, nc, rng, settings, rank, deadline: float | None = None, extra_starts=()) -> TargetResult:
+def target_search(flow, target, nc, rng, settings, rank, deadline: float | None = None, extra_starts=()) -> TargetResult:
+    """Whether enclosed or numerical flows reach ``target`` with ``nc`` moves: the search, then its evidence.
+
+    A candidate found by the multistart search is certified by Krawczyk's test (enclosed flows) or polished
+    and replayed on ``solve_ivp`` (:func:`numerical_witness`); else the target is undecided, with the search
+    stated.
+    """
     strs = [str(c) for c in target]
     U, res, record = _search(flow, target, nc, rng, settings, extra_starts, deficient=rank["rank"] < flow.n,
                              deadline=deadline)
@@ -567,7 +587,7 @@ def _target_search(flow, target, nc, rng, settings, rank, deadline: float | None
     if U is not None and res < _CANDIDATE:
         where = "Krawczyk test failed; " if flow.kind == "validated" else ""
         how = where + f"the search on {record['flow']} flows, then Gauss-Newton on solve_ivp: {search_summary(record)}"
-        got = _numerical_witness(flow, target, U, settings, how, record, deadline)
+        got = numerical_witness(flow, target, U, settings, how, record, deadline)
         if got is not None:
             return got
     replay = record.get("replay_residual")
