@@ -269,3 +269,29 @@ def test_every_formula_literal_of_the_engine_becomes_balanced_tex():
             depth += {"{": 1, "}": -1}.get(ch, 0)
             assert depth >= 0, (lit, tex)
         assert depth == 0, (lit, tex)
+
+
+def test_the_api_pages_document_each_name_once_and_no_private_one(monkeypatch):
+    """One page per room and per module (issue 21.8): every object is described by one directive, on its
+    home's page, no module or name starting with ``_`` is described, and every page is in a toctree."""
+    import re
+    from collections import Counter
+
+    monkeypatch.syspath_prepend(str(DOCS / "_ext"))
+    gen = _load("gen_api")
+    files = gen.render(None, None)
+    described = Counter()
+    for text in files.values():
+        for match in re.finditer(r"^\.\. auto(?:function|class|data):: (\S+)", text, re.M):
+            module, attr = match.group(1).rsplit(".", 1)
+            assert not any(part.startswith("_") for part in match.group(1).split(".")), match.group(1)
+            obj = getattr(importlib.import_module(module), attr)
+            described[(module, attr) if isinstance(obj, (int, float, str, tuple)) else id(obj)] += 1
+    assert described and max(described.values()) == 1
+    pages = {name[len("api/") : -len(".rst")] for name in files if name.startswith("api/")}
+    assert {"liealg.lie", "liealg.lie.filtration", "liealg.nmpc.solver"} <= pages
+    listed = set(re.findall(r"_generated/api/(\S+)", files["api-toc.rst"]))
+    for text in files.values():
+        for block in re.findall(r"\.\. toctree::\n(?:   :.*\n)*\n((?:   \S+\n)+)", text):
+            listed.update(line.strip() for line in block.splitlines())
+    assert pages <= listed

@@ -316,3 +316,17 @@ def test_no_module_imports_an_underscore_name_of_another():
     assert not hits, f"{len(hits)} underscore imports across modules, e.g. " + "; ".join(
         f"{m}:{line} takes {name}" for m, line, name in hits[:8]
     )
+
+
+def test_the_readme_layout_names_each_room_its_modules_and_what_it_may_use():
+    """README's Layout has one line per room: its modules and the rooms it may use, as the code has them."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    layout = text[text.index("## Layout") :]
+    for room in ROOMS:
+        match = re.search(rf"^- `liealg\.{room}` \(([^)]*)\) — (.*?)(?=^- |^\n|\Z)", layout, re.M | re.S)
+        assert match, f"README's Layout has no line for liealg.{room}"
+        listed = set(re.findall(r"`(\w+)`", match.group(1)))
+        package = Path(importlib.import_module(f"liealg.{room}").__file__).parent
+        assert listed == {p.stem for p in package.glob("*.py")} - {"__init__"}, room
+        uses = re.split(r"\buses\s+", match.group(2))[-1]
+        assert set(re.findall(r"`(\w+)`", uses)) == may_use(room), room

@@ -1,21 +1,25 @@
-"""API reference of the engine: one page per module of ``liealg`` (subpackages included), found at
-build time, each with an autosummary table of its public names and each name documented once, on
-the page of the module that defines it.
+"""API reference of the engine: one page per room (subpackage) and per module of ``liealg``, found at
+build time, each name documented once, on the page of the module that defines it.
 
 * A module's public names are its ``__all__``, else the functions, classes and constants it defines
-  whose names do not start with ``_``.
+  whose names do not start with ``_``; modules and names that start with ``_`` are left out.
 * A name a module offers but another defines (``liealg.chained.reachability.w_matrix`` is
-  ``liealg.chained.surjectivity.w_matrix``; ``liealg.nmpc.simulate``) is listed with a link to its home,
-  never described twice.
+  ``liealg.chained.surjectivity.w_matrix``) is listed with a link to its home, never described
+  twice.  The home of a constant is the module that assigns it (read from its source).
+* A room's page is its docstring (what it holds, which rooms it may use), a table of the names it
+  offers, linking to their homes, and its modules' pages.
 * ``api.rst`` shows ``import liealg``'s names (``liealg.__all__``) as one table linking to their
-  homes, then the modules.
+  homes, then the rooms and the flat modules.
 """
 
 from __future__ import annotations
 
+import ast
+import functools
 import importlib
 import inspect
 import pkgutil
+from pathlib import Path
 
 from render import heading
 
@@ -23,7 +27,14 @@ PACKAGE = "liealg"
 
 
 def modules() -> list[str]:
-    """Every public module of ``liealg``, subpackages' modules included (``liealg.nmpc.solver``)."""
+    """Every public module of ``liealg``, the rooms' modules included (``liealg.nmpc.solver``).
+
+    Examples
+    --------
+    >>> names = modules()
+    >>> "liealg.profile" in names and "liealg.profile.horizon" in names and "liealg._compat" not in names
+    True
+    """
     import liealg
 
     return sorted(
@@ -33,11 +44,51 @@ def modules() -> list[str]:
     )
 
 
-def home(obj, fallback: str) -> str:
-    """The module that defines ``obj`` (its ``__module__``), else ``fallback``."""
-    return (
-        getattr(obj, "__module__", None) or fallback if (inspect.isfunction(obj) or inspect.isclass(obj)) else fallback
-    )
+def rooms() -> list[str]:
+    """The subpackages of ``liealg`` (its rooms), e.g. ``liealg.exact``."""
+    return [m for m in modules() if hasattr(importlib.import_module(m), "__path__")]
+
+
+def submodules(room: str) -> list[str]:
+    """The modules of one room."""
+    return [m for m in modules() if m.startswith(room + ".") and "." not in m[len(room) + 1 :]]
+
+
+@functools.lru_cache(maxsize=None)
+def assigned(name: str) -> frozenset:
+    """The names a module defines at its top level (``def``, ``class``, assignments), read from its source."""
+    path = getattr(importlib.import_module(name), "__file__", None)
+    if not path:
+        return frozenset()
+    out = set()
+    for node in ast.parse(Path(path).read_text(encoding="utf-8")).body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+        out.update(t.id for t in targets if isinstance(t, ast.Name))
+    return frozenset(out)
+
+
+def home(obj, attr: str, fallback: str) -> str:
+    """The module that defines ``obj``, offered as ``attr``: a function's or class's ``__module__``
+    (a decorated one's too); for a constant, the module that assigns it (``fallback`` if it does, or
+    if none is found)."""
+    module = getattr(obj, "__module__", None)
+    if (inspect.isfunction(obj) or inspect.isclass(obj) or callable(obj)) and isinstance(module, str):
+        return module
+    if attr in assigned(fallback):
+        return fallback
+    for name in modules():
+        if attr in assigned(name) and getattr(importlib.import_module(name), attr, None) is obj:
+            return name
+    return fallback
+
+
+def alias_of(module, attr: str) -> str | None:
+    """The name under which a function offered twice by its module is documented (``exact_rank = rank``)."""
+    obj = getattr(module, attr, None)
+    own = getattr(obj, "__name__", attr)
+    return own if callable(obj) and own != attr and getattr(module, own, None) is obj else None
 
 
 def public_names(name: str) -> list[str]:
@@ -54,14 +105,19 @@ def public_names(name: str) -> list[str]:
     return out
 
 
-def split(name: str) -> tuple[list[str], list[tuple[str, str]]]:
-    """``(defined here, [(offered name, its home)])`` for a module."""
+def split(name: str) -> tuple[list[str], list[tuple[str, str, str]]]:
+    """``(defined here, [(offered name, its home, its name there)])`` for a module; a second name of a
+    function of the module (``exact_rank = rank``) is offered, not described again."""
     module = importlib.import_module(name)
     here, elsewhere = [], []
     for attr in public_names(name):
-        obj = getattr(module, attr, None)
-        where = home(obj, name)
-        (here if where == name else elsewhere).append(attr if where == name else (attr, where))
+        where = home(getattr(module, attr, None), attr, name)
+        if where != name:
+            elsewhere.append((attr, where, attr))
+        elif alias_of(module, attr):
+            elsewhere.append((attr, name, str(alias_of(module, attr))))
+        else:
+            here.append(attr)
     return here, elsewhere
 
 
@@ -78,14 +134,38 @@ def role(obj) -> str:
     return "class" if inspect.isclass(obj) else "func" if callable(obj) else "data"
 
 
+def relative(module: str, room: str) -> str:
+    """``module`` as autosummary wants it on the page of ``room`` (the current module there)."""
+    return module[len(room) + 1 :] if module.startswith(room + ".") else module
+
+
+def room_page(name: str) -> str:
+    """A room: its docstring, the names it offers (one table per module that defines them), its modules."""
+    here, elsewhere = split(name)
+    out = [heading(f"``{name}``", "="), f".. automodule:: {name}\n   :no-members:\n"]
+    by_home: dict[str, list[str]] = {}
+    for attr in here:  # a room defines nothing itself, but a name it did define would be documented here
+        by_home.setdefault(name, []).append(attr)
+    for _, where, attr in elsewhere:
+        by_home.setdefault(where, []).append(attr)
+    if by_home:
+        out.append(".. rubric:: The names it offers\n")
+        for where, attrs in by_home.items():
+            out.append(
+                f"From :mod:`{where}`:\n\n.. autosummary::\n   :nosignatures:\n\n"
+                + "".join(f"   ~{relative(where, name)}.{attr}\n" for attr in dict.fromkeys(attrs))
+            )
+    for attr in here:
+        out.append(directive(name, attr))
+    subs = submodules(name)
+    out.append(".. rubric:: Modules\n\n.. toctree::\n   :maxdepth: 1\n\n" + "".join(f"   {m}\n" for m in subs))
+    return "\n".join(out)
+
+
 def module_page(name: str) -> str:
     here, elsewhere = split(name)
     module = importlib.import_module(name)
     out = [heading(f"``{name}``", "="), f".. automodule:: {name}\n   :no-members:\n"]
-    if hasattr(module, "__path__"):
-        subs = [m for m in modules() if m.startswith(name + ".") and "." not in m[len(name) + 1 :]]
-        if subs:
-            out.append(".. rubric:: Modules\n\n" + "\n".join(f"* :mod:`{m}`" for m in subs) + "\n")
     if here:
         # names relative to the current module (set by automodule), as autosummary wants them
         out.append(
@@ -96,8 +176,9 @@ def module_page(name: str) -> str:
         out.append(
             ".. rubric:: Also offered here\n\n"
             + "\n".join(
-                f"* :{role(getattr(module, a))}:`{name}.{a} <{where}.{a}>` (defined in :mod:`{where}`)"
-                for a, where in elsewhere
+                f"* :{role(getattr(module, a))}:`{name}.{a} <{where}.{there}>` "
+                + (f"(defined in :mod:`{where}`)" if where != name else f"(another name of :func:`{there}`)")
+                for a, where, there in elsewhere
             )
             + "\n"
         )
@@ -110,18 +191,18 @@ def render(config, context):
     import liealg
 
     files = {}
+    packages = set(rooms())
     for name in modules():
         importlib.import_module(name)  # an engine module that does not import stops the build
-        files[f"api/{name}.rst"] = module_page(name)
+        files[f"api/{name}.rst"] = room_page(name) if name in packages else module_page(name)
     top = [a for a in liealg.__all__ if not a.startswith("__") and not inspect.ismodule(getattr(liealg, a))]
-    rows = [f"   {home(getattr(liealg, a), PACKAGE)[len(PACKAGE) + 1 :]}.{a}\n" for a in top]
+    rows = [f"   {home(getattr(liealg, a), a, PACKAGE)[len(PACKAGE) + 1 :]}.{a}\n" for a in top]
     files["api-names.rst"] = f".. currentmodule:: {PACKAGE}\n\n.. autosummary::\n   :nosignatures:\n\n" + "".join(rows)
-    groups: dict[str, list[str]] = {}
-    for name in modules():
-        groups.setdefault(name.split(".")[1] if name.count(".") > 1 else "", []).append(name)
-    toc = [
-        ".. toctree::\n   :maxdepth: 1\n   :caption: Modules\n\n"
-        + "".join(f"   _generated/api/{m}\n" for m in modules())
-    ]
-    files["api-toc.rst"] = "\n".join(toc)
+    flat = [m for m in modules() if m.count(".") == 1 and m not in packages]
+    files["api-toc.rst"] = (
+        ".. toctree::\n   :maxdepth: 2\n   :caption: Rooms\n\n"
+        + "".join(f"   _generated/api/{m}\n" for m in sorted(packages))
+        + "\n.. toctree::\n   :maxdepth: 1\n   :caption: Flat modules\n\n"
+        + "".join(f"   _generated/api/{m}\n" for m in flat)
+    )
     return files

@@ -10,7 +10,7 @@ import sympy as sp
 
 import liealg
 from liealg.chained_form import chained_form
-from liealg.profile.horizon import horizon_profile
+from liealg.profile import horizon_profile
 
 # --- 1. The system: coordinates and vector fields ------------------------------------------------
 # The unicycle: position (x, y), heading theta; it rolls forward (u1) and turns (u2).
