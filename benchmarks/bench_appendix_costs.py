@@ -9,6 +9,7 @@ Each check runs once to derive the shared ring objects (whose cost the estimate 
 of s_n), then is timed again with them cached; the CPU time of that second run is what
 :data:`paper_checks.appendix_costs.MEASURED_SECONDS` records, with the machine and the date.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,11 +41,16 @@ def measure(n: int = 12) -> dict:
 
 def write(seconds: dict, n: int) -> None:
     body = "\n".join(f'    "{k}": {v!r},' for k, v in seconds.items())
-    recorded = {"command": f"python benchmarks/bench_appendix_costs.py --write --n {n}", "n": n,
-                "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-                "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
-                           f"{os.getloadavg()[0]:.1f}"}
-    OUT.write_text(f'''"""Measured seconds of each Appendix check at n = 12: what the budget of :mod:`paper_checks.appendix` scales.
+    recorded = {
+        "command": f"python benchmarks/bench_appendix_costs.py --write --n {n}",
+        "n": n,
+        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
+        f"{os.getloadavg()[0]:.1f}",
+    }
+    title = "Measured seconds of each Appendix check at n = 12: what the budget of :mod:`paper_checks.appendix` scales."
+    OUT.write_text(
+        f'''"""{title}
 
 Written by ``python benchmarks/bench_appendix_costs.py --write``; do not edit by hand.  The numbers
 are a recording (the machine and date below); the estimates multiply them by
@@ -58,7 +64,9 @@ RECORDED = {json.dumps(recorded)}
 MEASURED_SECONDS = {{
 {body}
 }}
-''', encoding="utf-8")
+''',
+        encoding="utf-8",
+    )
     print(f"wrote {OUT}")
 
 
@@ -70,7 +78,9 @@ def main() -> None:
     args = parser.parse_args()
     seconds = measure(args.n)
     if args.json:
-        Path(args.json).write_text(json.dumps({"n": args.n, "rows": [{"id": k, "seconds": v} for k, v in seconds.items()]}))
+        Path(args.json).write_text(
+            json.dumps({"n": args.n, "rows": [{"id": k, "seconds": v} for k, v in seconds.items()]})
+        )
     if args.write:
         write(seconds, args.n)
 

@@ -9,6 +9,7 @@ The README's "What it finds" is generated from the recording of this script
 ``python docs/_measurements/readme_blocks.py``), so that what the README says is what this code
 computes (a recording made with other code is marked stale there).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,8 +25,13 @@ def run(n: int, seed: int) -> dict:
     start = time.perf_counter()
     claims = paper_checks.run_all(Context(n=n, seed=seed))
     records = [dict(c.to_json(), seconds=None) for c in claims]  # verdicts, not timings (timed elsewhere)
-    return {"n": n, "seed": seed, "seconds": round(time.perf_counter() - start, 2), "claims": records,
-            "rows": [{"id": c.id, "status": c.status, "strength": c.strength} for c in claims]}
+    return {
+        "n": n,
+        "seed": seed,
+        "seconds": round(time.perf_counter() - start, 2),
+        "claims": records,
+        "rows": [{"id": c.id, "status": c.status, "strength": c.strength} for c in claims],
+    }
 
 
 def main() -> None:

@@ -12,6 +12,7 @@ machine's load changes little) and wall seconds, median of R runs; a computation
 a ``git worktree``), each in a subprocess killed after ``--cap`` seconds, in the same run: the "before"
 of a change beside its "after".  A capped computation is reported as ``> cap``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -61,8 +62,14 @@ def run_child(checkout: Path, args: list, cap: float) -> dict:
     env = dict(os.environ, PYTHONPATH=str(checkout))
     start = time.perf_counter()
     try:
-        proc = subprocess.run([sys.executable, "-c", CHILD, json.dumps(args)], capture_output=True, text=True,
-                              timeout=cap, env=env, cwd=str(checkout))
+        proc = subprocess.run(
+            [sys.executable, "-c", CHILD, json.dumps(args)],
+            capture_output=True,
+            text=True,
+            timeout=cap,
+            env=env,
+            cwd=str(checkout),
+        )
     except subprocess.TimeoutExpired:
         return {"capped": cap, "wall": time.perf_counter() - start}
     for line in proc.stdout.splitlines():
@@ -101,8 +108,12 @@ def cell(r: dict | None) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--slow", type=float, default=30.0,
-                        help="a computation slower than this (s) on its first run is run once (default 30)")
+    parser.add_argument(
+        "--slow",
+        type=float,
+        default=30.0,
+        help="a computation slower than this (s) on its first run is run once (default 30)",
+    )
     parser.add_argument("--cap", type=float, default=600.0, help="seconds before a run is stopped (default 600)")
     parser.add_argument("--only", default=None, help="comma-separated example keys")
     parser.add_argument("--tools", default="growth,chained,horizon")
@@ -121,18 +132,32 @@ def main() -> None:
             call = [tool, ex.vars, list(ex.fields), ex.nc_max, ex.construct]
             after = timed(ROOT, call, args.repeat, args.slow, args.cap)
             before = timed(Path(args.before).resolve(), call, 1, args.slow, args.cap) if args.before else None
-            ratio = (before["cpu"] / after["cpu"] if before and "cpu" in before and after.get("cpu") else None)
-            row = {"example": ex.key, "n": ex.dimension, "m": ex.inputs, "tool": tool, "after": after,
-                   "before": before, "speedup_cpu": ratio}
+            ratio = before["cpu"] / after["cpu"] if before and "cpu" in before and after.get("cpu") else None
+            row = {
+                "example": ex.key,
+                "n": ex.dimension,
+                "m": ex.inputs,
+                "tool": tool,
+                "after": after,
+                "before": before,
+                "speedup_cpu": ratio,
+            }
             rows.append(row)
             extra = {k: v for k, v in after.items() if k not in ("cpu", "wall", "runs")}
-            print(f"{ex.key:16s} {tool:8s} after {cell(after):>10} (wall {after.get('wall', 0):7.2f} s)"
-                  + (f"  before {cell(before):>10}" if args.before else "")
-                  + (f"  x{ratio:.1f}" if ratio else "") + f"  {json.dumps(extra)}", flush=True)
+            print(
+                f"{ex.key:16s} {tool:8s} after {cell(after):>10} (wall {after.get('wall', 0):7.2f} s)"
+                + (f"  before {cell(before):>10}" if args.before else "")
+                + (f"  x{ratio:.1f}" if ratio else "")
+                + f"  {json.dumps(extra)}",
+                flush=True,
+            )
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"repeat": args.repeat, "cap_s": args.cap, "before": args.before, "load_at_start": load,
-                       "rows": rows}, fh, indent=2)
+            json.dump(
+                {"repeat": args.repeat, "cap_s": args.cap, "before": args.before, "load_at_start": load, "rows": rows},
+                fh,
+                indent=2,
+            )
 
 
 if __name__ == "__main__":

@@ -32,6 +32,7 @@ where the exact-steering starts of every length are there), seeds 0..S-1: whethe
 reference on every seed, and its CPU seconds (median and largest: the first step must take at most
 a second).
 """
+
 from __future__ import annotations
 
 # ---- imports ----------------------------------------------------------------------------------
@@ -60,15 +61,28 @@ def reference(sim: int, ncs, starts: int, seeds: int) -> dict:
         runs = []
         for r in range(seeds):
             t0, c0 = time.perf_counter(), time.process_time()
-            rep, fs = first_search(PAPER_X0[sim], np.zeros(5), s, starts=starts, explore=40, refine=10,
-                                   seed=100 + r, continuation=False, extra=plans)
+            rep, fs = first_search(
+                PAPER_X0[sim],
+                np.zeros(5),
+                s,
+                starts=starts,
+                explore=40,
+                refine=10,
+                seed=100 + r,
+                continuation=False,
+                extra=plans,
+            )
             runs.append((rep, fs, time.perf_counter() - t0, time.process_time() - c0))
         best = min(runs, key=lambda run: run[0].cost)
         plans.append(best[0].u.copy())
-        out[nc] = {"best_cost": best[0].cost, "feasible": bool(best[0].violation <= 1e-6),
-                   "costs_by_seed": [run[0].cost for run in runs],
-                   "distinct_minima": max(run[1].distinct_minima for run in runs),
-                   "starts_per_seed": best[1].starts, "cpu_seconds_per_seed": statistics.median(run[3] for run in runs)}
+        out[nc] = {
+            "best_cost": best[0].cost,
+            "feasible": bool(best[0].violation <= 1e-6),
+            "costs_by_seed": [run[0].cost for run in runs],
+            "distinct_minima": max(run[1].distinct_minima for run in runs),
+            "starts_per_seed": best[1].starts,
+            "cpu_seconds_per_seed": statistics.median(run[3] for run in runs),
+        }
     return out
 
 
@@ -111,12 +125,16 @@ def main() -> None:
     first_search(PAPER_X0[1], np.zeros(5), paper_settings(1, Nc=2), starts=1)
 
     rows = []
-    print(f"reference: {args.ref_seeds} seeds x {args.ref_starts} starts (40 exploring iterations, 10 refined, "
-          f"continuation from the smaller Nc); match := relative difference <= {MATCH:g}; ladder {args.ladder}, "
-          f"seeds 0..{args.seeds - 1}; seconds = median CPU seconds of one first step (wall in brackets)")
-    print(f"{'sim':>3} {'Nc':>3} {'reference':>14} {'old worst':>14} {'old x ref':>9} {'old ok':>6} "
-          f"{'needed':>6} {'new worst':>14} {'minima':>6} {'cpu s':>6} {'(wall)':>7} "
-          f"{'default':>7} {'ok':>5} {'cpu s':>6} {'max':>6}")
+    print(
+        f"reference: {args.ref_seeds} seeds x {args.ref_starts} starts (40 exploring iterations, 10 refined, "
+        f"continuation from the smaller Nc); match := relative difference <= {MATCH:g}; ladder {args.ladder}, "
+        f"seeds 0..{args.seeds - 1}; seconds = median CPU seconds of one first step (wall in brackets)"
+    )
+    print(
+        f"{'sim':>3} {'Nc':>3} {'reference':>14} {'old worst':>14} {'old x ref':>9} {'old ok':>6} "
+        f"{'needed':>6} {'new worst':>14} {'minima':>6} {'cpu s':>6} {'(wall)':>7} "
+        f"{'default':>7} {'ok':>5} {'cpu s':>6} {'max':>6}"
+    )
     for sim in args.sims:
         ref = reference(sim, args.ncs, args.ref_starts, args.ref_seeds)
         for nc in args.ncs:
@@ -126,47 +144,76 @@ def main() -> None:
             ladder = {}
             for k in args.ladder:
                 runs = [new_default(sim, nc, k, seed) for seed in range(args.seeds)]
-                ladder[k] = {"costs": [run[0] for run in runs],
-                             "matches": [abs(_rel(run[0], r)) <= MATCH for run in runs],
-                             "worst_relative": max(_rel(run[0], r) for run in runs),
-                             "distinct_minima": [run[1] for run in runs],
-                             "wall_seconds_median": statistics.median(run[2] for run in runs),
-                             "cpu_seconds_median": statistics.median(run[3] for run in runs),
-                             "cpu_seconds_max": max(run[3] for run in runs)}
+                ladder[k] = {
+                    "costs": [run[0] for run in runs],
+                    "matches": [abs(_rel(run[0], r)) <= MATCH for run in runs],
+                    "worst_relative": max(_rel(run[0], r) for run in runs),
+                    "distinct_minima": [run[1] for run in runs],
+                    "wall_seconds_median": statistics.median(run[2] for run in runs),
+                    "cpu_seconds_median": statistics.median(run[3] for run in runs),
+                    "cpu_seconds_max": max(run[3] for run in runs),
+                }
             needed = next((k for k in args.ladder if all(ladder[k]["matches"])), None)
             runs = [new_default(sim, nc, None, seed) for seed in range(args.seeds)]
-            default = {"random_starts": paper_settings(sim, Nc=nc).random_starts(),
-                       "costs": [run[0] for run in runs],
-                       "matches": [abs(_rel(run[0], r)) <= MATCH for run in runs],
-                       "cpu_seconds_median": statistics.median(run[3] for run in runs),
-                       "cpu_seconds_max": max(run[3] for run in runs),
-                       "wall_seconds_median": statistics.median(run[2] for run in runs)}
-            row = {"sim": sim, "nc": nc, "reference": ref[nc],
-                   "old_default": {"costs": old_costs, "worst_over_reference": max(old_costs) / r,
-                                   "matches": [abs(_rel(c, r)) <= MATCH for c in old_costs],
-                                   "cpu_seconds_median": statistics.median(t for _, t in old)},
-                   "ladder": {str(k): v for k, v in ladder.items()}, "needed": needed, "default": default}
+            default = {
+                "random_starts": paper_settings(sim, Nc=nc).random_starts(),
+                "costs": [run[0] for run in runs],
+                "matches": [abs(_rel(run[0], r)) <= MATCH for run in runs],
+                "cpu_seconds_median": statistics.median(run[3] for run in runs),
+                "cpu_seconds_max": max(run[3] for run in runs),
+                "wall_seconds_median": statistics.median(run[2] for run in runs),
+            }
+            row = {
+                "sim": sim,
+                "nc": nc,
+                "reference": ref[nc],
+                "old_default": {
+                    "costs": old_costs,
+                    "worst_over_reference": max(old_costs) / r,
+                    "matches": [abs(_rel(c, r)) <= MATCH for c in old_costs],
+                    "cpu_seconds_median": statistics.median(t for _, t in old),
+                },
+                "ladder": {str(k): v for k, v in ladder.items()},
+                "needed": needed,
+                "default": default,
+            }
             rows.append(row)
             shown = ladder[needed] if needed is not None else ladder[args.ladder[-1]]
-            print(f"{sim:>3} {nc:>3} {r:>14.8g} {max(old_costs):>14.8g} {max(old_costs) / r:>9.3f} "
-                  f"{sum(row['old_default']['matches']):>4}/{args.seeds} {str(needed):>6} "
-                  f"{max(shown['costs']):>14.8g} {max(shown['distinct_minima']):>6} "
-                  f"{shown['cpu_seconds_median']:>6.3f} {shown['wall_seconds_median']:>7.3f} "
-                  f"{default['random_starts']:>7} {sum(default['matches']):>3}/{args.seeds} "
-                  f"{default['cpu_seconds_median']:>6.3f} {default['cpu_seconds_max']:>6.3f}", flush=True)
+            print(
+                f"{sim:>3} {nc:>3} {r:>14.8g} {max(old_costs):>14.8g} {max(old_costs) / r:>9.3f} "
+                f"{sum(row['old_default']['matches']):>4}/{args.seeds} {str(needed):>6} "
+                f"{max(shown['costs']):>14.8g} {max(shown['distinct_minima']):>6} "
+                f"{shown['cpu_seconds_median']:>6.3f} {shown['wall_seconds_median']:>7.3f} "
+                f"{default['random_starts']:>7} {sum(default['matches']):>3}/{args.seeds} "
+                f"{default['cpu_seconds_median']:>6.3f} {default['cpu_seconds_max']:>6.3f}",
+                flush=True,
+            )
     needed_all = [row["needed"] for row in rows]
     overall = None if None in needed_all else max(needed_all)
     print(f"starts needed on every pair and seed: {overall}")
     default_ok = all(all(row["default"]["matches"]) for row in rows)
     slowest = max(row["default"]["cpu_seconds_max"] for row in rows)
-    print(f"default search matches the reference on every pair and seed: {default_ok}; "
-          f"slowest default first step: {slowest:.3f} CPU s")
+    print(
+        f"default search matches the reference on every pair and seed: {default_ok}; "
+        f"slowest default first step: {slowest:.3f} CPU s"
+    )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({"match_relative": MATCH, "ref_starts": args.ref_starts, "ref_seeds": args.ref_seeds,
-                       "ladder": list(args.ladder), "seeds": args.seeds, "rows": rows,
-                       "starts_needed_everywhere": overall, "default_matches_everywhere": default_ok,
-                       "default_cpu_seconds_max": slowest}, fh, indent=1)
+            json.dump(
+                {
+                    "match_relative": MATCH,
+                    "ref_starts": args.ref_starts,
+                    "ref_seeds": args.ref_seeds,
+                    "ladder": list(args.ladder),
+                    "seeds": args.seeds,
+                    "rows": rows,
+                    "starts_needed_everywhere": overall,
+                    "default_matches_everywhere": default_ok,
+                    "default_cpu_seconds_max": slowest,
+                },
+                fh,
+                indent=1,
+            )
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ reduced size checks the script)::
 
 and record with ``python docs/_measurements/record.py benchmarks/bench_first_search_heldout.py``.
 """
+
 from __future__ import annotations
 
 # ---- imports ----------------------------------------------------------------------------------
@@ -86,13 +87,26 @@ def reference(s, x0, starts: int, rng) -> dict:
     best, feasible = np.inf, 0
     t0 = time.process_time()
     for _ in range(starts):
-        res = least_squares(fun, rng.uniform(lo, hi), jac=jac, bounds=bounds, method="trf",
-                            xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+        res = least_squares(
+            fun,
+            rng.uniform(lo, hi),
+            jac=jac,
+            bounds=bounds,
+            method="trf",
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
+            max_nfev=2000,
+        )
         if _feasible(s, x0, res.x):
             feasible += 1
             best = min(best, 2.0 * res.cost * last)  # least_squares' cost is half the sum of squares
-    return {"best_cost": float(best), "feasible_solutions": feasible, "starts": starts,
-            "cpu_seconds": round(time.process_time() - t0, 3)}
+    return {
+        "best_cost": float(best),
+        "feasible_solutions": feasible,
+        "starts": starts,
+        "cpu_seconds": round(time.process_time() - t0, 3),
+    }
 
 
 # ---- the search under test ----------------------------------------------------------------------
@@ -101,8 +115,14 @@ def ours(s, x0, seeds) -> list[dict]:
     for seed in seeds:
         t0 = time.process_time()
         rep, fs = first_search(x0, np.zeros(s.n), s, seed=seed)
-        out.append({"seed": seed, "cost": float(rep.cost), "random_starts": s.random_starts(),
-                    "cpu_seconds": round(time.process_time() - t0, 4)})
+        out.append(
+            {
+                "seed": seed,
+                "cost": float(rep.cost),
+                "random_starts": s.random_starts(),
+                "cpu_seconds": round(time.process_time() - t0, 4),
+            }
+        )
     return out
 
 
@@ -121,25 +141,53 @@ def run(sims, ncs, states: int, seeds, ref_starts: int, progress=print) -> dict:
                 for r in runs:
                     r["matches"] = bool(r["cost"] <= tol)
                     r["beats_reference"] = bool(r["cost"] < ref["best_cost"] * (1 - MATCH))
-                    r["excess"] = (float(r["cost"] / ref["best_cost"] - 1) if np.isfinite(ref["best_cost"])
-                                   and ref["best_cost"] > 0 else None)
-                rows.append({"sim": sim, "state": k, "x0": [round(float(c), 6) for c in x0], "nc": nc,
-                             "reference": ref, "runs": runs})
-                progress(f"sim {sim} state {k} Nc {nc}: reference {ref['best_cost']:.6g}, "
-                         f"{sum(r['matches'] for r in runs)}/{len(runs)} match, "
-                         f"{sum(r['beats_reference'] for r in runs)} beat it")
+                    r["excess"] = (
+                        float(r["cost"] / ref["best_cost"] - 1)
+                        if np.isfinite(ref["best_cost"]) and ref["best_cost"] > 0
+                        else None
+                    )
+                rows.append(
+                    {
+                        "sim": sim,
+                        "state": k,
+                        "x0": [round(float(c), 6) for c in x0],
+                        "nc": nc,
+                        "reference": ref,
+                        "runs": runs,
+                    }
+                )
+                progress(
+                    f"sim {sim} state {k} Nc {nc}: reference {ref['best_cost']:.6g}, "
+                    f"{sum(r['matches'] for r in runs)}/{len(runs)} match, "
+                    f"{sum(r['beats_reference'] for r in runs)} beat it"
+                )
     all_runs = [r for row in rows for r in row["runs"]]
     excess = [r["excess"] for r in all_runs if r["excess"] is not None]
     matched = sum(r["matches"] for r in all_runs)
-    summary = (f"held out (seeds {seeds[0]}..{seeds[-1]}, {states} random initial states per simulation, simulations "
-               f"{', '.join(map(str, sims))}, Nc in {', '.join(map(str, ncs))}): the default first step matches or beats "
-               f"a scipy least_squares reference from {ref_starts} starts in {matched} of {len(all_runs)} runs "
-               f"({sum(r['beats_reference'] for r in all_runs)} beat it); the largest relative excess over the reference "
-               f"is {max(excess):.2e}" if excess else "no comparable run")
-    return {"sims": list(sims), "ncs": list(ncs), "states": states, "seeds": list(seeds), "ref_starts": ref_starts,
-            "match_relative": MATCH, "heldout_seed": HELDOUT_SEED, "rows": rows, "runs": len(all_runs),
-            "matched": matched, "max_relative_excess": max(excess) if excess else None, "summary": summary,
-            "seconds": round(time.perf_counter() - start, 1)}
+    summary = (
+        f"held out (seeds {seeds[0]}..{seeds[-1]}, {states} random initial states per simulation, simulations "
+        f"{', '.join(map(str, sims))}, Nc in {', '.join(map(str, ncs))}): the default first step matches or beats "
+        f"a scipy least_squares reference from {ref_starts} starts in {matched} of {len(all_runs)} runs "
+        f"({sum(r['beats_reference'] for r in all_runs)} beat it); the largest relative excess over the reference "
+        f"is {max(excess):.2e}"
+        if excess
+        else "no comparable run"
+    )
+    return {
+        "sims": list(sims),
+        "ncs": list(ncs),
+        "states": states,
+        "seeds": list(seeds),
+        "ref_starts": ref_starts,
+        "match_relative": MATCH,
+        "heldout_seed": HELDOUT_SEED,
+        "rows": rows,
+        "runs": len(all_runs),
+        "matched": matched,
+        "max_relative_excess": max(excess) if excess else None,
+        "summary": summary,
+        "seconds": round(time.perf_counter() - start, 1),
+    }
 
 
 def main() -> None:

@@ -18,6 +18,7 @@ has 2 cores and may be shared), and whether its cost matches the reference best 
 relative 1e-8).  This is the quick re-measurement of the default's time: the reliability study with
 its reference and ladder is bench_first_search.py (25 minutes).
 """
+
 from __future__ import annotations
 
 # ---- imports ----------------------------------------------------------------------------------
@@ -52,8 +53,11 @@ def main() -> None:
     parser.add_argument("--ncs", type=_ints, default=(1, 2, 3, 4, 5, 6, 8, 10))
     parser.add_argument("--seeds", type=int, default=5, help="seeds 0..S-1 (default 5)")
     parser.add_argument("--repeat", type=int, default=3, help="runs of each (sim, Nc, seed) (default 3)")
-    parser.add_argument("--engines", default="compiled,numpy",
-                        help="engines timed side by side (default compiled,numpy; 'auto' alone: as installed)")
+    parser.add_argument(
+        "--engines",
+        default="compiled,numpy",
+        help="engines timed side by side (default compiled,numpy; 'auto' alone: as installed)",
+    )
     parser.add_argument("--json", default=None, help="write the table as JSON")
     args = parser.parse_args()
     import os
@@ -66,11 +70,13 @@ def main() -> None:
     if not compiled_available():
         engines = [e for e in engines if e != "compiled"] or ["numpy"]
     ref = references()
-    for e in engines:              # warm the imports and load the compiled code (state bounds included: simulation 3)
+    for e in engines:  # warm the imports and load the compiled code (state bounds included: simulation 3)
         first_search(PAPER_X0[3], np.zeros(5), paper_settings(3, Nc=3, engine=e), starts=1)
-    print(f"default first step, seeds 0..{args.seeds - 1}, {args.repeat} runs each on the engines {', '.join(engines)} "
-          f"(interleaved); CPU seconds; match := relative difference to the recorded reference <= {MATCH:g}; "
-          f"load average at the start {os.getloadavg()[0]:.2f}")
+    print(
+        f"default first step, seeds 0..{args.seeds - 1}, {args.repeat} runs each on the engines {', '.join(engines)} "
+        f"(interleaved); CPU seconds; match := relative difference to the recorded reference <= {MATCH:g}; "
+        f"load average at the start {os.getloadavg()[0]:.2f}"
+    )
     head = f"{'sim':>3} {'Nc':>3} {'random':>6}"
     for e in engines:
         head += f" | {e:>8} {'match':>5} {'median s':>8} {'max s':>6} {'(wall)':>7}"
@@ -94,34 +100,54 @@ def main() -> None:
                         if run == 0:
                             ok[e].append(None if r is None else abs(rep.cost - r) <= MATCH * abs(r))
             first = engines[0]
-            row = {"sim": sim, "nc": nc, "random_starts": s0.random_starts(), "matches": ok[first],
-                   "cpu_seconds_median": statistics.median(cpu[first]), "cpu_seconds_max": max(cpu[first]),
-                   "wall_seconds_median": statistics.median(wall[first]), "engine": first,
-                   "engines": {e: {"matches": ok[e], "cpu_seconds_median": statistics.median(cpu[e]),
-                                   "cpu_seconds_max": max(cpu[e]), "wall_seconds_median": statistics.median(wall[e])}
-                               for e in engines}}
+            row = {
+                "sim": sim,
+                "nc": nc,
+                "random_starts": s0.random_starts(),
+                "matches": ok[first],
+                "cpu_seconds_median": statistics.median(cpu[first]),
+                "cpu_seconds_max": max(cpu[first]),
+                "wall_seconds_median": statistics.median(wall[first]),
+                "engine": first,
+                "engines": {
+                    e: {
+                        "matches": ok[e],
+                        "cpu_seconds_median": statistics.median(cpu[e]),
+                        "cpu_seconds_max": max(cpu[e]),
+                        "wall_seconds_median": statistics.median(wall[e]),
+                    }
+                    for e in engines
+                },
+            }
             if len(engines) == 2:
-                row["speedup_cpu_median"] = (row["engines"][engines[1]]["cpu_seconds_median"]
-                                             / max(row["engines"][engines[0]]["cpu_seconds_median"], 1e-9))
+                row["speedup_cpu_median"] = row["engines"][engines[1]]["cpu_seconds_median"] / max(
+                    row["engines"][engines[0]]["cpu_seconds_median"], 1e-9
+                )
             rows.append(row)
             line = f"{sim:>3} {nc:>3} {row['random_starts']:>6}"
             for e in engines:
                 d = row["engines"][e]
                 shown = "?" if None in d["matches"] else f"{sum(d['matches'])}/{len(d['matches'])}"
-                line += (f" | {'':>8} {shown:>5} {d['cpu_seconds_median']:>8.3f} {d['cpu_seconds_max']:>6.3f} "
-                         f"{d['wall_seconds_median']:>7.3f}")
+                line += (
+                    f" | {'':>8} {shown:>5} {d['cpu_seconds_median']:>8.3f} {d['cpu_seconds_max']:>6.3f} "
+                    f"{d['wall_seconds_median']:>7.3f}"
+                )
             if len(engines) == 2:
                 line += f" | {row['speedup_cpu_median']:>7.1f}x"
             print(line, flush=True)
     for e in engines:
         worst = max(rows, key=lambda r: r["engines"][e]["cpu_seconds_max"])
-        print(f"{e}: slowest first step {worst['engines'][e]['cpu_seconds_max']:.3f} CPU s (simulation {worst['sim']}, "
-              f"Nc = {worst['nc']}); largest median {max(r['engines'][e]['cpu_seconds_median'] for r in rows):.3f} s; "
-              f"every run matches: {all(all(r['engines'][e]['matches']) for r in rows)}")
+        print(
+            f"{e}: slowest first step {worst['engines'][e]['cpu_seconds_max']:.3f} CPU s (simulation {worst['sim']}, "
+            f"Nc = {worst['nc']}); largest median {max(r['engines'][e]['cpu_seconds_median'] for r in rows):.3f} s; "
+            f"every run matches: {all(all(r['engines'][e]['matches']) for r in rows)}"
+        )
     if len(engines) == 2:
         sp = [r["speedup_cpu_median"] for r in rows]
-        print(f"speed-up {engines[0]} over {engines[1]} (median CPU): smallest {min(sp):.1f}x, median "
-              f"{statistics.median(sp):.1f}x")
+        print(
+            f"speed-up {engines[0]} over {engines[1]} (median CPU): smallest {min(sp):.1f}x, median "
+            f"{statistics.median(sp):.1f}x"
+        )
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:

@@ -11,7 +11,12 @@ import random
 import statistics
 import time
 
-from liealg.chained.reachability import estimate_seconds, groebner_certificate, horizon_table, nullstellensatz_certificate
+from liealg.chained.reachability import (
+    estimate_seconds,
+    groebner_certificate,
+    horizon_table,
+    nullstellensatz_certificate,
+)
 from liealg.chained.steering import steer, steer_float
 
 

@@ -38,8 +38,8 @@ import numpy as np
 import sympy as sp
 
 from liealg.flows.field_model import DEFAULT_SUBSTEPS, FieldModel
-from liealg.models import car, chained, trailers
 from liealg.flows.independent_replay import replay
+from liealg.models import car, chained, trailers
 
 N = 10
 

@@ -23,6 +23,7 @@ Per loop: the median milliseconds of one NMPC step after the first (the warm-sta
 largest, the first step's seconds (the search over many starts, with the model's build), the final
 residual and the largest difference of the reported states to ``solve_ivp`` (DOP853, 1e-13).
 """
+
 from __future__ import annotations
 
 # ---- imports ----------------------------------------------------------------------------------
@@ -35,9 +36,9 @@ import time
 import numpy as np
 
 from liealg.flows.field_model import FieldModel  # pip install -e '.[model]'
+from liealg.flows.independent_replay import replay
 from liealg.models import car, chained, unicycle
 from liealg.nmpc import PAPER_X0, model_settings, paper_settings, simulate
-from liealg.flows.independent_replay import replay
 
 INF = math.inf
 
@@ -62,8 +63,12 @@ def cases(route: str = "compiled"):
     def chained_native():
         return paper_settings(2, engine=engine), list(PAPER_X0[2]), None
 
-    return [("car, natural coordinates (CasADi)", car_case), ("unicycle (CasADi)", unicycle_case),
-            ("(2,5) chained as fields (exact)", chained_fields), ("(2,5) chained, native controller", chained_native)]
+    return [
+        ("car, natural coordinates (CasADi)", car_case),
+        ("unicycle (CasADi)", unicycle_case),
+        ("(2,5) chained as fields (exact)", chained_fields),
+        ("(2,5) chained, native controller", chained_native),
+    ]
 
 
 def run_once(factory, steps: int) -> dict:
@@ -74,8 +79,15 @@ def run_once(factory, steps: int) -> dict:
     ms = [1e3 * r.seconds for r in cl.reports]
     system = model.system if model is not None else chained(5)
     err = float(np.max(np.abs(replay(system, x0, cl.u, s.Te)["x"] - cl.x)))
-    return {"step_ms_median": statistics.median(ms[1:]), "step_ms_max": max(ms[1:]), "first_s": ms[0] / 1e3,
-            "total_s": total, "residual": cl.residual(steps), "replay": err, "failures": len(cl.failures())}
+    return {
+        "step_ms_median": statistics.median(ms[1:]),
+        "step_ms_max": max(ms[1:]),
+        "first_s": ms[0] / 1e3,
+        "total_s": total,
+        "residual": cl.residual(steps),
+        "replay": err,
+        "failures": len(cl.failures()),
+    }
 
 
 # ---- main -------------------------------------------------------------------------------------
@@ -83,8 +95,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=20, help="sampling periods per loop (default 20)")
     parser.add_argument("--repeat", type=int, default=3, help="runs of each loop (default 3)")
-    parser.add_argument("--routes", default="compiled,vm",
-                        help="routes to run side by side: compiled, vm (default both; see the module docstring)")
+    parser.add_argument(
+        "--routes",
+        default="compiled,vm",
+        help="routes to run side by side: compiled, vm (default both; see the module docstring)",
+    )
     parser.add_argument("--json", default=None, help="write the table as JSON")
     args = parser.parse_args()
     routes = [r for r in args.routes.split(",") if r]
@@ -92,20 +107,25 @@ def main() -> None:
         parser.error(f"--routes takes compiled and/or vm, got {args.routes!r}")
     import os
 
-    print(f"{args.steps} steps per loop, {args.repeat} runs; step = one warm-started NMPC solve (median over the "
-          f"steps after the first, then over the runs); first = the first-step search; "
-          f"load average at the start {os.getloadavg()[0]:.2f}")
-    print(f"{'loop':<36} {'route':>8} {'step ms':>8} {'max ms':>7} {'first s':>7} {'residual':>9} {'replay':>8} {'failed':>6}")
-    if "compiled" in routes:          # load the chained controller's compiled engine before any timing
+    print(
+        f"{args.steps} steps per loop, {args.repeat} runs; step = one warm-started NMPC solve (median over the "
+        f"steps after the first, then over the runs); first = the first-step search; "
+        f"load average at the start {os.getloadavg()[0]:.2f}"
+    )
+    print(
+        f"{'loop':<36} {'route':>8} {'step ms':>8} {'max ms':>7} {'first s':>7} {'residual':>9} {'replay':>8} "
+        f"{'failed':>6}"
+    )
+    if "compiled" in routes:  # load the chained controller's compiled engine before any timing
         from liealg.nmpc import first_search
 
         first_search(PAPER_X0[3], [0.0] * 5, paper_settings(3, Nc=3), starts=1)
     rows = []
     named = [(name, route, factory) for route in routes for name, factory in cases(route)]
-    order = sorted(named, key=lambda item: [n for n, _ in cases()].index(item[0]))     # a loop's routes together
+    order = sorted(named, key=lambda item: [n for n, _ in cases()].index(item[0]))  # a loop's routes together
     for name, route, factory in order:
         if route == "compiled" and factory is not None:
-            factory()                       # the compilation (or the cache's load) is not the loop's time
+            factory()  # the compilation (or the cache's load) is not the loop's time
         runs = [run_once(factory, args.steps) for _ in range(args.repeat)]
         row = {"loop": name, "route": route, "runs": runs}
         for key in ("step_ms_median", "step_ms_max", "first_s"):
@@ -113,19 +133,26 @@ def main() -> None:
         row["residual"], row["replay"] = runs[-1]["residual"], max(r["replay"] for r in runs)
         row["failures"] = max(r["failures"] for r in runs)
         rows.append(row)
-        print(f"{name:<36} {route:>8} {row['step_ms_median']:>8.2f} {row['step_ms_max']:>7.1f} {row['first_s']:>7.2f} "
-              f"{row['residual']:>9.1e} {row['replay']:>8.1e} {row['failures']:>6}", flush=True)
+        print(
+            f"{name:<36} {route:>8} {row['step_ms_median']:>8.2f} {row['step_ms_max']:>7.1f} {row['first_s']:>7.2f} "
+            f"{row['residual']:>9.1e} {row['replay']:>8.1e} {row['failures']:>6}",
+            flush=True,
+        )
     by = {(r["loop"], r["route"]): r for r in rows}
     names = [n for n, _ in cases()]
     for route in routes:
         native = by[(names[-1], route)]["step_ms_median"]
-        print(f"{route}: exact route on the chained fields / native chained controller, per step: "
-              f"{by[(names[-2], route)]['step_ms_median'] / native:.1f}x")
+        print(
+            f"{route}: exact route on the chained fields / native chained controller, per step: "
+            f"{by[(names[-2], route)]['step_ms_median'] / native:.1f}x"
+        )
     if len(routes) == 2:
         for name in names:
             a, b = by[(name, "vm")], by[(name, "compiled")]
-            print(f"{name}: vm / compiled per step {a['step_ms_median'] / b['step_ms_median']:.1f}x, "
-                  f"first step {a['first_s'] / b['first_s']:.1f}x")
+            print(
+                f"{name}: vm / compiled per step {a['step_ms_median'] / b['step_ms_median']:.1f}x, "
+                f"first step {a['first_s'] / b['first_s']:.1f}x"
+            )
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:

@@ -22,8 +22,8 @@ against the same constraints (samples and 4 points per interval).
 # ---- the timing ----------------------------------------------------------------------------
 Each problem is timed two ways: "warm", the best of R back-to-back repeats of the same solve
 (timeit style), and "interleaved", the best of R rounds in which every solver solves it once in
-turn (the order rotates from round to round).  On this machine a numpy-based solve is up to 2x slower when other code ran just before
-(even a 0.3 ms pure-Python loop), a compiled one much less: the two columns bracket what a
+turn (the order rotates from round to round).  On this machine a numpy-based solve is up to 2x slower when other code
+ran just before (even a 0.3 ms pure-Python loop), a compiled one much less: the two columns bracket what a
 control loop sees.
 
 # ---- the solvers ----------------------------------------------------------------------------
@@ -47,6 +47,7 @@ control loop sees.
 
 CasADi is optional (``pip install casadi``); without it those columns say n/a.
 """
+
 from __future__ import annotations
 
 # ---- imports ----------------------------------------------------------------------------------
@@ -134,13 +135,13 @@ def load_before(path: str):
     else:
         spec = importlib.util.spec_from_file_location("nmpc_before", path)
         mod = importlib.util.module_from_spec(spec)
-        sys.modules["nmpc_before"] = mod          # dataclasses look their module up there
+        sys.modules["nmpc_before"] = mod  # dataclasses look their module up there
         spec.loader.exec_module(mod)
 
     def run(x0, yd, s, guess=None):
         key = ("before", s)
         if key not in _ENGINE_SETTINGS:
-            known = mod.NMPCSettings.__dataclass_fields__       # an earlier version may lack newer fields
+            known = mod.NMPCSettings.__dataclass_fields__  # an earlier version may lack newer fields
             fields = {k: getattr(s, k) for k in s.__dataclass_fields__ if k in known and getattr(s, k) is not None}
             _ENGINE_SETTINGS[key] = mod.NMPCSettings(**fields)
         return mod.solve(x0, yd, _ENGINE_SETTINGS[key], guess=guess)
@@ -207,18 +208,26 @@ def casadi_solver(s, kind: str):
         nlp["g"] = ca.vertcat(*g)
     tol = TOLERANCES[kind]
     if kind.startswith("ipopt"):
-        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": tol,
-                "ipopt.max_iter": 500}
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": 500}
         if kind == "ipopt-tight":
             # IPOPT relaxes every bound by 1e-8 (relative) by default and then reports costs below the
             # true minimum at a 2e-8 violation; the tight configuration solves the same problem exactly
             opts["ipopt.bound_relax_factor"] = 0.0
         solver = ca.nlpsol("ipopt_nmpc", "ipopt", nlp, opts)
     else:
-        opts = {"qpsol": "qrqp", "hessian_approximation": "exact", "print_time": False, "print_header": False,
-                "print_iteration": False, "print_status": False, "max_iter": 50, "tol_du": tol, "tol_pr": tol,
-                "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
-                                  "error_on_fail": False}, "error_on_fail": False}
+        opts = {
+            "qpsol": "qrqp",
+            "hessian_approximation": "exact",
+            "print_time": False,
+            "print_header": False,
+            "print_iteration": False,
+            "print_status": False,
+            "max_iter": 50,
+            "tol_du": tol,
+            "tol_pr": tol,
+            "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False},
+            "error_on_fail": False,
+        }
         solver = ca.nlpsol("sqp_nmpc", "sqpmethod", nlp, opts)
     _CASADI[key] = (solver, len(g))
     return _CASADI[key]
@@ -269,14 +278,18 @@ def baseline(problem):
     from scipy.optimize import minimize
 
     s, x0, yd, warm = problem
-    f = lambda z: continuous_cost(s, x0, yd, z)[0]
+
+    def f(z):
+        return continuous_cost(s, x0, yd, z)[0]
+
     t = time.perf_counter()
     if s.x_max is not None:
         xm = float(s.x_max_vector().max())
         cons = {"type": "ineq", "fun": lambda z: xm - np.abs(continuous_cost(s, x0, yd, z)[1]).ravel()}
         lb, ub = s.bounds()
-        res = minimize(f, warm.ravel(), method="SLSQP", bounds=list(zip(lb, ub)), constraints=[cons],
-                       options={"maxiter": 200})
+        res = minimize(
+            f, warm.ravel(), method="SLSQP", bounds=list(zip(lb, ub)), constraints=[cons], options={"maxiter": 200}
+        )
     elif s.u_max is not None:
         lb, ub = s.bounds()
         res = minimize(f, warm.ravel(), method="L-BFGS-B", bounds=list(zip(lb, ub)), options={"maxiter": 400})
@@ -293,8 +306,12 @@ COST_RTOL = 1e-8
 def compare_costs(costs: list, ours: list) -> dict:
     """Worse / better counts (relative COST_RTOL) and the largest cost ratio against this controller."""
     ratio = [c / max(o, 1e-300) for c, o in zip(costs, ours)]
-    return {"worse": sum(r > 1 + COST_RTOL for r in ratio), "better": sum(r < 1 - COST_RTOL for r in ratio),
-            "max_cost_ratio": max(ratio), "min_cost_ratio": min(ratio)}
+    return {
+        "worse": sum(r > 1 + COST_RTOL for r in ratio),
+        "better": sum(r < 1 - COST_RTOL for r in ratio),
+        "max_cost_ratio": max(ratio),
+        "min_cost_ratio": min(ratio),
+    }
 
 
 def main() -> None:
@@ -303,22 +320,37 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats per problem, the minimum is kept (default 3)")
     ap.add_argument("--baseline-problems", type=int, default=2, help="problems per simulation for the slow baseline")
     ap.add_argument("--sims", default="1,2,3,4", help="simulations to run, comma-separated (default 1,2,3,4)")
-    ap.add_argument("--skip", default="", help="solvers to leave out, comma-separated (e.g. sqp,sqp-tight: CasADi's "
-                    "sqpmethod can take tens of seconds on a simulation-3 problem)")
-    ap.add_argument("--sqp-sims", default="1,2", help="simulations on which CasADi's sqpmethod rows run (default 1,2: "
-                    "on simulation 3 a trial run took 35-50 s per solve and diverged)")
-    ap.add_argument("--engine", default="auto", choices=("auto", "compiled", "numpy"),
-                    help="this controller's inner loop (default auto: compiled when numba is installed)")
-    ap.add_argument("--before", default=None, help="an earlier checkout (or single-file liealg/nmpc.py) to time side by side")
+    ap.add_argument(
+        "--skip",
+        default="",
+        help="solvers to leave out, comma-separated (e.g. sqp,sqp-tight: CasADi's "
+        "sqpmethod can take tens of seconds on a simulation-3 problem)",
+    )
+    ap.add_argument(
+        "--sqp-sims",
+        default="1,2",
+        help="simulations on which CasADi's sqpmethod rows run (default 1,2: "
+        "on simulation 3 a trial run took 35-50 s per solve and diverged)",
+    )
+    ap.add_argument(
+        "--engine",
+        default="auto",
+        choices=("auto", "compiled", "numpy"),
+        help="this controller's inner loop (default auto: compiled when numba is installed)",
+    )
+    ap.add_argument(
+        "--before", default=None, help="an earlier checkout (or single-file liealg/nmpc.py) to time side by side"
+    )
     ap.add_argument("--json", default=None, help="write the rows of the table to this file")
     args = ap.parse_args()
     try:
         import casadi  # noqa: F401
+
         have_casadi = True
     except ImportError:
         have_casadi = False
-    import scipy.optimize  # noqa: F401  (import time is not solve time)
     import scipy.linalg.lapack  # noqa: F401
+    import scipy.optimize  # noqa: F401  (import time is not solve time)
 
     from liealg.nmpc.engine import resolve_engine
 
@@ -334,14 +366,18 @@ def main() -> None:
     skip = {k for k in args.skip.split(",") if k}
     solvers = [(name, fn) for name, fn in solvers if name == "this" or name not in skip]
     names = [name for name, _ in solvers]
-    print(f"this = liealg.nmpc.solve on the {'compiled' if compiled else 'numpy'} engine (--engine {args.engine}); "
-          f"load average at the start {os.getloadavg()[0]:.2f}")
-    print(f"median over the problems of the ms per solve, each problem timed two ways: warm = best of "
-          f"{args.repeat} back-to-back repeats of that solve (timeit style); interleaved = best of {args.repeat} "
-          f"rounds in which every solver solves the problem once in turn (each solve follows other code, as in a "
-          f"control loop); ratio = solver / this in each way;\n"
-          f"cost against this: worse / better = problems where the final cost is above / below this "
-          f"controller's by more than {COST_RTOL:g} (relative), and the range of cost / this cost - 1")
+    print(
+        f"this = liealg.nmpc.solve on the {'compiled' if compiled else 'numpy'} engine (--engine {args.engine}); "
+        f"load average at the start {os.getloadavg()[0]:.2f}"
+    )
+    print(
+        f"median over the problems of the ms per solve, each problem timed two ways: warm = best of "
+        f"{args.repeat} back-to-back repeats of that solve (timeit style); interleaved = best of {args.repeat} "
+        f"rounds in which every solver solves the problem once in turn (each solve follows other code, as in a "
+        f"control loop); ratio = solver / this in each way;\n"
+        f"cost against this: worse / better = problems where the final cost is above / below this "
+        f"controller's by more than {COST_RTOL:g} (relative), and the range of cost / this cost - 1"
+    )
     rows = []
     all_solvers, all_names = solvers, names
     sqp_sims = {int(k) for k in args.sqp_sims.split(",") if k}
@@ -364,7 +400,7 @@ def main() -> None:
                 costs[name][i] = cost(x0, u, yd, s)
                 viol[name] = max(viol[name], violation(s, x0, u))
         for rep in range(args.repeat):
-            order = solvers[rep % len(solvers):] + solvers[:rep % len(solvers)]   # each solver leads in turn
+            order = solvers[rep % len(solvers) :] + solvers[: rep % len(solvers)]  # each solver leads in turn
             for i, prob in enumerate(problems):
                 for name, fn in order:
                     times[name][i, rep] = fn(prob)[0]
@@ -383,21 +419,46 @@ def main() -> None:
         print(f"sim {sim} ({len(problems)} problems)       warm ms  ratio | interleaved ms  ratio | cost against this")
         for name in names:
             cmp = compare_costs(costs[name], costs["this"])
-            print(f"  {name:>11}: {wmed[name]:9.3f} {wmed[name] / wthis:6.2f} | {med[name]:14.3f} {med[name] / this:6.2f} | "
-                  f"worse {cmp['worse']:2d} better {cmp['better']:2d}  relative {cmp['min_cost_ratio'] - 1:+.1e} .. "
-                  f"{cmp['max_cost_ratio'] - 1:+.1e}  max viol {viol[name]:.1e}")
-            rows.append({"sim": sim, "solver": name, "problems": len(problems), "warm_ms": wmed[name],
-                         "warm_ratio": wmed[name] / wthis, "interleaved_ms": med[name],
-                         "interleaved_ratio": med[name] / this, **cmp, "max_violation": viol[name]})
+            print(
+                f"  {name:>11}: {wmed[name]:9.3f} {wmed[name] / wthis:6.2f} | {med[name]:14.3f} "
+                f"{med[name] / this:6.2f} | "
+                f"worse {cmp['worse']:2d} better {cmp['better']:2d}  relative {cmp['min_cost_ratio'] - 1:+.1e} .. "
+                f"{cmp['max_cost_ratio'] - 1:+.1e}  max viol {viol[name]:.1e}"
+            )
+            rows.append(
+                {
+                    "sim": sim,
+                    "solver": name,
+                    "problems": len(problems),
+                    "warm_ms": wmed[name],
+                    "warm_ratio": wmed[name] / wthis,
+                    "interleaved_ms": med[name],
+                    "interleaved_ratio": med[name] / this,
+                    **cmp,
+                    "max_violation": viol[name],
+                }
+            )
         if btimes:
             bm = 1e3 * statistics.median(btimes)
             cmp = compare_costs(bcosts, bours)
-            print(f"      BFGS-FD: {bm:9.1f} {bm / wthis:6.0f} | (timed once, {len(btimes)} problem(s))     | "
-                  f"worse {cmp['worse']:2d} better {cmp['better']:2d}  relative {cmp['min_cost_ratio'] - 1:+.1e} .. "
-                  f"{cmp['max_cost_ratio'] - 1:+.1e}")
-            rows.append({"sim": sim, "solver": "BFGS-FD", "problems": len(btimes), "warm_ms": bm,
-                         "warm_ratio": bm / wthis, "interleaved_ms": None, "interleaved_ratio": None, **cmp,
-                         "max_violation": None})
+            print(
+                f"      BFGS-FD: {bm:9.1f} {bm / wthis:6.0f} | (timed once, {len(btimes)} problem(s))     | "
+                f"worse {cmp['worse']:2d} better {cmp['better']:2d}  relative {cmp['min_cost_ratio'] - 1:+.1e} .. "
+                f"{cmp['max_cost_ratio'] - 1:+.1e}"
+            )
+            rows.append(
+                {
+                    "sim": sim,
+                    "solver": "BFGS-FD",
+                    "problems": len(btimes),
+                    "warm_ms": bm,
+                    "warm_ratio": bm / wthis,
+                    "interleaved_ms": None,
+                    "interleaved_ratio": None,
+                    **cmp,
+                    "max_violation": None,
+                }
+            )
         print(f"  this, all 40 closed-loop steps (first-step multistart included): median {loop_med:.3f} ms")
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
     if not have_casadi:
@@ -406,8 +467,16 @@ def main() -> None:
         import json
 
         with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({"columns": list(rows[0]) if rows else [], "rows": rows, "cost_rtol": COST_RTOL,
-                       "tolerances": TOLERANCES}, fh, indent=1)
+            json.dump(
+                {
+                    "columns": list(rows[0]) if rows else [],
+                    "rows": rows,
+                    "cost_rtol": COST_RTOL,
+                    "tolerances": TOLERANCES,
+                },
+                fh,
+                indent=1,
+            )
 
 
 if __name__ == "__main__":

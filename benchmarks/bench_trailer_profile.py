@@ -7,6 +7,7 @@ default settings and the 120 s budget of the command as deadline), its CPU time
 and after, and per row the rank and what became of each target (reached with the replayed residual,
 or the search's end).  For two trailers the target (0, 1, 0, -1, -1) of the issue is added.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,8 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import sympy as sp  # noqa: E402
 
-from liealg.profile.horizon import ProfileSettings, horizon_profile  # noqa: E402
 from liealg.models import trailers  # noqa: E402
+from liealg.profile.horizon import ProfileSettings, horizon_profile  # noqa: E402
 
 #: The default budget of ``verify horizon`` (seconds): the profile of 2 trailers to Nc = 5 must fit.
 BUDGET_S = 120.0
@@ -46,12 +47,32 @@ def run(N: int, budget: float, extra: list) -> dict:
     cpu, wall = time.process_time(), time.perf_counter()
     prof = horizon_profile(system, point, extra, nc_max=n, settings=ProfileSettings(), deadline=wall + budget)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-    rows = [{"nc": r.nc, "rank": r.jacobian_rank, "rank_kind": r.rank_kind, "seconds": round(r.seconds, 2),
-             "targets": [_outcome(t) for t in r.targets]} for r in prof.rows]
-    return {"trailers": N, "n": n, "nc_max": n, "budget_s": budget, "cpu_s": round(cpu, 2), "wall_s": round(wall, 2),
-            "load_before": [round(x, 2) for x in load_before], "load_after": [round(x, 2) for x in os.getloadavg()],
-            "targets": prof.targets, "target_sources": prof.target_sources, "rows": rows,
-            "minimal_nc": prof.minimal_nc, "notes": prof.notes, "within_budget": wall <= budget}
+    rows = [
+        {
+            "nc": r.nc,
+            "rank": r.jacobian_rank,
+            "rank_kind": r.rank_kind,
+            "seconds": round(r.seconds, 2),
+            "targets": [_outcome(t) for t in r.targets],
+        }
+        for r in prof.rows
+    ]
+    return {
+        "trailers": N,
+        "n": n,
+        "nc_max": n,
+        "budget_s": budget,
+        "cpu_s": round(cpu, 2),
+        "wall_s": round(wall, 2),
+        "load_before": [round(x, 2) for x in load_before],
+        "load_after": [round(x, 2) for x in os.getloadavg()],
+        "targets": prof.targets,
+        "target_sources": prof.target_sources,
+        "rows": rows,
+        "minimal_nc": prof.minimal_nc,
+        "notes": prof.notes,
+        "within_budget": wall <= budget,
+    }
 
 
 def main() -> None:
@@ -66,19 +87,34 @@ def main() -> None:
         budget = args.budget if N < 3 else max(args.budget, 600.0)
         res = run(N, budget, extra)
         results.append(res)
-        print(f"\n== {N} trailer(s), n = {res['n']}, Nc = 1..{res['nc_max']}: CPU {res['cpu_s']:.1f} s, wall "
-              f"{res['wall_s']:.1f} s (deadline {budget:.0f} s), load {res['load_before']} -> {res['load_after']}")
+        print(
+            f"\n== {N} trailer(s), n = {res['n']}, Nc = 1..{res['nc_max']}: CPU {res['cpu_s']:.1f} s, wall "
+            f"{res['wall_s']:.1f} s (deadline {budget:.0f} s), load {res['load_before']} -> {res['load_after']}"
+        )
         for k, (t, src) in enumerate(zip(res["targets"], res["target_sources"]), 1):
             print(f"   target {k}: ({', '.join(t)})  [{src.get('bracket', 'given')}]")
         for r in res["rows"]:
-            print(f"   Nc = {r['nc']}: rank {r['rank']} ({r['rank_kind']}), {r['seconds']:.2f} s; " + "; ".join(r["targets"]))
+            print(
+                f"   Nc = {r['nc']}: rank {r['rank']} ({r['rank_kind']}), {r['seconds']:.2f} s; "
+                + "; ".join(r["targets"])
+            )
         for note in res["notes"]:
             print(f"   note: {note}")
         sys.stdout.flush()
     if args.json:
-        summary = [{"trailers": r["trailers"], "n": r["n"], "nc_max": r["nc_max"], "cpu_s": r["cpu_s"],
-                    "wall_s": r["wall_s"], "load_1min": r["load_before"][0], "within_budget": r["within_budget"],
-                    "all_targets_nc_numerical": r["minimal_nc"]["all_targets_numerical"]} for r in results]
+        summary = [
+            {
+                "trailers": r["trailers"],
+                "n": r["n"],
+                "nc_max": r["nc_max"],
+                "cpu_s": r["cpu_s"],
+                "wall_s": r["wall_s"],
+                "load_1min": r["load_before"][0],
+                "within_budget": r["within_budget"],
+                "all_targets_nc_numerical": r["minimal_nc"]["all_targets_numerical"],
+            }
+            for r in results
+        ]
         with open(args.json, "w") as fh:
             json.dump({"budget_s": args.budget, "rows": summary, "profiles": results}, fh, indent=2)
 

@@ -34,22 +34,26 @@ Examples
 >>> liealg.generic_filtration(unicycle).growth
 (2, 3)
 """
+
 import importlib as _importlib
 
-from . import _compat
-
-_compat.install()
-
-from .lie.fields import DriftlessSystem, bracket, jacobian
-from .lie.filtration import (Filtration, degree_of_nonholonomy, filtration_at, generic_filtration, growth_vector,
-                         is_regular, rank_condition)
+from . import _compat, models  # importing _compat installs the finder of the old flat paths
 from .chained.group import endpoint, flow, group_inverse, group_product, trajectory
-from . import models
-from .models import chained, trailers, unicycle
-from .flows.field_model import FieldModel
-from .nmpc import NMPCSettings, model_settings, paper_settings, simulate
 from .chained.reachability import horizon_row, horizon_table
 from .chained.steering import steer, steer_float
+from .flows.field_model import FieldModel
+from .lie.fields import DriftlessSystem, bracket, jacobian
+from .lie.filtration import (
+    Filtration,
+    degree_of_nonholonomy,
+    filtration_at,
+    generic_filtration,
+    growth_vector,
+    is_regular,
+    rank_condition,
+)
+from .models import chained, trailers, unicycle
+from .nmpc import NMPCSettings, model_settings, paper_settings, simulate
 
 __version__ = "0.1.0"
 
@@ -62,6 +66,7 @@ def __getattr__(name: str):
     if name in _LAZY or name in _compat.MOVED:
         return _importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "__version__",

@@ -6,8 +6,8 @@ Until the rooms, ``liealg`` was one folder of modules (``liealg.qq``, ``liealg.h
 through either is the same).  The three old modules whose names are now rooms (``liealg.car``,
 ``liealg.chained_form``, ``liealg.flows``) are those packages, which import the old names.
 
-:data:`MOVED` is the whole table; :class:`OldPaths`, appended to ``sys.meta_path`` by
-``import liealg``, resolves an old path on its first import.
+:data:`MOVED` is the whole table; :class:`OldPaths`, appended to ``sys.meta_path`` when this module
+is imported (by ``import liealg``), resolves an old path on its first import.
 """
 
 from __future__ import annotations
@@ -88,3 +88,6 @@ def install() -> None:
     """Append one :class:`OldPaths` to ``sys.meta_path`` (once): real modules are found first."""
     if not any(isinstance(finder, OldPaths) for finder in sys.meta_path):
         sys.meta_path.append(OldPaths())
+
+
+install()

@@ -15,8 +15,10 @@ TypeError: Nc must be an integer, got float 2.5
 >>> expression("__import__('os')", "fields[0][0]")
 Traceback (most recent call last):
 ...
-TypeError: fields[0][0] is a str: text is never parsed as an expression here; build it with sympy (e.g. sympy.cos(theta))
+TypeError: fields[0][0] is a str: text is never parsed as an expression here; build it with sympy (e.g.
+sympy.cos(theta))
 """
+
 from __future__ import annotations
 
 import math
@@ -45,8 +47,14 @@ def integer(value, name: str, low: int | None = None, high: int | None = None) -
     return value
 
 
-def real(value, name: str, low: float | None = None, high: float | None = None, strict_low: bool = False,
-         allow_inf: bool = False) -> float:
+def real(
+    value,
+    name: str,
+    low: float | None = None,
+    high: float | None = None,
+    strict_low: bool = False,
+    allow_inf: bool = False,
+) -> float:
     """``value`` as a ``float`` if it is a real number (not a bool, not a str), finite (or ``+inf`` with
     ``allow_inf``), in ``[low, high]`` (``(low, high]`` with ``strict_low``)."""
     if isinstance(value, (bool, str, bytes)) or not isinstance(value, numbers.Real):
@@ -65,13 +73,16 @@ def expression(value, name: str) -> sp.Expr:
     """``value`` as a sympy expression: a number or a sympy ``Expr``, never text (``str``/``bytes``) nor an
     object that sympy would turn into text to parse it."""
     if isinstance(value, (str, bytes)):
-        raise TypeError(f"{name} is a {type(value).__name__}: text is never parsed as an expression here; "
-                        f"build it with sympy (e.g. sympy.cos(theta))")
+        raise TypeError(
+            f"{name} is a {type(value).__name__}: text is never parsed as an expression here; "
+            f"build it with sympy (e.g. sympy.cos(theta))"
+        )
     try:
         expr = sp.sympify(value, strict=True)
     except (sp.SympifyError, TypeError, ValueError):
-        raise TypeError(f"{name} must be a number or a sympy expression, got {type(value).__name__} "
-                        f"{shown(value)}") from None
+        raise TypeError(
+            f"{name} must be a number or a sympy expression, got {type(value).__name__} {shown(value)}"
+        ) from None
     if not isinstance(expr, sp.Expr):
         raise TypeError(f"{name} must be a number or a sympy expression, got {type(expr).__name__} {shown(expr)}")
     return expr

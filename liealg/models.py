@@ -7,6 +7,7 @@
 - :func:`unicycle` and :func:`trailers` — the unicycle, alone or towing N trailers hitched at the
   axle centres.
 """
+
 from __future__ import annotations
 
 import sympy as sp

@@ -3,14 +3,30 @@
 One module per part of the paper.  Importing this package registers every check in
 :data:`paper_checks.claim.REGISTRY`; :func:`run_all` runs them in paper order.
 """
+
 from __future__ import annotations
 
 import importlib
 import traceback
 
+from .claim import (
+    ESTIMATES,
+    REGISTRY,
+    STATUSES,
+    STRENGTHS,
+    Claim,
+    Context,
+    NotApplicable,
+    Part,
+    Timer,
+    TooLarge,
+    apply_bound_rule,
+    apply_parts_rule,
+    apply_strength_rule,
+    check,
+    plan,
+)
 from .printed import printed_tex
-from .claim import (ESTIMATES, REGISTRY, STATUSES, STRENGTHS, Claim, Context, NotApplicable, Part, Timer, TooLarge,
-                    apply_bound_rule, apply_parts_rule, apply_strength_rule, check, plan)
 
 #: The modules holding checks, in the order of the paper.
 SECTIONS = (
@@ -24,8 +40,21 @@ SECTIONS = (
 for _name in SECTIONS:
     importlib.import_module(_name)
 
-__all__ = ["Claim", "Part", "Context", "NotApplicable", "TooLarge", "STATUSES", "STRENGTHS", "REGISTRY", "ESTIMATES", "check",
-           "plan", "run_check", "run_all"]
+__all__ = [
+    "Claim",
+    "Part",
+    "Context",
+    "NotApplicable",
+    "TooLarge",
+    "STATUSES",
+    "STRENGTHS",
+    "REGISTRY",
+    "ESTIMATES",
+    "check",
+    "plan",
+    "run_check",
+    "run_all",
+]
 
 
 def run_check(claim_id: str, ctx: Context) -> Claim:
@@ -42,9 +71,15 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
     func = REGISTRY[claim_id]
 
     def undecided(method: str, evidence: dict) -> Claim:
-        return Claim(id=claim_id, ref=getattr(func, "ref", ""),
-                     statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
-                     reading="", status="unresolved", method=method, evidence=evidence)
+        return Claim(
+            id=claim_id,
+            ref=getattr(func, "ref", ""),
+            statement=(func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "",
+            reading="",
+            status="unresolved",
+            method=method,
+            evidence=evidence,
+        )
 
     with Timer() as timer:
         try:
@@ -52,12 +87,15 @@ def run_check(claim_id: str, ctx: Context) -> Claim:
         except NotApplicable:
             raise
         except TooLarge as exc:  # refused before any work: its estimate is over the budget
-            claim = undecided("not run: refused before any work, its estimated time is over the budget",
-                              {"summary": f"refused: {exc}", "refused_for_budget": True})
+            claim = undecided(
+                "not run: refused before any work, its estimated time is over the budget",
+                {"summary": f"refused: {exc}", "refused_for_budget": True},
+            )
         except Exception as exc:  # a crashed check is reported, never hidden
-            claim = undecided("the check raised an exception",
-                              {"summary": f"error: {type(exc).__name__}: {exc}",
-                               "traceback": traceback.format_exc(limit=6)})
+            claim = undecided(
+                "the check raised an exception",
+                {"summary": f"error: {type(exc).__name__}: {exc}", "traceback": traceback.format_exc(limit=6)},
+            )
     claim.seconds = round(timer.seconds, 4)
     if claim.statement_tex is None:
         claim.statement_tex = printed_tex(claim_id)

@@ -24,12 +24,13 @@ Claims: ``A.16``, ``A.16-left-invariance``, ``A.17`` ... ``A.33`` (one per formu
 ``sum_j v_j bbar_{i,j} = 0``), ``A.32-numerator`` (Step 4's reading of the numerator of (A.32)), and
 beyond the paper ``P-closed-form``, ``detE-factored``, ``detF-factored``.
 """
+
 from __future__ import annotations
 
 import contextvars
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable
 from functools import lru_cache
 from math import comb, factorial
 
@@ -37,9 +38,16 @@ from sympy import QQ, ring
 
 from liealg.chained import appendix as ap
 from liealg.chained.group import endpoint, exp_point, flow_by_integration, group_inverse, group_product
+from liealg.exact.polyring import (
+    ControlPoint,
+    berkowitz_det,
+    berkowitz_det_flint,
+    control_ring,
+    det_fraction,
+    det_ring,
+    to_flint,
+)
 from liealg.exact.polyring import evaluate as ap_eval
-from liealg.exact.polyring import (ControlPoint, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
-                             det_ring, to_flint)
 
 from .appendix_costs import MEASURED_SECONDS
 from .claim import ESTIMATES, Claim, Context, NotApplicable, Part, check, sz_bound
@@ -54,13 +62,14 @@ P_RING_TERMS = 300
 #: Random points per size on the points route (and on the constraint set).
 POINTS = 3
 #: Coordinates of random points are integers in ``[-BOUND, BOUND]``.
-BOUND = 2 ** 31
+BOUND = 2**31
 _N_VALUES = 2 * BOUND + 1
 
 REF = "Appendix, eq. "
 
 
 # --------------------------------------------------------------------------- helpers
+
 
 def _q(x) -> str:
     x = Fraction(x)
@@ -166,8 +175,10 @@ def _sz(d: int, k: int = POINTS, what: str = "") -> str:
     bounds = _BOUNDS.get()
     if bounds is not None and rec not in bounds:
         bounds.append(rec)
-    return (f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= "
-            f"({d}/{_N_VALUES})^{k} = {rec['error_bound']:.1e}")
+    return (
+        f"Schwartz-Zippel: degree <= {d}, {k} independent points from {_N_VALUES} values: error <= "
+        f"({d}/{_N_VALUES})^{k} = {rec['error_bound']:.1e}"
+    )
 
 
 def _strength(all_ok: bool, used_points) -> str:
@@ -198,7 +209,7 @@ def _work(n: int, family: str) -> float:
     if family == "const":
         return 1.0
     if family == "n3":
-        return float(n ** 3)
+        return float(n**3)
     if family == "nc":
         return float(sum(n * n * Nc * Nc for Nc in range(3, n + 1))) * (n / 12) ** 2
     return float(sum((n - Nc + 1) * n * n * Nc * Nc for Nc in range(3, n + 1))) * (n / 12) ** 2
@@ -247,11 +258,12 @@ SCOPE_DEFAULT = "an equation of the proof, in the controls: every control sequen
 
 # --------------------------------------------------------------------------- (A.16)-(A.18)
 
+
 def _state_ring(n: int, extra: str = ""):
     names = [f"x{k}" for k in range(1, n + 1)] + [f"y{k}" for k in range(1, n + 1)] + [f"z{k}" for k in range(1, n + 1)]
     names += ["v", "w", "t"]
     R, *g = ring(",".join(names), QQ)
-    return R, g[:n], g[n:2 * n], g[2 * n:3 * n], g[3 * n], g[3 * n + 1], g[3 * n + 2]
+    return R, g[:n], g[n : 2 * n], g[2 * n : 3 * n], g[3 * n], g[3 * n + 1], g[3 * n + 2]
 
 
 def _group_product_reading_i1(x, y):
@@ -280,21 +292,39 @@ def _decide_a_16(ctx: Context) -> dict:
     ident = group_product(x, zero) == list(x) and group_product(zero, x) == list(x)
     inv = group_product(x, group_inverse(x)) == zero and group_product(group_inverse(x), x) == zero
     alt = _group_product_reading_i1(x, exp_point(v, w, n, t)) == flow_by_integration(x, v, w, t)
-    parts = [Part("group law", "x.y = exp(A y_1) x + y is a group operation on R^n (associative, identity 0, inverses)",
-                  "holds" if assoc and ident and inv else "fails", "exact", "continuum",
-                  numbers={"associative": assoc, "identity": ident, "inverse": inv}),
-             Part("underlies (6)", "it is the group operation that the vector fields of (6) underlie: x . e^{t(X1 v + X2 w)}(0) "
-                  "is the flow of (6) from x", "holds" if flow_ok else "fails", "exact", "continuum",
-                  numbers={"flow_is_group_translate": flow_ok})]
+    parts = [
+        Part(
+            "group law",
+            "x.y = exp(A y_1) x + y is a group operation on R^n (associative, identity 0, inverses)",
+            "holds" if assoc and ident and inv else "fails",
+            "exact",
+            "continuum",
+            numbers={"associative": assoc, "identity": ident, "inverse": inv},
+        ),
+        Part(
+            "underlies (6)",
+            "it is the group operation that the vector fields of (6) underlie: x . e^{t(X1 v + X2 w)}(0) "
+            "is the flow of (6) from x",
+            "holds" if flow_ok else "fails",
+            "exact",
+            "continuum",
+            numbers={"flow_is_group_translate": flow_ok},
+        ),
+    ]
     return _outcome(
         method="identities in QQ[x, y, z, v, w, t] (sympy ring): associativity, identity 0, inverse "
-               "-exp(-A x_1) x, and x . exp_point(v, w, t) = flow of (6) integrated term by term",
+        "-exp(-A x_1) x, and x . exp_point(v, w, t) = flow of (6) integrated term by term",
         sizes={"n": n},
-        evidence={"summary": f"group axioms {'hold' if assoc and ident and inv else 'FAIL'}; exponential = ODE flow: "
-                             f"{flow_ok}; reading a_{{i+1,i}} for i >= 1 gives the ODE flow: {alt}",
-                  "parts": [p.to_json() for p in parts],
-                  "associative": assoc, "identity": ident, "inverse": inv, "flow_is_group_translate": flow_ok,
-                  "reading_i_ge_1_matches_flow": alt},
+        evidence={
+            "summary": f"group axioms {'hold' if assoc and ident and inv else 'FAIL'}; exponential = ODE flow: "
+            f"{flow_ok}; reading a_{{i+1,i}} for i >= 1 gives the ODE flow: {alt}",
+            "parts": [p.to_json() for p in parts],
+            "associative": assoc,
+            "identity": ident,
+            "inverse": inv,
+            "flow_is_group_translate": flow_ok,
+            "reading_i_ge_1_matches_flow": alt,
+        },
     )
 
 
@@ -320,14 +350,26 @@ def _decide_a_16_left_invariance(ctx: Context) -> dict:
     Xt = X1(tau)
     push_r = [sum((prod_r[i].diff(tau[j]) * Xt[j] for j in range(n)), R.zero) for i in range(n)]
     right = push_r == X1(prod_r)
-    parts = [Part(name, f"{name} is left-invariant: dL_sigma(tau) {name}(tau) = {name}(sigma tau)",
-                  "holds" if r else "fails", "exact", "continuum") for name, r in results.items()]
+    parts = [
+        Part(
+            name,
+            f"{name} is left-invariant: dL_sigma(tau) {name}(tau) = {name}(sigma tau)",
+            "holds" if r else "fails",
+            "exact",
+            "continuum",
+        )
+        for name, r in results.items()
+    ]
     return _outcome(
         method="Jacobian of tau -> sigma . tau in QQ[sigma, tau] applied to X(tau), compared with X(sigma . tau)",
         sizes={"n": n},
-        evidence={"summary": f"X1 left-invariant: {results['X1']}, X2 left-invariant: {results['X2']} "
-                             f"(X1 right-invariant: {right})", **results, "X1_right_invariant": right,
-                  "parts": [p.to_json() for p in parts]},
+        evidence={
+            "summary": f"X1 left-invariant: {results['X1']}, X2 left-invariant: {results['X2']} "
+            f"(X1 right-invariant: {right})",
+            **results,
+            "X1_right_invariant": right,
+            "parts": [p.to_json() for p in parts],
+        },
     )
 
 
@@ -340,7 +382,7 @@ def _decide_a_17(ctx: Context) -> dict:
     names = [f"x{k}" for k in range(1, n + 1)]
     for Nc in ring_ncs:
         R, *g = ring(",".join(names + [f"v{j}" for j in range(Nc)] + [f"w{j}" for j in range(Nc)]), QQ)
-        x0, vs, ws = g[:n], g[n:n + Nc], g[n + Nc:]
+        x0, vs, ws = g[:n], g[n : n + Nc], g[n + Nc :]
         state = list(x0)
         for a, b in zip(vs, ws):
             state = flow_by_integration(state, a, b)
@@ -362,8 +404,8 @@ def _decide_a_17(ctx: Context) -> dict:
         status=_verdict(ok),
         strength=_strength(ok, True),
         method=f"composition of the ODE flows of (6) (integrated term by term) versus the group product: identity in "
-               f"QQ[x0, v, w] for Nc = {ring_ncs}, exact at {pts} random integer points for Nc = 1..{n} "
-               f"({_sz(n)}: each coordinate has degree <= n in (x0, v, w))",
+        f"QQ[x0, v, w] for Nc = {ring_ncs}, exact at {pts} random integer points for Nc = 1..{n} "
+        f"({_sz(n)}: each coordinate has degree <= n in (x0, v, w))",
         sizes={"n": n, "Nc_ring": ring_ncs, "Nc_points": list(range(1, n + 1))},
         evidence={"summary": f"flows compose to x0 . x(1) ... x(Nc) and s_x0 = x0 . s_0: {ok}", "points": pts},
     )
@@ -386,6 +428,7 @@ def _decide_a_18(ctx: Context) -> dict:
 
 
 # --------------------------------------------------------------------------- (A.19)-(A.23)
+
 
 def _ring_or_points(ctx, claim_id, ring_test, point_test, extend=False):
     """Run ``ring_test(Nc)`` where :func:`_use_ring` and ``point_test(Nc, rng)`` beyond; collect results."""
@@ -430,7 +473,11 @@ def _decide_a_19(ctx: Context) -> dict:
         vs, ws = _rand(rng, Nc), _rand(rng, Nc)
         s = ap.endpoint_at(n, vs, ws)
         B = ap.B_at(n, vs)
-        return s[0] == sum(vs) and s[1] == sum(ws) and all(s[i + 2] == sum(B[i][j] * ws[j] for j in range(Nc)) for i in range(n - 2))
+        return (
+            s[0] == sum(vs)
+            and s[1] == sum(ws)
+            and all(s[i + 2] == sum(B[i][j] * ws[j] for j in range(Nc)) for i in range(n - 2))
+        )
 
     ok, rn, pn, fails = _ring_or_points(ctx, "A.19", ring_test, point_test)
     return _outcome(
@@ -438,7 +485,10 @@ def _decide_a_19(ctx: Context) -> dict:
         strength=_strength(ok, pn),
         method=_method(rn, pn, "s_1, s_2, linearity in w and B = ds/dw", n),
         sizes={"n": n, "Nc": rn + pn},
-        evidence={"summary": f"first rows sum v and w, s_3..s_n = B(v) w: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
+        evidence={
+            "summary": f"first rows sum v and w, s_3..s_n = B(v) w: {ok}"
+            + (f"; fails for Nc = {fails}" if fails else "")
+        },
     )
 
 
@@ -474,7 +524,9 @@ def _decide_a_21(ctx: Context) -> dict:
         lin = all(sbar[i + 2] == sum((Bbar[i][j] * C.w[j] for j in range(Nc - 1)), C.zero) for i in range(n - 2))
         no_last = all(p.diff(C.v[-1]) == 0 and p.diff(C.w[-1]) == 0 for p in sbar)
         # Bbar is the column difference of B at v_Nc = -S_{Nc-1}
-        diff = all(Bbar[i][j] == ap.eliminate_s1_s2(B[i][j] - B[i][Nc - 1], C) for i in range(n - 2) for j in range(Nc - 1))
+        diff = all(
+            Bbar[i][j] == ap.eliminate_s1_s2(B[i][j] - B[i][Nc - 1], C) for i in range(n - 2) for j in range(Nc - 1)
+        )
         return zero12 and lin and no_last and diff
 
     def point_test(Nc, rng):
@@ -483,7 +535,11 @@ def _decide_a_21(ctx: Context) -> dict:
         ws = wb + [-sum(wb)]
         s = ap.endpoint_at(n, vs, ws)
         Bb = ap.Bbar_at(n, vb)
-        return s[0] == 0 and s[1] == 0 and all(s[i + 2] == sum(Bb[i][j] * wb[j] for j in range(Nc - 1)) for i in range(n - 2))
+        return (
+            s[0] == 0
+            and s[1] == 0
+            and all(s[i + 2] == sum(Bb[i][j] * wb[j] for j in range(Nc - 1)) for i in range(n - 2))
+        )
 
     ok, rn, pn, fails = _ring_or_points(ctx, "A.21", ring_test, point_test)
     return _outcome(
@@ -491,7 +547,10 @@ def _decide_a_21(ctx: Context) -> dict:
         strength=_strength(ok, pn),
         method=_method(rn, pn, "elimination by substitution in the endpoint polynomials; linearity in wbar", n),
         sizes={"n": n, "Nc": rn + pn},
-        evidence={"summary": f"after the elimination s_1 = s_2 = 0 and s_3..s_n = Bbar wbar: {ok}" + (f"; fails for Nc = {fails}" if fails else "")},
+        evidence={
+            "summary": f"after the elimination s_1 = s_2 = 0 and s_3..s_n = Bbar wbar: {ok}"
+            + (f"; fails for Nc = {fails}" if fails else "")
+        },
     )
 
 
@@ -500,6 +559,7 @@ def _decide_a_22(ctx: Context) -> dict:
     n = ctx.n
     res = {}
     for sign in (-1, 1):
+
         def ring_test(Nc, sign=sign):
             C, _, Bbar, _, _, _ = _derived(n, Nc)
             return Bbar == ap.Bbar_printed(n, Nc, C, sign)
@@ -519,16 +579,33 @@ def _decide_a_22(ctx: Context) -> dict:
             a, b = ap.Bbar_printed(n, Nc, Cp, 1), ap.Bbar_at(n, vb)
             if a != b:
                 i, j = next((i, j) for i in range(n - 2) for j in range(Nc - 1) if a[i][j] != b[i][j])
-                cex = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "entry": [i + 1, j + 1], "plus_reading": _q(a[i][j]), "derived": _q(b[i][j])}
+                cex = {
+                    "Nc": Nc,
+                    "v": [_q(x) for x in Cp.v],
+                    "entry": [i + 1, j + 1],
+                    "plus_reading": _q(a[i][j]),
+                    "derived": _q(b[i][j]),
+                }
                 break
     return _outcome(
         status=_verdict(ok_minus),
         strength=_strength(ok_minus, pn),
-        method=_method(rn, pn, "Bbar derived (elimination in the endpoint polynomials) versus printed, each sign", n - 2),
+        method=_method(
+            rn, pn, "Bbar derived (elimination in the endpoint polynomials) versus printed, each sign", n - 2
+        ),
         sizes={"n": n, "Nc": rn + pn},
-        evidence={"summary": f"minus reading holds: {ok_minus}; plus reading holds: {ok_plus}"
-                             + (f" (counterexample Nc={cex['Nc']}, v={cex['v']}, entry {cex['entry']}: {cex['plus_reading']} vs {cex['derived']})" if cex else ""),
-                  "minus_reading": ok_minus, "plus_reading": ok_plus, "plus_counterexample": cex},
+        evidence={
+            "summary": f"minus reading holds: {ok_minus}; plus reading holds: {ok_plus}"
+            + (
+                f" (counterexample Nc={cex['Nc']}, v={cex['v']}, entry {cex['entry']}: {cex['plus_reading']} vs "
+                f"{cex['derived']})"
+                if cex
+                else ""
+            ),
+            "minus_reading": ok_minus,
+            "plus_reading": ok_plus,
+            "plus_counterexample": cex,
+        },
     )
 
 
@@ -560,9 +637,15 @@ def _decide_a_22_sum(ctx: Context) -> dict:
     return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pts_ncs),
-        method=f"identity in QQ[v] (sympy ring) for Nc = {ring_ncs}, where for Nc <= n also the derived residual of the "
-               f"lambda change is 0" + (f"; printed and derived Bbar exact at {POINTS} random points for Nc = {pts_ncs} "
-                                        f"({_sz(max(n, max(pts_ncs) + 1) - 1)})" if pts_ncs else ""),
+        method=f"identity in QQ[v] (sympy ring) for Nc = {ring_ncs}, where for Nc <= n also the derived residual of "
+        "the "
+        f"lambda change is 0"
+        + (
+            f"; printed and derived Bbar exact at {POINTS} random points for Nc = {pts_ncs} "
+            f"({_sz(max(n, max(pts_ncs) + 1) - 1)})"
+            if pts_ncs
+            else ""
+        ),
         sizes={"n": n, "Nc": ncs},
         evidence={"summary": f"sum_j v_j bbar_ij = 0 identically (it telescopes: S_j^(i+1) - S_(j-1)^(i+1)): {ok}"},
     )
@@ -574,7 +657,7 @@ def _decide_a_23(ctx: Context) -> dict:
 
     def ring_test(Nc):
         C, _, Bbar, _, D, residual = _derived(n, Nc)
-        return all(r == 0 for r in residual) and all(D[i] == Bbar[i][:Nc - 2] for i in range(n - 2))
+        return all(r == 0 for r in residual) and all(D[i] == Bbar[i][: Nc - 2] for i in range(n - 2))
 
     def point_test(Nc, rng):
         vb, wb = _rand(rng, Nc - 1), _rand(rng, Nc - 1)
@@ -590,11 +673,14 @@ def _decide_a_23(ctx: Context) -> dict:
         strength=_strength(ok, pn),
         method=_method(rn, pn, "the substitution done in the ring on v_{Nc-1} s (w_{Nc-1} must drop out)", n),
         sizes={"n": n, "Nc": rn + pn},
-        evidence={"summary": f"w_(Nc-1) drops out and the lambda coefficients are the first Nc-2 columns of Bbar: {ok}"},
+        evidence={
+            "summary": f"w_(Nc-1) drops out and the lambda coefficients are the first Nc-2 columns of Bbar: {ok}"
+        },
     )
 
 
 # --------------------------------------------------------------------------- the constraint set
+
 
 def _constraint_samples(ctx, claim_id, n, Nc, k=POINTS, small=False):
     """Exact points of s_1 = ... = s_{Nc-1} = 0: (vbar, v, w, s, lambda, D at v).
@@ -644,17 +730,28 @@ def _decide_a_24(ctx: Context) -> dict:
     results = {"s-index": True, "row-index": True}
     cex = None
     for Nc in range(3, n + 1):
-        for vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.24", n, Nc, small=True) + _constraint_samples(ctx, "A.24", n, Nc):
+        for _vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.24", n, Nc, small=True) + _constraint_samples(
+            ctx, "A.24", n, Nc
+        ):
             for reading in results:
                 Cb, Eb, _, _ = ap.partition(D, Nc, Nc, reading)
-                ok = Cb is not None and all(Cb[r] * lam[0] + sum(Eb[r][c] * lam[c + 1] for c in range(Nc - 3)) == 0
-                                             for r in range(Nc - 3))
+                ok = Cb is not None and all(
+                    Cb[r] * lam[0] + sum(Eb[r][c] * lam[c + 1] for c in range(Nc - 3)) == 0 for r in range(Nc - 3)
+                )
                 for k in range(Nc, n + 1):
                     _, _, b, Rk = ap.partition(D, Nc, k, reading)
                     good = b is not None and s[k - 1] == b * lam[0] + sum(Rk[c] * lam[c + 1] for c in range(Nc - 3))
                     if not good and reading == "row-index" and cex is None:
-                        cex = {"Nc": Nc, "k": k, "v": [_q(x) for x in vs], "w": [_q(x) for x in ws], "s_k": _q(s[k - 1]),
-                               "row_index_reading": None if b is None else _q(b * lam[0] + sum(Rk[c] * lam[c + 1] for c in range(Nc - 3)))}
+                        cex = {
+                            "Nc": Nc,
+                            "k": k,
+                            "v": [_q(x) for x in vs],
+                            "w": [_q(x) for x in ws],
+                            "s_k": _q(s[k - 1]),
+                            "row_index_reading": None
+                            if b is None
+                            else _q(b * lam[0] + sum(Rk[c] * lam[c + 1] for c in range(Nc - 3))),
+                        }
                     ok &= good
                 results[reading] &= ok
     shapes_ok = all(len(ap.E_matrix([[0] * (Nc - 2)] * (n - 2), Nc)) == Nc - 3 for Nc in range(3, n + 1))
@@ -663,14 +760,22 @@ def _decide_a_24(ctx: Context) -> dict:
         status=_verdict(ok),
         strength=_strength(ok, True),
         method=f"exact points of the constraint set (v random integers, w = alpha v + beta K(v), K a polynomial kernel "
-               f"vector): s from the group product versus the blocks of D at v; {POINTS} points in [-9, 9] and {POINTS} "
-               f"in [-2^31, 2^31] per Nc ({_sz(max(_constraint_degree(Nc, n - Nc) for Nc in range(3, n + 1)))}); "
-               f"decided in the ring by (A.23), which gives s = D lambda identically",
+        f"vector): s from the group product versus the blocks of D at v; {POINTS} points in [-9, 9] and {POINTS} "
+        f"in [-2^31, 2^31] per Nc ({_sz(max(_constraint_degree(Nc, n - Nc) for Nc in range(3, n + 1)))}); "
+        f"decided in the ring by (A.23), which gives s = D lambda identically",
         sizes={"n": n, "Nc": list(range(3, n + 1)), "k": f"Nc..{n}"},
-        evidence={"summary": f"s-index reading holds: {results['s-index']}; row-index reading holds: {results['row-index']}"
-                             + (f" (counterexample Nc={cex['Nc']}, k={cex['k']}: s_k = {cex['s_k']}, row-index reading gives {cex['row_index_reading']})" if cex else ""),
-                  "readings": results, "row_index_counterexample": cex,
-                  "blocks": "C: (Nc-3) x 1, E: (Nc-3) x (Nc-3), R_k: 1 x (Nc-3); rows of [C E] give s_3..s_{Nc-1}"},
+        evidence={
+            "summary": f"s-index reading holds: {results['s-index']}; row-index reading holds: {results['row-index']}"
+            + (
+                f" (counterexample Nc={cex['Nc']}, k={cex['k']}: s_k = {cex['s_k']}, row-index reading gives "
+                f"{cex['row_index_reading']})"
+                if cex
+                else ""
+            ),
+            "readings": results,
+            "row_index_counterexample": cex,
+            "blocks": "C: (Nc-3) x 1, E: (Nc-3) x (Nc-3), R_k: 1 x (Nc-3); rows of [C E] give s_3..s_{Nc-1}",
+        },
     )
 
 
@@ -680,7 +785,7 @@ def _decide_a_25(ctx: Context) -> dict:
     ok = True
     pairs = _nc_q_pairs(ctx)
     for Nc, qs in _sizes(ctx):
-        for vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.25", n, Nc):
+        for _vb, _vs, _ws, s, lam, D in _constraint_samples(ctx, "A.25", n, Nc):
             Cb, Eb, _, _ = ap.partition(D, Nc, Nc)
             y = _solve(Eb, Cb)
             for q in qs:
@@ -692,7 +797,10 @@ def _decide_a_25(ctx: Context) -> dict:
         strength=_strength(ok, True),
         method=f"exact points of the constraint set, s from the group product; {_sz(d)}",
         sizes={"n": n, "Nc_q": pairs},
-        evidence={"summary": f"Schur complement formula equals s_(Nc+q) at every constraint point: {ok}", "points_per_Nc": POINTS},
+        evidence={
+            "summary": f"Schur complement formula equals s_(Nc+q) at every constraint point: {ok}",
+            "points_per_Nc": POINTS,
+        },
     )
 
 
@@ -730,7 +838,7 @@ def _decide_a_27(ctx: Context) -> dict:
     for Nc, qs in _sizes(ctx):
         samples = _constraint_samples(ctx, "A.27", n, Nc)
         for q in qs:
-            for vb, vs, ws, s, lam, D in samples:
+            for _vb, _vs, _ws, s, lam, D in samples:
                 dF = det_fraction(ap.F_matrix(D, Nc, q))
                 dE = det_fraction(ap.E_matrix(D, Nc)) if Nc > 3 else Fraction(1)
                 ok &= s[Nc + q - 1] * (-1) ** (Nc - 3) * dE == dF * lam[0]
@@ -745,17 +853,22 @@ def _decide_a_27(ctx: Context) -> dict:
         status=_verdict(ok and routes and schur),
         strength=_strength(ok and routes and schur, True),
         method=f"exact points of the constraint set, s from the group product, determinants of the derived rational "
-               f"matrices; {_sz(d)}; in QQ[v] for (Nc, q) = {ring_pairs}: det E bbar - R adj(E) C (cofactors) = "
-               f"(-1)^(Nc-3) det F, det F and det E each by two routes (Bareiss in sympy, Berkowitz in flint)",
+        f"matrices; {_sz(d)}; in QQ[v] for (Nc, q) = {ring_pairs}: det E bbar - R adj(E) C (cofactors) = "
+        f"(-1)^(Nc-3) det F, det F and det E each by two routes (Bareiss in sympy, Berkowitz in flint)",
         sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
-        evidence={"summary": f"(A.27) holds at every constraint point: {ok}; Schur identity in the ring: {schur}; "
-                             f"determinant routes agree: {routes}; "
-                             f"without the sign (-1)^(Nc-3) it would hold: {ok_nosign}",
-                  "routes_agree": routes, "schur_identity_ring": schur, "without_sign": ok_nosign},
+        evidence={
+            "summary": f"(A.27) holds at every constraint point: {ok}; Schur identity in the ring: {schur}; "
+            f"determinant routes agree: {routes}; "
+            f"without the sign (-1)^(Nc-3) it would hold: {ok_nosign}",
+            "routes_agree": routes,
+            "schur_identity_ring": schur,
+            "without_sign": ok_nosign,
+        },
     )
 
 
 # --------------------------------------------------------------------------- (A.28)-(A.33)
+
 
 def _det_at(D, Nc, q):
     return det_fraction(ap.F_matrix(D, Nc, q))
@@ -790,8 +903,12 @@ def _decide_a_28(ctx: Context) -> dict:
     return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, pn),
-        method=(f"leading principal minors by fraction-free elimination (Bareiss) over QQ[v] for (Nc, q) = {rn}" if rn else "")
-               + (f"; exact at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
+        method=(
+            f"leading principal minors by fraction-free elimination (Bareiss) over QQ[v] for (Nc, q) = {rn}"
+            if rn
+            else ""
+        )
+        + (f"; exact at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
         sizes={"n": n, "Nc_q": rn + pn},
         evidence={"summary": f"every leading principal minor of F equals the product of the printed U_ii: {ok}"},
     )
@@ -812,20 +929,45 @@ def _decide_a_29(ctx: Context) -> dict:
                 rn.append((Nc, q))
             else:
                 for vb, D in _point_samples(rng, n, Nc):  # the same POINTS points for every q of this Nc
-                    ok &= _det_at(D, Nc, q) == ap.P_printed(Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))) * _det_at(D, Nc, 0)
+                    ok &= _det_at(D, Nc, q) == ap.P_printed(
+                        Nc, q, ControlPoint(Nc, tuple(ap.close_chain(vb)))
+                    ) * _det_at(D, Nc, 0)
                 pn.append((Nc, q))
     for Nc in _nc_list(ctx, extend=True):
         p0 &= ap.P_printed(Nc, 0, control_ring(Nc)) == 1
     return _outcome(
         scope="continuum",
-        method=(f"exact division det F_(Nc+q) / det F_Nc in QQ[v] compared with the printed sum for (Nc, q) = {rn}" if rn else "")
-               + (f"; det F_(Nc+q) = P det F_Nc exactly at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})" if pn else ""),
+        method=(
+            f"exact division det F_(Nc+q) / det F_Nc in QQ[v] compared with the printed sum for (Nc, q) = {rn}"
+            if rn
+            else ""
+        )
+        + (
+            f"; det F_(Nc+q) = P det F_Nc exactly at {POINTS} random points for (Nc, q) = {pn} ({_sz(_det_degree(pn))})"
+            if pn
+            else ""
+        ),
         sizes={"n": n, "Nc_q": rn + pn},
-        evidence={"summary": f"printed P equals det F_(Nc+q)/det F_Nc: {ok}; P_(Nc,0) = 1: {p0}",
-                  "parts": [Part("formula", "P_{Nc,q} as printed is the factor of U_{Nc-2,Nc-2} (= det F_{Nc+q}/det F_Nc)",
-                                 "holds" if ok else "fails", _strength(ok, pn), "continuum").to_json(),
-                            Part("P_{Nc,0} = 1", "P_{Nc,0} = 1", "holds" if p0 else "fails", "exact", "continuum",
-                                 numbers={"Nc": _nc_list(ctx, extend=True)}).to_json()]},
+        evidence={
+            "summary": f"printed P equals det F_(Nc+q)/det F_Nc: {ok}; P_(Nc,0) = 1: {p0}",
+            "parts": [
+                Part(
+                    "formula",
+                    "P_{Nc,q} as printed is the factor of U_{Nc-2,Nc-2} (= det F_{Nc+q}/det F_Nc)",
+                    "holds" if ok else "fails",
+                    _strength(ok, pn),
+                    "continuum",
+                ).to_json(),
+                Part(
+                    "P_{Nc,0} = 1",
+                    "P_{Nc,0} = 1",
+                    "holds" if p0 else "fails",
+                    "exact",
+                    "continuum",
+                    numbers={"Nc": _nc_list(ctx, extend=True)},
+                ).to_json(),
+            ],
+        },
     )
 
 
@@ -862,11 +1004,13 @@ def _decide_p_closed_form(ctx: Context) -> dict:
         status=_verdict(ok),
         strength=_strength(ok, pts_pairs),
         method=f"identity in QQ[v] (sympy ring) with the printed multinomial sum for (Nc, q) = {ring_pairs}"
-               + (f", exact at {POINTS} random integer points for (Nc, q) = {pts_pairs} ({_sz(n)})" if pts_pairs else "")
-               + f"; and with det F_(Nc+q)/det F_Nc for Nc = {ring_ncs}",
+        + (f", exact at {POINTS} random integer points for (Nc, q) = {pts_pairs} ({_sz(n)})" if pts_pairs else "")
+        + f"; and with det F_(Nc+q)/det F_Nc for Nc = {ring_ncs}",
         sizes={"n": n, "Nc_q": pairs},
-        evidence={"summary": f"closed form equals printed (A.29): {ok_printed}; equals derived ratio: {ok_derived}",
-                  "formula": "P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1,...,S_{Nc-1})"},
+        evidence={
+            "summary": f"closed form equals printed (A.29): {ok_printed}; equals derived ratio: {ok_derived}",
+            "formula": "P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1,...,S_{Nc-1})",
+        },
     )
 
 
@@ -878,7 +1022,7 @@ def _det_route_check(ctx, claim_id, which, printed):
         if which == "E" and Nc == 3:
             continue
         nn = Nc if which == "E" else (n if Nc <= n else Nc)  # E does not depend on n: derive it at n = Nc
-        for q in (qs if which == "F" else [0]):
+        for q in qs if which == "F" else [0]:
             ctx.progress(f"{claim_id}: Nc = {Nc}, q = {q}")
             if _use_ring(nn, Nc):
                 d, agree = _det(nn, Nc, which, q)
@@ -902,11 +1046,22 @@ def _decide_a_30(ctx: Context) -> dict:
     return _outcome(
         status=_verdict(ok and routes),
         strength=_strength(ok and routes, pn),
-        method=(f"det F expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for (Nc, q) = {rn}" if rn else "")
-               + (f"; exact at {POINTS} random points for (Nc, q) = {pn}, det by Gaussian elimination and by Berkowitz "
-                  f"over Fractions ({_sz(_det_degree(pn))})" if pn else ""),
+        method=(
+            f"det F expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for (Nc, q) = {rn}"
+            if rn
+            else ""
+        )
+        + (
+            f"; exact at {POINTS} random points for (Nc, q) = {pn}, det by Gaussian elimination and by Berkowitz "
+            f"over Fractions ({_sz(_det_degree(pn))})"
+            if pn
+            else ""
+        ),
         sizes={"n": n, "Nc_q": rn + pn},
-        evidence={"summary": f"printed det F equals the derived determinant: {ok}; two routes agree: {routes}", "routes_agree": routes},
+        evidence={
+            "summary": f"printed det F equals the derived determinant: {ok}; two routes agree: {routes}",
+            "routes_agree": routes,
+        },
     )
 
 
@@ -917,11 +1072,23 @@ def _decide_a_31(ctx: Context) -> dict:
     return _outcome(
         status=_verdict(ok and routes),
         strength=_strength(ok and routes, pn),
-        method=(f"det E expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for Nc = {[a for a, _ in rn]}" if rn else "")
-               + (f"; exact at {POINTS} random points for Nc = {[a for a, _ in pn]}, det by Gaussian elimination and by "
-                  f"Berkowitz over Fractions ({_sz(_det_degree(pn, 'E'))})" if pn else ""),
+        method=(
+            "det E expanded over QQ[v] by Bareiss (sympy) and Berkowitz (flint), compared for Nc = "
+            f"{[a for a, _ in rn]}"
+            if rn
+            else ""
+        )
+        + (
+            f"; exact at {POINTS} random points for Nc = {[a for a, _ in pn]}, det by Gaussian elimination and by "
+            f"Berkowitz over Fractions ({_sz(_det_degree(pn, 'E'))})"
+            if pn
+            else ""
+        ),
         sizes={"n": n, "Nc": [a for a, _ in rn + pn]},
-        evidence={"summary": f"printed det E equals the derived determinant: {ok}; two routes agree: {routes}", "routes_agree": routes},
+        evidence={
+            "summary": f"printed det E equals the derived determinant: {ok}; two routes agree: {routes}",
+            "routes_agree": routes,
+        },
     )
 
 
@@ -981,23 +1148,44 @@ def _decide_dete_factored(ctx: Context) -> dict:
             Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
             if ap.Q_sum(Nc, Cp) != 0 or any(Cp.run(a, b) == 0 for a, b in ap.genericity_factors(Nc)):
                 continue
-            q_zero[str(Nc)] = {"v": [_q(x) for x in Cp.v], "det_E": _q(det_fraction(ap.E_matrix(ap.D_at(Nc, vb), Nc))),
-                               "top_direction_reachable": ap.top_direction_reachable(vb, Nc)}
+            q_zero[str(Nc)] = {
+                "v": [_q(x) for x in Cp.v],
+                "det_E": _q(det_fraction(ap.E_matrix(ap.D_at(Nc, vb), Nc))),
+                "top_direction_reachable": ap.top_direction_reachable(vb, Nc),
+            }
             break
     ok_q = all(d["top_direction_reachable"] and d["det_E"] == "0" for d in q_zero.values()) and len(q_zero) == 2
     return _outcome(
         scope="continuum",
-        method="complete factorisation over QQ of the derived det E (python-flint fmpq_mpoly.factor) compared with the predicted factors",
+        method="complete factorisation over QQ of the derived det E (python-flint fmpq_mpoly.factor) compared with "
+        "the predicted factors",
         sizes={"n": n, "Nc": ncs},
-        evidence={"summary": f"det E factors as predicted, Q irreducible: {ok} (Nc = {ncs}); at rational points with Q = 0 "
-                             f"(Nc = n = 4, 5) E is singular yet the top direction s_n is reachable: {ok_q} -- det E != 0 is "
-                             "a condition of the proof's elimination, not of the problem",
-                  "per_Nc": info, "Q_zero_points": q_zero,
-                  "parts": [Part("factorisation", "det E = c_E prod (S_b - S_a) Q_Nc, Q_Nc irreducible (complete factorisation)",
-                                 "holds" if ok else "fails", "exact", "continuum", numbers={"per_Nc": info}).to_json(),
-                            Part("E singular, s_n reached", "at a rational point with Q_Nc = 0 (Nc = n = 4, 5) det E = 0 "
-                                 "and the top direction is reached (exact rank test)", "holds" if ok_q else "fails", "exact",
-                                 "instance", numbers={"points": q_zero}).to_json()]},
+        evidence={
+            "summary": f"det E factors as predicted, Q irreducible: {ok} (Nc = {ncs}); at rational points with Q = 0 "
+            f"(Nc = n = 4, 5) E is singular yet the top direction s_n is reachable: {ok_q} -- det E != 0 is "
+            "a condition of the proof's elimination, not of the problem",
+            "per_Nc": info,
+            "Q_zero_points": q_zero,
+            "parts": [
+                Part(
+                    "factorisation",
+                    "det E = c_E prod (S_b - S_a) Q_Nc, Q_Nc irreducible (complete factorisation)",
+                    "holds" if ok else "fails",
+                    "exact",
+                    "continuum",
+                    numbers={"per_Nc": info},
+                ).to_json(),
+                Part(
+                    "E singular, s_n reached",
+                    "at a rational point with Q_Nc = 0 (Nc = n = 4, 5) det E = 0 "
+                    "and the top direction is reached (exact rank test)",
+                    "holds" if ok_q else "fails",
+                    "exact",
+                    "instance",
+                    numbers={"points": q_zero},
+                ).to_json(),
+            ],
+        },
     )
 
 
@@ -1018,10 +1206,17 @@ def _decide_detf_factored(ctx: Context) -> dict:
         want = _expected_factors(C, [C.v[Nc - 2]] + [C.run(a, b) for a, b in ap.genericity_factors(Nc)])
         ok &= got == want
         info[str(Nc)] = len(got)
-    parts = [Part("factorisation", "det F_Nc = c_F v_{Nc-1} prod (S_b - S_a) over the non-neighbouring nodes (complete "
-                  "factorisation over QQ)", "holds" if ok else "fails", "exact", "continuum",
-                  numbers={"Nc": ncs, "factor_counts": info},
-                  summary=f"the factors of det F_Nc are as predicted for Nc = {ncs}: {ok}")]
+    parts = [
+        Part(
+            "factorisation",
+            "det F_Nc = c_F v_{Nc-1} prod (S_b - S_a) over the non-neighbouring nodes (complete factorisation over QQ)",
+            "holds" if ok else "fails",
+            "exact",
+            "continuum",
+            numbers={"Nc": ncs, "factor_counts": info},
+            summary=f"the factors of det F_Nc are as predicted for Nc = {ncs}: {ok}",
+        )
+    ]
     # Step 4 (Nc = n): which v make the top direction (0, ..., 0, s_n != 0) reachable?
     rng = ctx.rng("detF-factored")
     Nc = n
@@ -1031,46 +1226,74 @@ def _decide_detf_factored(ctx: Context) -> dict:
             seen = []
             for _ in range(POINTS):
                 vb = _generic_vbar(rng, Nc)
-                vb[b - 1] = -sum(vb[a - 1:b - 1])  # make v_a + ... + v_b = 0: the other coordinates stay uniform
+                vb[b - 1] = -sum(vb[a - 1 : b - 1])  # make v_a + ... + v_b = 0: the other coordinates stay uniform
                 seen.append(ap.top_direction_reachable(vb, n))
             step4["on_factor_zero_set"][f"v{a}+..+v{b}"] = not any(seen)
         bound = _sz(_rank_degree(n), POINTS, what="a rank drop of (1, B_3..B_n) on a factor's zero set, per factor")
         unreachable_ok = all(step4["on_factor_zero_set"].values())
-        parts.append(Part(
-            "unreachable on the zero sets", f"for Nc = n = {n} the top direction is unreachable wherever one of the sums "
-            "of 2..Nc-2 successive controls among v_1..v_(Nc-1) vanishes (generic point of each zero set)",
-            "holds" if unreachable_ok else "fails", "probabilistic" if unreachable_ok else "exact", "continuum",
-            numbers={"per_factor": step4["on_factor_zero_set"], "points_per_factor": POINTS},
-            summary=f"unreachable at {POINTS} random points of each of the {len(step4['on_factor_zero_set'])} zero sets "
-                    f"({bound})"))
+        parts.append(
+            Part(
+                "unreachable on the zero sets",
+                f"for Nc = n = {n} the top direction is unreachable wherever one of the sums "
+                "of 2..Nc-2 successive controls among v_1..v_(Nc-1) vanishes (generic point of each zero set)",
+                "holds" if unreachable_ok else "fails",
+                "probabilistic" if unreachable_ok else "exact",
+                "continuum",
+                numbers={"per_factor": step4["on_factor_zero_set"], "points_per_factor": POINTS},
+                summary=f"unreachable at {POINTS} random points of each of the {len(step4['on_factor_zero_set'])} "
+                "zero sets "
+                f"({bound})",
+            )
+        )
         vb = _generic_vbar(rng, Nc)
         for name, idx in (("v_1 = 0", 0), (f"v_{Nc - 1} = 0", Nc - 2)):
             w = list(vb)
             w[idx] = Fraction(0)
-            step4["other_sets"][name] = {"v": [_q(x) for x in ap.close_chain(w)], "reachable": ap.top_direction_reachable(w, n)}
+            step4["other_sets"][name] = {
+                "v": [_q(x) for x in ap.close_chain(w)],
+                "reachable": ap.top_direction_reachable(w, n),
+            }
         w = list(vb)
         w[-1] = -sum(w[:-1])  # S_{Nc-1} = 0, i.e. v_Nc = 0
-        step4["other_sets"][f"v_{Nc} = 0"] = {"v": [_q(x) for x in ap.close_chain(w)], "reachable": ap.top_direction_reachable(w, n)}
-        step4["other_sets"]["generic"] = {"v": [_q(x) for x in ap.close_chain(vb)], "reachable": ap.top_direction_reachable(vb, n)}
+        step4["other_sets"][f"v_{Nc} = 0"] = {
+            "v": [_q(x) for x in ap.close_chain(w)],
+            "reachable": ap.top_direction_reachable(w, n),
+        }
+        step4["other_sets"]["generic"] = {
+            "v": [_q(x) for x in ap.close_chain(vb)],
+            "reachable": ap.top_direction_reachable(vb, n),
+        }
         reach_ok = all(r["reachable"] for r in step4["other_sets"].values())
-        parts.append(Part(
-            "reachable elsewhere", f"for Nc = n = {n} the top direction is reached at points where only v_1, v_(Nc-1) or "
-            "v_Nc vanishes (so these factors of det F and of the paper's condition do not matter), and at a generic point",
-            "holds" if reach_ok else "fails", "exact", "instance",
-            numbers={"points": step4["other_sets"]},
-            summary="reachable (exact rank test at each point): " + ", ".join(
-                f"{k}: {r['reachable']}" for k, r in step4["other_sets"].items())))
+        parts.append(
+            Part(
+                "reachable elsewhere",
+                f"for Nc = n = {n} the top direction is reached at points where only v_1, v_(Nc-1) or "
+                "v_Nc vanishes (so these factors of det F and of the paper's condition do not matter), and at a "
+                "generic point",
+                "holds" if reach_ok else "fails",
+                "exact",
+                "instance",
+                numbers={"points": step4["other_sets"]},
+                summary="reachable (exact rank test at each point): "
+                + ", ".join(f"{k}: {r['reachable']}" for k, r in step4["other_sets"].items()),
+            )
+        )
     return _outcome(
         scope="continuum",
         scope_words="an identity in v (every control sequence) and 'wherever one of the sums vanishes'",
-        method="complete factorisation over QQ of the derived det F_Nc (flint) for Nc = %s; Step 4 by exact rank tests "
-               "(is the row of s_n outside the span of the rows of s_2..s_{n-1}?) at random integer controls on each factor's "
-               "zero set (a rank drop at a random point has the Schwartz-Zippel probability of the evidence) and at points "
-               "with v_1 = 0, v_{Nc-1} = 0, v_Nc = 0, for Nc = n" % ncs,
+        method=f"complete factorisation over QQ of the derived det F_Nc (flint) for Nc = {ncs}; Step 4 by exact rank "
+        "tests "
+        "(is the row of s_n outside the span of the rows of s_2..s_{n-1}?) at random integer controls on each factor's "
+        "zero set (a rank drop at a random point has the Schwartz-Zippel probability of the evidence) and at points "
+        "with v_1 = 0, v_{Nc-1} = 0, v_Nc = 0, for Nc = n",
         sizes={"n": n, "Nc": ncs, "step4_Nc": n},
-        evidence={"summary": "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts)
-                             + "; the paper's condition is neither necessary nor sufficient (claim A.32-numerator)",
-                  "parts": [p.to_json() for p in parts], "factor_counts": info, "step4": step4},
+        evidence={
+            "summary": "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts)
+            + "; the paper's condition is neither necessary nor sufficient (claim A.32-numerator)",
+            "parts": [p.to_json() for p in parts],
+            "factor_counts": info,
+            "step4": step4,
+        },
     )
 
 
@@ -1083,14 +1306,20 @@ def _decide_a_32(ctx: Context) -> dict:
     for Nc, qs in _sizes(ctx):
         samples = _constraint_samples(ctx, "A.32", n, Nc, small=True) + _constraint_samples(ctx, "A.32", n, Nc)
         for q in qs:
-            for vb, vs, ws, s, lam, D in samples:
+            for _vb, vs, ws, s, lam, _D in samples:
                 Cp = ControlPoint(Nc, tuple(vs), lam=tuple(lam))
                 for reading in res:
                     num, den = ap.s_A32_printed(Nc, q, Cp, reading)
                     good = s[Nc + q - 1] * den == num
                     if not good and reading == "products" and cex is None:
-                        cex = {"Nc": Nc, "q": q, "v": [_q(x) for x in vs], "w": [_q(x) for x in ws],
-                               "s": _q(s[Nc + q - 1]), "products_reading": _q(num / den)}
+                        cex = {
+                            "Nc": Nc,
+                            "q": q,
+                            "v": [_q(x) for x in vs],
+                            "w": [_q(x) for x in ws],
+                            "s": _q(s[Nc + q - 1]),
+                            "products_reading": _q(num / den),
+                        }
                     res[reading] &= good
             if _use_ring(n, Nc):
                 C = _derived(n, Nc)[0]
@@ -1103,12 +1332,22 @@ def _decide_a_32(ctx: Context) -> dict:
     return _outcome(
         status=_verdict(ok),
         strength=_strength(ok, True),
-        method=f"exact points of the constraint set, s from the group product ({_sz(d)}, plus {POINTS} points in [-9, 9]); and in QQ[v, lambda] "
-               f"det F lambda_1 * den = (-1)^(Nc-3) det E * num for (Nc, q) = {ring_pairs}",
+        method=f"exact points of the constraint set, s from the group product ({_sz(d)}, plus {POINTS} points in [-9, "
+        "9]); and in QQ[v, lambda] "
+        f"det F lambda_1 * den = (-1)^(Nc-3) det E * num for (Nc, q) = {ring_pairs}",
         sizes={"n": n, "Nc_q": _nc_q_pairs(ctx)},
-        evidence={"summary": f"'sums' reading holds: {res['sums']} (ring: {ring_ok}); 'products' reading holds: {res['products']}"
-                             + (f" (counterexample Nc={cex['Nc']}, q={cex['q']}: s = {cex['s']}, products reading gives {cex['products_reading']})" if cex else ""),
-                  "readings": res, "products_counterexample": cex},
+        evidence={
+            "summary": f"'sums' reading holds: {res['sums']} (ring: {ring_ok}); 'products' reading holds: "
+            f"{res['products']}"
+            + (
+                f" (counterexample Nc={cex['Nc']}, q={cex['q']}: s = {cex['s']}, products reading gives "
+                f"{cex['products_reading']})"
+                if cex
+                else ""
+            ),
+            "readings": res,
+            "products_counterexample": cex,
+        },
     )
 
 
@@ -1160,9 +1399,13 @@ def _counterexample(rng, n: int, fix, want) -> dict | None:
     Nc = n
     for vb in _draw_with(rng, Nc, fix):
         Cp = ControlPoint(Nc, tuple(ap.close_chain(vb)))
-        rec = {"Nc": Nc, "v": [_q(x) for x in Cp.v], "numerator": _q(_numerator_at(Cp, Nc)),
-               "paper_condition_by_reading": _readings_record(Cp, Nc),
-               "top_direction_reachable": ap.top_direction_reachable(vb, n)}
+        rec = {
+            "Nc": Nc,
+            "v": [_q(x) for x in Cp.v],
+            "numerator": _q(_numerator_at(Cp, Nc)),
+            "paper_condition_by_reading": _readings_record(Cp, Nc),
+            "top_direction_reachable": ap.top_direction_reachable(vb, n),
+        }
         if want(rec):
             return rec
     return None
@@ -1181,12 +1424,20 @@ def _decide_a_32_numerator(ctx: Context) -> dict:
         C = control_ring(3)
         num, _ = ap.s_A32_printed(3, 0, C, "sums")
         ok3 = num == C.v[1] * C.lam[0]
-        return _outcome(ref="Appendix, Step 4 (numerator of (A.32))",
-                     statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is null",
-                     reading="Nc = 3: the numerator is v_2 lambda_1", status=_verdict(ok3), strength="exact",
-                     scope_words="'provided that', 'that is if': every control sequence", method="identity in QQ[v, lambda]",
-                     sizes={"n": n, "Nc": [3]},
-                     evidence={"summary": f"for Nc = 3 the numerator is v_2 lambda_1: {ok3} (the interesting cases need n >= 4)"})
+        return _outcome(
+            ref="Appendix, Step 4 (numerator of (A.32))",
+            statement="the numerator of (A.32) is not null iff v_{Nc-1} != 0 and no sum of < Nc-2 successive v_i is "
+            "null",
+            reading="Nc = 3: the numerator is v_2 lambda_1",
+            status=_verdict(ok3),
+            strength="exact",
+            scope_words="'provided that', 'that is if': every control sequence",
+            method="identity in QQ[v, lambda]",
+            sizes={"n": n, "Nc": [3]},
+            evidence={
+                "summary": f"for Nc = 3 the numerator is v_2 lambda_1: {ok3} (the interesting cases need n >= 4)"
+            },
+        )
     ncs = list(range(4, n + 1))
     exact_ok = True
     ring_ncs, pts_ncs = [], []
@@ -1202,82 +1453,130 @@ def _decide_a_32_numerator(ctx: Context) -> dict:
             ring_ncs.append(Nc)
         else:  # the expansion has ~C(3 Nc, Nc) terms: compare at exact random points instead
             for _ in range(POINTS):
-                Cp = ControlPoint(Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))), lam=(Fraction(1),) + (Fraction(0),) * (Nc - 3))
+                Cp = ControlPoint(
+                    Nc, tuple(ap.close_chain(_rand(rng, Nc - 1))), lam=(Fraction(1),) + (Fraction(0),) * (Nc - 3)
+                )
                 num, _ = ap.s_A32_printed(Nc, 0, Cp, "sums")
                 exact_ok &= num * (-1) ** (Nc - 1) == _numerator_at(Cp, Nc)
             pts_ncs.append(Nc)
     bound_words = f", exact at {POINTS} random integer points for Nc = {pts_ncs} ({_sz(3 * n)})" if pts_ncs else ""
-    every = lambda rec: all(rec["paper_condition_by_reading"].values())
-    none = lambda rec: not any(rec["paper_condition_by_reading"].values())
+
+    def every(rec):
+        return all(rec["paper_condition_by_reading"].values())
+
+    def none(rec):
+        return not any(rec["paper_condition_by_reading"].values())
+
     Nc = n
     C = control_ring(Nc)
+
     # "that is if": the condition holds (every reading) yet the numerator is 0 (T_{Nc-2} = v_2 + ... + v_{Nc-1} = 0)
     def t_zero(vb):
-        vb[1] = -sum(vb[2:Nc - 1])
+        vb[1] = -sum(vb[2 : Nc - 1])
+
     cex = _counterexample(rng, n, t_zero, lambda r: every(r) and Fraction(r["numerator"]) == 0)
     sufficiency = Part(
-        "condition gives a nonzero numerator", "'that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive "
+        "condition gives a nonzero numerator",
+        "'that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive "
         "controls v_i is null': the condition makes the numerator of (A.32) nonzero",
-        "fails" if cex and not cex["top_direction_reachable"] else "unresolved", "exact" if cex else None, "continuum",
+        "fails" if cex and not cex["top_direction_reachable"] else "unresolved",
+        "exact" if cex else None,
+        "continuum",
         numbers={"counterexample": cex, "readings": list(STEP4_READINGS)},
-        summary=(f"at v = {cex['v']} the condition holds under every reading "
-                 f"({', '.join(f'{k}: {v}' for k, v in cex['paper_condition_by_reading'].items())}), yet T_(Nc-2) = 0 makes "
-                 f"the numerator {cex['numerator']} and s_n unreachable ({not cex['top_direction_reachable']})")
-        if cex else "no counterexample found")
+        summary=(
+            f"at v = {cex['v']} the condition holds under every reading "
+            f"({', '.join(f'{k}: {v}' for k, v in cex['paper_condition_by_reading'].items())}), yet T_(Nc-2) = 0 makes "
+            f"the numerator {cex['numerator']} and s_n unreachable ({not cex['top_direction_reachable']})"
+        )
+        if cex
+        else "no counterexample found",
+    )
     # the converse ("that is": the two are the same condition): the numerator is nonzero, the condition fails
     if Nc >= 5:
+
         def interior(vb):
             vb[2] = -vb[1]  # v_2 + v_3 = 0: a sum of 2 <= Nc-3 successive controls, not a factor of the numerator
+
         cex2 = _counterexample(rng, n, interior, lambda r: none(r) and Fraction(r["numerator"]) != 0)
     else:
+
         def first_zero(vb):
             vb[0] = Fraction(0)
+
         cex2 = _counterexample(rng, n, first_zero, lambda r: Fraction(r["numerator"]) != 0)
     by_reading = {r: (not cex2["paper_condition_by_reading"][r]) for r in STEP4_READINGS} if cex2 else {}
     conv_status = "fails" if by_reading and all(by_reading.values()) else "unresolved"
     converse = Part(
-        "nonzero numerator gives the condition", "'that is': a nonzero numerator means the condition holds (the two "
-        "are the same condition)", conv_status, "exact" if conv_status == "fails" else None, "continuum",
+        "nonzero numerator gives the condition",
+        "'that is': a nonzero numerator means the condition holds (the two are the same condition)",
+        conv_status,
+        "exact" if conv_status == "fails" else None,
+        "continuum",
         numbers={"counterexample": cex2, "fails_under_reading": by_reading},
-        summary=(f"at v = {cex2['v']} the numerator is {cex2['numerator']} (nonzero) but the condition fails under "
-                 + ("every reading" if all(by_reading.values()) else
-                    "the readings " + ", ".join(r for r, f in by_reading.items() if f) + " only (the others make the "
-                    "condition v_(Nc-1) != 0 alone, which a nonzero numerator implies)"))
-        if cex2 else "no counterexample found")
+        summary=(
+            f"at v = {cex2['v']} the numerator is {cex2['numerator']} (nonzero) but the condition fails under "
+            + (
+                "every reading"
+                if all(by_reading.values())
+                else "the readings " + ", ".join(r for r, f in by_reading.items() if f) + " only (the others make the "
+                "condition v_(Nc-1) != 0 alone, which a nonzero numerator implies)"
+            )
+        )
+        if cex2
+        else "no counterexample found",
+    )
     solutions = Part(
-        "nonzero numerator gives solutions", "'s(v) = e^X(0), X in g \\ g_(p-1), will have solutions provided that the "
-        "numerator in (A.32) is not null'",
+        "nonzero numerator gives solutions",
+        "'s(v) = e^X(0), X in g \\ g_(p-1), will have solutions provided that the numerator in (A.32) is not null'",
         "fails" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"] else "unresolved",
-        "exact" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"] else None, "continuum",
+        "exact" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"] else None,
+        "continuum",
         numbers={"counterexample": cex2 if Nc >= 5 else None},
-        summary=(f"at v = {cex2['v']} the numerator is nonzero yet s_n is unreachable (v_2 + v_3 = 0 is a factor of "
-                 f"det F: claim detF-factored)" if cex2 and Nc >= 5 and not cex2["top_direction_reachable"]
-                 else f"not decided for Nc = {Nc} (no factor of det F outside the numerator)"))
+        summary=(
+            f"at v = {cex2['v']} the numerator is nonzero yet s_n is unreachable (v_2 + v_3 = 0 is a factor of "
+            f"det F: claim detF-factored)"
+            if cex2 and Nc >= 5 and not cex2["top_direction_reachable"]
+            else f"not decided for Nc = {Nc} (no factor of det F outside the numerator)"
+        ),
+    )
     identity = Part(
-        "numerator", "the numerator of (A.32) (reading 'sums') is (-1)^(Nc-1) v_(Nc-1) prod_(i=2)^(Nc-2) S_i T_i lambda_1",
-        "holds" if exact_ok else "fails", "probabilistic" if exact_ok and pts_ncs else "exact", "continuum",
+        "numerator",
+        "the numerator of (A.32) (reading 'sums') is (-1)^(Nc-1) v_(Nc-1) prod_(i=2)^(Nc-2) S_i T_i lambda_1",
+        "holds" if exact_ok else "fails",
+        "probabilistic" if exact_ok and pts_ncs else "exact",
+        "continuum",
         numbers={"Nc_ring": ring_ncs, "Nc_points": pts_ncs},
-        summary=f"the numerator is this product for Nc = {ncs}: {exact_ok}")
+        summary=f"the numerator is this product for Nc = {ncs}: {exact_ok}",
+    )
     correction = None
     if exact_ok and sufficiency.status == "fails":
-        correction = (f"the numerator is not 0 iff $v_{{N_c-1}} \\ne 0$, $S_i = v_1 + \\dots + v_i \\ne 0$ and "
-                      f"$T_i = v_{{N_c-1}} + \\dots + v_{{N_c-i}} \\ne 0$ for $2 \\le i \\le N_c - 2$ (checked for "
-                      f"Nc = {ncs}; at Nc = {Nc} the factors are {_sum_words(Nc, C)}): the sums of up to $N_c - 2$ "
-                      f"successive controls that start at $v_1$ or end at $v_{{N_c-1}}$; and the top direction is lost "
-                      f"wherever any sum of $2, \\dots, N_c - 2$ successive controls among $v_1, \\dots, v_{{N_c-1}}$ "
-                      f"vanishes (claim detF-factored)"
-                      + (f", e.g. at v = {cex2['v']} where the numerator is {cex2['numerator']}" if Nc >= 5 and cex2 else ""))
+        correction = (
+            f"the numerator is not 0 iff $v_{{N_c-1}} \\ne 0$, $S_i = v_1 + \\dots + v_i \\ne 0$ and "
+            f"$T_i = v_{{N_c-1}} + \\dots + v_{{N_c-i}} \\ne 0$ for $2 \\le i \\le N_c - 2$ (checked for "
+            f"Nc = {ncs}; at Nc = {Nc} the factors are {_sum_words(Nc, C)}): the sums of up to $N_c - 2$ "
+            f"successive controls that start at $v_1$ or end at $v_{{N_c-1}}$; and the top direction is lost "
+            f"wherever any sum of $2, \\dots, N_c - 2$ successive controls among $v_1, \\dots, v_{{N_c-1}}$ "
+            f"vanishes (claim detF-factored)"
+            + (f", e.g. at v = {cex2['v']} where the numerator is {cex2['numerator']}" if Nc >= 5 and cex2 else "")
+        )
     parts = [identity, sufficiency, converse, solutions]
     return _outcome(
-        correction=correction, scope="continuum",
+        correction=correction,
+        scope="continuum",
         scope_words="'provided that', 'that is if': every control sequence of Nc = n moves",
-        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}" + bound_words
-               + "; counterexamples with small integer controls at Nc = n, the condition evaluated under each reading, "
-               "reachability decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
+        method=f"the numerator as a product of its factors, identity in QQ[v, lambda] for Nc = {ring_ncs}"
+        + bound_words
+        + "; counterexamples with small integer controls at Nc = n, the condition evaluated under each reading, "
+        "reachability decided by an exact rank test (is the row of s_n outside the span of the rows of s_2..s_{n-1}?)",
         sizes={"n": n, "Nc": ncs, "counterexample_Nc": n},
-        evidence={"summary": "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts),
-                  "parts": [p.to_json() for p in parts], "readings": list(STEP4_READINGS),
-                  "numerator_is_product": exact_ok, "sufficiency_counterexample": cex, "necessity_counterexample": cex2},
+        evidence={
+            "summary": "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts),
+            "parts": [p.to_json() for p in parts],
+            "readings": list(STEP4_READINGS),
+            "numerator_is_product": exact_ok,
+            "sufficiency_counterexample": cex,
+            "necessity_counterexample": cex2,
+        },
     )
 
 
@@ -1290,7 +1589,7 @@ def _decide_a_33(ctx: Context) -> dict:
         qs = [q for q in qs if q >= 1]
         if not qs:
             continue
-        for vb, vs, ws, s, lam, D in _constraint_samples(ctx, "A.33", nn, Nc):
+        for _vb, vs, _ws, s, _lam, _D in _constraint_samples(ctx, "A.33", nn, Nc):
             Cp = ControlPoint(Nc, tuple(vs))
             for q in qs:
                 ok &= s[Nc + q - 1] == s[Nc - 1] * ap.P_printed(Nc, q, Cp)
@@ -1310,21 +1609,40 @@ def _decide_a_33(ctx: Context) -> dict:
     return _outcome(
         scope="continuum",
         method=f"exact points of the constraint set (s from the group product; {_sz(d)}); in QQ[v] "
-               f"and the consequence by exact rank tests at {POINTS} random v per Nc ({_sz(_rank_degree(n), what='the consequence, per Nc')}); "
-               f"det F_(Nc+q) = P det F_Nc for (Nc, q) = {ring_pairs}, which with (A.27) gives (A.33)",
+        f"and the consequence by exact rank tests at {POINTS} random v per Nc "
+        f"({_sz(_rank_degree(n), what='the consequence, per Nc')}); "
+        f"det F_(Nc+q) = P det F_Nc for (Nc, q) = {ring_pairs}, which with (A.27) gives (A.33)",
         sizes={"n": n, "Nc_q": pairs},
-        evidence={"summary": f"s_(Nc+q) = s_Nc P_(Nc,q) at every constraint point: {ok}; det F_(Nc+q) = P det F_Nc: {ring_ok}; "
-                             f"hence for Nc = 3..n-1 the direction s_n is unreachable at {POINTS} random v each (exact rank): {hence_ok}",
-                  "consequence_unreachable": hence,
-                  "parts": [Part("(A.33)", "s_{Nc+q} = s_Nc P_{Nc,q}, q = 1..n-Nc, on s_1 = ... = s_{Nc-1} = 0",
-                                 "holds" if ok and ring_ok else "fails", _strength(ok and ring_ok, True), "continuum").to_json(),
-                            Part("hence", "for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0 (the row of s_n in the span of "
-                                 "the rows of s_2..s_{n-1} at a generic v)", "holds" if hence_ok else "fails",
-                                 _strength(hence_ok, True), "continuum", numbers={"per_Nc": hence}).to_json()]},
+        evidence={
+            "summary": f"s_(Nc+q) = s_Nc P_(Nc,q) at every constraint point: {ok}; det F_(Nc+q) = P det F_Nc: "
+            f"{ring_ok}; "
+            f"hence for Nc = 3..n-1 the direction s_n is unreachable at {POINTS} random v each (exact rank): "
+            f"{hence_ok}",
+            "consequence_unreachable": hence,
+            "parts": [
+                Part(
+                    "(A.33)",
+                    "s_{Nc+q} = s_Nc P_{Nc,q}, q = 1..n-Nc, on s_1 = ... = s_{Nc-1} = 0",
+                    "holds" if ok and ring_ok else "fails",
+                    _strength(ok and ring_ok, True),
+                    "continuum",
+                ).to_json(),
+                Part(
+                    "hence",
+                    "for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0 (the row of s_n in the span of "
+                    "the rows of s_2..s_{n-1} at a generic v)",
+                    "holds" if hence_ok else "fails",
+                    _strength(hence_ok, True),
+                    "continuum",
+                    numbers={"per_Nc": hence},
+                ).to_json(),
+            ],
+        },
     )
 
 
 # --------------------------------------------------------------------------- the registry and the skeleton
+
 
 @dataclass(frozen=True)
 class Identity:
@@ -1380,8 +1698,14 @@ def _run_identity(identity: Identity, ctx: Context) -> Claim:
     finally:
         _BOUNDS.reset(tokens[0])
         _SAMPLES.reset(tokens[1])
-    record = {"ref": identity.ref, "statement": identity.statement, "reading": identity.reading, "scope": "continuum",
-              "scope_words": SCOPE_WORDS.get(identity.id, SCOPE_DEFAULT), **out}
+    record = {
+        "ref": identity.ref,
+        "statement": identity.statement,
+        "reading": identity.reading,
+        "scope": "continuum",
+        "scope_words": SCOPE_WORDS.get(identity.id, SCOPE_DEFAULT),
+        **out,
+    }
     claim = Claim(id=identity.id, **record)
     if claim.strength == "probabilistic":
         claim.evidence["random_points"] = {
@@ -1397,6 +1721,7 @@ def _run_identity(identity: Identity, ctx: Context) -> Claim:
 
 def _register(identity: Identity) -> None:
     """Register the check of ``identity`` (a function of this module, named after it) and its estimate."""
+
     def run(ctx: Context) -> Claim:
         return _run_identity(identity, ctx)
 
@@ -1410,120 +1735,291 @@ def _register(identity: Identity) -> None:
 
 #: Every formula of the Appendix, in the paper's order (the claims' order in a run).
 IDENTITIES: tuple[Identity, ...] = (
-    Identity('A.16', _decide_a_16, work='n3', guard=None, pairs=False,
-             ref=REF + "(A.16)",
-             statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
-             reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1; two parts: a group law, and the one of (6)"),
-    Identity('A.16-left-invariance', _decide_a_16_left_invariance, work='n3', guard=None, pairs=False,
-             ref=REF + "(A.16) and footnote 1",
-             statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) = sigma tau",
-             reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16); one part per field"),
-    Identity('A.17', _decide_a_17, work='nc', guard=None, pairs=False,
-             ref=REF + "(A.17)",
-             statement="s(nu) = x0 e^{Y_1}(0) e^{Y_2}(0) ... e^{Y_Nc}(0); x0 = 0 without loss of generality: s = x(1) x(2) ... x(Nc)",
-             reading="product left to right with the law (A.16); x(j) = e^{Y_j}(0); the general x0 is the left translate x0 . s_0"),
-    Identity('A.18', _decide_a_18, work='n3', guard=None, pairs=False,
-             ref=REF + "(A.18)",
-             statement="x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)",
-             reading="component k >= 3 is v_j^{k-2} w_j/(k-1)! (T_e = 1)"),
-    Identity('A.19', _decide_a_19, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.19)",
-             statement="s(nu) = [1 0 .. 1 .. 0; 0 1 .. 0 .. 1; 0_{n-2,Nc} B(nu)] nu",
-             reading="nu = (v_1..v_Nc, w_1..w_Nc) stacked (not interleaved): s_1 = sum v, s_2 = sum w, (s_3..s_n) = B(v) w "
-                    "with B independent of w (the interleaved reading is the same map with permuted columns)"),
-    Identity('A.20', _decide_a_20, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.20)",
-             statement="b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_{r=0}^{i} (sum_{q=j+1}^{Nc} v_q)^{i-r} v_j^r / ((i-r)!(r+1)!), j <= Nc-1",
-             reading="row i = 1..n-2 gives s_{i+2}; equivalently b_{i,j} = ((tau_j+v_j)^{i+1} - tau_j^{i+1})/((i+1)! v_j), tau_j = sum_{q>j} v_q"),
-    Identity('A.21', _decide_a_21, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.21)",
-             statement="if s_1 = s_2 = 0, (s_3, ..., s_n)(nu) = Bbar(nu) wbar, wbar = (w_1..w_{Nc-1})",
-             reading="s_1 = s_2 = 0 solved as v_Nc = -S_{Nc-1}, w_Nc = -(w_1+...+w_{Nc-1}); Bbar_{.,j} = (B_{.,j} - B_{.,Nc}) there"),
-    Identity('A.22', _decide_a_22, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.22)",
-             statement="bbar_{i,j} = (-1)^{i+1}/(i+1)! [ S_{Nc-1}^i -/+ sum_{q=0}^{i} C(i+1,q) v_j^{i-q} S_{j-1}^q ], i <= n-2, j <= Nc-1",
-             reading="both signs between the terms tried; row i gives s_{i+2}"),
-    Identity('A.22-sum', _decide_a_22_sum, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.22), the sum after it",
-             statement="sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i",
-             reading="bbar as printed in (A.22), minus reading, rows i = 1..max(n, Nc+1)-2"),
-    Identity('A.23', _decide_a_23, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.23)",
-             statement="(s_3, ..., s_n) = D(nu) lambda, D the Nc-2 first columns of Bbar, lambda_j = w_j - v_j w_{Nc-1}/v_{Nc-1}",
-             reading="substitution w_j = lambda_j + v_j w_{Nc-1}/v_{Nc-1} (j <= Nc-2) in the eliminated endpoint map"),
-    Identity('A.24', _decide_a_24, work='nc', guard=3, pairs=True,
-             ref=REF + "(A.24)",
-             statement="(0_{1,Nc-3}, s_Nc, ..., s_n)^T = [C E; bbar_{Nc,1} R_Nc; ...; bbar_{n,1} R_n] lambda on s_1 = ... = s_{Nc-1} = 0",
-             reading="'s-index': the subscript k of bbar_{k,1}, R_k names s_k (row k-2 of (A.22)) -- holds; "
-                    "'row-index': k is the row index of (A.22) (the row giving s_{k+2}) -- tried"),
-    Identity('A.25', _decide_a_25, work='ncq', guard=3, pairs=True,
-             ref=REF + "(A.25)",
-             statement="s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1, q = 0..n-Nc",
-             reading="Schur complement of E in F, on s_1 = ... = s_{Nc-1} = 0, det E != 0; s-index reading of (A.24)"),
-    Identity('A.26', _decide_a_26, work='ncq', guard=3, pairs=False,
-             ref=REF + "(A.26)",
-             statement="F_{Nc+q} = [C E; bbar_{Nc+q,1} R_{Nc+q}]",
-             reading="a definition: the (Nc-2) x (Nc-2) matrix of the rows of D giving s_3..s_{Nc-1} and s_{Nc+q}"),
-    Identity('A.27', _decide_a_27, work='ncq', guard=3, pairs=True,
-             ref=REF + "(A.27)",
-             statement="s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1",
-             reading="on s_1 = ... = s_{Nc-1} = 0 with det E != 0; the sign (-1)^{Nc-3} moves column C of F past E"),
-    Identity('A.28', _decide_a_28, work='ncq', guard=3, pairs=False,
-             ref=REF + "(A.28)",
-             statement="F = L U, L unit lower triangular; U_ii = (-1)^{i+1}/(i+1)! (sum_{j=i+1}^{Nc-1} v_j) prod_{j=1}^{i-1} sum_{r=j}^{i} v_r "
-                      "(i <= Nc-3), U_{Nc-2,Nc-2} = (-1)^{Nc-1}/(Nc-1)! v_{Nc-1} prod_{j=1}^{Nc-3} (sum_{r=j}^{Nc-2} v_r) P_{Nc,q}",
-             reading="U_ii = Delta_i/Delta_{i-1} (leading principal minors of F); checked as Delta_i = U_11 ... U_ii; P as printed (A.29)"),
-    Identity('A.29', _decide_a_29, work='ncq', guard=3, pairs=False,
-             ref=REF + "(A.29)",
-             statement="P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! sum_{|I|=q} C(Nc+q-2, I_1) C(Nc+q-3-I_1, I_2) ... C(q+1-I_1-..-I_{Nc-3}, I_{Nc-2}) v^I; P_{Nc,0} = 1",
-             reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; v_{Nc-1}^{I_{Nc-1}} has none. "
-                    "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)"),
-    Identity('P-closed-form', _decide_p_closed_form, work='ncq', guard=3, pairs=False,
-             ref=REF + "(A.29), beyond the paper",
-             statement="(not in the paper) P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1}), h_q the complete homogeneous symmetric polynomial",
-             reading="S_m = v_1 + ... + v_m. Why: on s_1 = ... = s_{Nc-1} = 0, s_k = (-1)^k/(k-1)! mu(x^{k-1}) with "
-                    "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
-                    "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})"),
-    Identity('A.30', _decide_a_30, work='ncq', guard=3, pairs=True,
-             ref=REF + "(A.30)",
-             statement="det F_{Nc+q} = (-1)^{Nc(Nc-1)/2-1} v_{Nc-1} / prod_{i=1}^{Nc-1} i! * prod_{i=2}^{Nc-2} [prod_{j=1}^{Nc-i} sum_{r=j}^{j+i-1} v_r] P_{Nc,q}",
-             reading="P as printed (A.29)"),
-    Identity('A.31', _decide_a_31, work='nc', guard=4, pairs=False,
-             ref=REF + "(A.31)",
-             statement="det E = (-1)^{Nc(Nc-1)/2+1} / prod_{i=1}^{Nc-2} i! * prod_{i=2}^{Nc-3} [prod_{j=2}^{Nc-1-i} sum_{r=j}^{j+i-1} v_r] "
-                      "* sum_{i=0}^{Nc-3} [prod_{j=1}^{i} S_j prod_{j=1}^{Nc-3-i} (-T_j)]",
-             reading="T_j = v_{Nc-1} + ... + v_{Nc-j}; E does not depend on n (rows s_3..s_{Nc-1}); Nc = 3 (empty E, det 1) left out"),
-    Identity('detE-factored', _decide_dete_factored, work='const', guard=4, pairs=False,
-             ref=REF + "(A.31), beyond the paper",
-             statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of (A.31), "
-                      "irreducible; where Q_Nc = 0 (E singular) the top direction of Step 4 can still be reached",
-             reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
-                    "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!; two parts: the factorisation, and a point with Q = 0 "
-                    "where s_n is reached (Nc = n = 4, 5)"),
-    Identity('detF-factored', _decide_detf_factored, work='nc', guard=3, pairs=False,
-             ref=REF + "(A.30) and Step 4, beyond the paper",
-             statement="(not in the paper) det F_{Nc+q} = c_F v_{Nc-1} prod_{0<=a<b<=Nc-1, 2<=b-a<=Nc-2} (S_b - S_a) P_{Nc,q}; "
-                      "for Nc = n the top direction of Step 4 is unreachable where one of the sums S_b - S_a vanishes, and "
-                      "reached at points where only v_1, v_{Nc-1} or v_Nc vanishes",
-             reading="S_b - S_a = v_{a+1} + ... + v_b: all sums of 2..Nc-2 successive controls among v_1..v_{Nc-1} (the pairs of "
-                    "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
-                    "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!; three parts: the factorisation, unreachability on each "
-                    "factor's zero set (a generic point of it), reachability at the other points"),
-    Identity('A.32', _decide_a_32, work='ncq', guard=3, pairs=True,
-             ref=REF + "(A.32)",
-             statement="s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod_{i=2}^{Nc-2} (S_i T_i) P_{Nc,q} lambda_1 / ((Nc-1)! sum_{i=0}^{Nc-3} [prod_{j<=i} S_j prod_{j<=Nc-3-i} (-T_j)])",
-             reading="'sums': T_i = sum_{j=1}^{i} v_{Nc-j} -- holds; 'products': prod_{j=1}^{i} v_{Nc-j} in place of T_i -- tried"),
-    Identity('A.32-numerator', _decide_a_32_numerator, work='nc', guard=3, pairs=False,
-             ref="Appendix, Step 4 (numerator of (A.32))",
-             statement="for Nc = p+1 = n, s = e^X(0), X in g \\ g_{p-1}, has solutions provided the numerator in (A.32) is not null, "
-                      "that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive controls v_i is null",
-             reading="the numerator of (A.32) in the reading 'sums' (P_{Nc,0} = 1); 'no sum of strictly less than Nc-2 successive "
-                    "controls v_i is null' in each of the readings the transcription allows: "
-                    + "; ".join(STEP4_READINGS) + " (v_Nc = -S_{Nc-1}). Every counterexample is checked under every reading"),
-    Identity('A.33', _decide_a_33, work='ncq', guard=3, pairs=False,
-             ref=REF + "(A.33)",
-             statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = 0",
-             reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)"),
+    Identity(
+        "A.16",
+        _decide_a_16,
+        work="n3",
+        guard=None,
+        pairs=False,
+        ref=REF + "(A.16)",
+        statement="x.y = exp(A y_1) x + y on R^n, A with nonzero entries a_{i+1,i} = 1 for i >= 2 only",
+        reading="a_{i+1,i} = 1 for i = 2..n-1 (1-based); also tried i >= 1; two parts: a group law, and the one of (6)",
+    ),
+    Identity(
+        "A.16-left-invariance",
+        _decide_a_16_left_invariance,
+        work="n3",
+        guard=None,
+        pairs=False,
+        ref=REF + "(A.16) and footnote 1",
+        statement="the vector fields of (6) are left-invariant: dL_sigma(tau) X(tau) = X(L_sigma(tau)), L_sigma(tau) "
+        "= sigma tau",
+        reading="X1 = (1, 0, x_2, ..., x_{n-1}), X2 = e_2; L_sigma(tau) = sigma . tau with the law (A.16); one part "
+        "per field",
+    ),
+    Identity(
+        "A.17",
+        _decide_a_17,
+        work="nc",
+        guard=None,
+        pairs=False,
+        ref=REF + "(A.17)",
+        statement="s(nu) = x0 e^{Y_1}(0) e^{Y_2}(0) ... e^{Y_Nc}(0); x0 = 0 without loss of generality: s = x(1) x(2) "
+        "... x(Nc)",
+        reading="product left to right with the law (A.16); x(j) = e^{Y_j}(0); the general x0 is the left translate "
+        "x0 . s_0",
+    ),
+    Identity(
+        "A.18",
+        _decide_a_18,
+        work="n3",
+        guard=None,
+        pairs=False,
+        ref=REF + "(A.18)",
+        statement="x(j) = (v_j, w_j, v_j w_j/2, ..., v_j^{n-2} w_j/(n-1)!)",
+        reading="component k >= 3 is v_j^{k-2} w_j/(k-1)! (T_e = 1)",
+    ),
+    Identity(
+        "A.19",
+        _decide_a_19,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.19)",
+        statement="s(nu) = [1 0 .. 1 .. 0; 0 1 .. 0 .. 1; 0_{n-2,Nc} B(nu)] nu",
+        reading="nu = (v_1..v_Nc, w_1..w_Nc) stacked (not interleaved): s_1 = sum v, s_2 = sum w, (s_3..s_n) = B(v) w "
+        "with B independent of w (the interleaved reading is the same map with permuted columns)",
+    ),
+    Identity(
+        "A.20",
+        _decide_a_20,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.20)",
+        statement="b_{i,Nc} = v_Nc^i/(i+1)!, b_{i,j} = sum_{r=0}^{i} (sum_{q=j+1}^{Nc} v_q)^{i-r} v_j^r / "
+        "((i-r)!(r+1)!), j <= Nc-1",
+        reading="row i = 1..n-2 gives s_{i+2}; equivalently b_{i,j} = ((tau_j+v_j)^{i+1} - tau_j^{i+1})/((i+1)! v_j), "
+        "tau_j = sum_{q>j} v_q",
+    ),
+    Identity(
+        "A.21",
+        _decide_a_21,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.21)",
+        statement="if s_1 = s_2 = 0, (s_3, ..., s_n)(nu) = Bbar(nu) wbar, wbar = (w_1..w_{Nc-1})",
+        reading="s_1 = s_2 = 0 solved as v_Nc = -S_{Nc-1}, w_Nc = -(w_1+...+w_{Nc-1}); Bbar_{.,j} = (B_{.,j} - "
+        "B_{.,Nc}) there",
+    ),
+    Identity(
+        "A.22",
+        _decide_a_22,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.22)",
+        statement="bbar_{i,j} = (-1)^{i+1}/(i+1)! [ S_{Nc-1}^i -/+ sum_{q=0}^{i} C(i+1,q) v_j^{i-q} S_{j-1}^q ], i <= "
+        "n-2, j <= Nc-1",
+        reading="both signs between the terms tried; row i gives s_{i+2}",
+    ),
+    Identity(
+        "A.22-sum",
+        _decide_a_22_sum,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.22), the sum after it",
+        statement="sum_{j=1}^{Nc-1} v_j bbar_{i,j} = 0 for all i",
+        reading="bbar as printed in (A.22), minus reading, rows i = 1..max(n, Nc+1)-2",
+    ),
+    Identity(
+        "A.23",
+        _decide_a_23,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.23)",
+        statement="(s_3, ..., s_n) = D(nu) lambda, D the Nc-2 first columns of Bbar, lambda_j = w_j - v_j "
+        "w_{Nc-1}/v_{Nc-1}",
+        reading="substitution w_j = lambda_j + v_j w_{Nc-1}/v_{Nc-1} (j <= Nc-2) in the eliminated endpoint map",
+    ),
+    Identity(
+        "A.24",
+        _decide_a_24,
+        work="nc",
+        guard=3,
+        pairs=True,
+        ref=REF + "(A.24)",
+        statement="(0_{1,Nc-3}, s_Nc, ..., s_n)^T = [C E; bbar_{Nc,1} R_Nc; ...; bbar_{n,1} R_n] lambda on s_1 = ... "
+        "= s_{Nc-1} = 0",
+        reading="'s-index': the subscript k of bbar_{k,1}, R_k names s_k (row k-2 of (A.22)) -- holds; "
+        "'row-index': k is the row index of (A.22) (the row giving s_{k+2}) -- tried",
+    ),
+    Identity(
+        "A.25",
+        _decide_a_25,
+        work="ncq",
+        guard=3,
+        pairs=True,
+        ref=REF + "(A.25)",
+        statement="s_{Nc+q} = (bbar_{Nc+q,1} - R_{Nc+q} E^{-1} C) lambda_1, q = 0..n-Nc",
+        reading="Schur complement of E in F, on s_1 = ... = s_{Nc-1} = 0, det E != 0; s-index reading of (A.24)",
+    ),
+    Identity(
+        "A.26",
+        _decide_a_26,
+        work="ncq",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.26)",
+        statement="F_{Nc+q} = [C E; bbar_{Nc+q,1} R_{Nc+q}]",
+        reading="a definition: the (Nc-2) x (Nc-2) matrix of the rows of D giving s_3..s_{Nc-1} and s_{Nc+q}",
+    ),
+    Identity(
+        "A.27",
+        _decide_a_27,
+        work="ncq",
+        guard=3,
+        pairs=True,
+        ref=REF + "(A.27)",
+        statement="s_{Nc+q} = det F_{Nc+q} / ((-1)^{Nc-3} det E) lambda_1",
+        reading="on s_1 = ... = s_{Nc-1} = 0 with det E != 0; the sign (-1)^{Nc-3} moves column C of F past E",
+    ),
+    Identity(
+        "A.28",
+        _decide_a_28,
+        work="ncq",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.28)",
+        statement="F = L U, L unit lower triangular; U_ii = (-1)^{i+1}/(i+1)! (sum_{j=i+1}^{Nc-1} v_j) "
+        "prod_{j=1}^{i-1} sum_{r=j}^{i} v_r "
+        "(i <= Nc-3), U_{Nc-2,Nc-2} = (-1)^{Nc-1}/(Nc-1)! v_{Nc-1} prod_{j=1}^{Nc-3} (sum_{r=j}^{Nc-2} v_r) P_{Nc,q}",
+        reading="U_ii = Delta_i/Delta_{i-1} (leading principal minors of F); checked as Delta_i = U_11 ... U_ii; P as "
+        "printed (A.29)",
+    ),
+    Identity(
+        "A.29",
+        _decide_a_29,
+        work="ncq",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.29)",
+        statement="P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! sum_{|I|=q} C(Nc+q-2, I_1) C(Nc+q-3-I_1, I_2) ... "
+        "C(q+1-I_1-..-I_{Nc-3}, I_{Nc-2}) v^I; P_{Nc,0} = 1",
+        reading="I in N^{Nc-1}; the k-th binomial is C(Nc+q-1-k-(I_1+..+I_{k-1}), I_k), k = 1..Nc-2; "
+        "v_{Nc-1}^{I_{Nc-1}} has none. "
+        "The truth is P = det F_{Nc+q}/det F_{Nc} (U_{Nc-2,Nc-2} up to the q-free factor)",
+    ),
+    Identity(
+        "P-closed-form",
+        _decide_p_closed_form,
+        work="ncq",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.29), beyond the paper",
+        statement="(not in the paper) P_{Nc,q} = (-1)^q (Nc-1)!/(Nc+q-1)! h_q(S_1, ..., S_{Nc-1}), h_q the complete "
+        "homogeneous symmetric polynomial",
+        reading="S_m = v_1 + ... + v_m. Why: on s_1 = ... = s_{Nc-1} = 0, s_k = (-1)^k/(k-1)! mu(x^{k-1}) with "
+        "mu(G) = sum_j w_j G[S_{j-1}, S_j] vanishing on degree <= Nc-2, hence mu = c [0, S_1, ..., S_{Nc-1}] and "
+        "[0, S_1..S_{Nc-1}] x^{Nc-1+q} = h_q(S_1..S_{Nc-1})",
+    ),
+    Identity(
+        "A.30",
+        _decide_a_30,
+        work="ncq",
+        guard=3,
+        pairs=True,
+        ref=REF + "(A.30)",
+        statement="det F_{Nc+q} = (-1)^{Nc(Nc-1)/2-1} v_{Nc-1} / prod_{i=1}^{Nc-1} i! * prod_{i=2}^{Nc-2} "
+        "[prod_{j=1}^{Nc-i} sum_{r=j}^{j+i-1} v_r] P_{Nc,q}",
+        reading="P as printed (A.29)",
+    ),
+    Identity(
+        "A.31",
+        _decide_a_31,
+        work="nc",
+        guard=4,
+        pairs=False,
+        ref=REF + "(A.31)",
+        statement="det E = (-1)^{Nc(Nc-1)/2+1} / prod_{i=1}^{Nc-2} i! * prod_{i=2}^{Nc-3} [prod_{j=2}^{Nc-1-i} "
+        "sum_{r=j}^{j+i-1} v_r] "
+        "* sum_{i=0}^{Nc-3} [prod_{j=1}^{i} S_j prod_{j=1}^{Nc-3-i} (-T_j)]",
+        reading="T_j = v_{Nc-1} + ... + v_{Nc-j}; E does not depend on n (rows s_3..s_{Nc-1}); Nc = 3 (empty E, det "
+        "1) left out",
+    ),
+    Identity(
+        "detE-factored",
+        _decide_dete_factored,
+        work="const",
+        guard=4,
+        pairs=False,
+        ref=REF + "(A.31), beyond the paper",
+        statement="(not in the paper) det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) * Q_Nc with Q_Nc the sum of "
+        "(A.31), "
+        "irreducible; where Q_Nc = 0 (E singular) the top direction of Step 4 can still be reached",
+        reading="S_b - S_a = v_{a+1} + ... + v_b: the sums of 2..Nc-3 successive controls inside v_2..v_{Nc-2}; "
+        "c_E = (-1)^{Nc(Nc-1)/2+1}/prod_{i=1}^{Nc-2} i!; two parts: the factorisation, and a point with Q = 0 "
+        "where s_n is reached (Nc = n = 4, 5)",
+    ),
+    Identity(
+        "detF-factored",
+        _decide_detf_factored,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.30) and Step 4, beyond the paper",
+        statement="(not in the paper) det F_{Nc+q} = c_F v_{Nc-1} prod_{0<=a<b<=Nc-1, 2<=b-a<=Nc-2} (S_b - S_a) "
+        "P_{Nc,q}; "
+        "for Nc = n the top direction of Step 4 is unreachable where one of the sums S_b - S_a vanishes, and "
+        "reached at points where only v_1, v_{Nc-1} or v_Nc vanishes",
+        reading="S_b - S_a = v_{a+1} + ... + v_b: all sums of 2..Nc-2 successive controls among v_1..v_{Nc-1} (the "
+        "pairs of "
+        "nodes 0 = S_0, S_1, ..., S_{Nc-1} that are not neighbours on the closed chain, S_Nc = 0); "
+        "c_F = (-1)^{Nc(Nc-1)/2-1}/prod_{i=1}^{Nc-1} i!; three parts: the factorisation, unreachability on each "
+        "factor's zero set (a generic point of it), reachability at the other points",
+    ),
+    Identity(
+        "A.32",
+        _decide_a_32,
+        work="ncq",
+        guard=3,
+        pairs=True,
+        ref=REF + "(A.32)",
+        statement="s_{Nc+q} = (-1)^{Nc-1} v_{Nc-1} prod_{i=2}^{Nc-2} (S_i T_i) P_{Nc,q} lambda_1 / ((Nc-1)! "
+        "sum_{i=0}^{Nc-3} [prod_{j<=i} S_j prod_{j<=Nc-3-i} (-T_j)])",
+        reading="'sums': T_i = sum_{j=1}^{i} v_{Nc-j} -- holds; 'products': prod_{j=1}^{i} v_{Nc-j} in place of T_i "
+        "-- tried",
+    ),
+    Identity(
+        "A.32-numerator",
+        _decide_a_32_numerator,
+        work="nc",
+        guard=3,
+        pairs=False,
+        ref="Appendix, Step 4 (numerator of (A.32))",
+        statement="for Nc = p+1 = n, s = e^X(0), X in g \\ g_{p-1}, has solutions provided the numerator in (A.32) is "
+        "not null, "
+        "that is if v_{Nc-1} != 0 and no sum of strictly less than Nc-2 successive controls v_i is null",
+        reading="the numerator of (A.32) in the reading 'sums' (P_{Nc,0} = 1); 'no sum of strictly less than Nc-2 "
+        "successive "
+        "controls v_i is null' in each of the readings the transcription allows: "
+        + "; ".join(STEP4_READINGS)
+        + " (v_Nc = -S_{Nc-1}). Every counterexample is checked under every reading",
+    ),
+    Identity(
+        "A.33",
+        _decide_a_33,
+        work="ncq",
+        guard=3,
+        pairs=False,
+        ref=REF + "(A.33)",
+        statement="s_{Nc+q} = s_{Nc} P_{Nc,q}, q = 1..n-Nc; hence for Nc <= n-1, s_1 = ... = s_{n-1} = 0 forces s_n = "
+        "0",
+        reading="on s_1 = ... = s_{Nc-1} = 0; P as printed (A.29) (equal to the closed form, claim P-closed-form)",
+    ),
 )
 IDENTITY = {i.id: i for i in IDENTITIES}
 

@@ -6,8 +6,13 @@ are a recording (the machine and date below); the estimates multiply them by
 """
 
 #: How the numbers were measured.
-RECORDED = {"command": "(carried over from the previous hand-kept table: 1/4 of its values; re-record with "
-                        "python benchmarks/bench_appendix_costs.py --write)", "n": 12, "date": None, "machine": None}
+RECORDED = {
+    "command": "(carried over from the previous hand-kept table: 1/4 of its values; re-record with "
+    "python benchmarks/bench_appendix_costs.py --write)",
+    "n": 12,
+    "date": None,
+    "machine": None,
+}
 
 #: Seconds of each check at n = 12 with the ring objects already derived (their cost is estimated apart).
 MEASURED_SECONDS = {

@@ -4,16 +4,40 @@ A check is a function ``check(ctx) -> Claim`` registered with :func:`check`.  It
 paper's words, the reading it uses, and *computes* its verdict; the runner times it and turns
 an exception into an ``unresolved`` verdict that carries the error.
 """
+
 from __future__ import annotations
 
 import random
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable
+from typing import Any
 
-__all__ = ["STATUSES", "STRENGTHS", "RIGOROUS", "SCOPES", "Claim", "Part", "Context", "Bounded", "TooLarge", "NotApplicable",
-           "check", "estimate", "ESTIMATES", "plan", "Timer", "apply_strength_rule", "apply_parts_rule",
-           "apply_bound_rule", "compose", "weakest", "strongest", "sz_bound", "missing_bounds"]
+__all__ = [
+    "STATUSES",
+    "STRENGTHS",
+    "RIGOROUS",
+    "SCOPES",
+    "Claim",
+    "Part",
+    "Context",
+    "Bounded",
+    "TooLarge",
+    "NotApplicable",
+    "check",
+    "estimate",
+    "ESTIMATES",
+    "plan",
+    "Timer",
+    "apply_strength_rule",
+    "apply_parts_rule",
+    "apply_bound_rule",
+    "compose",
+    "weakest",
+    "strongest",
+    "sz_bound",
+    "missing_bounds",
+]
 
 #: The four verdicts, in the order the summary line lists them.
 STATUSES = ("holds", "corrected", "fails", "unresolved")
@@ -76,7 +100,7 @@ class Claim:
     seconds: float = 0.0
     """Wall time of the check."""
     scope_words: str = ""
-    """The paper's words that set :attr:`scope` (e.g. ``"any rotation"``, ``"tend to"``, ``"with Nc = 5 ... converges"``)."""
+    """The paper's words that set :attr:`scope` (``"any rotation"``, ``"tend to"``, ``"with Nc = 5 ... converges"``)."""
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -143,8 +167,10 @@ def strongest(strengths) -> str | None:
 
 def _part_after_strength_rule(part: dict) -> dict:
     """A part decided on numerical evidence alone about a continuum is undecided (as a claim would be)."""
-    if part["status"] != "unresolved" and (part.get("strength") is None or (
-            part.get("scope", "continuum") == "continuum" and part["strength"] not in RIGOROUS)):
+    if part["status"] != "unresolved" and (
+        part.get("strength") is None
+        or (part.get("scope", "continuum") == "continuum" and part["strength"] not in RIGOROUS)
+    ):
         part = dict(part, numerical_verdict=part["status"], status="unresolved")
     return part
 
@@ -205,8 +231,10 @@ def apply_parts_rule(claim: Claim) -> Claim:
         return claim
     status, strength, scope = compose(parts, claim.correction)
     if claim.status != "unresolved" and (status, strength, scope) != (claim.status, claim.strength, claim.scope):
-        claim.evidence["parts_rule"] = (f"the check said {claim.status!r} ({claim.strength}, {claim.scope}); "
-                                        f"its parts give {status!r} ({strength}, {scope})")
+        claim.evidence["parts_rule"] = (
+            f"the check said {claim.status!r} ({claim.strength}, {claim.scope}); "
+            f"its parts give {status!r} ({strength}, {scope})"
+        )
     claim.status, claim.strength, claim.scope = status, strength, scope
     if status == "holds":
         claim.correction = None
@@ -223,13 +251,27 @@ def sz_bound(degree: int, values: int, points: int, what: str = "", sample_set: 
     >>> sz_bound(10, 2**32 + 1, 3)["error_bound"] < 1e-25
     True
     """
-    if not (isinstance(degree, int) and degree >= 0 and isinstance(values, int) and values > 1
-            and isinstance(points, int) and points > 0):
-        raise ValueError(f"a Schwartz-Zippel bound needs integers degree >= 0, values > 1, points > 0; "
-                         f"got {degree!r}, {values!r}, {points!r}")
+    if not (
+        isinstance(degree, int)
+        and degree >= 0
+        and isinstance(values, int)
+        and values > 1
+        and isinstance(points, int)
+        and points > 0
+    ):
+        raise ValueError(
+            f"a Schwartz-Zippel bound needs integers degree >= 0, values > 1, points > 0; "
+            f"got {degree!r}, {values!r}, {points!r}"
+        )
     bound = min(1.0, (degree / values) ** points)
-    return {"what": what, "degree": degree, "sample_set": sample_set, "values": values, "points": points,
-            "error_bound": float(f"{bound:.3e}") if bound else 0.0}
+    return {
+        "what": what,
+        "degree": degree,
+        "sample_set": sample_set,
+        "values": values,
+        "points": points,
+        "error_bound": float(f"{bound:.3e}") if bound else 0.0,
+    }
 
 
 def missing_bounds(evidence: dict) -> str | None:
@@ -267,8 +309,10 @@ def apply_bound_rule(claim: Claim) -> Claim:
         if why:
             claim.evidence["bound_rule"] = f"a probabilistic verdict must state its Schwartz-Zippel bound: {why}"
             claim.evidence["numerical_verdict"] = claim.status
-            claim.evidence["summary"] = (f"undecided by the bound rule ({why}); the check suggested "
-                                         f"{claim.status!r}: " + str(claim.evidence.get("summary", "")))
+            claim.evidence["summary"] = (
+                f"undecided by the bound rule ({why}); the check suggested "
+                f"{claim.status!r}: " + str(claim.evidence.get("summary", ""))
+            )
             claim.status = "unresolved"
     return claim
 
@@ -296,12 +340,15 @@ def apply_strength_rule(claim: Claim) -> Claim:
     elif claim.scope == "continuum" and claim.strength not in RIGOROUS:
         claim.evidence["strength_rule"] = (
             f"the check decided {claim.status!r} on {claim.strength} evidence alone; a claim over a continuum needs "
-            f"one of {', '.join(s for s in STRENGTHS if s in RIGOROUS)}")
+            f"one of {', '.join(s for s in STRENGTHS if s in RIGOROUS)}"
+        )
     else:
         return claim
     claim.evidence["numerical_verdict"] = claim.status
-    claim.evidence["summary"] = (f"undecided by the strength rule ({claim.evidence['strength_rule']}); "
-                                 f"the check suggested {claim.status!r}: " + str(claim.evidence.get("summary", "")))
+    claim.evidence["summary"] = (
+        f"undecided by the strength rule ({claim.evidence['strength_rule']}); "
+        f"the check suggested {claim.status!r}: " + str(claim.evidence.get("summary", ""))
+    )
     claim.status = "unresolved"
     return claim
 
@@ -352,7 +399,7 @@ class Bounded:
         from collections import OrderedDict
 
         self.maxsize = int(maxsize)
-        self._data: "OrderedDict" = OrderedDict()
+        self._data: OrderedDict = OrderedDict()
 
     def __contains__(self, key) -> bool:
         return key in self._data
@@ -407,7 +454,7 @@ def estimate(claim_id: str) -> Callable:
     return register
 
 
-def plan(ctx: "Context", ids, budget: float | None = None) -> dict:
+def plan(ctx: Context, ids, budget: float | None = None) -> dict:
     """Estimate a run up front: ``{id: seconds}`` for the checks that have an estimate.
 
     Raises :class:`TooLarge` when the estimates add up to more than ``budget`` (default
@@ -430,8 +477,10 @@ def plan(ctx: "Context", ids, budget: float | None = None) -> dict:
         top = sorted(((k, v) for k, v in est.items() if v <= ctx.budget), key=lambda kv: -kv[1])[:4]
         raise TooLarge(
             f"the run for n = {ctx.n} is estimated at {total:.0f} s, over the budget of {budget:.0f} s; the largest "
-            "checks: " + ", ".join(f"{k} {v:.0f} s" for k, v in top)
-            + " (raise it with --budget, or choose a smaller --n, or fewer claims with --only)")
+            "checks: "
+            + ", ".join(f"{k} {v:.0f} s" for k, v in top)
+            + " (raise it with --budget, or choose a smaller --n, or fewer claims with --only)"
+        )
     return est
 
 
@@ -442,7 +491,7 @@ def check(claim_id: str) -> Callable:
         if claim_id in REGISTRY:
             raise ValueError(f"claim {claim_id} registered twice")
         REGISTRY[claim_id] = func
-        func.claim_id = claim_id
+        func.claim_id = claim_id  # type: ignore[attr-defined]  # the registry reads it back from the function
         return func
 
     return register
@@ -451,7 +500,7 @@ def check(claim_id: str) -> Callable:
 class Timer:
     """Wall-clock timer: ``with Timer() as t: ...; t.seconds``."""
 
-    def __enter__(self) -> "Timer":
+    def __enter__(self) -> Timer:
         self._start = time.perf_counter()
         self.seconds = 0.0
         return self

@@ -5,6 +5,7 @@ cofactors as polynomials.  :func:`certificate_json` turns a row's certificate in
 of ``verify horizon`` and of claim P1 (the keys they have always had), adding the sentences below
 and writing the polynomials as strings.
 """
+
 from __future__ import annotations
 
 from liealg.chained.endpoint_jacobian import JACOBIAN_PRIME
@@ -19,7 +20,8 @@ PROFILE_KINDS = ("krawczyk", "groebner")
 #: What a rank count does and does not prove (printed by ``verify horizon``).
 RANK_EXPLANATION = (
     "The generic rank of ds/dnu is min(n, 2 Nc) (certified by the rank at one exact integer point, "
-    "taken modulo a large prime, which is a lower bound, and the size, which is an upper bound). A rank < n (Nc < n/2) proves that "
+    "taken modulo a large prime, which is a lower bound, and the size, which is an upper bound). A rank < n (Nc < "
+    "n/2) proves that "
     "s is not onto (its image has measure zero, Sard). A rank = n proves nothing about the hardest target "
     "e_n: for n/2 <= Nc <= n-1 the rank is n, the image has interior points (it even contains every "
     "target with s_1 != 0 when Nc = n-1), and yet e_n is unreachable; conversely full rank at Nc = n "
@@ -37,20 +39,26 @@ ONTO_ARGUMENT = (
 )
 IDEAL = "(s_1, ..., s_{n-1}, s_n - 1) in Q[v, w]"
 IDENTITY = "s_n = sum_{k<n} c_k s_k in Q[v_1..v_Nc, w_1..w_Nc], so 1 = sum c_k s_k - (s_n - 1)"
-SYMPY_METHOD = ("c_2..c_(n-1) from the node polynomial, c_1 by exact division by s_1 "
-                "in Q[v, w] (sympy), identity expanded")
+SYMPY_METHOD = (
+    "c_2..c_(n-1) from the node polynomial, c_1 by exact division by s_1 in Q[v, w] (sympy), identity expanded"
+)
 ELIMINATED = "v_Nc = -(v_1+...+v_{Nc-1}), w_Nc = -(w_1+...+w_{Nc-1}) (from s_1, s_2)"
 JACOBIAN_METHOD = {
     "mod-p": f"rank mod {JACOBIAN_PRIME} (a lower bound of the rank over Q) at an integer point",
     "exact": "exact rank over Q at an integer point",
 }
-KRAWCZYK_STATEMENT = ("with the other moves exactly as printed, exactly one solution of s(u) = target has its "
-                      "free controls (move, input) within {radius:g} (max-norm) of the printed values "
-                      "(Krawczyk operator enclosed in ball arithmetic)")
+KRAWCZYK_STATEMENT = (
+    "with the other moves exactly as printed, exactly one solution of s(u) = target has its "
+    "free controls (move, input) within {radius:g} (max-norm) of the printed values "
+    "(Krawczyk operator enclosed in ball arithmetic)"
+)
 PROFILE_GROEBNER_IDEAL = "(s_k(u) - target_k, k = 1..n) in QQ[u]"
-PROFILE_GROEBNER_STATEMENT = "the basis is {1}: no complex, hence no real, control sequence of Nc moves reaches the target"
-ONTO_OFF_S1_ZERO = ("every target with s_1 != 0 is reached (A(v) has rank n-1 at this v with sum v = 1; "
-                    "dilation v -> s_1 v)")
+PROFILE_GROEBNER_STATEMENT = (
+    "the basis is {1}: no complex, hence no real, control sequence of Nc moves reaches the target"
+)
+ONTO_OFF_S1_ZERO = (
+    "every target with s_1 != 0 is reached (A(v) has rank n-1 at this v with sum v = 1; dilation v -> s_1 v)"
+)
 
 
 def _nullstellensatz(null: dict) -> dict:
@@ -97,8 +105,10 @@ def certificate_json(cert: dict) -> dict:
                 out["eliminated"] = ELIMINATED
             value = [str(g) for g in value]
         elif key == "groebner" and value.get("skipped") == "size":
-            value = {"skipped": f"n = {value['n']} > {value['max_n']}: the Groebner route costs about "
-                                f"{value['seconds']:.0f} s here (12x per n beyond 8)"}
+            value = {
+                "skipped": f"n = {value['n']} > {value['max_n']}: the Groebner route costs about "
+                f"{value['seconds']:.0f} s here (12x per n beyond 8)"
+            }
         elif key == "onto_off_s1_zero":
             value = {"statement": ONTO_OFF_S1_ZERO, **value}
         out[key] = value

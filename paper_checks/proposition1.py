@@ -19,6 +19,7 @@ By left invariance (A.16)-(A.17) the endpoint from any ``x0`` is ``x0 . s``, so 
 the identity is surjectivity from every start (Problem 1's "arbitrary initial and final
 configurations").
 """
+
 from __future__ import annotations
 
 from fractions import Fraction
@@ -26,16 +27,16 @@ from fractions import Fraction
 from liealg.chained.group import endpoint
 from liealg.chained.reachability import (
     GROEBNER_MAX_N,
-    row_estimate_seconds,
+    exact_rank,
     generating_function_holds,
     hardest_target,
     horizon_row,
     moment_identity_holds,
+    row_estimate_seconds,
     w_matrix,
-    exact_rank,
 )
 
-from .claim import Bounded, Claim, Context, Part, check, estimate
+from .claim import Bounded, Claim, Context, check, estimate
 from .horizon_prose import RANK_EXPLANATION, certificate_json
 from .proposition1_proof import NECESSITY_STEPS, STEPS, SUFFICIENCY_STEPS, check_steps
 
@@ -50,8 +51,10 @@ _ROWS = Bounded(32)
 
 def _rows(ctx: Context, ncs, extra: float = 0.0) -> dict:
     todo = [nc for nc in ncs if (ctx.n, nc, ctx.seed) not in _ROWS]
-    ctx.require(extra + sum(row_estimate_seconds(ctx.n, nc) for nc in todo),
-                f"Proposition 1 certificates for n = {ctx.n}, Nc = {ncs[0]}..{ncs[-1]}")
+    ctx.require(
+        extra + sum(row_estimate_seconds(ctx.n, nc) for nc in todo),
+        f"Proposition 1 certificates for n = {ctx.n}, Nc = {ncs[0]}..{ncs[-1]}",
+    )
     out = {}
     for nc in ncs:
         key = (ctx.n, nc, ctx.seed)
@@ -66,9 +69,16 @@ def _bound_record(nc: int, ev: dict) -> dict:
     """The Schwartz-Zippel bound of one probabilistic row, as numbers (:func:`paper_checks.claim.sz_bound`)."""
     from .claim import sz_bound
 
-    return dict(sz_bound(int(ev["degree"]), int(ev["values"]), int(ev["points"]),
-                         what=f"Nc = {nc}: the node-polynomial identity", sample_set=str(ev.get("coordinates", ""))),
-                error_bound=float(ev["error_bound"]))
+    return dict(
+        sz_bound(
+            int(ev["degree"]),
+            int(ev["values"]),
+            int(ev["points"]),
+            what=f"Nc = {nc}: the node-polynomial identity",
+            sample_set=str(ev.get("coordinates", "")),
+        ),
+        error_bound=float(ev["error_bound"]),
+    )
 
 
 def _degenerate_families(n: int, nc: int, rng) -> dict:
@@ -89,14 +99,19 @@ def _degenerate_families(n: int, nc: int, rng) -> dict:
         elif kind == "S_i = 0 for some 1 <= i <= Nc-1" and nc >= 3:
             i = rng.randrange(1, nc - 1)
             head[i] = -sum(head[:i])
-        elif kind == "a zero move v_j = 0" :
+        elif kind == "a zero move v_j = 0":
             head[rng.randrange(0, nc - 1)] = Fraction(0)
         elif kind == "two equal partial sums S_i = S_j" and nc >= 3:
             i = rng.randrange(1, nc - 1)
             head[i] = -head[i - 1]
         return head + [-sum(head)]
 
-    for kind in ("v_{Nc-1} = 0", "S_i = 0 for some 1 <= i <= Nc-1", "a zero move v_j = 0", "two equal partial sums S_i = S_j"):
+    for kind in (
+        "v_{Nc-1} = 0",
+        "S_i = 0 for some 1 <= i <= Nc-1",
+        "a zero move v_j = 0",
+        "two equal partial sums S_i = S_j",
+    ):
         vs = point(kind)
         A = w_matrix(vs, n)
         lower = exact_rank(A[:-1])
@@ -133,8 +148,13 @@ def check_p1_necessary(ctx: Context) -> Claim:
     strengths = set()
     for nc, row in rows.items():
         cert = certificate_json(row.certificate)
-        entry = {"jacobian_rank": row.jacobian_rank, "hardest_reachable": row.hardest_reachable,
-                 "surjective": row.surjective, "kind": cert["kind"], "strength": cert.get("strength")}
+        entry = {
+            "jacobian_rank": row.jacobian_rank,
+            "hardest_reachable": row.hardest_reachable,
+            "surjective": row.surjective,
+            "kind": cert["kind"],
+            "strength": cert.get("strength"),
+        }
         if "nullstellensatz" in cert:
             ns = cert["nullstellensatz"]
             entry["nullstellensatz"] = {k: ns[k] for k in ("route", "strength", "holds", "expanded_to_zero") if k in ns}
@@ -174,8 +194,10 @@ def check_p1_necessary(ctx: Context) -> Claim:
     rows_ok = not onto and not undecided and bool(ncs)
     if onto:
         status, strength = "fails", "exact"
-        summary = (f"n = {n}: Nc = {onto} < n already reaches every target (exact witness); "
-                   "the claim holds only for n >= 3 (the argument for every n needs n >= 3: its step 'one move, n >= 3')")
+        summary = (
+            f"n = {n}: Nc = {onto} < n already reaches every target (exact witness); "
+            "the claim holds only for n >= 3 (the argument for every n needs n >= 3: its step 'one move, n >= 3')"
+        )
     elif undecided or not ncs:
         status, strength = "unresolved", None
         summary = f"n = {n}: undecided for Nc = {undecided}"
@@ -185,17 +207,23 @@ def check_p1_necessary(ctx: Context) -> Claim:
             parts.append(f"s_n = sum c_k s_k (node polynomial) expanded to 0 in Q[Y, w] for Nc = {exact_ncs}")
         if prob_ncs:
             worst = max(per_nc[str(nc)]["nullstellensatz"]["evidence"]["error_bound"] for nc in prob_ncs)
-            parts.append(f"holds at exact random points for Nc = {prob_ncs} (Schwartz-Zippel error <= {worst:.1e} each)")
+            parts.append(
+                f"holds at exact random points for Nc = {prob_ncs} (Schwartz-Zippel error <= {worst:.1e} each)"
+            )
         if gb_ncs:
             parts.append(f"GB(s_1..s_{{n-1}}, s_n - 1) = {{1}} (Buchberger and F5B) for Nc = {gb_ncs}")
         else:
             parts.append(f"Groebner route skipped (n > {GROEBNER_MAX_N})")
-        rows_words = f"n = {n}: e_n is unreachable for every Nc = 1..{n - 1}, degenerate controls included: " + "; ".join(parts)
+        rows_words = (
+            f"n = {n}: e_n is unreachable for every Nc = 1..{n - 1}, degenerate controls included: " + "; ".join(parts)
+        )
         status = "holds" if proof_ok else "unresolved"
         strength = "proof" if proof_ok else None
-        summary = (f"every n >= 3, every Nc <= n - 1: the node-polynomial argument, its {len(proof_steps)} identities "
-                   f"checked in symbols ({sum(proof_steps.values())} hold); confirmed for this n by its certificates "
-                   f"({rows_strength}): {rows_words}")
+        summary = (
+            f"every n >= 3, every Nc <= n - 1: the node-polynomial argument, its {len(proof_steps)} identities "
+            f"checked in symbols ({sum(proof_steps.values())} hold); confirmed for this n by its certificates "
+            f"({rows_strength}): {rows_words}"
+        )
     return Claim(
         id="P1-necessary",
         ref="Proposition 1 and Remark 1 (necessity); Appendix (A.33)",
@@ -207,19 +235,31 @@ def check_p1_necessary(ctx: Context) -> Claim:
         scope="continuum",
         scope_words="'for any (2,n) chained system', 'generically requires': every n and every control sequence",
         method="proof for every n >= 3: the node-polynomial argument of paper_checks.proposition1_proof, each identity "
-        "checked by sympy in symbols (n, k, m, Nc symbolic), the rest counting and linearity; confirmed for this n by the "
+        "checked by sympy in symbols (n, k, m, Nc symbolic), the rest counting and linearity; confirmed for this n by "
+        "the "
         "Nullstellensatz identity s_n = sum_k c_k s_k with closed-form cofactors from the node polynomial, "
         "s from the group law: expanded in python-flint over Q[Y_0..Y_(Nc-1), w] (Y_j = s_1 - S_j) where it fits, "
         "else at exact random integer points (Schwartz-Zippel); for small sizes also derived in sympy (c_1 by exact "
-        f"division) and expanded; exact Groebner bases over QQ (buchberger, recomputed by f5b) for n <= {GROEBNER_MAX_N}; "
+        "division) and expanded; exact Groebner bases over QQ (buchberger, recomputed by f5b) for n <= "
+        f"{GROEBNER_MAX_N}; "
         "generic Jacobian rank at an exact point",
-        sizes={"n": n, "Nc": ncs, "Nc_exact": exact_ncs, "Nc_probabilistic": prob_ncs, "Nc_groebner": gb_ncs,
-               "proof_covers": "every n >= 3 and every Nc <= n - 1"},
+        sizes={
+            "n": n,
+            "Nc": ncs,
+            "Nc_exact": exact_ncs,
+            "Nc_probabilistic": prob_ncs,
+            "Nc_groebner": gb_ncs,
+            "proof_covers": "every n >= 3 and every Nc <= n - 1",
+        },
         evidence={
             "summary": summary,
-            "proof": {"steps": {k: {"says": STEPS[k], "holds": v} for k, v in proof_steps.items()},
-                      "argument": "paper_checks.proposition1_proof (its docstring: steps 1-5)", "all_hold": proof_ok,
-                      "confirmed_by_this_n": rows_ok, "rows_strength": rows_strength},
+            "proof": {
+                "steps": {k: {"says": STEPS[k], "holds": v} for k, v in proof_steps.items()},
+                "argument": "paper_checks.proposition1_proof (its docstring: steps 1-5)",
+                "all_hold": proof_ok,
+                "confirmed_by_this_n": rows_ok,
+                "rows_strength": rows_strength,
+            },
             "per_nc": per_nc,
             "degenerate_cases": "covered without case split: the Nullstellensatz identity is a polynomial identity "
             "valid at every (complex) point, so every control sequence (v_{Nc-1} = 0, vanishing or equal partial sums, "
@@ -230,13 +270,23 @@ def check_p1_necessary(ctx: Context) -> Claim:
             "random_points": {
                 "seed": ctx.seed,
                 "streams": f"random.Random('{ctx.seed}:P1:<Nc>') per row; the row draws the 64-bit seed of its points "
-                           "(per_nc[Nc]['nullstellensatz']['evidence']['seed'], replay in its 'replay')",
-                "points_per_row": {str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["points"] for nc in prob_ncs},
-                "schwartz_zippel": {str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["schwartz_zippel"] for nc in prob_ncs},
+                "(per_nc[Nc]['nullstellensatz']['evidence']['seed'], replay in its 'replay')",
+                "points_per_row": {
+                    str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["points"] for nc in prob_ncs
+                },
+                "schwartz_zippel": {
+                    str(nc): per_nc[str(nc)]["nullstellensatz"]["evidence"]["schwartz_zippel"] for nc in prob_ncs
+                },
                 "bounds": [_bound_record(nc, per_nc[str(nc)]["nullstellensatz"]["evidence"]) for nc in prob_ncs],
-            } if prob_ncs else None,
+            }
+            if prob_ncs
+            else None,
             "not_covered": "n = 2 (the system is holonomic there: one move is onto); Nc >= n is P1-sufficient"
-            + (f"; for this n and Nc = {prob_ncs} the confirming identity is checked at random points only" if prob_ncs else ""),
+            + (
+                f"; for this n and Nc = {prob_ncs} the confirming identity is checked at random points only"
+                if prob_ncs
+                else ""
+            ),
         },
     )
 
@@ -257,17 +307,23 @@ def check_p1_sufficient(ctx: Context) -> Claim:
     steps = check_steps()
     proof_steps = {k: steps[k] for k in SUFFICIENCY_STEPS}
     proof_ok = all(proof_steps.values())
-    strength = "exact"
+    strength: str | None = "exact"
     if row.surjective is True and replayed:
         cert = certificate_json(row.certificate)
-        rows_words = (f"n = {n}, Nc = n: A(v) has rank n-1 at v0 = {cert['sum0']['v']} (sum 0, minor {cert['sum0']['minor']['det']}) "
-                      f"and v1 = {cert['sum1']['v']} (sum 1, minor {cert['sum1']['minor']['det']}); with the dilation, s is onto; "
-                      f"e_n reached exactly by v = {wit['v']}, w = {wit['w']}")
+        rows_words = (
+            f"n = {n}, Nc = n: A(v) has rank n-1 at v0 = {cert['sum0']['v']} (sum 0, minor "
+            f"{cert['sum0']['minor']['det']}) "
+            f"and v1 = {cert['sum1']['v']} (sum 1, minor {cert['sum1']['minor']['det']}); with the dilation, s is "
+            "onto; "
+            f"e_n reached exactly by v = {wit['v']}, w = {wit['w']}"
+        )
         status = "holds" if proof_ok else "unresolved"
         strength = "proof" if proof_ok else None
-        summary = (f"every n: with v = (a, ..., a, s_1 - (n-1) a) the n nodes are distinct, so w -> (s_2..s_n) is onto "
-                   f"(the moment form: its {len(proof_steps)} identities checked in symbols, {sum(proof_steps.values())} "
-                   f"hold); confirmed for this n (exact): {rows_words}")
+        summary = (
+            f"every n: with v = (a, ..., a, s_1 - (n-1) a) the n nodes are distinct, so w -> (s_2..s_n) is onto "
+            f"(the moment form: its {len(proof_steps)} identities checked in symbols, {sum(proof_steps.values())} "
+            f"hold); confirmed for this n (exact): {rows_words}"
+        )
     elif row.surjective is False:
         status = "fails"
         summary = f"n = {n}: Nc = n does not reach e_n (Groebner basis {{1}})"
@@ -288,12 +344,16 @@ def check_p1_sufficient(ctx: Context) -> Claim:
         "(paper_checks.proposition1_proof, step 6, each identity checked by sympy in symbols); confirmed for this n: "
         "s is linear in w for fixed v: exact rank n-1 of A(v) (nonzero maximal minor, python-flint fmpq_mat) "
         "at witnesses v with sum 0 and sum 1; homogeneity of s_k in v from the dilation automorphism of the group "
-        "law, checked in Q[l, x, y, v, w] (it covers every s_1 and every Nc); e_n witness replayed with the group law (A.16)",
+        "law, checked in Q[l, x, y, v, w] (it covers every s_1 and every Nc); e_n witness replayed with the group law "
+        "(A.16)",
         sizes={"n": n, "Nc": [n, n + 1], "proof_covers": "every n >= 2, Nc = n"},
         evidence={
             "summary": summary,
-            "proof": {"steps": {k: {"says": STEPS[k], "holds": v} for k, v in proof_steps.items()},
-                      "argument": "paper_checks.proposition1_proof (its docstring: steps 1-4 and 6)", "all_hold": proof_ok},
+            "proof": {
+                "steps": {k: {"says": STEPS[k], "holds": v} for k, v in proof_steps.items()},
+                "argument": "paper_checks.proposition1_proof (its docstring: steps 1-4 and 6)",
+                "all_hold": proof_ok,
+            },
             "certificate": certificate_json(row.certificate),
             "witness": wit,
             "jacobian_rank": row.jacobian_rank,

@@ -39,6 +39,7 @@ Steps 1-4 and the cases of 5-6 are identities between expressions whose symbols 
 ``n``, ``k``, ``m`` and ``Nc`` at once; what is left is counting (degrees, numbers of roots) and
 linearity.  :func:`check_steps` re-checks every identity and returns the record.
 """
+
 from __future__ import annotations
 
 import functools
@@ -62,8 +63,14 @@ STEPS = {
 }
 
 #: The steps each half of Proposition 1 rests on.
-_MOMENTS = ("series form", "one held move", "composition", "difference form", "exp coefficients",
-            "quotient is a polynomial")
+_MOMENTS = (
+    "series form",
+    "one held move",
+    "composition",
+    "difference form",
+    "exp coefficients",
+    "quotient is a polynomial",
+)
 NECESSITY_STEPS = _MOMENTS + ("on s_1 = 0", "divided difference at two roots", "one move, n >= 3")
 SUFFICIENCY_STEPS = _MOMENTS + ("distinct nodes",)
 
@@ -107,7 +114,8 @@ def check_steps() -> dict:
     xs = sp.Function("x")
     H = sp.Function("H")
     out = {}
-    # 1. index shift: the term k of sum_{k=3}^{N} v x(k-1) z^(k-2) is the term j = k-1 of z v sum_{j=2}^{N-1} x(j) z^(j-2)
+    # 1. index shift: the term k of sum_{k=3}^{N} v x(k-1) z^(k-2) is the term j = k-1 of
+    #    z v sum_{j=2}^{N-1} x(j) z^(j-2)
     left, right = v * xs(k - 1) * z ** (k - 2), z * v * xs(j) * z ** (j - 2)
     out["series form"] = _zero(left.subs(k, j + 1) - right) and (3 - 1, N - 1) == (2, N - 1)
     # 2. the flow of one held move
@@ -116,20 +124,29 @@ def check_steps() -> dict:
     out["composition"] = _zero(sp.exp(z * v_m) * sp.exp(z * (S_prev - S_j)) - sp.exp(z * (S_prev + v_m - S_j)))
     # 4. moments
     term = sp.exp(z * (X - S_j)) * (sp.exp(z * v_j) - 1) / (z * v_j)
-    out["difference form"] = _zero((term - (sp.exp(z * (X - (S_j - v_j))) - sp.exp(z * (X - S_j))) / (z * v_j)).rewrite(sp.exp))
-    c = lambda mm: a ** mm / sp.factorial(mm)
+    out["difference form"] = _zero(
+        (term - (sp.exp(z * (X - (S_j - v_j))) - sp.exp(z * (X - S_j))) / (z * v_j)).rewrite(sp.exp)
+    )
+
+    def c(mm):
+        return a**mm / sp.factorial(mm)
+
     out["exp coefficients"] = _zero(sp.combsimp((m + 1) * c(m + 1) - a * c(m))) and c(0) == 1
     i = sp.Symbol("i", integer=True, nonnegative=True)
-    quot = sp.summation(a ** i * b ** (m - 1 - i), (i, 0, m - 1))
+    quot = sp.summation(a**i * b ** (m - 1 - i), (i, 0, m - 1))
     generic = quot.args[-1][0] if isinstance(quot, sp.Piecewise) else quot
-    out["quotient is a polynomial"] = _zero(generic * (a - b) - (a ** m - b ** m))
-    out["on s_1 = 0"] = _zero(sp.powsimp(sp.expand_power_base(
-        ((-S_jm1) ** m - (-S_j) ** m) - (-1) ** (m + 1) * (S_j ** m - S_jm1 ** m), force=True), force=True)
-        .subs({(-S_jm1) ** m: (-1) ** m * S_jm1 ** m, (-S_j) ** m: (-1) ** m * S_j ** m}))
+    out["quotient is a polynomial"] = _zero(generic * (a - b) - (a**m - b**m))
+    out["on s_1 = 0"] = _zero(
+        sp.powsimp(
+            sp.expand_power_base(((-S_jm1) ** m - (-S_j) ** m) - (-1) ** (m + 1) * (S_j**m - S_jm1**m), force=True),
+            force=True,
+        ).subs({(-S_jm1) ** m: (-1) ** m * S_jm1**m, (-S_j) ** m: (-1) ** m * S_j**m})
+    )
     # 5. the divided differences of G vanish
     G = (x - a) * (x - b) * H(x)
-    out["divided difference at two roots"] = (G.subs(x, a) == 0 and G.subs(x, b) == 0
-                                              and _zero(sp.diff((x - a) ** 2 * H(x), x).subs(x, a)))
+    out["divided difference at two roots"] = (
+        G.subs(x, a) == 0 and G.subs(x, b) == 0 and _zero(sp.diff((x - a) ** 2 * H(x), x).subs(x, a))
+    )
     n3 = sp.Symbol("n3", integer=True, nonnegative=True)  # n = n3 + 3 >= 3
     deriv = sp.powsimp(sp.expand_power_base(sp.diff(x ** (n3 + 2), x), force=True))  # (n3 + 2) x^(n3 + 1)
     out["one move, n >= 3"] = _zero(deriv - (n3 + 2) * x ** (n3 + 1)) and (x ** (n3 + 1)).subs(x, 0) == 0

@@ -20,6 +20,7 @@ split into the things it asserts (``evidence["parts"]``, composed by
   inference from the natural-coordinate statement does not (held ``(u1, u2)`` moves are not
   held ``(v, w)`` moves under (8), and the premise is false by the counterexample): corrected.
 """
+
 from __future__ import annotations
 
 import copy
@@ -30,20 +31,41 @@ from decimal import Decimal, localcontext
 from fractions import Fraction
 
 import mpmath as mp
-from flint import arb, ctx as flint_ctx
+from flint import arb
+from flint import ctx as flint_ctx
 
-from liealg.car import is_retracing, moves_float, solve_three_moves_float, solve_three_moves_mp, theta_max_abs
-from liealg.car import heading_integral_float
+from liealg.car import (
+    heading_integral_float,
+    is_retracing,
+    moves_float,
+    solve_three_moves_float,
+    solve_three_moves_mp,
+    theta_max_abs,
+)
+from liealg.car.rotation import FAMILIES, every_rotation, steering_inside
+from liealg.car.rotation import PREC as COVER_PREC
 from liealg.car.search import search_symmetric
-from liealg.car.symmetry import (feedback_rates_along_held_move, reflection_symmetry,
-                                 speed_rate_along_held_chained_move, wheelbase_scaling)
-from liealg.car.rotation import FAMILIES, PREC as COVER_PREC, every_rotation, steering_inside
-from liealg.car.validated import (PREC, ball_record, krawczyk_three_moves, moves_arb, refine_three_moves,
-                                  theta_max_abs_arb, three_move_system, to_arb, upper_decimal)
+from liealg.car.symmetry import (
+    feedback_rates_along_held_move,
+    reflection_symmetry,
+    speed_rate_along_held_chained_move,
+    wheelbase_scaling,
+)
+from liealg.car.validated import (
+    PREC,
+    ball_record,
+    krawczyk_three_moves,
+    moves_arb,
+    refine_three_moves,
+    theta_max_abs_arb,
+    three_move_system,
+    to_arb,
+    upper_decimal,
+)
 from liealg.chained.group import endpoint
-from liealg.models import car_chained_coordinates
 from liealg.chained.reachability import groebner_certificate, solve_exact, w_matrix
 from liealg.chained.unreachability import check_nullstellensatz, nullstellensatz_certificate
+from liealg.models import car_chained_coordinates
 
 from .claim import Claim, Context, Part, check
 
@@ -69,12 +91,13 @@ FAMILY_POINTS = 80
 #: Working precision of the polished roots.
 DPS = 30
 
+
 def _search(ctx: Context, claim_id: str, target, keep: int, nontrivial: bool = True):
     """Seeded random starts of the 3-move double-precision solve; distinct converged solutions."""
     rng = ctx.rng(claim_id)
     found = []
     attempts = 0
-    for attempts in range(1, ATTEMPTS + 1):
+    for attempts in range(1, ATTEMPTS + 1):  # noqa: B007  (the count of attempts is returned after the loop)
         b1, b2 = rng.uniform(-1.5, 1.5), rng.uniform(-3.0, 3.0)
         guess = (rng.uniform(-5, 5), rng.uniform(-5, 5))
         sol = solve_three_moves_float(target, (b1, b2), guess)
@@ -108,8 +131,8 @@ def _family_scan(ctx: Context):
     Returns counts of points with max|θ| < π/2 (and how many of them retrace, and max |yc|) and
     the smallest max|θ| among non-retracing points.
     """
-    from scipy.optimize import brentq
     import numpy as np
+    from scipy.optimize import brentq
 
     rng = ctx.rng("R3-family")
     small, small_retracing, small_max_y = 0, 0, 0.0
@@ -125,7 +148,7 @@ def _family_scan(ctx: Context):
             continue
         a1 = rng.gauss(0, 3)
 
-        def xres(a2):
+        def xres(a2, a1=a1, T=T, bs=bs):
             end, _ = moves_float((a1, a2, -(a1 * T[0] + a2 * T[1]) / T[2]), bs)
             return end[0]
 
@@ -179,7 +202,6 @@ def _chained_kernel_identity() -> bool:
     return len(ratios) == 1 and 0 not in ratios
 
 
-
 def _decimal(x: Fraction) -> str:
     """The decimal string of a rational with a power-of-ten denominator (exact)."""
     with localcontext() as c:
@@ -206,8 +228,12 @@ def _validate_three_moves(guess, u2s, target) -> dict:
         "u1": [mid[0], mid[1], u1_3],
         "u2": [str(b) for b in u2s],
         "krawczyk": {
-            "box": {"center": list(kr.mid), "half_width": list(kr.rad), "unknowns": ["u1_1", "u1_2"],
-                    "eliminated": "u1_3 = (θ_target - u1_1 G1 - u1_2 G2)/G3 (heading equation, linear)"},
+            "box": {
+                "center": list(kr.mid),
+                "half_width": list(kr.rad),
+                "unknowns": ["u1_1", "u1_2"],
+                "eliminated": "u1_3 = (θ_target - u1_1 G1 - u1_2 G2)/G3 (heading equation, linear)",
+            },
             "K_of_box": list(kr.K),
             "K_inside_box_interior": kr.unique_root,
             "K_disjoint_from_box": kr.no_root,
@@ -216,9 +242,11 @@ def _validate_three_moves(guess, u2s, target) -> dict:
             "u1_3_over_box": kr.u1_3,
             "precision_bits": kr.precision_bits,
             "final_phi": {"sum_of_u2": kr.phi_final, "target": kr.phi_target, "equal_exactly": kr.phi_exact},
-            "proves": ("a unique (u1_1, u1_2) in the box gives xc, yc of the target (Krawczyk); u1_3 from the heading "
-                       "equation gives θ exactly; the final steering angle is the exact sum of the u2: all four "
-                       "coordinates of the target are reached exactly"),
+            "proves": (
+                "a unique (u1_1, u1_2) in the box gives xc, yc of the target (Krawczyk); u1_3 from the heading "
+                "equation gives θ exactly; the final steering angle is the exact sum of the u2: all four "
+                "coordinates of the target are reached exactly"
+            ),
             "reaches_target": kr.reaches_target,
         },
         "max_abs_theta_upper": kr.theta_max_upper,
@@ -236,13 +264,25 @@ def _lateral_witness(seed: int) -> dict:
     records = search_symmetric(ctx.rng("R3-lateral"), float(LATERAL_D), LATERAL_MARGINS, LATERAL_STARTS)
     search_seconds = time.perf_counter() - start
     inside = [r for r in records if r["best"] and r["best"]["max_abs_theta"] < math.pi / 2]
-    out = {"search": {"family": "u2 = (sβ, -2sβ, sβ), β = π/2 - ε rounded to 7 decimals, s = ±1; speeds by fsolve",
-                      "d": str(LATERAL_D), "margins": list(LATERAL_MARGINS), "starts_per_margin_and_sign": LATERAL_STARTS,
-                      "seed": f"{seed}:R3-lateral", "seconds": round(search_seconds, 3),
-                      "results": [{"margin": r["margin"], "solutions": r["solutions"],
-                                   "min_max_abs_theta": None if r["best"] is None else round(r["best"]["max_abs_theta"], 6)}
-                                  for r in records]},
-           "validated": None}
+    out = {
+        "search": {
+            "family": "u2 = (sβ, -2sβ, sβ), β = π/2 - ε rounded to 7 decimals, s = ±1; speeds by fsolve",
+            "d": str(LATERAL_D),
+            "margins": list(LATERAL_MARGINS),
+            "starts_per_margin_and_sign": LATERAL_STARTS,
+            "seed": f"{seed}:R3-lateral",
+            "seconds": round(search_seconds, 3),
+            "results": [
+                {
+                    "margin": r["margin"],
+                    "solutions": r["solutions"],
+                    "min_max_abs_theta": None if r["best"] is None else round(r["best"]["max_abs_theta"], 6),
+                }
+                for r in records
+            ],
+        },
+        "validated": None,
+    }
     if not inside:
         return out
     best = min(inside, key=lambda r: r["best"]["max_abs_theta"])["best"]
@@ -276,38 +316,77 @@ def check_r3_lateral(ctx: Context) -> Claim:
         # the symmetries replayed in ball arithmetic on the decimal controls: mirror (d -> -d), wheelbase l = 2
         with flint_ctx.workprec(PREC):
             for name, u1s, u2s, l, yt in (
-                    ("mirror: u2 -> -u2, target (0, -d, 0, 0)", val["u1"], [str(-Fraction(b)) for b in val["u2"]], 1,
-                     -LATERAL_D),
-                    ("wheelbase l = 2: u1 -> 2 u1, target (0, 2d, 0, 0)", [str(2 * Fraction(a)) for a in val["u1"]],
-                     val["u2"], 2, 2 * LATERAL_D)):
+                (
+                    "mirror: u2 -> -u2, target (0, -d, 0, 0)",
+                    val["u1"],
+                    [str(-Fraction(b)) for b in val["u2"]],
+                    1,
+                    -LATERAL_D,
+                ),
+                (
+                    "wheelbase l = 2: u1 -> 2 u1, target (0, 2d, 0, 0)",
+                    [str(2 * Fraction(a)) for a in val["u1"]],
+                    val["u2"],
+                    2,
+                    2 * LATERAL_D,
+                ),
+            ):
                 end = moves_arb(u1s, u2s, l=l)
                 gap = max(abs(e - to) for e, to in zip(end, [arb(0), to_arb(yt), arb(0), arb(0)]))
-                replays[name] = {"endpoint_gap_upper": f"{float(gap.upper()) * 1.01:.2e}",  # rounded up
-                                 "max_abs_theta_upper": upper_decimal(theta_max_abs_arb(u1s, u2s, l=l))}
+                replays[name] = {
+                    "endpoint_gap_upper": f"{float(gap.upper()) * 1.01:.2e}",  # rounded up
+                    "max_abs_theta_upper": upper_decimal(theta_max_abs_arb(u1s, u2s, l=l)),
+                }
     counterexample, mechanism = None, None
-    feasible = Part("feasible", "a pure lateral motion is feasible by the car (7) with Nc = p = 3 held moves",
-                    "holds" if certified else "unresolved", "validated" if certified else None, "continuum")
-    requires = Part("requires θ = ±π/2", "every such motion makes the orientation reach θ = ±π/2 (read: max_t |θ(t)| "
-                    ">= π/2 for every 3-move sequence reaching (0, d, 0, 0))",
-                    "fails" if certified else "unresolved", "validated" if certified else None, "continuum")
+    feasible = Part(
+        "feasible",
+        "a pure lateral motion is feasible by the car (7) with Nc = p = 3 held moves",
+        "holds" if certified else "unresolved",
+        "validated" if certified else None,
+        "continuum",
+    )
+    requires = Part(
+        "requires θ = ±π/2",
+        "every such motion makes the orientation reach θ = ±π/2 (read: max_t |θ(t)| "
+        ">= π/2 for every 3-move sequence reaching (0, d, 0, 0))",
+        "fails" if certified else "unresolved",
+        "validated" if certified else None,
+        "continuum",
+    )
     if certified:
-        counterexample = {"u1": val["u1"], "u2": val["u2"], "l": "1", "Te": "1",
-                          "endpoint": ["0", str(Decimal(LATERAL_D.numerator) / LATERAL_D.denominator), "0", "0"],
-                          "max_abs_theta": val["max_abs_theta_upper"]}
+        counterexample = {
+            "u1": val["u1"],
+            "u2": val["u2"],
+            "l": "1",
+            "Te": "1",
+            "endpoint": ["0", str(Decimal(LATERAL_D.numerator) / LATERAL_D.denominator), "0", "0"],
+            "max_abs_theta": val["max_abs_theta_upper"],
+        }
         margin = math.pi / 2 - float(val["max_abs_phi"])
         heads = _headings_at_move_ends(val["u1"], val["u2"])
         feasible.numbers = {"u1": val["u1"], "u2": val["u2"], "final_phi": val["krawczyk"]["final_phi"]}
-        feasible.summary = (f"3 held moves reach (0, {LATERAL_D}, 0, 0) exactly (Krawczyk, {PREC}-bit balls; final "
-                            f"steering angle {val['krawczyk']['final_phi']['sum_of_u2']} exactly)")
-        requires.numbers = {"max_abs_theta_upper": val["max_abs_theta_upper"], "max_abs_phi": val["max_abs_phi"],
-                            "steering_margin_to_pi_over_2": float(f"{margin:.3e}")}
-        requires.summary = (f"the same motion has max|θ| <= {val['max_abs_theta_upper']} < π/2 (steering up to "
-                            f"|φ| = {val['max_abs_phi']}, within {margin:.1e} of π/2)")
-        summary = (f"validated counterexample: {feasible.summary}, and {requires.summary}; by the exact reflection "
-                   f"and wheelbase symmetries also (0, -d) and every l (d -> l d)")
-        mechanism = (f"the counterexample steers to |φ| = {val['max_abs_phi']} (within {margin:.1e} of π/2), where the "
-                     f"car turns almost on the spot: θ at the ends of its moves is {', '.join(heads)}, with speeds "
-                     f"u1 = {', '.join(f'{float(a):.4g}' for a in val['u1'])}")
+        feasible.summary = (
+            f"3 held moves reach (0, {LATERAL_D}, 0, 0) exactly (Krawczyk, {PREC}-bit balls; final "
+            f"steering angle {val['krawczyk']['final_phi']['sum_of_u2']} exactly)"
+        )
+        requires.numbers = {
+            "max_abs_theta_upper": val["max_abs_theta_upper"],
+            "max_abs_phi": val["max_abs_phi"],
+            "steering_margin_to_pi_over_2": float(f"{margin:.3e}"),
+        }
+        requires.summary = (
+            f"the same motion has max|θ| <= {val['max_abs_theta_upper']} < π/2 (steering up to "
+            f"|φ| = {val['max_abs_phi']}, within {margin:.1e} of π/2)"
+        )
+        summary = (
+            f"validated counterexample: {feasible.summary}, and {requires.summary}; by the exact reflection "
+            f"and wheelbase symmetries also (0, -d) and every l (d -> l d)"
+        )
+        mechanism = (
+            f"the counterexample steers to |φ| = {val['max_abs_phi']} (within {margin:.1e} of π/2), where the "
+            f"car turns almost on the spot: θ at the ends of its moves is {', '.join(heads)}, with speeds "
+            f"u1 = {', '.join(f'{float(a):.4g}' for a in val['u1'])}"
+        )
     elif val:
         summary = "the search proposed a lateral motion with max|θ| < π/2, but the Krawczyk test did not certify it"
     else:
@@ -318,7 +397,8 @@ def check_r3_lateral(ctx: Context) -> Claim:
         statement="Any translation along g\\g2, a pure transversal motion (along X4 = (0,0,0,1)), is clearly feasible "
         "by a car-like vehicle (3),(7) with Nc = p = 3, but it requires that the orientation reach values forbidden "
         "by (8) (θ = ±π/2).",
-        reading="car (7), l = 1, three held (u1, u2) moves of Te = 1 from (0,0,0,0) to (0, d, 0, 0), d != 0; two parts: "
+        reading="car (7), l = 1, three held (u1, u2) moves of Te = 1 from (0,0,0,0) to (0, d, 0, 0), d != 0; two "
+        "parts: "
         "'feasible' (one such sequence exists) and 'requires' read as 'every such sequence has max_t |θ(t)| >= π/2', "
         "refuted by one sequence with max|θ| < π/2 whose existence is proved (the second sentence, 'that is why ... "
         "chained form', is R3-why)",
@@ -331,19 +411,27 @@ def check_r3_lateral(ctx: Context) -> Claim:
         "K(X) ⊂ int X (unique root) for (xc, yc), θ by the exact elimination of u1_3, the final φ as the exact sum "
         "of the u2; max|θ| bounded over the box at move ends and where φ = 0; symmetries "
         "(reflection, wheelbase scaling) by exact symbolic push-forward of (7)",
-        sizes={"n": 4, "Nc": [3], "d": str(LATERAL_D), "l": "1 (any l by scaling)",
-               "search_margins": list(LATERAL_MARGINS), "krawczyk_half_width": KRAWCZYK_RAD},
+        sizes={
+            "n": 4,
+            "Nc": [3],
+            "d": str(LATERAL_D),
+            "l": "1 (any l by scaling)",
+            "search_margins": list(LATERAL_MARGINS),
+            "krawczyk_half_width": KRAWCZYK_RAD,
+        },
         evidence={
             "summary": summary,
             "parts": [feasible.to_json(), requires.to_json()],
             "counterexample": counterexample,
             "validation": val,
             "search": wit["search"],
-            "symmetries": {"reflection (xc,-yc,-θ,-φ), u2 -> -u2: d -> -d, same max|θ|": refl,
-                           "scaling (xc/l, yc/l, θ, φ), u1 -> u1/l: wheelbase l -> 1, d -> d/l": scal,
-                           "replayed on the counterexample (ball arithmetic, decimal controls)": replays},
+            "symmetries": {
+                "reflection (xc,-yc,-θ,-φ), u2 -> -u2: d -> -d, same max|θ|": refl,
+                "scaling (xc/l, yc/l, θ, φ), u1 -> u1/l: wheelbase l -> 1, d -> d/l": scal,
+                "replayed on the counterexample (ball arithmetic, decimal controls)": replays,
+            },
             "map": "not part of this claim: where such motions exist is mapped numerically by "
-                   "benchmarks/bench_remark3_map.py (its recording is on the Benchmarks page)",
+            "benchmarks/bench_remark3_map.py (its recording is on the Benchmarks page)",
             "mechanism": mechanism,
             "not_covered": "only the one counterexample and its mirror images are proved; no statement is proved "
             "about which (d, φ) admit one",
@@ -370,8 +458,9 @@ def _chained_every_rotation() -> tuple:
     if ws is None:
         return vs, None, False
     R, cc = ring("c", QQ)
-    end = endpoint([R(QQ(v.numerator, v.denominator)) for v in vs],
-                   [cc * QQ(w.numerator, w.denominator) for w in ws], n=4)
+    end = endpoint(
+        [R(QQ(v.numerator, v.denominator)) for v in vs], [cc * QQ(w.numerator, w.denominator) for w in ws], n=4
+    )
     return vs, ws, end == [R.zero, R.zero, cc, R.zero]
 
 
@@ -407,50 +496,89 @@ def check_r3_rotation(ctx: Context) -> Claim:
         natural[label] = entry
     witnesses_ok = all(e["certified"] for e in natural.values())
     boxes = sum(c["boxes"] for c in covers)
-    chained = Part("chained coordinates", "in the chained form (9) every rotation (0, 0, c, 0) is reached by three held "
-                   "(v, w) moves (x3 = tan θ: every |Δθ| < π/2)", "holds" if chained_ok else "fails", "exact", "continuum",
-                   numbers={"v": [str(x) for x in vs], "w_for_c_=_1": None if ws is None else [str(x) for x in ws]},
-                   summary=f"v = (1, -2, 1), w = c ({', '.join(str(x) for x in ws) if ws else '?'}) reaches (0, 0, c, 0) "
-                           f"for every c (checked in Q[c])")
-    every = Part("natural coordinates, every angle", "in natural coordinates (7) every rotation (0, 0, Δθ, 0), Δθ in "
-                 "[-π, π], is reached by three held (u1, u2) moves",
-                 "holds" if covered and inside and refl else "unresolved", "validated" if covered and inside and refl else None,
-                 "continuum",
-                 numbers={"families": covers, "boxes": boxes, "steering_inside_(-π/2, π/2)": inside,
-                          "reflection_symmetry": refl, "seconds": cover_seconds},
-                 summary=(f"[0, π] covered by {boxes} parametric Krawczyk boxes ({len(covers)} families of exact rates, "
-                          f"{COVER_PREC}-bit balls): for every Δθ in each interval a unique exact solution in its box, final φ = 0 "
-                          f"exactly; [-π, 0) by the exact reflection u2 -> -u2; Δθ = 0 by the zero moves")
-                 if covered else f"the cover stopped at {min(c['covered_to'] for c in covers):.4f}")
-    witnesses = Part("replayable witnesses", "three rotations with decimal controls any ODE solver can replay",
-                     "holds" if witnesses_ok else "unresolved", "validated" if witnesses_ok else None, "instance",
-                     numbers={k: e["certified"] for k, e in natural.items()},
-                     summary=f"Δθ = {', '.join(natural)}: an exact 3-move solution in a box of half-width {KRAWCZYK_RAD}")
+    chained = Part(
+        "chained coordinates",
+        "in the chained form (9) every rotation (0, 0, c, 0) is reached by three held "
+        "(v, w) moves (x3 = tan θ: every |Δθ| < π/2)",
+        "holds" if chained_ok else "fails",
+        "exact",
+        "continuum",
+        numbers={"v": [str(x) for x in vs], "w_for_c_=_1": None if ws is None else [str(x) for x in ws]},
+        summary=f"v = (1, -2, 1), w = c ({', '.join(str(x) for x in ws) if ws else '?'}) reaches (0, 0, c, 0) "
+        f"for every c (checked in Q[c])",
+    )
+    every = Part(
+        "natural coordinates, every angle",
+        "in natural coordinates (7) every rotation (0, 0, Δθ, 0), Δθ in "
+        "[-π, π], is reached by three held (u1, u2) moves",
+        "holds" if covered and inside and refl else "unresolved",
+        "validated" if covered and inside and refl else None,
+        "continuum",
+        numbers={
+            "families": covers,
+            "boxes": boxes,
+            "steering_inside_(-π/2, π/2)": inside,
+            "reflection_symmetry": refl,
+            "seconds": cover_seconds,
+        },
+        summary=(
+            f"[0, π] covered by {boxes} parametric Krawczyk boxes ({len(covers)} families of exact rates, "
+            f"{COVER_PREC}-bit balls): for every Δθ in each interval a unique exact solution in its box, final φ = 0 "
+            f"exactly; [-π, 0) by the exact reflection u2 -> -u2; Δθ = 0 by the zero moves"
+        )
+        if covered
+        else f"the cover stopped at {min(c['covered_to'] for c in covers):.4f}",
+    )
+    witnesses = Part(
+        "replayable witnesses",
+        "three rotations with decimal controls any ODE solver can replay",
+        "holds" if witnesses_ok else "unresolved",
+        "validated" if witnesses_ok else None,
+        "instance",
+        numbers={k: e["certified"] for k, e in natural.items()},
+        summary=f"Δθ = {', '.join(natural)}: an exact 3-move solution in a box of half-width {KRAWCZYK_RAD}",
+    )
     parts = [chained, every, witnesses]
     summary = "; ".join(f"{p.name}: {p.status} ({p.summary})" for p in parts)
     return Claim(
         id="R3-rotation",
         ref="Remark 3 (rotation along X3 = [X1,X2])",
-        statement="Any motion along g2\\g1 (along X3 = [X1, X2] = (0, 0, -1, 0)), i.e. a pure rotation around the location "
-        "of the rear wheels, can be achieved with Nc = 3, whatever the coordinate system the car-like vehicle is written in.",
+        statement="Any motion along g2\\g1 (along X3 = [X1, X2] = (0, 0, -1, 0)), i.e. a pure rotation around the "
+        "location "
+        "of the rear wheels, can be achieved with Nc = 3, whatever the coordinate system the car-like vehicle is "
+        "written in.",
         reading="the two coordinate systems of the paper, one part each: (a) chained form (9): three held (v, w) moves "
-        "from 0 to (0, 0, c, 0), every c (= tan Δθ); (b) natural coordinates (7), l = 1: three held (u1, u2) moves from "
+        "from 0 to (0, 0, c, 0), every c (= tan Δθ); (b) natural coordinates (7), l = 1: three held (u1, u2) moves "
+        "from "
         "(0,0,0,0) to (0, 0, Δθ, 0) for every Δθ in [-π, π]; (c) three witnesses with decimal controls, for replay",
         scope="continuum",
-        scope_words="'any motion along g2\\g1', 'whatever the coordinate system': every angle, in both coordinate systems",
-        method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1), then (v, c w) replayed with the group "
+        scope_words="'any motion along g2\\g1', 'whatever the coordinate system': every angle, in both coordinate "
+        "systems",
+        method="(a) exact: w solves A(v) w = (0, 1, 0) over QQ with v = (1, -2, 1), then (v, c w) replayed with the "
+        "group "
         "law in Q[c]; (b) the speeds scaled by the angle, u1 = Δθ â, make the position equations analytic in Δθ "
         "(liealg.car.rotation); a parametric Krawczyk test (centred in Δθ, Jacobian in ball arithmetic by python-flint "
         "acb.integral) over a chain of angle intervals covering [0, π], each box proposed by a floating-point "
-        "continuation; negative angles by the exact reflection symmetry; (c) double-precision search from seeded random "
+        "continuation; negative angles by the exact reflection symmetry; (c) double-precision search from seeded "
+        "random "
         f"starts, steering rates rounded to {RATE_DECIMALS} exact decimals, Newton and a Krawczyk test",
-        sizes={"n": 4, "Nc": [3], "delta_theta": "every angle in [-π, π]", "witnesses": [label for _, label in ROTATIONS],
-               "krawczyk_half_width": KRAWCZYK_RAD},
+        sizes={
+            "n": 4,
+            "Nc": [3],
+            "delta_theta": "every angle in [-π, π]",
+            "witnesses": [label for _, label in ROTATIONS],
+            "krawczyk_half_width": KRAWCZYK_RAD,
+        },
         evidence={
             "summary": summary,
             "parts": [p.to_json() for p in parts],
-            "chained_witness": {"v": [str(x) for x in vs], "w": None if ws is None else [str(x) for x in ws],
-                                "target": ["0", "0", "1", "0"], "replayed": chained_ok, "every_c": chained_ok},
+            "chained_witness": {
+                "v": [str(x) for x in vs],
+                "w": None if ws is None else [str(x) for x in ws],
+                "target": ["0", "0", "1", "0"],
+                "replayed": chained_ok,
+                "every_c": chained_ok,
+            },
             "cover": covers,
             "natural": natural,
             "not_covered": "chained coordinates cover only |Δθ| < π/2 (x3 = tan θ); l = 1 (other l by the wheelbase "
@@ -491,42 +619,70 @@ def check_r3_why(ctx: Context) -> Claim:
     image_ok = image == [0, 0, 0, d]
     conclusion_ok = gb == ["1"] and identity
     conclusion = Part(
-        "conclusion", f"this motion is impossible for the car in the chained form (6) with Nc = {WHY_NC} (read: no "
-                      f"{WHY_NC} held (v, w) moves of (9) reach (0, 0, 0, d), d != 0)",
-        "holds" if conclusion_ok else "fails", "exact", "continuum",
-        numbers={"groebner_basis_of_(s1,s2,s3,s4-1)": gb, "node_polynomial_identity_s4_=_sum_ck_sk": identity,
-                 "cofactors": [str(c.as_expr()) if hasattr(c, "as_expr") else str(c) for c in cof],
-                 "kernel_identity_w_=_lambda_v": kernel, "Nc": WHY_NC, "n": WHY_N},
-        summary=(f"Groebner basis of (s1, s2, s3, s4 - 1) = {{{', '.join(gb)}}} and s_4 = c_1 s_1 + c_2 s_2 + c_3 s_3 "
-                 f"identically in Q[v, w] ({'checked' if identity else 'NOT checked'} by expansion): no complex, hence "
-                 f"no real, sequence of {WHY_NC} moves reaches (0, 0, 0, 1) (s is linear in w, so d = 1 covers every "
-                 f"d != 0)"))
+        "conclusion",
+        f"this motion is impossible for the car in the chained form (6) with Nc = {WHY_NC} (read: no "
+        f"{WHY_NC} held (v, w) moves of (9) reach (0, 0, 0, d), d != 0)",
+        "holds" if conclusion_ok else "fails",
+        "exact",
+        "continuum",
+        numbers={
+            "groebner_basis_of_(s1,s2,s3,s4-1)": gb,
+            "node_polynomial_identity_s4_=_sum_ck_sk": identity,
+            "cofactors": [str(c.as_expr()) if hasattr(c, "as_expr") else str(c) for c in cof],
+            "kernel_identity_w_=_lambda_v": kernel,
+            "Nc": WHY_NC,
+            "n": WHY_N,
+        },
+        summary=(
+            f"Groebner basis of (s1, s2, s3, s4 - 1) = {{{', '.join(gb)}}} and s_4 = c_1 s_1 + c_2 s_2 + c_3 s_3 "
+            f"identically in Q[v, w] ({'checked' if identity else 'NOT checked'} by expansion): no complex, hence "
+            f"no real, sequence of {WHY_NC} moves reaches (0, 0, 0, 1) (s is linear in w, so d = 1 covers every "
+            f"d != 0)"
+        ),
+    )
     inference = Part(
-        "inference", "'that is why': the reason is that the lateral motion requires θ = ±π/2, where (8) is singular",
+        "inference",
+        "'that is why': the reason is that the lateral motion requires θ = ±π/2, where (8) is singular",
         "fails" if (held_differ and certified and image_ok) else "unresolved",
-        "validated" if (held_differ and certified and image_ok) else None, "continuum",
-        numbers={"premise_false": certified, "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
-                 "held_moves_differ": held_differ, "chained_image_of_target": [str(e) for e in image]},
-        summary=("the premise is false (R3-lateral's validated counterexample: max|θ| <= "
-                 f"{val['max_abs_theta_upper'] if val else '?'} < π/2; its chained image goes from 0 to "
-                 f"({', '.join(str(e) for e in image)}) inside the chart), and held (u1, u2) moves are not held (v, w) "
-                 f"moves under (8) (dv/dt = -u1² sin θ tan φ, exact)"))
+        "validated" if (held_differ and certified and image_ok) else None,
+        "continuum",
+        numbers={
+            "premise_false": certified,
+            "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
+            "held_moves_differ": held_differ,
+            "chained_image_of_target": [str(e) for e in image],
+        },
+        summary=(
+            "the premise is false (R3-lateral's validated counterexample: max|θ| <= "
+            f"{val['max_abs_theta_upper'] if val else '?'} < π/2; its chained image goes from 0 to "
+            f"({', '.join(str(e) for e in image)}) inside the chart), and held (u1, u2) moves are not held (v, w) "
+            f"moves under (8) (dv/dt = -u1² sin θ tan φ, exact)"
+        ),
+    )
     correction = None
     if conclusion_ok:
-        correction = (f"The lateral motion is impossible for the chained form (9) with Nc = {WHY_NC} because Nc = {WHY_NC} "
-                      f"< n = {WHY_N} (Proposition 1), whatever θ does: {conclusion.summary}")
-    summary = f"conclusion: {conclusion.status} ({conclusion.summary}); inference: {inference.status} ({inference.summary})"
+        correction = (
+            f"The lateral motion is impossible for the chained form (9) with Nc = {WHY_NC} because Nc = {WHY_NC} "
+            f"< n = {WHY_N} (Proposition 1), whatever θ does: {conclusion.summary}"
+        )
+    summary = (
+        f"conclusion: {conclusion.status} ({conclusion.summary}); inference: {inference.status} ({inference.summary})"
+    )
     return Claim(
         id="R3-why",
         ref="Remark 3 (the inference to the chained form (6))",
-        statement="That is why this motion is impossible to achieve for the car modeled in the chained form (6) with Nc = 3.",
-        reading="'this motion' = the pure lateral motion, in chained coordinates (8) the target (0, 0, 0, d); two parts: "
+        statement="That is why this motion is impossible to achieve for the car modeled in the chained form (6) with "
+        "Nc = 3.",
+        reading="'this motion' = the pure lateral motion, in chained coordinates (8) the target (0, 0, 0, d); two "
+        "parts: "
         "the conclusion (no three held (v, w) moves of (9) reach (0,0,0,d)) and the inference (the natural-coordinate "
         "fact that a lateral 3-move motion requires θ = ±π/2, where (8) is singular, is the reason). The claim holds "
         "only if both do; corrected when the conclusion holds for another reason",
-        correction=correction, scope="continuum",
+        correction=correction,
+        scope="continuum",
         scope_words="'impossible': no control sequence of 3 moves at all",
-        method="(i) exact symbolic Lie derivatives of the feedback (8) along (7) with (u1, u2) held, and of u1 along (9) "
+        method="(i) exact symbolic Lie derivatives of the feedback (8) along (7) with (u1, u2) held, and of u1 along "
+        "(9) "
         "with (v, w) held, evaluated at exact points; (ii) Groebner basis over QQ and the node-polynomial identity "
         "(liealg.chained.unreachability, expanded) for n = 4, Nc = 3; (iii) the validated counterexample of R3-lateral "
         "(Krawczyk) and the exact chained image of its endpoint",
@@ -534,21 +690,29 @@ def check_r3_why(ctx: Context) -> Claim:
         evidence={
             "summary": summary,
             "parts": [conclusion.to_json(), inference.to_json()],
-            "conclusion_chained_impossible": {"groebner_basis_n4_nc3": gb, "holds": conclusion_ok,
-                                              "node_polynomial_identity": identity,
-                                              "reason": f"Proposition 1: Nc = {WHY_NC} < n = {WHY_N} held (v, w) moves "
-                                              "cannot make s surjective; no role for θ (the chained system (9) is global)"},
+            "conclusion_chained_impossible": {
+                "groebner_basis_n4_nc3": gb,
+                "holds": conclusion_ok,
+                "node_polynomial_identity": identity,
+                "reason": f"Proposition 1: Nc = {WHY_NC} < n = {WHY_N} held (v, w) moves "
+                "cannot make s surjective; no role for θ (the chained system (9) is global)",
+            },
             "held_moves_differ": {
-                "dv_dt_along_held_u": str(fb["dv_dt"]), "closed_form -u1**2*sin(theta)*tan(phi) holds":
-                    fb["dv_dt_closed_form_holds"],
-                "dv_dt_at_theta=phi=pi/4,u1=1": str(dv_at), "dw_dt_at_theta=0,phi=pi/4,u1=1,u2=0": str(dw_at),
-                "du1_dt_along_held_vw": str(back["du1_dt"]), "closed_form_holds": back["closed_form_holds"],
-                "consequence": "a natural 3-move sequence is a chained sequence with non-constant (v, w) and conversely, "
+                "dv_dt_along_held_u": str(fb["dv_dt"]),
+                "closed_form -u1**2*sin(theta)*tan(phi) holds": fb["dv_dt_closed_form_holds"],
+                "dv_dt_at_theta=phi=pi/4,u1=1": str(dv_at),
+                "dw_dt_at_theta=0,phi=pi/4,u1=1,u2=0": str(dw_at),
+                "du1_dt_along_held_vw": str(back["du1_dt"]),
+                "closed_form_holds": back["closed_form_holds"],
+                "consequence": "a natural 3-move sequence is a chained sequence with non-constant (v, w) and "
+                "conversely, "
                 "so the natural-coordinate statement (whatever its truth) is about other input sequences than the "
                 "chained one",
             },
-            "premise_false": {"lateral_counterexample_certified": certified,
-                              "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
-                              "chained_image_of_target": [str(e) for e in image]},
+            "premise_false": {
+                "lateral_counterexample_certified": certified,
+                "max_abs_theta_upper": None if not val else val["max_abs_theta_upper"],
+                "chained_image_of_target": [str(e) for e in image],
+            },
         },
     )

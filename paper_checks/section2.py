@@ -1,4 +1,5 @@
 """Section II: Definition 2 (degree of nonholonomy of the (2,n) chained system) and Example 1 (the car)."""
+
 from __future__ import annotations
 
 import sympy as sp
@@ -32,7 +33,12 @@ def check_d2(ctx: Context) -> Claim:
     rng = ctx.rng("D2")
     point = {c: sp.Rational(rng.randint(-50, 50), rng.randint(1, 9)) for c in system.coords}
     at_point = filtration_at(system, point, seed=ctx.seed)
-    holds = generic.growth == expected and generic.degree == n - 1 and everywhere == expected and at_point.growth == expected
+    holds = (
+        generic.growth == expected
+        and generic.degree == n - 1
+        and everywhere == expected
+        and at_point.growth == expected
+    )
     basis, words, _ = lie_algebra_span(system, seed=ctx.seed)
     brackets = {w: [str(e) for e in v] for w, v in zip(words, basis)}
     return Claim(
@@ -45,12 +51,15 @@ def check_d2(ctx: Context) -> Claim:
         scope="continuum",
         scope_words="'the degree of nonholonomy of system (6)' (a regular system, Definition 1): at every point of R^n",
         method="exact: rank over QQ(x) of the brackets (generic); at every point, an R-basis of the whole Lie algebra "
-               "(closed) with a nonzero constant minor per length; Taylor jets at a random rational point",
+        "(closed) with a nonzero constant minor per length; Taylor jets at a random rational point",
         sizes={"n": n},
         evidence={
             "summary": f"generic growth {generic.growth}, p = {generic.degree}; at every point "
-                       + (f"growth {everywhere} (constant minors {[c['minor'] for c in certificate]})"
-                          if everywhere else f"undecided ({certificate})"),
+            + (
+                f"growth {everywhere} (constant minors {[c['minor'] for c in certificate]})"
+                if everywhere
+                else f"undecided ({certificate})"
+            ),
             "generic_growth": list(generic.growth),
             "degree": generic.degree,
             "every_point_growth": list(everywhere) if everywhere else None,
@@ -81,7 +90,7 @@ def check_e1(ctx: Context) -> Claim:
     G = sp.Matrix([[sp.diff(v, u1), sp.diff(v, u2)], [sp.diff(w, u1), sp.diff(w, u2)]])
     detG = sp.simplify(G.det())
     factors = singular_factors(list(phi) + [v, w, 1 / detJ, 1 / detG], (th, ph))
-    zeros = {}
+    zeros: dict = {}
     for f in factors:
         for var in sorted(f.free_symbols & {th, ph}, key=str):
             sols = sp.solveset(f, var, sp.Interval.Lopen(-sp.pi, sp.pi))
@@ -92,29 +101,45 @@ def check_e1(ctx: Context) -> Claim:
     phi_inside = [z for z in phi_zeros if sp.sympify(z) in configuration]
     paper_set = sorted(["-pi/2", "pi/2"])
     singular_as_paper = theta_zeros == paper_set and not phi_inside
-    parts = [Part("writes (7) as (9)", "the change of coordinates and feedback (8) write the car (7) as the (2,4) chained "
-                  "system (9)", "holds" if exact else "fails", "exact", "continuum",
-                  numbers={"residual": [str(r) for r in residual]}),
-             Part("singular at θ = ±π/2", "the feedback (8) is singular at θ = ±π/2 (and nowhere else in the configuration "
-                  "space, φ in (-π/2, π/2))", "holds" if singular_as_paper else "fails", "exact", "continuum",
-                  numbers={"theta_singular": theta_zeros, "phi_singular_inside": phi_inside})]
-    extra = f"; also phi = {', '.join(phi_zeros)} (cos phi = 0), outside the configuration space phi in (-pi/2, pi/2)" if phi_zeros else ""
+    parts = [
+        Part(
+            "writes (7) as (9)",
+            "the change of coordinates and feedback (8) write the car (7) as the (2,4) chained system (9)",
+            "holds" if exact else "fails",
+            "exact",
+            "continuum",
+            numbers={"residual": [str(r) for r in residual]},
+        ),
+        Part(
+            "singular at θ = ±π/2",
+            "the feedback (8) is singular at θ = ±π/2 (and nowhere else in the configuration space, φ in (-π/2, π/2))",
+            "holds" if singular_as_paper else "fails",
+            "exact",
+            "continuum",
+            numbers={"theta_singular": theta_zeros, "phi_singular_inside": phi_inside},
+        ),
+    ]
+    extra = (
+        f"; also phi = {', '.join(phi_zeros)} (cos phi = 0), outside the configuration space phi in (-pi/2, pi/2)"
+        if phi_zeros
+        else ""
+    )
     return Claim(
         id="E1",
         ref="Example 1, eqs. (7)-(9)",
         statement="The change of coordinates and feedback (8) write the car (7) as the (2,4) chained system (9), "
-                  "X1 = (1, 0, x2, x3), X2 = (0, 1, 0, 0); the feedback is singular at theta = ±pi/2.",
+        "X1 = (1, 0, x2, x3), X2 = (0, 1, 0, 0); the feedback is singular at theta = ±pi/2.",
         reading="x = (xc, tan(phi)/(l cos^3 theta), tan(theta), yc), v = u1 cos(theta), "
-                "w = u2/(l cos^3(theta) cos^2(phi)) + 3 tan^2(phi) sin(theta) u1/(l^2 cos^4(theta)); "
-                "singular set = where x, the feedback or their inverses are undefined, theta, phi in (-pi, pi]",
+        "w = u2/(l cos^3(theta) cos^2(phi)) + 3 tan^2(phi) sin(theta) u1/(l^2 cos^4(theta)); "
+        "singular set = where x, the feedback or their inverses are undefined, theta, phi in (-pi, pi]",
         scope="continuum",
         scope_words="'the car-like vehicle can be written in chained form': every configuration and input",
         method="exact: dx/dt along (7) minus X1(x) v + X2 w, as rational functions of the half-angle tangents "
-               "(cancel decides); denominators of x, (v, w), 1/det(dx/dz), 1/det(d(v,w)/du) factored and solved",
+        "(cancel decides); denominators of x, (v, w), 1/det(dx/dz), 1/det(d(v,w)/du) factored and solved",
         sizes={"n": 4, "l": "symbolic > 0"},
         evidence={
             "summary": f"(8) maps (7) onto (9) {'exactly' if exact else 'NOT exactly'} (residual {residual}); "
-                       f"singular at theta = {', '.join(theta_zeros)}{extra}",
+            f"singular at theta = {', '.join(theta_zeros)}{extra}",
             "residual": [str(r) for r in residual],
             "det_dx_dz": str(detJ),
             "det_feedback": str(detG),

@@ -1,4 +1,5 @@
 """The objects of the proof (A.19)-(A.33): derived by the engine versus printed, exact and numeric."""
+
 from fractions import Fraction
 
 import numpy as np
@@ -10,8 +11,17 @@ from scipy.integrate import solve_ivp
 
 from liealg.chained import appendix as ap
 from liealg.chained.group import endpoint
-from liealg.exact.polyring import (ControlPoint, bareiss, berkowitz_det, berkowitz_det_flint, control_ring, det_fraction,
-                             det_ring, evaluate, to_flint)
+from liealg.exact.polyring import (
+    ControlPoint,
+    bareiss,
+    berkowitz_det,
+    berkowitz_det_flint,
+    control_ring,
+    det_fraction,
+    det_ring,
+    evaluate,
+    to_flint,
+)
 
 rationals = st.fractions(min_value=-6, max_value=6, max_denominator=10)
 nonzero = rationals.filter(lambda x: x != 0)
@@ -36,6 +46,7 @@ def generic(vs):
 
 
 # ----------------------------------------------------------------------------- (A.19)-(A.23), exact
+
 
 @given(controls(1, 6), st.integers(3, 7), st.data())
 def test_a19_endpoint_is_linear_in_w_with_matrix_B(vs, n, data):
@@ -98,7 +109,7 @@ def test_a23_lambda_change_leaves_D(Nc, n):
     C, D, residual = ap.D_derived(n, Nc)
     _, Bbar, _ = ap.Bbar_derived(n, Nc, C)
     assert all(r == 0 for r in residual)
-    assert D == [row[:Nc - 2] for row in Bbar]
+    assert D == [row[: Nc - 2] for row in Bbar]
 
 
 # ----------------------------------------------------------------------------- numerics against the ODE
@@ -139,6 +150,7 @@ def test_a19_s_matches_solve_ivp(vs, data):
 
 # ----------------------------------------------------------------------------- the constraint set
 
+
 def _constraint(vbar, a, b, n):
     vs, ws = ap.constraint_point(vbar, a, b)
     s = endpoint(vs, ws, n=n)
@@ -151,7 +163,7 @@ def test_a33_holds_for_random_controls(vbar, a, b):
     n = Nc + 3
     assume(generic(ap.close_chain(vbar)))
     vs, ws, s = _constraint(vbar, a, b, n)
-    assert all(x == 0 for x in s[:Nc - 1])  # a point of s_1 = ... = s_{Nc-1} = 0
+    assert all(x == 0 for x in s[: Nc - 1])  # a point of s_1 = ... = s_{Nc-1} = 0
     for q in range(1, n - Nc + 1):
         P = ap.P_printed(Nc, q, point(vs))
         assert s[Nc + q - 1] == s[Nc - 1] * P
@@ -196,6 +208,7 @@ def test_a24_row_index_reading_fails_and_s_index_holds():
 
 # ----------------------------------------------------------------------------- determinants, P, factored forms
 
+
 @pytest.mark.parametrize("Nc", [3, 4, 5])
 def test_a30_a31_determinants_two_routes_and_printed(Nc):
     n = Nc + 2
@@ -218,7 +231,9 @@ def test_a30_a31_determinants_two_routes_and_printed(Nc):
         assert det_ring(ap.E_matrix(D, Nc)) == ap.det_E_printed(Nc, C)
 
 
-@given(st.integers(1, 6).flatmap(lambda m: st.lists(st.lists(rationals, min_size=m, max_size=m), min_size=m, max_size=m)))
+@given(
+    st.integers(1, 6).flatmap(lambda m: st.lists(st.lists(rationals, min_size=m, max_size=m), min_size=m, max_size=m))
+)
 def test_determinant_routes_agree_on_rational_matrices(M):
     assert det_fraction(M) == berkowitz_det(M, Fraction(0), Fraction(1))
     assert det_fraction(M) == sympy.Matrix(M).det()
@@ -230,7 +245,7 @@ def test_p_closed_form_equals_printed_a29(Nc, q):
     assert ap.P_printed(Nc, q, C) == ap.P_closed_form_poly(Nc, q, C)
     S = sympy.symbols(f"S_1:{Nc}")
     v = sympy.symbols(f"v1:{Nc}")
-    expr = ap.P_closed_form(Nc, q).subs({S[m]: sum(v[:m + 1]) for m in range(Nc - 1)}, simultaneous=True)
+    expr = ap.P_closed_form(Nc, q).subs({S[m]: sum(v[: m + 1]) for m in range(Nc - 1)}, simultaneous=True)
     assert sympy.Poly(expr, *v) == sympy.Poly(ap.P_printed(Nc, q, C).as_expr(), *v)
 
 
@@ -241,7 +256,7 @@ def test_detf_factored_matches_derived(Nc):
     expr = ap.det_F_factored(Nc, 1)
     S = sympy.symbols(f"S_1:{Nc}")
     v = sympy.symbols(f"v1:{Nc}")
-    expr = expr.subs({S[m]: sum(v[:m + 1]) for m in range(Nc - 1)}, simultaneous=True)
+    expr = expr.subs({S[m]: sum(v[: m + 1]) for m in range(Nc - 1)}, simultaneous=True)
     assert sympy.expand(expr - d.as_expr()) == 0
 
 
@@ -253,7 +268,7 @@ def test_dete_factored_matches_derived(Nc):
     S = sympy.symbols(f"S_1:{Nc - 1}")
     T = sympy.symbols(f"T_1:{Nc - 1}")
     v = sympy.symbols(f"v1:{Nc}")
-    subs = {S[m]: sum(v[:m + 1]) for m in range(Nc - 2)}
+    subs = {S[m]: sum(v[: m + 1]) for m in range(Nc - 2)}
     subs.update({T[m]: sum(v[Nc - 2 - j] for j in range(m + 1)) for m in range(Nc - 2)})
     assert sympy.expand(expr.subs(subs, simultaneous=True) - d.as_expr()) == 0
 
@@ -293,15 +308,24 @@ def test_appendix_claims_verdicts_at_n5():
     from paper_checks.claim import REGISTRY, Context
 
     ids = [cid for cid, f in REGISTRY.items() if f.__module__ == pa.__name__]
-    assert {"A.16", "A.16-left-invariance", "A.22-sum", "A.33", "P-closed-form", "detE-factored", "detF-factored"} <= set(ids)
+    assert {
+        "A.16",
+        "A.16-left-invariance",
+        "A.22-sum",
+        "A.33",
+        "P-closed-form",
+        "detE-factored",
+        "detF-factored",
+    } <= set(ids)
     assert all(f"A.{k}" in ids for k in range(16, 34))
     claims = {cid: paper_checks.run_check(cid, Context(n=5)) for cid in ids}
     for c in claims.values():
         json.dumps(c.to_json())  # the evidence is JSON-serialisable
         assert c.method and c.sizes and c.evidence.get("summary")
     assert claims["A.32-numerator"].status == "corrected" and claims["A.32-numerator"].correction
-    assert all(c.status == "holds" for cid, c in claims.items() if cid != "A.32-numerator"), \
-        {cid: c.evidence["summary"] for cid, c in claims.items() if c.status != "holds"}
+    assert all(c.status == "holds" for cid, c in claims.items() if cid != "A.32-numerator"), {
+        cid: c.evidence["summary"] for cid, c in claims.items() if c.status != "holds"
+    }
     assert claims["A.22"].evidence["plus_reading"] is False
     assert claims["A.24"].evidence["readings"] == {"s-index": True, "row-index": False}
     assert claims["A.32"].evidence["readings"] == {"sums": True, "products": False}
@@ -327,7 +351,10 @@ def test_a32_numerator_counterexamples_hold_under_every_reading(n):
     assert all(pa._paper_condition(Cp, n, r) for r in pa.STEP4_READINGS)
     assert pa._numerator_at(Cp, n) == 0
     parts = {p["name"]: p["status"] for p in c.evidence["parts"]}
-    assert parts["condition gives a nonzero numerator"] == "fails" and parts["nonzero numerator gives solutions"] == "fails"
+    assert (
+        parts["condition gives a nonzero numerator"] == "fails"
+        and parts["nonzero numerator gives solutions"] == "fails"
+    )
 
 
 @pytest.mark.parametrize("Nc", [4, 5, 6])
@@ -340,8 +367,8 @@ def test_a32_numerator_factors_are_the_step4_numerator_conditions(Nc):
     prod = sympy.Mul(*ap.step4_conditions(Nc)["numerator"])
     assert sympy.expand(num.as_expr() - (-1) ** (Nc - 1) * prod * lam) == 0
     # the printed condition misses S_{Nc-2} (a sum of exactly Nc-2 successive controls)
-    assert sympy.Add(*v[:Nc - 2]) not in ap.step4_conditions(Nc)["paper"]
-    assert sympy.Add(*v[:Nc - 2]) in ap.step4_conditions(Nc)["numerator"]
+    assert sympy.Add(*v[: Nc - 2]) not in ap.step4_conditions(Nc)["paper"]
+    assert sympy.Add(*v[: Nc - 2]) in ap.step4_conditions(Nc)["numerator"]
 
 
 def test_appendix_claims_come_from_one_registry_and_one_skeleton():

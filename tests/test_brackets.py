@@ -1,4 +1,5 @@
 """The Lie bracket [X, Y] = DY X - DX Y: antisymmetry, bilinearity, Jacobi on random polynomial fields."""
+
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -13,7 +14,7 @@ coefficients = st.lists(st.integers(-3, 3), min_size=len(MONOMIALS) * 3, max_siz
 
 def field(coeffs):
     k = len(MONOMIALS)
-    return sp.Matrix([sum(c * m for c, m in zip(coeffs[i * k:(i + 1) * k], MONOMIALS)) for i in range(3)])
+    return sp.Matrix([sum(c * m for c, m in zip(coeffs[i * k : (i + 1) * k], MONOMIALS)) for i in range(3)])
 
 
 def zero(v):

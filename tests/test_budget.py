@@ -1,4 +1,5 @@
 """Budgets: every check whose cost grows with n estimates it up front and refuses work over the budget."""
+
 from __future__ import annotations
 
 import time
@@ -74,16 +75,23 @@ from verify.budget import TIMER_CAP, BudgetExceeded, Deadline
 #: loaded 2-core machine.
 MARGIN = 4.0
 
-THREE_TRAILERS = ["--vars", "x,y,theta0,theta1,theta2,theta3", "--field",
-                  "cos(theta0),sin(theta0),0,sin(theta0-theta1),cos(theta0-theta1)*sin(theta1-theta2),"
-                  "cos(theta0-theta1)*cos(theta1-theta2)*sin(theta2-theta3)", "--field", "0,0,1,0,0,0"]
+THREE_TRAILERS = [
+    "--vars",
+    "x,y,theta0,theta1,theta2,theta3",
+    "--field",
+    "cos(theta0),sin(theta0),0,sin(theta0-theta1),cos(theta0-theta1)*sin(theta1-theta2),"
+    "cos(theta0-theta1)*cos(theta1-theta2)*sin(theta2-theta3)",
+    "--field",
+    "0,0,1,0,0,0",
+]
 
 
 def verify_program(argv, timeout=60, env=None):
     """``python -m verify ARGV`` in a fresh process: (exit code, stdout, stderr, wall seconds)."""
     start = time.monotonic()
-    proc = subprocess.run([sys.executable, "-m", "verify", *argv], capture_output=True, text=True, timeout=timeout,
-                          env=env)
+    proc = subprocess.run(
+        [sys.executable, "-m", "verify", *argv], capture_output=True, text=True, timeout=timeout, env=env
+    )
     return proc.returncode, proc.stdout, proc.stderr, time.monotonic() - start
 
 
@@ -100,7 +108,7 @@ def test_a_deadline_accepts_any_finite_budget_and_caps_the_os_timer():
     with Deadline(1e10, "huge"):
         armed = signal.getitimer(signal.ITIMER_REAL)[0]
         assert 0 < armed <= TIMER_CAP
-    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0      # disarmed on exit
+    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0  # disarmed on exit
     assert signal.getsignal(signal.SIGALRM) == before and not budget._STACK
 
 
@@ -141,19 +149,22 @@ def test_cleanup_is_not_interrupted_by_an_expired_deadline():
                 time.sleep(1)
             finally:
                 with budget.cleanup():
-                    time.sleep(0.6)          # several 0.25 s re-alarms pass here without a stop
+                    time.sleep(0.6)  # several 0.25 s re-alarms pass here without a stop
                     done.append(True)
     assert done == [True]
 
 
-@pytest.mark.parametrize("argv", [
-    ["horizon", "--n", "3", "-q"],
-    ["nmpc", "--sim", "1", "--steps", "2"],
-    ["--n", "3", "--only", "D2", "-q"],
-    ["growth", "--vars", "x,y", "--field", "1,0", "--field", "0,x"],
-    ["chained", "--vars", "x1,x2,x3", "--field", "1,0,x2", "--field", "0,1,0", "--no-construct"],
-    ["sweep", "--sim", "1", "--steps", "1", "--multistart", "0", "--engine", "serial", "-q"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["horizon", "--n", "3", "-q"],
+        ["nmpc", "--sim", "1", "--steps", "2"],
+        ["--n", "3", "--only", "D2", "-q"],
+        ["growth", "--vars", "x,y", "--field", "1,0", "--field", "0,x"],
+        ["chained", "--vars", "x1,x2,x3", "--field", "1,0,x2", "--field", "0,1,0", "--no-construct"],
+        ["sweep", "--sim", "1", "--steps", "1", "--multistart", "0", "--engine", "serial", "-q"],
+    ],
+)
 def test_a_budget_of_1e10_seconds_runs(argv, capsys):
     from verify.cli import main
 
@@ -164,11 +175,23 @@ def test_a_budget_of_1e10_seconds_runs(argv, capsys):
 # Each own-system command stops at its budget, whatever it is doing, with one line and exit 2 (a fresh
 # `python -m verify`: the clock counts from the start of the process).
 
+
 def test_growth_stops_at_its_budget():
     tangents = "tan(a)*tan(b)*tan(c)*tan(d)*tan(e)*tan(f)"
     code, out, err, seconds = verify_program(
-        ["growth", "--vars", "a,b,c,d,e,f", "-q", "--budget", "2", "--field",
-         f"{tangents},tan(b)*tan(c),tan(c)*tan(d),tan(d)*tan(e),tan(e)*tan(f),tan(f)*tan(a)", "--field", "0,0,0,0,0,1"])
+        [
+            "growth",
+            "--vars",
+            "a,b,c,d,e,f",
+            "-q",
+            "--budget",
+            "2",
+            "--field",
+            f"{tangents},tan(b)*tan(c),tan(c)*tan(d),tan(d)*tan(e),tan(e)*tan(f),tan(f)*tan(a)",
+            "--field",
+            "0,0,0,0,0,1",
+        ]
+    )
     assert_stopped(code, err, seconds, 2, "growth")
 
 
@@ -198,8 +221,24 @@ def test_horizon_of_your_system_stops_at_its_budget_inside_a_witness_search(monk
 
     monkeypatch.setattr(pf.CasadiFlow, "evaluate", evaluate)
     targets = [f"--target={t}" for t in ("5,5,5", "3,-2,7", "9,1,1", "1,9,-9")]
-    code, err, seconds = _in_process(["horizon", "--vars", "x,y,z", "--field", "1+z**2,0,y", "--field", "0,1,x",
-                                      "--nc-max", "1", "--budget", "6", "-q", *targets], capsys)
+    code, err, seconds = _in_process(
+        [
+            "horizon",
+            "--vars",
+            "x,y,z",
+            "--field",
+            "1+z**2,0,y",
+            "--field",
+            "0,1,x",
+            "--nc-max",
+            "1",
+            "--budget",
+            "6",
+            "-q",
+            *targets,
+        ],
+        capsys,
+    )
     assert_stopped(code, err, seconds, 6, "horizon")
 
 
@@ -214,8 +253,24 @@ def test_nmpc_on_your_model_counts_the_model_construction_in_its_budget(monkeypa
         build(self, *args, **kwargs)
 
     monkeypatch.setattr(fm.FieldModel, "__init__", slow_init)
-    code, err, seconds = _in_process(["nmpc", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field",
-                                      "0,0,1", "--x0", "0,0.5,0", "--steps", "1", "--budget", "3"], capsys)
+    code, err, seconds = _in_process(
+        [
+            "nmpc",
+            "--vars",
+            "x,y,theta",
+            "--field",
+            "cos(theta),sin(theta),0",
+            "--field",
+            "0,0,1",
+            "--x0",
+            "0,0.5,0",
+            "--steps",
+            "1",
+            "--budget",
+            "3",
+        ],
+        capsys,
+    )
     assert_stopped(code, err, seconds, 3, "nmpc")
 
 
@@ -231,19 +286,34 @@ def test_the_main_run_ends_at_its_budget(tmp_path):
         return
     claims = json.loads(path.read_text())["claims"]
     assert code == 1 and [c["status"] for c in claims][-1] == "unresolved", err
-    assert all("the run's budget of 4 s ran out" in c["evidence"]["summary"] for c in claims if c["status"] == "unresolved")
+    assert all(
+        "the run's budget of 4 s ran out" in c["evidence"]["summary"] for c in claims if c["status"] == "unresolved"
+    )
 
 
 def test_a_sweep_waiting_for_a_scheduler_that_never_answers_stops_at_its_budget():
     import socket
 
     pytest.importorskip("distributed")
-    with socket.socket() as server:        # accepts connections, never speaks: Dask's handshake would wait forever
+    with socket.socket() as server:  # accepts connections, never speaks: Dask's handshake would wait forever
         server.bind(("127.0.0.1", 0))
         server.listen(8)
         address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
-        code, out, err, seconds = verify_program(["sweep", "--sim", "1", "--steps", "2", "--scheduler", address,
-                                                  "--connect-timeout", "1e308", "--budget", "4"])
+        code, out, err, seconds = verify_program(
+            [
+                "sweep",
+                "--sim",
+                "1",
+                "--steps",
+                "2",
+                "--scheduler",
+                address,
+                "--connect-timeout",
+                "1e308",
+                "--budget",
+                "4",
+            ]
+        )
     assert_stopped(code, err, seconds, 4, "sweep")
 
 
@@ -279,24 +349,30 @@ def _gone(pid: int) -> bool:
         os.kill(pid, 0)
     except ProcessLookupError:
         return True
-    with open(f"/proc/{pid}/stat") as handle:       # a zombie waiting for its reaper is gone too
+    with open(f"/proc/{pid}/stat") as handle:  # a zombie waiting for its reaper is gone too
         return handle.read().split(")")[-1].split()[0] == "Z"
 
 
 def test_a_command_stuck_in_c_is_killed_at_its_budget_with_the_processes_it_started():
-    proc, seconds = _stuck_program("import liealg.lie.filtration as f", "f.generic_filtration = stuck",
-                                   ["growth", "--vars", "x,y", "--field", "1,0", "--field", "0,x", "--budget", "1"])
+    proc, seconds = _stuck_program(
+        "import liealg.lie.filtration as f",
+        "f.generic_filtration = stuck",
+        ["growth", "--vars", "x,y", "--field", "1,0", "--field", "0,x", "--budget", "1"],
+    )
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: growth: stopped after "), proc.stderr
     assert "over the budget of 1.0 s" in lines[0]
-    assert seconds < 1 + MARGIN + 4          # + the imports before the clock starts in this script
-    assert _gone(int(proc.stdout.split()[0]))     # the grandchild was in the command's process group
+    assert seconds < 1 + MARGIN + 4  # + the imports before the clock starts in this script
+    assert _gone(int(proc.stdout.split()[0]))  # the grandchild was in the command's process group
 
 
 def test_a_main_run_check_stuck_in_c_is_killed_at_the_end_of_the_budget():
-    proc, seconds = _stuck_program("from paper_checks.claim import REGISTRY", "REGISTRY['STUCK'] = stuck",
-                                   ["--only", "STUCK", "--budget", "1", "-q"])
+    proc, seconds = _stuck_program(
+        "from paper_checks.claim import REGISTRY",
+        "REGISTRY['STUCK'] = stuck",
+        ["--only", "STUCK", "--budget", "1", "-q"],
+    )
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: python -m verify: stopped after "), proc.stderr
@@ -304,9 +380,12 @@ def test_a_main_run_check_stuck_in_c_is_killed_at_the_end_of_the_budget():
 
 
 def test_the_supervisor_passes_signals_and_exit_status_on():
-    proc = subprocess.Popen([sys.executable, "-m", "verify", *(["nmpc", *THREE_TRAILERS, "--x0", "0,0.5,0,0,0,0",
-                                                                "--budget", "60"])],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "verify", *(["nmpc", *THREE_TRAILERS, "--x0", "0,0.5,0,0,0,0", "--budget", "60"])],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     time.sleep(2.5)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=30)

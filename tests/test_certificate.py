@@ -1,4 +1,5 @@
-"""The node-polynomial certificate s_n = sum c_k s_k: flint against sympy, points against expansion, wrong ones rejected."""
+"""The node-polynomial certificate s_n = sum c_k s_k: flint against sympy, points against expansion, wrong ones out."""
+
 from __future__ import annotations
 
 import random
@@ -8,8 +9,8 @@ import flint
 import pytest
 
 from liealg.chained import certificate as cert
-from liealg.exact.polyring import to_flint
 from liealg.chained.reachability import check_nullstellensatz, horizon_row, nullstellensatz_certificate
+from liealg.exact.polyring import to_flint
 
 
 def _flint_cofactors_in_v(n: int, nc: int, R):
@@ -74,7 +75,7 @@ def test_partial_sum_variables_keep_s_small():
 
 
 def test_auto_route_switches_to_points_above_the_term_limit():
-    small = cert.check_certificate(8, 7, "auto", term_limit=10 ** 9)
+    small = cert.check_certificate(8, 7, "auto", term_limit=10**9)
     big = cert.check_certificate(8, 7, "auto", term_limit=10, rng=random.Random(1))
     assert small["route"] == "exact" and big["route"] == "points"
     assert "Schwartz-Zippel" not in small and "(7/" in big["schwartz_zippel"]
@@ -115,8 +116,12 @@ def test_p1_necessary_is_as_strong_as_its_weakest_row(monkeypatch):
     claim = paper_checks.run_check("P1-necessary", Context(n=10, seed=7))
     # the verdict rests on the argument for every n (proof); the rows of this n confirm it, as strong as the weakest
     assert claim.status == "holds" and claim.strength == "proof"
-    assert claim.evidence["proof"]["rows_strength"] == "probabilistic" and claim.evidence["proof"]["confirmed_by_this_n"]
+    assert (
+        claim.evidence["proof"]["rows_strength"] == "probabilistic" and claim.evidence["proof"]["confirmed_by_this_n"]
+    )
     assert claim.sizes["Nc_probabilistic"] and claim.evidence["random_points"]["seed"] == 7
-    assert all(b["degree"] == 9 and b["values"] == 4294967297 and b["points"] == 3
-               for b in claim.evidence["random_points"]["bounds"])
+    assert all(
+        b["degree"] == 9 and b["values"] == 4294967297 and b["points"] == 3
+        for b in claim.evidence["random_points"]["bounds"]
+    )
     assert all("(9/4294967297)^3" in b for b in claim.evidence["random_points"]["schwartz_zippel"].values())

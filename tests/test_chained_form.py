@@ -1,5 +1,6 @@
 """The chained-form test (issue 11, point 2): systems known to pass and to fail, transformations checked
 exactly and replayed numerically, the singular set, and the command line."""
+
 import json
 import random
 
@@ -16,8 +17,9 @@ from verify.cli import main
 def _system(names, *fields):
     coords = sp.symbols(names, real=True)
     local = {c.name: c for c in coords}
-    return DriftlessSystem(tuple(coords), tuple(sp.Matrix([sp.sympify(e, locals=local) for e in f.split(",")])
-                                                for f in fields))
+    return DriftlessSystem(
+        tuple(coords), tuple(sp.Matrix([sp.sympify(e, locals=local) for e in f.split(",")]) for f in fields)
+    )
 
 
 def hilbert_cartan():
@@ -154,13 +156,14 @@ def test_two_trailers_pass_generically_but_not_where_a_trailer_is_perpendicular(
     assert r.convertible is True
     assert r.convertible_at_point is False and r.point_singular is True
     assert r.derived_at.dims == (2, 3, 4, 5)  # still a Goursat point ...
-    assert r.lie_at.dims == (2, 3, 4, 4, 5)   # ... but the Lie flag drops: no chained form near it
+    assert r.lie_at.dims == (2, 3, 4, 4, 5)  # ... but the Lie flag drops: no chained form near it
     assert any(s.startswith("cos(theta0 - theta1) = 0") and "Lie flag drops" in s for s in r.singular)
     # the intrinsic singular set: both branches of cos(theta0 - theta1) = 0, exactly, and nothing else
     S = r.singular_set
     assert sorted(c.zero_set for c in S.components) == [
         "cos(theta0 - theta1) = 0 (theta0 - theta1 = -pi/2 mod 2 pi)",
-        "cos(theta0 - theta1) = 0 (theta0 - theta1 = pi/2 mod 2 pi)"]
+        "cos(theta0 - theta1) = 0 (theta0 - theta1 = pi/2 mod 2 pi)",
+    ]
     assert all(c.strength == "exact" and c.drops and c.lie_dims == (2, 3, 4, 4, 5) for c in S.components)
     assert all(rest.empty and rest.exact for rest in S.residual)
 
@@ -235,7 +238,6 @@ def test_a_chained_system_in_disguise_gets_a_transformation_regular_at_the_origi
 def test_a_hypersurface_where_the_adapted_basis_drops_but_the_flag_does_not_is_not_singular():
     # E_2 = span{g1, g2, [g1,g2], [g1,[g1,g2]] (zero on x1 = 0), [g2,[g1,g2]] (= e4 everywhere)}
     system = _system("x1 x2 x3 x4", "1,0,0,0", "0,1,x1,x1**3/6+x1*x2")
-    x1 = system.coords[0]
     r = chained_form(system, construct=False)
     assert r.convertible is True and r.singular_set.components == ()
     assert [(str(c.factor), c.drops, c.strength) for c in r.singular_set.regular] == [("x1", False, "exact")]
@@ -250,7 +252,9 @@ def test_a_random_polynomial_system_on_R4_is_decided_with_its_singular_set_of_co
     def entry():
         return sum(rng.randint(-2, 2) * m for m in monomials if rng.random() < 0.35)
 
-    system = DriftlessSystem(z, (sp.Matrix([1] + [entry() for _ in range(3)]), sp.Matrix([0, 1] + [entry() for _ in range(2)])))
+    system = DriftlessSystem(
+        z, (sp.Matrix([1] + [entry() for _ in range(3)]), sp.Matrix([0, 1] + [entry() for _ in range(2)]))
+    )
     r = chained_form(system, construct=False)
     assert r.convertible is True and r.lie.dims == (2, 3, 4)
     S = r.singular_set
@@ -305,8 +309,11 @@ def test_fields_outside_the_rational_and_trigonometric_class_leave_the_verdict_u
 # --- cross-checks ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("system", [models.car(), models.trailers(1), hilbert_cartan(), jump_at_x1_zero()],
-                         ids=["car", "trailer", "hilbert-cartan", "jump"])
+@pytest.mark.parametrize(
+    "system",
+    [models.car(), models.trailers(1), hilbert_cartan(), jump_at_x1_zero()],
+    ids=["car", "trailer", "hilbert-cartan", "jump"],
+)
 def test_the_lie_flag_agrees_with_the_filtration_engine(system):
     assert lie_flag(system).dims == generic_filtration(system).growth
 
@@ -326,7 +333,6 @@ def test_the_derived_flag_basis_starts_with_the_fields_and_their_bracket():
 def test_construction_reports_when_it_cannot():
     t, note, _ = construct_transform(hilbert_cartan())
     assert t is None and note == "the derived flag has growth (2, 3, 5), not (2, 3, 4, 5): no chained form"
-
 
 
 def test_the_one_trailer_construction_finds_the_trailer_s_position_as_h1_h2():
@@ -352,8 +358,12 @@ def run(argv, capsys):
 
 UNICYCLE = ["chained", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta),0", "--field", "0,0,1"]
 CAR = ["chained", "--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0", "--field", "0,0,0,1"]
-EIGHT = ["--transform", "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc",
-         "--inputs", "v=u1*cos(theta),w=u2/(cos(theta)**3*cos(phi)**2)+3*tan(phi)**2*sin(theta)*u1/cos(theta)**4"]
+EIGHT = [
+    "--transform",
+    "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc",
+    "--inputs",
+    "v=u1*cos(theta),w=u2/(cos(theta)**3*cos(phi)**2)+3*tan(phi)**2*sin(theta)*u1/cos(theta)**4",
+]
 
 
 def test_cli_json_has_the_issue_s_shape(tmp_path, capsys):
@@ -386,21 +396,26 @@ def test_cli_rejects_a_wrong_transformation_and_shows_the_residual(capsys):
 
 def test_cli_says_hilbert_cartan_is_not_chained(tmp_path, capsys):
     path = tmp_path / "c.json"
-    code, out, _ = run(["chained", "--vars", "x,y,p,q,z", "--field", "1,p,q,0,q**2", "--field", "0,0,0,1,0",
-                        "--json", str(path)], capsys)
+    code, out, _ = run(
+        ["chained", "--vars", "x,y,p,q,z", "--field", "1,p,q,0,q**2", "--field", "0,0,0,1,0", "--json", str(path)],
+        capsys,
+    )
     data = json.loads(path.read_text())
     assert code == 0 and data["convertible"] is False and data["transform"] is None
     assert "no transformation constructed" in out
 
 
-@pytest.mark.parametrize("extra, message", [
-    (["--field", "1,1,1"], "chained form needs exactly 2 fields, got 3"),
-    (["--transform", "x,y,theta"], "--transform and --inputs go together"),
-    (["--transform", "x,y", "--inputs", "u1,u2"], "--transform: 2 coordinate(s) but --vars names 3"),
-    (["--transform", "x,tan(theta),y", "--inputs", "u1,u3"], "unknown symbol 'u3'"),
-    (["--transform", "x,tan(theta),y", "--inputs", "u1"], "expected 2 expressions"),
-    (["--at", "q=1"], "'q' is not one of the variables"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--field", "1,1,1"], "chained form needs exactly 2 fields, got 3"),
+        (["--transform", "x,y,theta"], "--transform and --inputs go together"),
+        (["--transform", "x,y", "--inputs", "u1,u2"], "--transform: 2 coordinate(s) but --vars names 3"),
+        (["--transform", "x,tan(theta),y", "--inputs", "u1,u3"], "unknown symbol 'u3'"),
+        (["--transform", "x,tan(theta),y", "--inputs", "u1"], "expected 2 expressions"),
+        (["--at", "q=1"], "'q' is not one of the variables"),
+    ],
+)
 def test_cli_bad_input_is_one_line_and_exit_2(extra, message, capsys):
     code, _, err = run(UNICYCLE + extra, capsys)
     lines = err.strip().splitlines()

@@ -1,4 +1,5 @@
 """The command line: the main run's table and JSON, the growth tool, and every bad-input path."""
+
 import json
 import subprocess
 import sys
@@ -26,21 +27,33 @@ def test_main_run_writes_the_json_keys(tmp_path, capsys):
     assert "2 claims for n = 4" in out
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--n", "1"], "--n must be >= 2"),
-    (["--n", "five"], "--n must be an integer"),
-    (["--n", "2.5"], "--n must be an integer"),
-    (["--only", "NOPE"], "unknown claim id"),
-    (["frobnicate"], "unknown command"),
-    (["growth", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta)", "--field", "0,0,1"], "2 component(s) but --vars names 3"),
-    (["growth", "--vars", "x,y", "--field", "1,(x", "--field", "0,1"], "cannot parse"),
-    (["growth", "--vars", "x,y", "--field", "1,z", "--field", "0,1"], "unknown symbol 'z'"),
-    (["growth", "--vars", "x,y", "--field", "1,foo(x)", "--field", "0,1"], "foo"),
-    (["growth", "--vars", "x,y", "--field", "1,x", "--field", "0,1", "--at", "q=1"], "'q' is not one of the variables"),
-    (["growth", "--vars", "x,y,phi", "--field", "1,0,tan(phi)", "--field", "0,0,1", "--at", "phi=pi/2"], "undefined at the point"),
-    (["growth", "--vars", "x,x", "--field", "1,0", "--field", "0,1"], "repeated variable"),
-    (["growth", "--vars", "x,y", "--field", "1,0"], None),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--n", "1"], "--n must be >= 2"),
+        (["--n", "five"], "--n must be an integer"),
+        (["--n", "2.5"], "--n must be an integer"),
+        (["--only", "NOPE"], "unknown claim id"),
+        (["frobnicate"], "unknown command"),
+        (
+            ["growth", "--vars", "x,y,theta", "--field", "cos(theta),sin(theta)", "--field", "0,0,1"],
+            "2 component(s) but --vars names 3",
+        ),
+        (["growth", "--vars", "x,y", "--field", "1,(x", "--field", "0,1"], "cannot parse"),
+        (["growth", "--vars", "x,y", "--field", "1,z", "--field", "0,1"], "unknown symbol 'z'"),
+        (["growth", "--vars", "x,y", "--field", "1,foo(x)", "--field", "0,1"], "foo"),
+        (
+            ["growth", "--vars", "x,y", "--field", "1,x", "--field", "0,1", "--at", "q=1"],
+            "'q' is not one of the variables",
+        ),
+        (
+            ["growth", "--vars", "x,y,phi", "--field", "1,0,tan(phi)", "--field", "0,0,1", "--at", "phi=pi/2"],
+            "undefined at the point",
+        ),
+        (["growth", "--vars", "x,x", "--field", "1,0", "--field", "0,1"], "repeated variable"),
+        (["growth", "--vars", "x,y", "--field", "1,0"], None),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(argv, message, capsys):
     code, _, err = run(argv, capsys)
     if message is None:  # a single field is fine: rank condition fails, exit 0
@@ -74,9 +87,19 @@ def test_growth_reports_a_failing_rank_condition(tmp_path, capsys):
 
 def test_growth_of_the_two_trailer_system_at_the_perpendicular_configuration(tmp_path, capsys):
     path = tmp_path / "g.json"
-    argv = ["growth", "--vars", "x,y,a,b,c",
-            "--field", "cos(a),sin(a),0,sin(a-b),cos(a-b)*sin(b-c)", "--field", "0,0,1,0,0",
-            "--at", "x=0,y=0,a=0,b=pi/2,c=pi", "--json", str(path)]
+    argv = [
+        "growth",
+        "--vars",
+        "x,y,a,b,c",
+        "--field",
+        "cos(a),sin(a),0,sin(a-b),cos(a-b)*sin(b-c)",
+        "--field",
+        "0,0,1,0,0",
+        "--at",
+        "x=0,y=0,a=0,b=pi/2,c=pi",
+        "--json",
+        str(path),
+    ]
     code, out, _ = run(argv, capsys)
     data = json.loads(path.read_text())
     assert code == 0 and data["dims"] == [2, 3, 4, 4, 5] and data["degree"] == 5 and data["regular"] is False

@@ -36,7 +36,7 @@ def _load(name: str):
     try:
         spec.loader.exec_module(module)
     except BaseException:
-        del sys.modules[name]                  # no half-imported module for the next test
+        del sys.modules[name]  # no half-imported module for the next test
         raise
     return module
 

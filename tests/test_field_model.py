@@ -1,14 +1,16 @@
 """liealg.flows.field_model: the NMPC prediction model of a user's driftless system (issue 11, point 3)."""
+
 from fractions import Fraction
 
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from liealg.flows.field_model import FieldModel, ModelDomainError, domain_guards
-from liealg.flows import PolynomialFlow
 from liealg.chained.group import trajectory
+from liealg.flows import PolynomialFlow
+from liealg.flows.field_model import FieldModel, ModelDomainError, domain_guards
 from liealg.models import car, chained, trailers
 
 pytest.importorskip("casadi")
@@ -57,18 +59,26 @@ def test_jacobian_matches_central_differences(model):
     for c in range(U.size):
         e = np.zeros(U.size)
         e[c] = h
-        fd[:, c] = (model.predict(x0, (U.ravel() + e).reshape(U.shape)) - model.predict(x0, (U.ravel() - e).reshape(U.shape))).ravel() / (2 * h)
+        fd[:, c] = (
+            model.predict(x0, (U.ravel() + e).reshape(U.shape)) - model.predict(x0, (U.ravel() - e).reshape(U.shape))
+        ).ravel() / (2 * h)
     assert np.max(np.abs(J - fd)) <= 1e-7 * np.max(np.abs(J))
     # a move cannot act on the states before it
-    assert np.all(J[: model.n, model.m:] == 0)
+    assert np.all(J[: model.n, model.m :] == 0)
 
 
 def test_reference_is_plain_solve_ivp():
     from scipy.integrate import solve_ivp
 
     x0, (v, w) = np.array([0.1, 0.2, 0.3, 0.4]), (1.3, -0.7)
-    plain = solve_ivp(lambda t, z: [v * np.cos(z[2]), v * np.sin(z[2]), v * np.tan(z[3]), w], (0, 1), x0,
-                      method="DOP853", rtol=1e-13, atol=1e-13).y[:, -1]
+    plain = solve_ivp(
+        lambda t, z: [v * np.cos(z[2]), v * np.sin(z[2]), v * np.tan(z[3]), w],
+        (0, 1),
+        x0,
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-13,
+    ).y[:, -1]
     assert np.max(np.abs(CAR.reference(x0, [[v, w]])[0] - plain)) <= 1e-12
 
 
@@ -115,7 +125,7 @@ def test_car_through_the_steering_singularity_is_refused(method):
 
 def test_non_finite_results_raise():
     x = sp.Symbol("x")
-    model = FieldModel(car().__class__((x,), (sp.Matrix([sp.exp(x ** 2)]),)), method="casadi")
+    model = FieldModel(car().__class__((x,), (sp.Matrix([sp.exp(x**2)]),)), method="casadi")
     with pytest.raises(ModelDomainError, match="not finite"):
         model.predict([30.0], [[1.0]])
 
@@ -153,8 +163,14 @@ def test_to_casadi_agrees_with_sympy_and_refuses_the_unknown():
 
     x, y = sp.symbols("x y")
     X, Y = ca.SX.sym("x"), ca.SX.sym("y")
-    exprs = [x ** -2 * y ** 3, sp.sqrt(x) + x ** sp.Rational(3, 2), sp.sec(y) + sp.csc(y) + sp.cot(y), sp.asin(y / 2),
-             sp.atan(x) * sp.tanh(y) - sp.acos(y / 3) + sp.log(x) * sp.exp(-y) + sp.sinh(x) / sp.cosh(y), sp.pi * x + sp.E]
+    exprs = [
+        x**-2 * y**3,
+        sp.sqrt(x) + x ** sp.Rational(3, 2),
+        sp.sec(y) + sp.csc(y) + sp.cot(y),
+        sp.asin(y / 2),
+        sp.atan(x) * sp.tanh(y) - sp.acos(y / 3) + sp.log(x) * sp.exp(-y) + sp.sinh(x) / sp.cosh(y),
+        sp.pi * x + sp.E,
+    ]
     for e in exprs:
         f = ca.Function("f", [X, Y], [to_casadi(e, {x: X, y: Y})])
         assert abs(float(f(1.3, -0.7)) - float(e.subs({x: 1.3, y: -0.7}))) <= 1e-13
@@ -170,7 +186,7 @@ def _compiled_car():
 
     if compiler() is None:
         pytest.skip("no C compiler (the compiled route is off)")
-    model = FieldModel(car(), jit=True)     # compiled once per machine, then loaded from the cache
+    model = FieldModel(car(), jit=True)  # compiled once per machine, then loaded from the cache
     assert model._jit_state == "compiled"
     return model
 
@@ -191,14 +207,14 @@ def test_compiled_car_refuses_the_steering_singularity_as_the_virtual_machine():
     compiled, vm = _compiled_car(), FieldModel(car(), jit=False)
     for model in (compiled, vm):
         with pytest.raises(ModelDomainError) as err:
-            model.predict([0, 0, 0, 1.4], [[1, 0], [1, 0.3], [1, 0]])     # phi crosses pi/2 in move 1
+            model.predict([0, 0, 0, 1.4], [[1, 0], [1, 0.3], [1, 0]])  # phi crosses pi/2 in move 1
         assert err.value.move == 1 and err.value.guard == sp.cos(car().coords[3])
 
 
 def test_jit_off_keeps_the_virtual_machine(monkeypatch):
     assert FieldModel(car(), jit=False).compile() is False
     monkeypatch.setenv("CHAINED_NMPC_JIT", "0")
-    monkeypatch.setenv("CHAINED_NMPC_CACHE", "/nonexistent/cache")    # nothing cached there: nothing loads
+    monkeypatch.setenv("CHAINED_NMPC_CACHE", "/nonexistent/cache")  # nothing cached there: nothing loads
     model = FieldModel(car())
     assert model.compile() is False and model._jit_state == "off"
-    assert FieldModel(chained(3)).compile() is False                    # the exact route has nothing to compile
+    assert FieldModel(chained(3)).compile() is False  # the exact route has nothing to compile

@@ -1,4 +1,5 @@
 """Growth vector, degree of nonholonomy, rank condition and regular points (Definition 1)."""
+
 import random
 
 import pytest
@@ -95,7 +96,7 @@ def test_rank_condition_fails_for_an_integrable_distribution():
 def test_rank_drops_at_a_singular_point_of_a_rational_field():
     # Z2 = (0, 1, x^2): the bracket [Z1, Z2] = (0, 0, 2x) spans the third direction except on x = 0
     x, y, z = sp.symbols("x y z")
-    s = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x ** 2])))
+    s = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x**2])))
     assert generic_filtration(s).growth == (2, 3)
     # at x = 0 the first bracket 2x vanishes; [Z1,[Z1,Z2]] = (0,0,2) restores it: growth (2, 2, 3)
     assert filtration_at(s, {x: 0, y: 0, z: 0}).dims == (2, 2, 3)
@@ -104,10 +105,10 @@ def test_rank_drops_at_a_singular_point_of_a_rational_field():
 def test_rational_fields_are_exact_generically_and_where_a_coefficient_vanishes():
     # Z2 = (0, 1, x/(1 + y^2)): [Z1, Z2] = (0, 0, 1/(1 + y^2)) never vanishes, so growth (2, 3) everywhere
     x, y, z = sp.symbols("x y z")
-    s = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x / (1 + y ** 2)])))
+    s = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x / (1 + y**2)])))
     assert generic_filtration(s).growth == (2, 3)
     assert filtration_at(s, {x: 0, y: 3, z: 0}).growth == (2, 3)
     # a rational coefficient whose bracket vanishes on a line: Z2 = (0, 1, x^2/(1 + y^2))
-    s2 = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x ** 2 / (1 + y ** 2)])))
+    s2 = DriftlessSystem((x, y, z), (sp.Matrix([1, 0, 0]), sp.Matrix([0, 1, x**2 / (1 + y**2)])))
     assert filtration_at(s2, {x: 0, y: sp.Rational(1, 2), z: 0}).dims == (2, 2, 3)
     assert filtration_at(s2, {x: 1, y: sp.Rational(1, 2), z: 0}).dims == (2, 3)

@@ -4,6 +4,7 @@ The expected values are those of the literature, written here independently of t
 growth vectors (Murray 1994; Laumond; Bryant and Hsu for Hilbert–Cartan) and chained-form
 convertibility (Murray and Sastry 1993; Sørdalen 1993 for the trailers).
 """
+
 from __future__ import annotations
 
 import html
@@ -26,10 +27,10 @@ KNOWN_GROWTH = {
     "trailer-1": (2, 3, 4),
     "trailer-2": (2, 3, 4, 5),
     "trailer-3": (2, 3, 4, 5, 6),  # N trailers: (2, 3, ..., N + 3) at a generic point (Laumond; Sørdalen)
-    "disguised-4": (2, 3, 4),     # a change of coordinates keeps the growth vector
-    "random-4": (2, 3, 4),        # generic 2-input systems on R^4 grow like the Engel system
+    "disguised-4": (2, 3, 4),  # a change of coordinates keeps the growth vector
+    "random-4": (2, 3, 4),  # generic 2-input systems on R^4 grow like the Engel system
     "brockett": (2, 3),
-    "free-3-2": (3, 6),           # free nilpotent Lie algebra on 3 generators, step 2: 3 + 3 brackets
+    "free-3-2": (3, 6),  # free nilpotent Lie algebra on 3 generators, step 2: 3 + 3 brackets
     "hilbert-cartan": (2, 3, 5),
 }
 
@@ -38,13 +39,13 @@ KNOWN_CHAINED = {
     "unicycle": True,
     "car": True,
     "car-chained": True,
-    "trailer-1": True,            # Sørdalen: N trailers hitched at the axle centres are chained-form convertible
+    "trailer-1": True,  # Sørdalen: N trailers hitched at the axle centres are chained-form convertible
     "trailer-2": True,
     "trailer-3": True,
-    "disguised-4": True,          # a (2,4) chained system in other coordinates
-    "random-4": True,             # generic on R^4: Engel's theorem (growth (2,3,4) means locally Engel = chained)
+    "disguised-4": True,  # a (2,4) chained system in other coordinates
+    "random-4": True,  # generic on R^4: Engel's theorem (growth (2,3,4) means locally Engel = chained)
     "brockett": True,
-    "hilbert-cartan": False,      # (2,3,5) is not the Goursat growth (2,3,4,5)
+    "hilbert-cartan": False,  # (2,3,5) is not the Goursat growth (2,3,4,5)
 }
 
 
@@ -57,7 +58,7 @@ def test_example_commands_are_what_the_cli_accepts():
     from verify.cli import main
 
     ex = by_key("brockett")
-    assert ex.command("growth") == 'python -m verify growth --vars x,y,z --field 1,0,-y --field 0,1,x'
+    assert ex.command("growth") == "python -m verify growth --vars x,y,z --field 1,0,-y --field 0,1,x"
     assert main(list(ex.argv("growth"))) == 0
     with pytest.raises(ValueError):
         by_key("free-3-2").argv("chained")
@@ -104,8 +105,10 @@ def test_gallery_lists_a_run_of_each_tool_for_each_example():
             assert ex.argv(tool, json="{json}") in argvs, (ex.key, tool)
 
 
-@pytest.mark.skipif(not (SITE / "gallery.html").exists(),
-                    reason="the docs are not built (sphinx-build -W -b html docs docs/_build/html)")
+@pytest.mark.skipif(
+    not (SITE / "gallery.html").exists(),
+    reason="the docs are not built (sphinx-build -W -b html docs docs/_build/html)",
+)
 def test_built_gallery_page_shows_every_example():
     # Sphinx sets straight quotes as typographic ones (Brockett's -> Brockett’s)
     page = html.unescape((SITE / "gallery.html").read_text(encoding="utf-8")).replace("\u2019", "'")

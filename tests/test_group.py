@@ -1,6 +1,6 @@
 """The chained group (A.16)-(A.18): group axioms, exponentials = flows, endpoint map vs the ODE."""
-from fractions import Fraction
 
+from fractions import Fraction
 from math import factorial
 
 import numpy as np
@@ -10,8 +10,17 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from sympy import QQ, ring
 
-from liealg.chained.group import (endpoint, exp_point, exp_shift, flow, flow_by_integration, group_inverse, group_product,
-                          identity, trajectory)
+from liealg.chained.group import (
+    endpoint,
+    exp_point,
+    exp_shift,
+    flow,
+    flow_by_integration,
+    group_inverse,
+    group_product,
+    identity,
+    trajectory,
+)
 
 rationals = st.fractions(min_value=-5, max_value=5, max_denominator=12)
 floats = st.floats(min_value=-1.5, max_value=1.5, allow_nan=False, allow_infinity=False)

@@ -1,4 +1,5 @@
 """The rows of the horizon table are data; the words that explain them are added by paper_checks."""
+
 import random
 
 import sympy as sp
@@ -22,8 +23,11 @@ def _sentences(value, key=None):
 
 
 def test_the_engine_rows_carry_no_sentences():
-    rows = [horizon_row(5, 4, random.Random(0)), horizon_row(5, 5, random.Random(0)),
-            horizon_row(9, 8, random.Random(0), groebner=False, term_limit=0)]
+    rows = [
+        horizon_row(5, 4, random.Random(0)),
+        horizon_row(5, 5, random.Random(0)),
+        horizon_row(9, 8, random.Random(0), groebner=False, term_limit=0),
+    ]
     for row in rows:
         assert _sentences(row.certificate) == [], row.nc
         assert row.jacobian["method"] in ("mod-p", "exact")

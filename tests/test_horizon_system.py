@@ -4,6 +4,7 @@ Witnesses are replayed by an integrator independent of the flow that found them 
 for the enclosed and numerical flows, hand-derived exact formulas for the polynomial ones), and
 the profile of the chained system given as fields is compared with ``verify horizon --n``.
 """
+
 from __future__ import annotations
 
 import json
@@ -15,11 +16,11 @@ import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from liealg.lie.fields import DriftlessSystem
-from liealg.flows import ClosedFormFlow, LieSeriesFlow, NumericalFlow, PolynomialFlow, held_flow, triangular_order
-from liealg.profile.horizon import ProfileSettings, as_chained, horizon_profile, profile_row, top_layer_directions
-from liealg.models import car, chained, trailers, unicycle
 from liealg.chained.reachability import horizon_table
+from liealg.flows import ClosedFormFlow, LieSeriesFlow, NumericalFlow, PolynomialFlow, held_flow, triangular_order
+from liealg.lie.fields import DriftlessSystem
+from liealg.models import car, chained, trailers, unicycle
+from liealg.profile.horizon import ProfileSettings, as_chained, horizon_profile, profile_row, top_layer_directions
 from verify.cli import main
 
 
@@ -39,21 +40,27 @@ def hilbert_cartan() -> DriftlessSystem:
 
 def three_inputs() -> DriftlessSystem:
     x = sp.symbols("x1:6", real=True)
-    return DriftlessSystem(x, (sp.Matrix([1, 0, 0, 0, 0]), sp.Matrix([0, 1, 0, x[0], 0]), sp.Matrix([0, 0, 1, 0, x[0]])),
-                           name="3 inputs")
+    return DriftlessSystem(
+        x, (sp.Matrix([1, 0, 0, 0, 0]), sp.Matrix([0, 1, 0, x[0], 0]), sp.Matrix([0, 0, 1, 0, x[0]])), name="3 inputs"
+    )
 
 
 def replay_ivp(system, point, U, method="Radau"):
     """Integrate the held moves with scipy (an implicit method: not the flow that found them)."""
-    f = sp.lambdify([list(system.coords)], list(sum((sp.Matrix(Z) * sp.Symbol(f"w{i}") for i, Z in enumerate(system.fields)),
-                                                    sp.zeros(system.dimension, 1))), "numpy")
+    f = sp.lambdify(
+        [list(system.coords)],
+        list(
+            sum((sp.Matrix(Z) * sp.Symbol(f"w{i}") for i, Z in enumerate(system.fields)), sp.zeros(system.dimension, 1))
+        ),
+        "numpy",
+    )
     ws = [sp.Symbol(f"w{i}") for i in range(system.inputs)]
     expr = sum((sp.Matrix(Z) * ws[i] for i, Z in enumerate(system.fields)), sp.zeros(system.dimension, 1))
     f = sp.lambdify([list(system.coords), ws], list(expr), "numpy")
     z = np.array([float(c) for c in point], float)
     for u in U:
         uu = [float(c) for c in u]
-        sol = solve_ivp(lambda t, y: np.array(f(y, uu), float), (0, 1), z, method=method, rtol=1e-12, atol=1e-13)
+        sol = solve_ivp(lambda t, y, uu=uu: np.array(f(y, uu), float), (0, 1), z, method=method, rtol=1e-12, atol=1e-13)
         assert sol.success
         z = sol.y[:, -1]
     return z
@@ -188,7 +195,9 @@ def test_car_flow_is_closed_form_with_quadratures():
 def test_unicycle_profile():
     system = unicycle()
     prof = horizon_profile(system, _origin(system))
-    assert prof.flow_kind == "validated" and prof.targets == [["0", "-1", "0"]]  # exp([Z1, Z2])(0), [Z1, Z2] = -d/dy at 0
+    assert prof.flow_kind == "validated" and prof.targets == [
+        ["0", "-1", "0"]
+    ]  # exp([Z1, Z2])(0), [Z1, Z2] = -d/dy at 0
     r1, r2 = prof.rows
     assert (r1.jacobian_rank, r1.rank_kind, r1.rank["certified"]) == (2, "validated", True)
     assert r1.targets[0].reached is None and "best residual" in r1.targets[0].coverage
@@ -253,8 +262,22 @@ def test_one_trailer_numerical_profile():
 
 def test_cli_json_shape(tmp_path, capsys):
     out = tmp_path / "b.json"
-    code = main(["horizon", "--vars", "x,y,z", "--field", "1,0,-y", "--field", "0,1,x", "--target", "1,0,0",
-                 "-q", "--json", str(out)])
+    code = main(
+        [
+            "horizon",
+            "--vars",
+            "x,y,z",
+            "--field",
+            "1,0,-y",
+            "--field",
+            "0,1,x",
+            "--target",
+            "1,0,0",
+            "-q",
+            "--json",
+            str(out),
+        ]
+    )
     assert code == 0
     data = json.loads(out.read_text())
     assert data["vars"] == ["x", "y", "z"] and data["point"] == ["0", "0", "0"]
@@ -274,15 +297,18 @@ def test_cli_json_shape(tmp_path, capsys):
     assert data["rows"][0]["targets"][1]["reached"] is True  # (1, 0, 0): one move
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--target", "0,0"], "component(s)"),
-    (["--target", "0,0,1/0"], "division by zero"),
-    (["--target", "0,0,w"], "unknown symbol"),
-    (["--at", "q=1"], "not one of the variables"),
-    (["--budget", "0"], "budget"),
-    (["--budget", "inf"], "budget"),
-    (["--budget", "0.5"], "over the budget"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--target", "0,0"], "component(s)"),
+        (["--target", "0,0,1/0"], "division by zero"),
+        (["--target", "0,0,w"], "unknown symbol"),
+        (["--at", "q=1"], "not one of the variables"),
+        (["--budget", "0"], "budget"),
+        (["--budget", "inf"], "budget"),
+        (["--budget", "0.5"], "over the budget"),
+    ],
+)
 def test_cli_bad_input_is_one_line(capsys, argv, message):
     base = ["horizon", "--vars", "x,y,z", "--field", "1,0,-y", "--field", "0,1,x", "-q"]
     assert main(base + argv) == 2
@@ -324,8 +350,10 @@ def _psi_mixing_inverse(z):
     return [z[0] - x4**2, x2, z[2], x4]
 
 
-DISGUISES = {"triangular": (_psi_triangular, _psi_triangular_inverse, PolynomialFlow),
-             "not triangular": (_psi_mixing, _psi_mixing_inverse, LieSeriesFlow)}
+DISGUISES = {
+    "triangular": (_psi_triangular, _psi_triangular_inverse, PolynomialFlow),
+    "not triangular": (_psi_mixing, _psi_mixing_inverse, LieSeriesFlow),
+}
 
 
 def disguised_chained4(psi, psi_inverse) -> DriftlessSystem:
@@ -337,8 +365,10 @@ def disguised_chained4(psi, psi_inverse) -> DriftlessSystem:
     ref = chained(4)
     D = sp.Matrix(psi(list(x))).jacobian(x)
     back = dict(zip(x, psi_inverse(list(z))))
-    fields = tuple(sp.Matrix([sp.expand(e) for e in (D * Z.subs(dict(zip(ref.coords, x)))).subs(back, simultaneous=True)])
-                   for Z in ref.fields)
+    fields = tuple(
+        sp.Matrix([sp.expand(e) for e in (D * Z.subs(dict(zip(ref.coords, x)))).subs(back, simultaneous=True)])
+        for Z in ref.fields
+    )
     return DriftlessSystem(z, fields, name="chained (2,4) in disguise")
 
 
@@ -357,7 +387,9 @@ def test_disguised_chained_system_has_the_rows_of_its_chained_form(kind):
     # the coordinate-dependent construction (z0 + the direction orthogonal to g_2(z0)) would miss it
     assert [[str(c) for c in d] for d in top_layer_directions(system, _origin(system))[0]] != [image]
     assert [r.jacobian_rank for r in disguised.rows] == [r.jacobian_rank for r in plain.rows]
-    assert [[t.reached for t in r.targets] for r in disguised.rows] == [[t.reached for t in r.targets] for r in plain.rows]
+    assert [[t.reached for t in r.targets] for r in disguised.rows] == [
+        [t.reached for t in r.targets] for r in plain.rows
+    ]
     assert [r.targets[0].reached for r in disguised.rows] == [False, False, False, True]
     for r in disguised.rows:
         t = r.targets[0]
@@ -386,8 +418,10 @@ def test_bracket_flows_exact_or_integrated():
 
     x, y = sp.symbols("x y", real=True)
     # a polynomial flow: the Lie series of (1, x) ends at order 2: (x, y) -> (x + s, y + s x + s^2/2)
-    assert bracket_flow(sp.Matrix([1, x]), (x, y), {x: 1, y: 0}, 3) == ([4, sp.Rational(15, 2)],
-                                                                       {"flow": "exact", "method": "Lie series, L_Y^3 z = 0: a polynomial of degree 2 in s"})
+    assert bracket_flow(sp.Matrix([1, x]), (x, y), {x: 1, y: 0}, 3) == (
+        [4, sp.Rational(15, 2)],
+        {"flow": "exact", "method": "Lie series, L_Y^3 z = 0: a polynomial of degree 2 in s"},
+    )
     # x' = x, y' = 0 does not end: integrated, to 13 significant digits, with its error estimate
     value, how = bracket_flow(sp.Matrix([x, 0]), (x, y), {x: 1, y: 0}, 1)
     assert how["flow"] == "numerical" and how["error_estimate"] < 1e-10
@@ -428,8 +462,20 @@ def test_two_trailers_lateral_target_reached_at_nc3_with_large_moves():
 
 def test_undecided_target_states_its_search(tmp_path, capsys):
     out = tmp_path / "t.json"
-    args = ["horizon", "--vars", "x,y,theta0,theta1", "--field", "cos(theta0),sin(theta0),0,sin(theta0-theta1)",
-            "--field", "0,0,1,0", "--nc-max", "1", "-q", "--json", str(out)]
+    args = [
+        "horizon",
+        "--vars",
+        "x,y,theta0,theta1",
+        "--field",
+        "cos(theta0),sin(theta0),0,sin(theta0-theta1)",
+        "--field",
+        "0,0,1,0",
+        "--nc-max",
+        "1",
+        "-q",
+        "--json",
+        str(out),
+    ]
     assert main(args) == 1
     text = capsys.readouterr().out
     data = json.loads(out.read_text())
@@ -448,9 +494,8 @@ def test_undecided_target_states_its_search(tmp_path, capsys):
 def test_search_stops_at_the_deadline():
     import time
 
-    from liealg.profile.witness_search import _search
-
     from liealg.profile.casadi_flow import search_flow
+    from liealg.profile.witness_search import _search
 
     flow, _ = search_flow(trailers(2), (0,) * 5)
     flow.evaluate(np.ones((3, 2)))  # compile outside the clock

@@ -14,6 +14,7 @@ tangents).  A user may call a coordinate anything the parser accepts, so these m
    witnesses, NMPC states and moves (and the replay by ``solve_ivp`` within 1e-9), the chained
    form's verdict and its transformation evaluated at a point.
 """
+
 from __future__ import annotations
 
 import json
@@ -23,8 +24,8 @@ import traceback
 
 import pytest
 import sympy as sp
-
 from test_hostile import invoke  # the in-process runner of python -m verify
+
 from verify.errors import UsageError
 from verify.safe_expr import parse_expression, parse_vars
 
@@ -32,12 +33,46 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: Names a user might well type that an engine could also use for itself (inputs, times, sensitivities,
 #: ring generators, half-angle tangents, common subexpressions, names sympy or lambdify give a meaning).
-LIKELY = ("u1", "u2", "u_1", "u_2", "u1_1", "u2_1", "u0", "s_0", "s_1", "t", "t_theta", "t_c", "t_0", "v", "w",
-          "v1", "w1", "lambda_1", "tau", "x0", "x1", "z0_1", "h0", "c0", "I", "N", "S", "math")
+LIKELY = (
+    "u1",
+    "u2",
+    "u_1",
+    "u_2",
+    "u1_1",
+    "u2_1",
+    "u0",
+    "s_0",
+    "s_1",
+    "t",
+    "t_theta",
+    "t_c",
+    "t_0",
+    "v",
+    "w",
+    "v1",
+    "w1",
+    "lambda_1",
+    "tau",
+    "x0",
+    "x1",
+    "z0_1",
+    "h0",
+    "c0",
+    "I",
+    "N",
+    "S",
+    "math",
+)
 
 #: The lead engineer's modules (chained form): their own names are made Dummy there (issue 18).
-LEAD_FILES = {"liealg/lie/function_field.py", "liealg/lie/flags.py", "liealg/chained_form/equivalence.py",
-              "liealg/chained_form/transform.py", "liealg/chained_form/feedback.py", "liealg/lie/charts.py"}
+LEAD_FILES = {
+    "liealg/lie/function_field.py",
+    "liealg/lie/flags.py",
+    "liealg/chained_form/equivalence.py",
+    "liealg/chained_form/transform.py",
+    "liealg/chained_form/feedback.py",
+    "liealg/lie/charts.py",
+}
 
 #: The systems: coordinates, fields as templates over them, the coordinates the fields depend on
 #: (every name is tried on one of those).
@@ -74,18 +109,28 @@ def _argv(command: str, system: str, names: tuple, tmp: str) -> list:
         argv += ["--field", f]
     n = len(names)
     at = list(POINT[:n])
-    angle = any("cos" in t for t in templates)   # then c (index 2) is an angle
+    angle = any("cos" in t for t in templates)  # then c (index 2) is an angle
     if angle:
-        at[2] = "pi/2"   # exact in the half-angle chart
+        at[2] = "pi/2"  # exact in the half-angle chart
     if command == "growth":
         argv += ["-q", "--at", ",".join(f"{c}={v}" for c, v in zip(names, at))]
     elif command == "horizon":
-        argv += ["-q", "--nc-max", "2" if system.startswith("poly") else "1"]   # every kind of flow, kept short
+        argv += ["-q", "--nc-max", "2" if system.startswith("poly") else "1"]  # every kind of flow, kept short
         if angle:
             argv += ["--at", f"{names[2]}={at[2]}"]
     elif command == "nmpc":
-        argv += ["--x0", ",".join(["0", "0.5"] + ["0"] * (n - 2)), "--steps", "2", "--multistart", "2", "--nc", "2",
-                 "--np", "3"]
+        argv += [
+            "--x0",
+            ",".join(["0", "0.5"] + ["0"] * (n - 2)),
+            "--steps",
+            "2",
+            "--multistart",
+            "2",
+            "--nc",
+            "2",
+            "--np",
+            "3",
+        ]
     return argv + ["--json", tmp]
 
 
@@ -94,8 +139,9 @@ def _run(command: str, system: str, names: tuple, tmp_path) -> dict:
     if os.path.exists(path):
         os.remove(path)
     code, out, err, _ = invoke(_argv(command, system, names, path))
-    assert code in (0, 1) and os.path.exists(path), \
+    assert code in (0, 1) and os.path.exists(path), (
         f"{command} on {system} with names {names}: exit {code}: {err.strip()[-300:]}"
+    )
     with open(path) as fh:
         return json.load(fh)
 
@@ -104,8 +150,9 @@ def _renamer(mapping: dict):
     """Replace whole-word names in text, all at once (``mapping``: name -> neutral name)."""
     if not mapping:
         return lambda s: s
-    pattern = re.compile(r"(?<![A-Za-z0-9_])(" + "|".join(map(re.escape, sorted(mapping, key=len, reverse=True)))
-                         + r")(?![A-Za-z0-9_])")
+    pattern = re.compile(
+        r"(?<![A-Za-z0-9_])(" + "|".join(map(re.escape, sorted(mapping, key=len, reverse=True))) + r")(?![A-Za-z0-9_])"
+    )
     return lambda s: pattern.sub(lambda m: mapping[m.group(1)], s)
 
 
@@ -116,8 +163,11 @@ BY_NAME = {"point", "max_abs_x_by_state"}
 def _normal(value, rename, by_name=False):
     """The JSON with timings dropped and the keys that are the user's names written back as the neutral ones."""
     if isinstance(value, dict):
-        return {(rename(k) if by_name else k): _normal(v, rename, k in BY_NAME) for k, v in value.items()
-                if k not in TIMINGS}
+        return {
+            (rename(k) if by_name else k): _normal(v, rename, k in BY_NAME)
+            for k, v in value.items()
+            if k not in TIMINGS
+        }
     if isinstance(value, list):
         return [_normal(v, rename) for v in value]
     return value
@@ -169,8 +219,11 @@ class _Recorder:
     def __call__(self, original):
         def new(cls, name, **assumptions):
             if cls is sp.Symbol and name not in self.sites:
-                frames = [f for f in traceback.extract_stack()[:-1]
-                          if f.filename.startswith(ROOT) and os.sep + "tests" + os.sep not in f.filename]
+                frames = [
+                    f
+                    for f in traceback.extract_stack()[:-1]
+                    if f.filename.startswith(ROOT) and os.sep + "tests" + os.sep not in f.filename
+                ]
                 where = frames[-1] if frames else None
                 self.sites[name] = (os.path.relpath(where.filename, ROOT), where.lineno) if where else ("?", 0)
             return original(cls, name, **assumptions)
@@ -179,10 +232,18 @@ class _Recorder:
 
 
 #: (command, system) pairs run: every own-system command on systems of each kind of flow it has.
-RUNS = [("growth", "poly5"), ("growth", "trig6"), ("growth", "cycle3"),
-        ("horizon", "poly5"), ("horizon", "trig6"), ("horizon", "cycle3"),
-        ("nmpc", "poly5"), ("nmpc", "trig6"),
-        ("chained", "chain5"), ("chained", "unicycle")]
+RUNS = [
+    ("growth", "poly5"),
+    ("growth", "trig6"),
+    ("growth", "cycle3"),
+    ("horizon", "poly5"),
+    ("horizon", "trig6"),
+    ("horizon", "cycle3"),
+    ("nmpc", "poly5"),
+    ("nmpc", "trig6"),
+    ("chained", "chain5"),
+    ("chained", "unicycle"),
+]
 
 
 @pytest.fixture(scope="module")
@@ -190,6 +251,7 @@ def neutral(tmp_path_factory):
     """The neutral runs, recorded: ``(results, names)`` with every name to try and its creation site."""
     tmp = tmp_path_factory.mktemp("neutral")
     import sympy.physics.units  # noqa: F401 -- sympy makes its unit symbols on this import, which simplify may trigger
+
     recorder = _Recorder()
     results = {}
     with pytest.MonkeyPatch.context() as mp:
@@ -210,7 +272,7 @@ def _renamings(system: str, names: list):
     others = [i for i in range(len(coords)) if i not in used]
     k = len(used)
     for j in range(0, len(names), k):
-        chunk = names[j:j + k]
+        chunk = names[j : j + k]
         chosen = list(coords)
         for i, name in zip(used, chunk):
             chosen[i] = name
@@ -245,15 +307,21 @@ def _check_renamed(command, system, neutral, tmp_path, names):
     coords = SYSTEMS[system][0]
     numbers = _chained_numbers if command == "chained" else (lambda data, names: data)
     base = _normal(numbers(results[command, system], coords), lambda s: s)
-    loose = command == "nmpc"   # an optimiser's iterates: sums in another term order differ in the last bits
+    loose = command == "nmpc"  # an optimiser's iterates: sums in another term order differ in the last bits
     for chosen in _renamings(system, names):
         got = _run(command, system, chosen, tmp_path)
-        if command == "nmpc":   # the states are the flow of the moves (an independent integrator)
+        if command == "nmpc":  # the states are the flow of the moves (an independent integrator)
             assert got["replay"]["max_abs_difference"] <= 1e-9, (chosen, got["replay"])
         back = _renamer({c: n for c, n in zip(chosen, coords) if c != n})
         forth = _renamer({n: c for c, n in zip(chosen, coords) if c != n})
-        _same(base, _normal(numbers(got, chosen), back), (back, forth),
-              path=f"{command} {system} {chosen}", atol=1e-7 if loose else 1e-12, rtol=1e-7 if loose else 1e-9)
+        _same(
+            base,
+            _normal(numbers(got, chosen), back),
+            (back, forth),
+            path=f"{command} {system} {chosen}",
+            atol=1e-7 if loose else 1e-12,
+            rtol=1e-7 if loose else 1e-9,
+        )
 
 
 @pytest.mark.parametrize("command, system", [r for r in RUNS if r[0] != "chained"])
@@ -273,12 +341,20 @@ def _chained_numbers(data: dict, names: tuple) -> dict:
         # the output is the engine's own sympy text of expressions in the user's names and the inputs
         return float(sp.N(parse_expression(text, tuple(coords) + (u1, u2)).subs(at), 30))
 
-    out = {"convertible": data["convertible"], "holds": [c["holds"] for c in data["conditions"]],
-           "singular": sorted(data["singular"]), "transform": None}
+    out = {
+        "convertible": data["convertible"],
+        "holds": [c["holds"] for c in data["conditions"]],
+        "singular": sorted(data["singular"]),
+        "transform": None,
+    }
     if t is not None:
-        out["transform"] = {"exact": t["exact"], "coordinates": [value(e) for e in t["coordinates"]],
-                            "inputs": [value(t["inputs"]["v"]), value(t["inputs"]["w"])],
-                            "det_jacobian": value(t["det_jacobian"]), "det_feedback": value(t["det_feedback"])}
+        out["transform"] = {
+            "exact": t["exact"],
+            "coordinates": [value(e) for e in t["coordinates"]],
+            "inputs": [value(t["inputs"]["v"]), value(t["inputs"]["w"])],
+            "det_jacobian": value(t["det_jacobian"]),
+            "det_feedback": value(t["det_feedback"]),
+        }
     return out
 
 
@@ -305,8 +381,25 @@ def test_the_chained_form_gives_the_same_numbers_with_its_input_names(neutral, t
 def test_the_nmpc_replay_of_a_state_named_u_1_is_the_model(tmp_path):
     # the case of the issue: a state named u_1 was the input u_1 of the replay (states 1.05 apart)
     path = str(tmp_path / "u1.json")
-    code, out, err, _ = invoke(["nmpc", "--vars", "x,y,u_1", "--field", "cos(u_1),sin(u_1),0", "--field", "0,0,1",
-                                "--x0", "0,0.5,0", "--steps", "2", "--multistart", "2", "--json", path])
+    code, out, err, _ = invoke(
+        [
+            "nmpc",
+            "--vars",
+            "x,y,u_1",
+            "--field",
+            "cos(u_1),sin(u_1),0",
+            "--field",
+            "0,0,1",
+            "--x0",
+            "0,0.5,0",
+            "--steps",
+            "2",
+            "--multistart",
+            "2",
+            "--json",
+            path,
+        ]
+    )
     assert code == 0, err
     with open(path) as fh:
         assert json.load(fh)["replay"]["max_abs_difference"] <= 1e-9

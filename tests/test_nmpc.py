@@ -1,4 +1,5 @@
 """Tests of the NMPC of Sections IV-V (liealg.nmpc, verify nmpc)."""
+
 from __future__ import annotations
 
 import json
@@ -53,8 +54,12 @@ def test_flow_float_matches_exact_group_flow(x, v, w, t):
 
 
 @settings(max_examples=25)
-@given(st.lists(small, min_size=5, max_size=5), st.lists(st.tuples(small, small), min_size=3, max_size=3),
-       st.sampled_from(["hold", "zero"]), st.sampled_from([1, 3]))
+@given(
+    st.lists(small, min_size=5, max_size=5),
+    st.lists(st.tuples(small, small), min_size=3, max_size=3),
+    st.sampled_from(["hold", "zero"]),
+    st.sampled_from([1, 3]),
+)
 def test_eq11_prediction_matches_exact_group_law(x0, u, tail, substeps):
     s = NMPCSettings(n=5, Np=6, Nc=3, tail=tail)
     exact = np.array([[float(c) for c in row] for row in _exact_states(x0, u, s, substeps)])
@@ -94,8 +99,17 @@ def test_substep_jacobian_matches_central_differences():
     x0, z = rng.normal(size=5), rng.normal(size=10)
     _, S = predict_with_jacobian(x0, z.reshape(5, 2), s, substeps=4)
     h = 1e-6
-    fd = np.stack([(predict_with_jacobian(x0, (z + h * e).reshape(5, 2), s, 4)[0]
-                    - predict_with_jacobian(x0, (z - h * e).reshape(5, 2), s, 4)[0]) / (2 * h) for e in np.eye(10)], axis=2)
+    fd = np.stack(
+        [
+            (
+                predict_with_jacobian(x0, (z + h * e).reshape(5, 2), s, 4)[0]
+                - predict_with_jacobian(x0, (z - h * e).reshape(5, 2), s, 4)[0]
+            )
+            / (2 * h)
+            for e in np.eye(10)
+        ],
+        axis=2,
+    )
     assert np.abs(fd - S).max() < 1e-6 * max(1.0, np.abs(S).max())
 
 
@@ -104,7 +118,7 @@ def test_eq13_14_cost_has_weights_alpha_power():
     rng = np.random.default_rng(2)
     x0, u = rng.normal(size=5), rng.normal(size=(5, 2))
     X = predict(x0, u, s)
-    expected = sum(3.0 ** j * np.dot(np.array([1, 2, 3, 4, 5]) * X[j], X[j]) for j in range(10))
+    expected = sum(3.0**j * np.dot(np.array([1, 2, 3, 4, 5]) * X[j], X[j]) for j in range(10))
     assert cost(x0, u, np.zeros(5), s) == pytest.approx(expected, rel=1e-12)
 
 
@@ -124,21 +138,32 @@ def test_interval_max_abs_matches_dense_sampling(x, v, w):
 
 
 # -- settings and bad input ----------------------------------------------------------------------
-@pytest.mark.parametrize("changes,message", [({"Nc": 11}, "exceeds"), ({"Nc": 0}, ">= 1"), ({"alpha": 0.5}, "alpha"),
-                                             ({"q1": (1, 1)}, "q1"), ({"u_max": (2.0, -1.0)}, "u_max")])
+@pytest.mark.parametrize(
+    "changes,message",
+    [
+        ({"Nc": 11}, "exceeds"),
+        ({"Nc": 0}, ">= 1"),
+        ({"alpha": 0.5}, "alpha"),
+        ({"q1": (1, 1)}, "q1"),
+        ({"u_max": (2.0, -1.0)}, "u_max"),
+    ],
+)
 def test_settings_reject_bad_values(changes, message):
     with pytest.raises(ValueError, match=message):
         NMPCSettings(**changes)
 
 
-@pytest.mark.parametrize("argv,fragment", [
-    (["--sim", "1", "--nc", "11"], "exceeds"),
-    (["--sim", "1", "--nc", "0"], ">= 1"),
-    (["--sim", "1", "--x0", "0,0,1"], "--x0 has 3"),
-    (["--sim", "3", "--x0", "0,0,0,0,5"], "infeasible"),
-    (["--sim", "1", "--alpha", "0.5"], "alpha"),
-    (["--sim", "7"], "invalid choice"),
-])
+@pytest.mark.parametrize(
+    "argv,fragment",
+    [
+        (["--sim", "1", "--nc", "11"], "exceeds"),
+        (["--sim", "1", "--nc", "0"], ">= 1"),
+        (["--sim", "1", "--x0", "0,0,1"], "--x0 has 3"),
+        (["--sim", "3", "--x0", "0,0,0,0,5"], "infeasible"),
+        (["--sim", "1", "--alpha", "0.5"], "alpha"),
+        (["--sim", "7"], "invalid choice"),
+    ],
+)
 def test_cli_bad_input_is_one_line_and_exit_2(argv, fragment, capsys):
     from verify.cli import main
 
@@ -153,7 +178,20 @@ def test_cli_json_has_the_documented_keys(tmp_path, capsys):
     out = tmp_path / "run.json"
     assert main(["nmpc", "--sim", "2", "--steps", "12", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
-    for key in ("sim", "n", "np", "nc", "x", "u", "residual", "max_abs_u", "max_abs_x", "max_violation", "solve_ms", "failures"):
+    for key in (
+        "sim",
+        "n",
+        "np",
+        "nc",
+        "x",
+        "u",
+        "residual",
+        "max_abs_u",
+        "max_abs_x",
+        "max_violation",
+        "solve_ms",
+        "failures",
+    ):
         assert key in data
     assert len(data["x"]) == 13 and len(data["u"]) == 12 and set(data["residual"]) == {"10"}
     assert data["max_abs_u"] <= 2.0 + 1e-12
@@ -171,8 +209,16 @@ def test_lm_reaches_scipy_least_squares_cost_with_bounds():
     rep = solve(x0, np.zeros(5), s, guess=start)
     prob = Problem(x0, np.zeros(5), s)
     lb, ub = s.bounds()
-    ref = least_squares(lambda z: prob.residual_jac(z)[0], start.ravel(), jac=lambda z: prob.residual_jac(z)[1],
-                        bounds=(lb, ub), method="trf", xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    ref = least_squares(
+        lambda z: prob.residual_jac(z)[0],
+        start.ravel(),
+        jac=lambda z: prob.residual_jac(z)[1],
+        bounds=(lb, ub),
+        method="trf",
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+    )
     ref_cost = prob.cost_of(ref.x)
     assert rep.success and rep.status == "converged"
     assert rep.cost <= ref_cost * (1 + 1e-6) + 1e-9
@@ -233,7 +279,7 @@ def test_residual_floor_is_removed_by_the_steering_terminal_mode():
     x0 = np.array([0, 0, 0, 0, 1e-2])
     plain = simulate(paper_settings(1, multistart=4), x0, 20)
     fixed = simulate(paper_settings(1, multistart=4), x0, 20, finish=0.1)
-    assert plain.residual(20) > 1e-9      # the stall of claim IV.6
+    assert plain.residual(20) > 1e-9  # the stall of claim IV.6
     assert fixed.residual(20) < 1e-13
 
 
@@ -255,8 +301,12 @@ def test_paper_checks_simulations_claims_are_computed():
 
 # -- the fast solver internals (two-product samples, Cholesky Gauss-Newton) ----------------------
 @settings(max_examples=25)
-@given(st.lists(small, min_size=5, max_size=5), st.lists(st.tuples(small, small), min_size=3, max_size=3),
-       st.sampled_from(["hold", "zero"]), st.sampled_from([Fraction(1), Fraction(1, 2)]))
+@given(
+    st.lists(small, min_size=5, max_size=5),
+    st.lists(st.tuples(small, small), min_size=3, max_size=3),
+    st.sampled_from(["hold", "zero"]),
+    st.sampled_from([Fraction(1), Fraction(1, 2)]),
+)
 def test_eq11_two_product_samples_match_exact_group_law(x0, u, tail, te):
     """The solver's evaluation (_samples) against the exact group law (Fractions) and predict_with_jacobian."""
     from liealg.nmpc.samples import _samples
@@ -317,15 +367,24 @@ def test_cholesky_gauss_newton_agrees_with_scipy_least_squares(sim):
         rep = solve(cl.x[k], np.zeros(5), s, guess=warm)
         prob = Problem(cl.x[k], np.zeros(5), s)
         lb, ub = s.bounds()
-        ref = least_squares(lambda z: prob.residual_jac(z)[0], warm.ravel(), jac=lambda z: prob.residual_jac(z)[1],
-                            bounds=(lb, ub), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=3000)
+        ref = least_squares(
+            lambda z, prob=prob: prob.residual_jac(z)[0],
+            warm.ravel(),
+            jac=lambda z, prob=prob: prob.residual_jac(z)[1],
+            bounds=(lb, ub),
+            method="trf",
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
+            max_nfev=3000,
+        )
         assert rep.status in ("converged", "max_iter") and rep.success == (rep.status == "converged")
         assert rep.cost == pytest.approx(cost(cl.x[k], rep.u, np.zeros(5), s), rel=1e-12)
         assert np.all(np.abs(rep.u) <= (np.inf if s.u_max is None else 2.0))
         if rep.success:
             solved += 1
             assert rep.cost <= prob.cost_of(ref.x) * (1 + 1e-6) + 1e-15
-    assert solved == 6      # the exact box subproblem: no bounded solve stalls at max_iter
+    assert solved == 6  # the exact box subproblem: no bounded solve stalls at max_iter
 
 
 def test_residual_jacobian_is_consistent_with_the_cost():
@@ -339,14 +398,15 @@ def test_residual_jacobian_is_consistent_with_the_cost():
     r, J = prob.residual_jac(z)
     assert float(r @ r) * s.alpha ** (s.Np - 1) == pytest.approx(cost(x0, z.reshape(5, 2), yd, s), rel=1e-12)
     h = 1e-6
-    fd = np.column_stack([(prob.residual_jac(z + h * e)[0] - prob.residual_jac(z - h * e)[0]) / (2 * h)
-                          for e in np.eye(10)])
+    fd = np.column_stack(
+        [(prob.residual_jac(z + h * e)[0] - prob.residual_jac(z - h * e)[0]) / (2 * h) for e in np.eye(10)]
+    )
     assert np.abs(fd - J).max() < 1e-6 * max(1.0, np.abs(J).max())
 
 
 def test_early_exit_loses_at_most_the_stated_relative_tolerance():
     """The solve that stops on the Gauss-Newton predicted decrease is within tol of a long tight run."""
-    from liealg.nmpc.solver import levenberg_marquardt, Problem
+    from liealg.nmpc.solver import Problem, levenberg_marquardt
 
     s = paper_settings(1)
     cl = simulate(paper_settings(1, multistart=4), PAPER_X0[1], 6)
@@ -381,7 +441,7 @@ def _box_qp_by_faces(A, g, lo, hi):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 5), st.integers(0, 2 ** 32 - 1))
+@given(st.integers(1, 5), st.integers(0, 2**32 - 1))
 def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
     from liealg.nmpc.solver import _box_qp, lapack_dposv
 
@@ -389,7 +449,7 @@ def test_box_qp_matches_the_minimiser_over_all_faces(n, seed):
     M = rng.normal(size=(n + 2, n))
     A = M.T @ M + 1e-3 * np.eye(n)
     g = rng.normal(size=n) * rng.choice([0.1, 1.0, 10.0])
-    lo = -rng.uniform(0, 1, size=n) * (rng.uniform(size=n) > 0.2)     # some bounds are active at 0
+    lo = -rng.uniform(0, 1, size=n) * (rng.uniform(size=n) > 0.2)  # some bounds are active at 0
     hi = rng.uniform(0, 1, size=n) * (rng.uniform(size=n) > 0.2)
     at_lo = (lo == 0) & (g > 0)
     at_hi = (hi == 0) & (g < 0)
@@ -450,8 +510,10 @@ def test_best_first_cost_does_not_increase_with_nc_under_continuation():
     from liealg.nmpc import first_search
 
     # a plan of Nc - 1 moves padded with its last move has the same cost with Nc moves
-    costs = [first_search(PAPER_X0[4], np.zeros(5), paper_settings(4, Nc=nc), starts=2, continuation=True)[0].cost
-             for nc in (1, 2, 3)]
+    costs = [
+        first_search(PAPER_X0[4], np.zeros(5), paper_settings(4, Nc=nc), starts=2, continuation=True)[0].cost
+        for nc in (1, 2, 3)
+    ]
     assert costs[0] >= costs[1] * (1 - 1e-12) and costs[1] >= costs[2] * (1 - 1e-12)
 
 
@@ -513,9 +575,17 @@ def test_r4_has_a_cold_and_a_warm_reading_with_ratios():
     assert r4_verdict({"cold": {"holds": True}, "warm": {"holds": True}}) == ("holds", ["cold", "warm"])
 
 
-@pytest.mark.parametrize("changes", [dict(u_max=[2, 2]), dict(u_max=np.array([2.0, 2.0])),
-                                     dict(x_max=np.array([4.0] * 5)), dict(x_max=[4, 4, 4, 4, 4]),
-                                     dict(q1=[1, 2, 1, 1, 1]), dict(x_max=np.float64(4.0))])
+@pytest.mark.parametrize(
+    "changes",
+    [
+        dict(u_max=[2, 2]),
+        dict(u_max=np.array([2.0, 2.0])),
+        dict(x_max=np.array([4.0] * 5)),
+        dict(x_max=[4, 4, 4, 4, 4]),
+        dict(q1=[1, 2, 1, 1, 1]),
+        dict(x_max=np.float64(4.0)),
+    ],
+)
 def test_settings_accept_lists_and_arrays_and_stay_hashable(changes):
     s = NMPCSettings(**changes)
     hash(s)
@@ -523,8 +593,16 @@ def test_settings_accept_lists_and_arrays_and_stay_hashable(changes):
         assert np.allclose(np.asarray(getattr(s, name), dtype=float), np.asarray(value, dtype=float))
 
 
-@pytest.mark.parametrize("changes", [dict(u_max=[2, float("nan")]), dict(x_max=float("nan")), dict(x_max=-float("inf")),
-                                     dict(u_max=[2, float("inf")]), dict(q1=[1, 1, 1, 1, float("nan")])])
+@pytest.mark.parametrize(
+    "changes",
+    [
+        dict(u_max=[2, float("nan")]),
+        dict(x_max=float("nan")),
+        dict(x_max=-float("inf")),
+        dict(u_max=[2, float("inf")]),
+        dict(q1=[1, 1, 1, 1, float("nan")]),
+    ],
+)
 def test_settings_refuse_non_finite_bounds(changes):
     with pytest.raises(ValueError):
         NMPCSettings(**changes)

@@ -3,6 +3,7 @@
 Same method step for step: on random problems the two give the same Gram matrices, states and
 Jacobians to rounding, and the same plans and costs to 1e-8 (relative).  Skipped without numba.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -12,8 +13,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from liealg.nmpc import (NMPCSettings, PAPER_X0, cost, first_search, paper_settings, predict_with_jacobian, simulate,
-                         solve)
+from liealg.nmpc import (
+    PAPER_X0,
+    NMPCSettings,
+    cost,
+    first_search,
+    paper_settings,
+    predict_with_jacobian,
+    simulate,
+    solve,
+)
 from liealg.nmpc.engine import compiled_available, resolve_engine
 
 needs_numba = pytest.mark.skipif(not compiled_available(), reason="numba is not installed (the compiled engine)")
@@ -28,7 +37,7 @@ def problems(draw, bounded_states: bool = False):
     tail = draw(st.sampled_from(["hold", "zero"]))
     u_max = draw(st.sampled_from([None, (2.0, 2.0), (0.5, 1.5)]))
     x_max = draw(st.sampled_from([None, 4.0])) if bounded_states else None
-    seed = draw(st.integers(0, 2 ** 32 - 1))
+    seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     s = NMPCSettings(n=n, Np=Np, Nc=Nc, tail=tail, u_max=u_max, x_max=x_max, alpha=draw(st.sampled_from([1.0, 5.0])))
     x0 = rng.normal(size=n) * rng.choice([0.1, 1.0])
@@ -98,12 +107,12 @@ def test_compiled_solve_matches_the_numpy_solve(problem):
     """
     s, x0, yd, warm = problem
     ref, com = (solve(x0, yd, e, guess=warm) for e in _engines(s))
-    if com.status != ref.status:    # one converged at the edge of the iteration limit, the other stopped there
+    if com.status != ref.status:  # one converged at the edge of the iteration limit, the other stopped there
         assert min(com.iterations, ref.iterations) >= 0.9 * s.max_iter
         return
-    if ref.status != "converged":   # both stopped at max_iter along a slow valley: not a minimum to compare
+    if ref.status != "converged":  # both stopped at max_iter along a slow valley: not a minimum to compare
         return
-    floor = 1e-16 * cost(x0, warm, yd, s) / s.weights()[-1]     # a cost reached to rounding is zero for both
+    floor = 1e-16 * cost(x0, warm, yd, s) / s.weights()[-1]  # a cost reached to rounding is zero for both
     assert com.cost == pytest.approx(ref.cost, rel=1e-8, abs=floor * s.weights()[-1])
     gap, f = _plan_gap(s, x0, yd, ref.u, com.u)
     assert gap <= 1e-8 * f + floor
@@ -123,7 +132,7 @@ def test_compiled_solve_matches_the_numpy_solve_under_state_bounds(problem):
 
 @needs_numba
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 8), st.integers(0, 2 ** 32 - 1), st.booleans())
+@given(st.integers(1, 8), st.integers(0, 2**32 - 1), st.booleans())
 def test_compiled_box_qp_matches_the_numpy_box_qp(nv, seed, warm):
     from liealg.nmpc.solver import _box_qp, lapack_dposv
 

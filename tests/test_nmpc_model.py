@@ -1,4 +1,5 @@
 """The paper's NMPC on a user's model (issue 11, point 3): the same controller, the model's flows."""
+
 from __future__ import annotations
 
 import json
@@ -7,22 +8,30 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from test_hostile import assert_one_line_error, invoke  # the same subprocess runner and one-line check
 
 from liealg.flows.field_model import FieldModel
-from liealg.models import car, chained
-from liealg.nmpc import (PAPER_X0, NMPCSettings, model_settings, move_matrix, paper_settings, simulate, solve)
 from liealg.flows.independent_replay import replay
-
-from test_hostile import assert_one_line_error, invoke  # the same subprocess runner and one-line check
+from liealg.models import car, chained
+from liealg.nmpc import PAPER_X0, NMPCSettings, model_settings, move_matrix, paper_settings, simulate, solve
 
 CAR = ["--vars", "xc,yc,theta,phi", "--field", "cos(theta),sin(theta),tan(phi),0", "--field", "0,0,0,1"]
 #: The paper's change of coordinates and inputs (8) for the car, as ``chained`` takes it.
-CAR8 = ["--transform", "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc",
-        "--inputs", "v=u1*cos(theta),w=u2/(cos(theta)**3*cos(phi)**2)+3*tan(phi)**2*sin(theta)*u1/cos(theta)**4"]
+CAR8 = [
+    "--transform",
+    "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc",
+    "--inputs",
+    "v=u1*cos(theta),w=u2/(cos(theta)**3*cos(phi)**2)+3*tan(phi)**2*sin(theta)*u1/cos(theta)**4",
+]
 #: The (2,4) chained form in polynomial disguise (tests/test_steering.py builds it), and the inverse disguise.
-DISGUISED = ["--vars", "z1,z2,z3,z4", "--field",
-             "1,2*z1,2*z2-2*z1**2,-2*z1**5+4*z1**3*z2+z1**3-2*z1**2*z3-2*z1*z2**2-z1*z2+2*z2*z3+z3+1",
-             "--field", "0,1,z1,0"]
+DISGUISED = [
+    "--vars",
+    "z1,z2,z3,z4",
+    "--field",
+    "1,2*z1,2*z2-2*z1**2,-2*z1**5+4*z1**3*z2+z1**3-2*z1**2*z3-2*z1*z2**2-z1*z2+2*z2*z3+z3+1",
+    "--field",
+    "0,1,z1,0",
+]
 UNDISGUISE = ["--transform", "z1,z2-z1**2,z3-z1*(z2-z1**2),z4-(z3-z1*(z2-z1**2))**2-z1", "--inputs", "v=u1,w=u2"]
 
 
@@ -84,8 +93,11 @@ def test_car_nmpc_states_are_the_flow_of_its_moves_to_1e9(car_loop):
 
 def test_the_nmpc_command_runs_the_car_and_writes_the_simulation_keys(tmp_path):
     out = tmp_path / "car.json"
-    code, stdout, err, _ = invoke(["nmpc"] + CAR + ["--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--steps", "6",
-                                                    "--multistart", "4", "--json", str(out)])
+    code, stdout, err, _ = invoke(
+        ["nmpc"]
+        + CAR
+        + ["--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--steps", "6", "--multistart", "4", "--json", str(out)]
+    )
     assert code == 0, err
     data = json.loads(out.read_text())
     for key in ("x", "u", "residual", "cost", "max_abs_u", "max_abs_x", "max_violation", "solve_ms", "failures"):
@@ -95,23 +107,28 @@ def test_the_nmpc_command_runs_the_car_and_writes_the_simulation_keys(tmp_path):
     assert len(data["u"]) == 6 and len(data["u"][0]) == 2
 
 
-@pytest.mark.parametrize("extra, message", [
-    (["--x0", "0,0.5,0,0", "--xmax", "psi=1"], "'psi' is not one of the states"),
-    (["--x0", "0,0.5,0,0", "--xmax", "phi=nan"], "finite"),
-    (["--x0", "0,0.5,0,0", "--xmax", "phi=-1"], "must be > 0"),
-    (["--x0", "0,0.5,0"], "--x0 has 3 number(s) but --vars names 4"),
-    ([], "needs --x0"),
-    (["--x0", "0,0.5,0,0", "--target", "1,2"], "--target has 2 number(s)"),
-    (["--x0", "0,0.5,0,0", "--umax", "1,2,3"], "--umax: give one number or 2"),
-    (["--x0", "0,0.5,0,0", "--xmax", "1,2"], "--xmax: give one number, 4"),
-    (["--x0", "0,0.5,0,0", "--sim", "1"], "not both"),
-    (["--x0", "0,0.5,0,0", "--finish", "--transform", "x=xc,theta,phi,yc"], "--transform and --inputs go together"),
-    (["--x0", "0,0.5,0,0", "--transform", "x=xc,theta,phi,yc", "--inputs", "v=u1,w=u2"], "give --finish too"),
-    (["--x0", "0,0.5,0,0", "--finish", "--transform", "x=xc,theta,phi,yc", "--inputs", "v=u1,w=u2"],
-     "not a transformation to the chained form"),
-    (["--x0", "0,0.5,0,0", "--finish", "--target", "0,0,1.5707963267948966,0"] + CAR8, "singular at the target"),
-    (["--x0", "0,0.5,0,0", "--finish", "0"], "--finish must be > 0"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--x0", "0,0.5,0,0", "--xmax", "psi=1"], "'psi' is not one of the states"),
+        (["--x0", "0,0.5,0,0", "--xmax", "phi=nan"], "finite"),
+        (["--x0", "0,0.5,0,0", "--xmax", "phi=-1"], "must be > 0"),
+        (["--x0", "0,0.5,0"], "--x0 has 3 number(s) but --vars names 4"),
+        ([], "needs --x0"),
+        (["--x0", "0,0.5,0,0", "--target", "1,2"], "--target has 2 number(s)"),
+        (["--x0", "0,0.5,0,0", "--umax", "1,2,3"], "--umax: give one number or 2"),
+        (["--x0", "0,0.5,0,0", "--xmax", "1,2"], "--xmax: give one number, 4"),
+        (["--x0", "0,0.5,0,0", "--sim", "1"], "not both"),
+        (["--x0", "0,0.5,0,0", "--finish", "--transform", "x=xc,theta,phi,yc"], "--transform and --inputs go together"),
+        (["--x0", "0,0.5,0,0", "--transform", "x=xc,theta,phi,yc", "--inputs", "v=u1,w=u2"], "give --finish too"),
+        (
+            ["--x0", "0,0.5,0,0", "--finish", "--transform", "x=xc,theta,phi,yc", "--inputs", "v=u1,w=u2"],
+            "not a transformation to the chained form",
+        ),
+        (["--x0", "0,0.5,0,0", "--finish", "--target", "0,0,1.5707963267948966,0"] + CAR8, "singular at the target"),
+        (["--x0", "0,0.5,0,0", "--finish", "0"], "--finish must be > 0"),
+    ],
+)
 def test_bad_input_for_the_model_nmpc_is_one_line(extra, message):
     code, out, err, _ = invoke(["nmpc"] + CAR + extra + ["--steps", "2"])
     assert_one_line_error(code, err, message)
@@ -124,7 +141,7 @@ def test_nmpc_without_sim_or_model_is_one_line():
     assert_one_line_error(code, err, "NAME=VALUE needs --vars")
 
 
-# --------------------------------------------------------------------------- --finish: exact steering (issue 18, point 9)
+# ------------------------------------------------------------------------ --finish: exact steering (issue 18, point 9)
 
 
 def test_the_disguised_fields_are_the_pushforward_built_in_test_steering():
@@ -148,11 +165,12 @@ def _finish_run(tmp_path, argv):
 
 def test_the_car_with_finish_ends_at_the_origin_within_1e9(tmp_path):
     # the issue's command (the chained form constructed), with fewer first-step starts and steps
-    data, stdout = _finish_run(tmp_path, CAR + ["--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--finish",
-                                                "--multistart", "4", "--steps", "8"])
+    data, stdout = _finish_run(
+        tmp_path, CAR + ["--x0", "0,0.5,0,0", "--xmax", "phi=1.2", "--finish", "--multistart", "4", "--steps", "8"]
+    )
     f = data["finish"]
     assert f["transform"]["source"] == "constructed" and f["from_step"] == len(data["u"])
-    assert np.linalg.norm(data["x"][-1]) < f["radius"] == 0.01          # handed over within the radius
+    assert np.linalg.norm(data["x"][-1]) < f["radius"] == 0.01  # handed over within the radius
     assert np.linalg.norm(f["final"]) <= 1e-9 and f["final_error"] <= 1e-9
     assert f["x"][0] == data["x"][-1] and len(f["moves"]) == 4
     assert f["replay"]["max_abs_difference"] <= 1e-9 and data["replay"]["max_abs_difference"] <= 1e-9
@@ -161,22 +179,26 @@ def test_the_car_with_finish_ends_at_the_origin_within_1e9(tmp_path):
 
 
 def test_the_disguised_chained_system_with_finish_ends_at_the_origin_within_1e9(tmp_path):
-    data, _ = _finish_run(tmp_path, DISGUISED + UNDISGUISE + ["--x0", "0,0,0,0.5", "--finish", "--steps", "8",
-                                                              "--multistart", "4"])
+    data, _ = _finish_run(
+        tmp_path, DISGUISED + UNDISGUISE + ["--x0", "0,0,0,0.5", "--finish", "--steps", "8", "--multistart", "4"]
+    )
     f = data["finish"]
     assert f["transform"]["source"] == "given"
     assert np.linalg.norm(f["final"]) <= 1e-9 and f["replay"]["max_abs_difference"] <= 1e-9
-    assert np.allclose(f["u_first"], f["moves"])     # (v, w) = (u1, u2) for this transformation
+    assert np.allclose(f["u_first"], f["moves"])  # (v, w) = (u1, u2) for this transformation
 
 
 def test_finish_says_when_the_loop_never_comes_within_the_radius(tmp_path):
-    data, stdout = _finish_run(tmp_path, DISGUISED + UNDISGUISE + ["--x0", "0,0,0,0.5", "--finish", "1e-30",
-                                                                   "--steps", "2", "--multistart", "2"])
+    data, stdout = _finish_run(
+        tmp_path,
+        DISGUISED + UNDISGUISE + ["--x0", "0,0,0,0.5", "--finish", "1e-30", "--steps", "2", "--multistart", "2"],
+    )
     assert data["finish"]["from_step"] is None and "moves" not in data["finish"]
     assert len(data["u"]) == 2 and "no exact steering" in stdout
 
 
 def test_finish_refuses_a_model_without_a_chained_form():
-    code, out, err, _ = invoke(["nmpc", "--vars", "x,y,z", "--field", "1,0,0", "--field", "0,1,0", "--x0", "0,0,0",
-                                "--finish", "--steps", "2"])
+    code, out, err, _ = invoke(
+        ["nmpc", "--vars", "x,y,z", "--field", "1,0,0", "--field", "0,1,0", "--x0", "0,0,0", "--finish", "--steps", "2"]
+    )
     assert_one_line_error(code, err, "no transformation to chained form for your model")

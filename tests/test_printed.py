@@ -1,4 +1,5 @@
 """The printed formulas in LaTeX (paper_checks.printed): one per formula claim, well formed."""
+
 import pytest
 
 import paper_checks

@@ -1,4 +1,5 @@
 """Proposition 1 for every n: the identities of the argument, checked in symbols (issue 19, point 9)."""
+
 import sympy as sp
 
 import paper_checks

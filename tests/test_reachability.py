@@ -1,4 +1,5 @@
 """Proposition 1: certificates of (un)reachability, re-verified independently of how they were found."""
+
 from __future__ import annotations
 
 import json
@@ -6,7 +7,8 @@ import random
 from fractions import Fraction
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
@@ -49,7 +51,10 @@ def test_exact_rank_matches_domainmatrix(rows):
     assert exact_rank(rows) == _dm_rank(rows)
 
 
-@given(st.lists(st.lists(rationals, min_size=5, max_size=5), min_size=3, max_size=3), st.lists(rationals, min_size=3, max_size=3))
+@given(
+    st.lists(st.lists(rationals, min_size=5, max_size=5), min_size=3, max_size=3),
+    st.lists(rationals, min_size=3, max_size=3),
+)
 def test_solvers_return_exact_solutions(rows, rhs):
     x = solve_exact(rows, rhs)
     if x is None:
@@ -195,7 +200,9 @@ def test_nc_n_minus_1_reaches_everything_off_the_hyperplane_s1_zero():
 def test_n2_nc1_is_onto_a_counterexample_to_necessity():
     row = horizon_row(2, 1)
     assert row.surjective is True and row.hardest_reachable is True
-    assert endpoint([Fraction(x) for x in row.witness["v"]], [Fraction(x) for x in row.witness["w"]], n=2) == hardest_target(2)
+    assert endpoint(
+        [Fraction(x) for x in row.witness["v"]], [Fraction(x) for x in row.witness["w"]], n=2
+    ) == hardest_target(2)
 
 
 @pytest.mark.parametrize("n", range(2, 7))

@@ -1,4 +1,5 @@
 """Remark 3: held-control flows of the car (7), lateral motion and pure rotation with 3 moves."""
+
 from __future__ import annotations
 
 import math
@@ -33,13 +34,17 @@ def _ivp(u1s, u2s):
     state = np.zeros(4)
     path = [state]
     for a, b in zip(u1s, u2s):
-        sol = solve_ivp(lambda t, y: rhs(y, a, b), (0, 1), state, rtol=1e-12, atol=1e-13, dense_output=True)
+        sol = solve_ivp(lambda t, y, a=a, b=b: rhs(y, a, b), (0, 1), state, rtol=1e-12, atol=1e-13, dense_output=True)
         path.append(sol.sol(np.linspace(0, 1, 2001)).T)
         state = sol.y[:, -1]
     return state, np.vstack(path[1:])
 
 
-CASES = [([1.3, -2.0, 0.7], [0.4, -0.9, 0.5]), ([0.5, 2.0, -1.0], [1.0, -1.5, 0.3]), ([2.0, 0.0, -1.0], [0.0, 0.6, -0.6])]
+CASES = [
+    ([1.3, -2.0, 0.7], [0.4, -0.9, 0.5]),
+    ([0.5, 2.0, -1.0], [1.0, -1.5, 0.3]),
+    ([2.0, 0.0, -1.0], [0.0, 0.6, -0.6]),
+]
 
 
 @pytest.mark.parametrize("u1s,u2s", CASES)
@@ -80,8 +85,9 @@ def test_r3_lateral_narrow_search_only_finds_solutions_through_pi_over_2():
     """
     rng = random.Random(7)
     for _ in range(400):
-        sol = solve_three_moves_float((0, 0.5, 0, 0), (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)),
-                                      (rng.uniform(-5, 5), rng.uniform(-5, 5)))
+        sol = solve_three_moves_float(
+            (0, 0.5, 0, 0), (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)), (rng.uniform(-5, 5), rng.uniform(-5, 5))
+        )
         if sol is not None and sol[2] < 1e-9 and max(map(abs, sol[0])) < 12:
             break
     else:
@@ -97,8 +103,11 @@ def test_r3_lateral_narrow_search_only_finds_solutions_through_pi_over_2():
 def test_r3_rotation_solution_stays_inside_the_chart():
     rng = random.Random(3)
     for _ in range(400):
-        sol = solve_three_moves_float((0, 0, math.pi / 4, 0), (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)),
-                                      (rng.uniform(-5, 5), rng.uniform(-5, 5)))
+        sol = solve_three_moves_float(
+            (0, 0, math.pi / 4, 0),
+            (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)),
+            (rng.uniform(-5, 5), rng.uniform(-5, 5)),
+        )
         if sol is not None and sol[2] < 1e-9 and not is_retracing(sol[0], sol[1], 1e-6) and sol[3] < math.pi / 2:
             break
     else:
@@ -126,13 +135,15 @@ def test_r3_chained_kernel_identity_and_rotation_witness():
 def test_r3_lateral_many_solutions_all_pass_pi_over_2():
     """The narrow search (|φ| < 1.5, seeded): every 3-move lateral motion it finds has max|θ| >= π/2.
 
-    Motions inside |θ| < π/2 need the steering close to ±π/2 (within about 0.06 rad on the branch mapped; see R3-lateral).
+    Motions inside |θ| < π/2 need the steering close to ±π/2 (within about 0.06 rad on the branch mapped;
+    see R3-lateral).
     """
     rng = random.Random(11)
     found = []
     for _ in range(1500):
-        sol = solve_three_moves_float((0, 0.5, 0, 0), (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)),
-                                      (rng.uniform(-8, 8), rng.uniform(-8, 8)))
+        sol = solve_three_moves_float(
+            (0, 0.5, 0, 0), (rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)), (rng.uniform(-8, 8), rng.uniform(-8, 8))
+        )
         if sol is not None and sol[2] < 1e-9 and max(map(abs, sol[0])) < 20:
             found.append(sol[3])
     assert len(found) >= 20
@@ -142,8 +153,8 @@ def test_r3_lateral_many_solutions_all_pass_pi_over_2():
 @pytest.mark.slow
 def test_r3_family_inside_the_chart_retraces():
     """On {xc = θ = φ = 0 after 3 moves}, every point with max|θ| < π/2 retraces and has yc = 0."""
-    from paper_checks.claim import Context
     from paper_checks import remark3
+    from paper_checks.claim import Context
 
     old = remark3.FAMILY_POINTS
     remark3.FAMILY_POINTS = 400
@@ -163,8 +174,6 @@ def test_r3_family_inside_the_chart_retraces():
 
 from fractions import Fraction
 
-from flint import arb
-
 from liealg.car.validated import krawczyk_three_moves, moves_arb, theta_max_abs_arb
 from paper_checks.claim import Context
 
@@ -173,7 +182,10 @@ def _replay_dop853(u1s, u2s, l=1.0):
     """solve_ivp (DOP853, rtol = atol = 1e-12) of (7) move by move; final state and max|θ| on the dense output."""
     state, tmax = np.zeros(4), 0.0
     for a, b in zip(u1s, u2s):
-        rhs = lambda t, z, a=a, b=b: [a * math.cos(z[2]), a * math.sin(z[2]), a * math.tan(z[3]) / l, b]
+
+        def rhs(t, z, a=a, b=b):
+            return [a * math.cos(z[2]), a * math.sin(z[2]), a * math.tan(z[3]) / l, b]
+
         sol = solve_ivp(rhs, (0, 1), state, method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
         assert sol.success
         tmax = max(tmax, float(np.max(np.abs(sol.sol(np.linspace(0, 1, 20001))[2]))))
@@ -244,8 +256,10 @@ def test_r3_lateral_counterexample_mirrored_and_scaled_by_the_engine(lateral_cla
     """Reflection (u2 -> -u2) gives d -> -d; wheelbase l with u1 -> l u1 gives d -> l d (ball arithmetic)."""
     cx = lateral_claim.evidence["counterexample"]
     d = float(cx["endpoint"][1])
-    cases = [(cx["u1"], [str(-Fraction(b)) for b in cx["u2"]], 1, -d),
-             ([str(3 * Fraction(a)) for a in cx["u1"]], cx["u2"], 3, 3 * d)]
+    cases = [
+        (cx["u1"], [str(-Fraction(b)) for b in cx["u2"]], 1, -d),
+        ([str(3 * Fraction(a)) for a in cx["u1"]], cx["u2"], 3, 3 * d),
+    ]
     for u1s, u2s, l, target in cases:
         end = moves_arb(u1s, u2s, l=l)
         assert max(abs(float(e.mid()) - t) for e, t in zip(end, [0, target, 0, 0])) < 1e-15
@@ -262,7 +276,9 @@ def test_krawczyk_certifies_the_lateral_box_and_rejects_a_box_without_root(later
     bad = krawczyk_three_moves(shifted, ("1e-6", "1e-6"), u2s, target)
     assert not bad.unique_root and bad.no_root
     # a different target (d + 0.01) has no root in the certified box either
-    other = krawczyk_three_moves(centre, ("1e-9", "1e-9"), u2s, (0, Fraction(cx_d(lateral_claim)) + Fraction(1, 100), 0))
+    other = krawczyk_three_moves(
+        centre, ("1e-9", "1e-9"), u2s, (0, Fraction(cx_d(lateral_claim)) + Fraction(1, 100), 0)
+    )
     assert not other.unique_root
 
 

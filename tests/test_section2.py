@@ -1,4 +1,5 @@
 """Claims D2 and E1 of Section II, and what their checks would say if the paper were wrong."""
+
 import sympy as sp
 
 from liealg import models
@@ -27,6 +28,10 @@ def test_e1_residual_detects_a_wrong_feedback():
     car = models.car(l)
     xc, yc, th, ph = car.coords
     (v, w), (u1, u2) = models.car_chained_feedback(l)
-    wrong_w = u2 / (l * sp.cos(th) ** 3 * sp.cos(ph) ** 2) + sp.tan(ph) ** 2 * sp.sin(th) * u1 / (l**2 * sp.cos(th) ** 4)
-    residual = transformation_residual(car, models.car_chained_coordinates(l), models.chained(4).fields, (v, wrong_w), (u1, u2))
+    wrong_w = u2 / (l * sp.cos(th) ** 3 * sp.cos(ph) ** 2) + sp.tan(ph) ** 2 * sp.sin(th) * u1 / (
+        l**2 * sp.cos(th) ** 4
+    )
+    residual = transformation_residual(
+        car, models.car_chained_coordinates(l), models.chained(4).fields, (v, wrong_w), (u1, u2)
+    )
     assert residual[1] != 0 and residual[0] == residual[2] == residual[3] == 0

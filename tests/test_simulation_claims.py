@@ -1,4 +1,5 @@
 """The claims of Section V and IV.6: verdicts composed from the computed values (issue 19, points 1, 2, 7)."""
+
 from fractions import Fraction
 
 import pytest
@@ -43,8 +44,10 @@ def test_at_most_reports_where_its_verdict_changes():
 
 
 def test_r4_band_factors():
-    readings = {"cold": {"holds_for_band_factor_from": sims.band_factor_needed(2.89)},
-                "warm": {"holds_for_band_factor_from": sims.band_factor_needed(0.54)}}
+    readings = {
+        "cold": {"holds_for_band_factor_from": sims.band_factor_needed(2.89)},
+        "warm": {"holds_for_band_factor_from": sims.band_factor_needed(0.54)},
+    }
     by = sims.r4_verdict_by_band(readings)
     assert by["corrected_from"] == pytest.approx(3 / 2.89) and by["holds_from"] == pytest.approx(3 / 0.54)
     assert by["verdict_at_range_ends"] == ["corrected", "corrected"] and by["stands_over_stated_range"]

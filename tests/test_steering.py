@@ -1,11 +1,13 @@
 """Exact steering with n held moves (Proposition 1, sufficiency), replayed by exact flow composition."""
+
 from __future__ import annotations
 
 from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from liealg.chained.group import endpoint
 from liealg.chained.steering import default_v, relative_target, steer, steer_float
@@ -62,8 +64,13 @@ def test_relative_target_is_left_invariant():
     assert endpoint(vs, ws, x0=start) == target
 
 
-@given(st.integers(2, 6).flatmap(lambda n: st.tuples(
-    st.lists(st.floats(-3, 3), min_size=n, max_size=n), st.lists(st.floats(-3, 3), min_size=n, max_size=n))))
+@given(
+    st.integers(2, 6).flatmap(
+        lambda n: st.tuples(
+            st.lists(st.floats(-3, 3), min_size=n, max_size=n), st.lists(st.floats(-3, 3), min_size=n, max_size=n)
+        )
+    )
+)
 def test_steer_float_matches_target(pair):
     start, target = pair
     v, w = steer_float(start, target)
@@ -81,16 +88,22 @@ def test_steer_float_agrees_with_exact_steering():
 
 # --------------------------------------------------------------------------- a user's model, through its chained form
 
-from liealg.chained_form.transform import verify_transform  # noqa: E402
-from liealg.lie.fields import DriftlessSystem  # noqa: E402
-from liealg.chained.group import endpoint as chained_endpoint  # noqa: E402
-from liealg.nmpc.model_steering import ChainedChart, SingularPath, chained_moves, first_within, steer_model  # noqa: E402
-from liealg import models  # noqa: E402
 import sympy as sp  # noqa: E402
 
+from liealg import models  # noqa: E402
+from liealg.chained.group import endpoint as chained_endpoint  # noqa: E402
+from liealg.chained_form.transform import verify_transform  # noqa: E402
+from liealg.lie.fields import DriftlessSystem  # noqa: E402
+from liealg.nmpc.model_steering import ChainedChart, SingularPath, chained_moves, first_within, steer_model  # noqa: E402
 
-@given(st.integers(2, 6).flatmap(lambda n: st.tuples(
-    st.lists(st.floats(-2, 2), min_size=n, max_size=n), st.lists(st.floats(-2, 2), min_size=n, max_size=n))))
+
+@given(
+    st.integers(2, 6).flatmap(
+        lambda n: st.tuples(
+            st.lists(st.floats(-2, 2), min_size=n, max_size=n), st.lists(st.floats(-2, 2), min_size=n, max_size=n)
+        )
+    )
+)
 def test_chained_moves_reach_the_target_in_the_chained_group(pair):
     start, target = pair
     moves = chained_moves(start, target)
@@ -114,9 +127,9 @@ def _car_transform():
 def test_the_car_is_steered_exactly_through_its_chained_form(start):
     got = steer_model(models.car(), _car_transform(), start, [0.0] * 4)
     assert got.final_error <= 1e-10
-    assert got.replay_error <= 1e-10          # phi of the integrated states against the exact chained flow
+    assert got.replay_error <= 1e-10  # phi of the integrated states against the exact chained flow
     assert got.x.shape == (5, 4) and got.moves.shape == (4, 2)
-    assert np.allclose(got.x[0], start) and got.max_abs_x[3] < np.pi / 2   # never through the singular phi
+    assert np.allclose(got.x[0], start) and got.max_abs_x[3] < np.pi / 2  # never through the singular phi
 
 
 def _disguised():
@@ -147,7 +160,7 @@ def test_the_disguised_chained_system_is_steered_to_the_origin(start):
     system, t = _disguised()
     got = steer_model(system, t, start, [0.0] * 4)
     assert got.final_error <= 1e-10 and got.replay_error <= 1e-10
-    assert np.allclose(got.u_first, got.moves)   # (v, w) = (u1, u2): the moves are the inputs
+    assert np.allclose(got.u_first, got.moves)  # (v, w) = (u1, u2): the moves are the inputs
 
 
 def test_steering_refuses_a_transform_singular_at_the_target():

@@ -5,13 +5,27 @@ rigorous strength (``proof``, ``exact``, ``probabilistic``, ``validated``); on `
 evidence alone it is ``unresolved``.  A claim about one given computation (``scope="instance"``)
 may be decided on ``numerical`` strength.
 """
+
 import json
 
 import pytest
 
 import paper_checks
-from paper_checks.claim import (RIGOROUS, SCOPES, STRENGTHS, Claim, Context, Part, apply_bound_rule, apply_strength_rule,
-                                check, compose, missing_bounds, sz_bound, REGISTRY)
+from paper_checks.claim import (
+    REGISTRY,
+    RIGOROUS,
+    SCOPES,
+    STRENGTHS,
+    Claim,
+    Context,
+    Part,
+    apply_bound_rule,
+    apply_strength_rule,
+    check,
+    compose,
+    missing_bounds,
+    sz_bound,
+)
 from verify.cli import main
 
 
@@ -42,7 +56,9 @@ def test_probabilistic_verdicts_state_their_bound_as_numbers(claims_n4):
     for c in probabilistic:
         assert missing_bounds(c.evidence) is None, (c.id, missing_bounds(c.evidence))
         for b in c.evidence["random_points"]["bounds"]:
-            assert b["error_bound"] == pytest.approx(min(1.0, (b["degree"] / b["values"]) ** b["points"]), rel=1e-3), c.id
+            assert b["error_bound"] == pytest.approx(min(1.0, (b["degree"] / b["values"]) ** b["points"]), rel=1e-3), (
+                c.id
+            )
 
 
 def test_a_probabilistic_verdict_without_a_numeric_bound_is_undecided():
@@ -50,7 +66,9 @@ def test_a_probabilistic_verdict_without_a_numeric_bound_is_undecided():
     old = {"summary": "s", "random_points": {"seed": 0, "points_per_size": 3, "schwartz_zippel": "see method"}}
     c = apply_bound_rule(Claim("T", "", "every x", "", status="holds", strength="probabilistic", evidence=old))
     assert c.status == "unresolved" and "bound" in c.evidence["bound_rule"]
-    bad = dict(old, random_points={"seed": 0, "bounds": [{"degree": "6", "values": 19, "points": 1, "error_bound": 0.3}]})
+    bad = dict(
+        old, random_points={"seed": 0, "bounds": [{"degree": "6", "values": 19, "points": 1, "error_bound": 0.3}]}
+    )
     assert missing_bounds(bad) and "degree" in missing_bounds(bad)
     good = dict(old, random_points={"seed": 0, "bounds": [sz_bound(6, 2**32 + 1, 3)]})
     assert missing_bounds(good) is None
@@ -65,14 +83,31 @@ def test_a_claim_with_a_failing_part_does_not_hold():
     """The rule of issue 19, point 1: S2's 'the state amplitude is also greater' failing makes S2 corrected."""
     ok = Part("converges", "the state converges", "holds", "numerical", "instance")
     amplitude = Part("state_amplitude_greater", "the amplitude is greater", "fails", "numerical", "instance")
-    c = Claim("S2", "", "s", "", scope="instance", evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]})
+    c = Claim(
+        "S2", "", "s", "", scope="instance", evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]}
+    )
     assert c.status == "fails"  # no correction: fails
-    c = Claim("S2", "", "s", "", scope="instance", correction="converges; the amplitude is smaller",
-              evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]})
+    c = Claim(
+        "S2",
+        "",
+        "s",
+        "",
+        scope="instance",
+        correction="converges; the amplitude is smaller",
+        evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]},
+    )
     assert (c.status, c.strength) == ("corrected", "numerical")
     # a check that says 'holds' anyway is overruled, and the record says so
-    c = Claim("S2", "", "s", "", status="holds", strength="numerical", scope="instance",
-              evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]})
+    c = Claim(
+        "S2",
+        "",
+        "s",
+        "",
+        status="holds",
+        strength="numerical",
+        scope="instance",
+        evidence={"summary": "s", "parts": [ok.to_json(), amplitude.to_json()]},
+    )
     assert c.status == "fails" and "parts give" in c.evidence["parts_rule"]
     assert compose([ok, ok]) == ("holds", "numerical", "instance")
 
@@ -94,8 +129,9 @@ def test_s2_is_the_conjunction_of_its_parts(claims_n4):
 
 
 def _claim(status, strength, scope="continuum"):
-    return Claim("T", "ref", "every x", "reading", status=status, strength=strength, scope=scope,
-                 evidence={"summary": "s"})
+    return Claim(
+        "T", "ref", "every x", "reading", status=status, strength=strength, scope=scope, evidence={"summary": "s"}
+    )
 
 
 @pytest.mark.parametrize("status", ["holds", "corrected", "fails"])

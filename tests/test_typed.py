@@ -7,6 +7,7 @@ counted: ``.. include::`` lines, doctest examples (their output is checked when 
 inline literals (commands a reader types) and integers inside formulas (indices and constants of
 the mathematics; a decimal inside a formula is still counted).
 """
+
 import re
 from pathlib import Path
 
@@ -59,8 +60,11 @@ PAGES = sorted(DOCS.glob("*.rst"))
 
 @pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
 def test_a_hand_written_page_states_no_number_the_paper_does_not_print(page):
-    typed = [(line, n) for line, n in stated_numbers(page.read_text(encoding="utf-8"))
-             if n.lstrip("-−").replace(",", ".") not in PRINTED_NUMBERS]
+    typed = [
+        (line, n)
+        for line, n in stated_numbers(page.read_text(encoding="utf-8"))
+        if n.lstrip("-−").replace(",", ".") not in PRINTED_NUMBERS
+    ]
     assert not typed, f"{page.name} states numbers that are neither the paper's nor generated: {typed}"
 
 

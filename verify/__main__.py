@@ -1,5 +1,6 @@
 """``python -m verify``: the command line (:func:`verify.cli.main`) under its supervisor, the hard wall
 clock of every command (:mod:`verify.supervisor`)."""
+
 import sys
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ Each command
 The estimates are deliberately conservative and cheap, fitted to runs on the 2-core reference machine
 (docs' Benchmarks page); retune them here, in one place.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,12 +29,30 @@ import signal
 import sys
 import threading
 import time
+from typing import Literal
 
 from .errors import UsageError
 
-__all__ = ["BudgetExceeded", "Deadline", "check_budget", "refuse_over", "horizon_estimate",
-           "nmpc_estimate", "MAIN_N_LIMIT", "HORIZON_N_LIMIT", "NC_LIMIT", "TIMER_CAP", "start_clock",
-           "clock_start", "stop_clock", "announce", "report_exit", "stop_message", "hard_grace", "cleanup"]
+__all__ = [
+    "BudgetExceeded",
+    "Deadline",
+    "check_budget",
+    "refuse_over",
+    "horizon_estimate",
+    "nmpc_estimate",
+    "MAIN_N_LIMIT",
+    "HORIZON_N_LIMIT",
+    "NC_LIMIT",
+    "TIMER_CAP",
+    "start_clock",
+    "clock_start",
+    "stop_clock",
+    "announce",
+    "report_exit",
+    "stop_message",
+    "hard_grace",
+    "cleanup",
+]
 
 #: Largest n the main run accepts at all (beyond it every estimate is astronomically over any budget).
 MAIN_N_LIMIT = 60
@@ -73,22 +92,26 @@ def refuse_over(estimate: float, budget: float, what: str, smaller: str) -> None
     >>> refuse_over(3.2e9, 600, "horizon --n 300", "a smaller --n")
     Traceback (most recent call last):
     ...
-    verify.errors.UsageError: horizon --n 300: estimated 3.2e+09 s exceeds the budget of 600 s (raise it with --budget, or choose a smaller --n)
+    verify.errors.UsageError: horizon --n 300: estimated 3.2e+09 s exceeds the budget of 600 s (raise it with --budget,
+    or choose a smaller --n)
     """
     if not estimate <= budget:  # also refuses a NaN estimate
-        raise UsageError(f"{what}: estimated {_fmt(estimate)} exceeds the budget of {_fmt(budget)} "
-                         f"(raise it with --budget, or choose {smaller})")
+        raise UsageError(
+            f"{what}: estimated {_fmt(estimate)} exceeds the budget of {_fmt(budget)} "
+            f"(raise it with --budget, or choose {smaller})"
+        )
 
 
 def _exp(base: float, power: float) -> float:
     """``base ** power`` without OverflowError (inf instead)."""
     try:
-        return base ** power
+        return base**power
     except OverflowError:
         return math.inf
 
 
 # --------------------------------------------------------------------------- estimates
+
 
 def horizon_estimate(n: int, nc_max: int) -> float:
     """Seconds of the horizon table: :func:`liealg.chained.reachability.estimate_seconds` (overflow-safe) for the rows
@@ -157,9 +180,9 @@ def hard_grace(budget: float) -> float:
     return min(10.0, 1.0 + 0.02 * budget)
 
 
-_now = time.monotonic            # one clock for the command, its deadlines and its supervisor (system-wide)
-_COMMAND_START: list = [None]    # when the command started (set by verify.cli.main, or by the supervisor)
-_CHANNEL: list = [None]          # file descriptor to the supervisor, in a supervised process
+_now = time.monotonic  # one clock for the command, its deadlines and its supervisor (system-wide)
+_COMMAND_START: list = [None]  # when the command started (set by verify.cli.main, or by the supervisor)
+_CHANNEL: list = [None]  # file descriptor to the supervisor, in a supervised process
 
 
 def start_clock(t0: float | None = None) -> float:
@@ -191,15 +214,22 @@ def _tell(message: dict) -> None:
         return
     try:
         os.write(_CHANNEL[0], (json.dumps(message) + "\n").encode("ascii"))
-    except OSError:   # the supervisor is gone: nothing to tell
+    except OSError:  # the supervisor is gone: nothing to tell
         _CHANNEL[0] = None
 
 
 def announce(budget: float, what: str, flag: str = "--budget") -> None:
     """Tell the supervisor (if any) that this command must end ``budget`` seconds after its clock started:
     past that and :func:`hard_grace`, it kills the command and prints :func:`stop_message` itself."""
-    _tell({"start": clock_start(), "budget": float(budget), "what": what, "flag": flag,
-           "kill_at": clock_start() + budget + hard_grace(budget)})
+    _tell(
+        {
+            "start": clock_start(),
+            "budget": float(budget),
+            "what": what,
+            "flag": flag,
+            "kill_at": clock_start() + budget + hard_grace(budget),
+        }
+    )
 
 
 def report_exit(code: int) -> None:
@@ -218,9 +248,9 @@ def stop_message(what: str, elapsed: float, budget: float, flag: str = "--budget
 
 # --------------------------------------------------------------------------- the wall-clock net
 
-_STACK: list = []     # the deadlines in force in the main thread, outermost first
-_SAVED: dict = {}     # the SIGALRM handler and unraisable hook they replaced
-_QUIET: list = [0]    # > 0 inside cleanup(): an expired deadline waits (the supervisor still watches)
+_STACK: list = []  # the deadlines in force in the main thread, outermost first
+_SAVED: dict = {}  # the SIGALRM handler and unraisable hook they replaced
+_QUIET: list = [0]  # > 0 inside cleanup(): an expired deadline waits (the supervisor still watches)
 
 
 class Deadline:
@@ -239,12 +269,19 @@ class Deadline:
     only records time (no stop).
     """
 
-    def __init__(self, seconds: float, what: str = "the computation", flag: str = "--budget",
-                 progress=None, every: float = 10.0, start: float | None = None):
+    def __init__(
+        self,
+        seconds: float,
+        what: str = "the computation",
+        flag: str = "--budget",
+        progress=None,
+        every: float = 10.0,
+        start: float | None = None,
+    ):
         self.seconds, self.what, self.flag = float(seconds), what, flag
         self.progress, self.every = progress, float(every)
         self.expired = False
-        self.stopped_by = None       # the enclosing deadline that stopped this block, if not this one
+        self.stopped_by = None  # the enclosing deadline that stopped this block, if not this one
         self._given_start = start
         self.start = _now() if start is None else float(start)
         self._usable = False
@@ -265,7 +302,7 @@ class Deadline:
             return self.stopped_by.message()
         return stop_message(self.what, self.elapsed(), self.seconds, self.flag)
 
-    def __enter__(self) -> "Deadline":
+    def __enter__(self) -> Deadline:
         if self._given_start is None:
             self.start = _now()
         self._tick = self.start + self.every if self.progress is not None else math.inf
@@ -279,7 +316,7 @@ class Deadline:
             _arm()
         return self
 
-    def __exit__(self, *exc) -> bool:
+    def __exit__(self, *exc) -> Literal[False]:
         if self._usable:
             self._usable = False
             if self in _STACK:
@@ -310,12 +347,12 @@ def _on_alarm(signum, frame) -> None:  # pragma: no cover - timing dependent
         return
     now = _now()
     stopper = next((d for d in _STACK if d.expired or now >= d.end - 1e-3), None)
-    if stopper is not None and _QUIET[0]:     # inside cleanup(): look again shortly
+    if stopper is not None and _QUIET[0]:  # inside cleanup(): look again shortly
         signal.setitimer(signal.ITIMER_REAL, 0.25, 0)
         return
     if stopper is not None:
         stopper.expired = True
-        for inner in _STACK[_STACK.index(stopper) + 1:]:
+        for inner in _STACK[_STACK.index(stopper) + 1 :]:
             inner.expired = True
             if inner.stopped_by is None:
                 inner.stopped_by = stopper
@@ -344,6 +381,6 @@ class cleanup:
         _QUIET[0] += 1
         return self
 
-    def __exit__(self, *exc) -> bool:
+    def __exit__(self, *exc) -> Literal[False]:
         _QUIET[0] -= 1
         return False

@@ -13,6 +13,7 @@ Example (the car (7) with the paper's (8)):
 
 Exit status: 0 when the verdict is decided (convertible or not), 1 when it is undecided, 2 on bad usage.
 """
+
 from __future__ import annotations
 
 import sys
@@ -29,26 +30,43 @@ def add_arguments(parser) -> None:
 
     parser.formatter_class = argparse.RawDescriptionHelpFormatter  # keep the example's lines
     parser.add_argument("--vars", required=True, help="comma-separated coordinate names z, e.g. xc,yc,theta,phi")
-    parser.add_argument("--field", action="append", required=True,
-                        help="a vector field as comma-separated components; give exactly two (g1, then g2; "
-                             "their inputs are u1, u2)")
-    parser.add_argument("--at", default=None, help='a point, e.g. "theta=0,phi=1/2"; coordinates left out are 0 '
-                                                   '(default: generic only)')
-    parser.add_argument("--transform", default=None, metavar="X",
-                        help='new coordinates x1..xn as n comma-separated expressions in the variables, optionally '
-                             'prefixed "x=", e.g. "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc"; needs --inputs. '
-                             "The target is the chained form x1' = v, x2' = w, xk' = x(k-1) v")
-    parser.add_argument("--inputs", default=None, metavar="VW",
-                        help='the new inputs v, w in the variables and the original inputs u1, u2, e.g. '
-                             '"v=u1*cos(theta),w=..." (the names "v=", "w=" are optional)')
-    parser.add_argument("--no-construct", action="store_true",
-                        help="do not search for a transformation when none is given")
+    parser.add_argument(
+        "--field",
+        action="append",
+        required=True,
+        help="a vector field as comma-separated components; give exactly two (g1, then g2; their inputs are u1, u2)",
+    )
+    parser.add_argument(
+        "--at", default=None, help='a point, e.g. "theta=0,phi=1/2"; coordinates left out are 0 (default: generic only)'
+    )
+    parser.add_argument(
+        "--transform",
+        default=None,
+        metavar="X",
+        help="new coordinates x1..xn as n comma-separated expressions in the variables, optionally "
+        'prefixed "x=", e.g. "x=xc,tan(phi)/cos(theta)**3,tan(theta),yc"; needs --inputs. '
+        "The target is the chained form x1' = v, x2' = w, xk' = x(k-1) v",
+    )
+    parser.add_argument(
+        "--inputs",
+        default=None,
+        metavar="VW",
+        help="the new inputs v, w in the variables and the original inputs u1, u2, e.g. "
+        '"v=u1*cos(theta),w=..." (the names "v=", "w=" are optional)',
+    )
+    parser.add_argument(
+        "--no-construct", action="store_true", help="do not search for a transformation when none is given"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the exact random points (default 0)")
     from .numbers import real
 
-    parser.add_argument("--budget", type=real("--budget"), default=120.0,
-                        help="seconds the command may take (wall clock, from its start): stopped with a one-line "
-                             "error beyond (default 120)")
+    parser.add_argument(
+        "--budget",
+        type=real("--budget"),
+        default=120.0,
+        help="seconds the command may take (wall clock, from its start): stopped with a one-line "
+        "error beyond (default 120)",
+    )
     parser.add_argument("--json", metavar="FILE", default=None, help="write the result as JSON (- for stdout)")
 
 
@@ -77,8 +95,8 @@ def _yes(value) -> str:
 
 def run(args) -> int:
     from liealg.chained_form import chained_form
-    from liealg.lie.fields import DriftlessSystem
     from liealg.lie.charts import NotRational
+    from liealg.lie.fields import DriftlessSystem
 
     coords = parse_vars(args.vars)
     if len(args.field) != 2:
@@ -93,8 +111,9 @@ def run(args) -> int:
     # the construction stops trying candidates before the budget ends, so that the verdict is still reported
     deadline = time.perf_counter() + (clock_start() + 0.8 * args.budget - time.monotonic())
     try:
-        report = chained_form(system, point=point, transform=transform, seed=args.seed,
-                              construct=not args.no_construct, deadline=deadline)
+        report = chained_form(
+            system, point=point, transform=transform, seed=args.seed, construct=not args.no_construct, deadline=deadline
+        )
     except NotRational as exc:
         raise UsageError(not_rational(exc, "chained")) from None
     except ValueError as exc:
@@ -106,11 +125,15 @@ def run(args) -> int:
     def say(text=""):
         print(text, file=stream)
 
-
     say(f"system: 2 fields on ({', '.join(map(str, coords))}), n = {n}")
-    say(f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — {plain(report.reason)}")
-    rows = [("holds" if c.holds else ("fails" if c.holds is False else "-"), c.where, c.name, c.detail)
-            for c in report.conditions]
+    say(
+        f"feedback-equivalent to the (2,{n}) chained form (generic): {_yes(report.convertible)} — "
+        f"{plain(report.reason)}"
+    )
+    rows = [
+        ("holds" if c.holds else ("fails" if c.holds is False else "-"), c.where, c.name, c.detail)
+        for c in report.conditions
+    ]
     say(table(("", "where", "condition", "detail"), rows, max_width=(5, 40, 100, 60)))
     if report.singular:
         say("singular set:")
@@ -120,9 +143,11 @@ def run(args) -> int:
         say("singular set: none found (the flags are regular wherever the fields are defined)")
     if point is not None:
         where = ", ".join(f"{k}={v}" for k, v in report.point.items())
-        say(f"at the point {where}: chained form near the point: {_yes(report.convertible_at_point)}; "
-              f"singular point: {_yes(report.point_singular)}"
-              + (f" (derived flag {report.derived_at.dims}, Lie flag {report.lie_at.dims})" if report.lie_at else ""))
+        say(
+            f"at the point {where}: chained form near the point: {_yes(report.convertible_at_point)}; "
+            f"singular point: {_yes(report.point_singular)}"
+            + (f" (derived flag {report.derived_at.dims}, Lie flag {report.lie_at.dims})" if report.lie_at else "")
+        )
     S = report.singular_set
     if S is not None:
         for c in S.components:
@@ -131,8 +156,11 @@ def run(args) -> int:
             say(f"  checked, not singular: {c.zero_set}: E_{c.level} keeps its dimension ({c.how})")
         for r in S.residual:
             if r.polynomials and not r.empty:
-                say(f"  E_{r.level} may also drop where {len(r.polynomials)} polynomial(s) vanish together "
-                    f"({'exactly that set' if r.exact else 'a set containing it'}; {r.minors} minors; full list in --json)")
+                say(
+                    f"  E_{r.level} may also drop where {len(r.polynomials)} polynomial(s) vanish together "
+                    f"({'exactly that set' if r.exact else 'a set containing it'}; {r.minors} minors; full list in "
+                    "--json)"
+                )
     t = report.transform
     if t is not None:
         say(f"transformation ({report.construction}):")
@@ -141,12 +169,16 @@ def run(args) -> int:
         say(f"  v = {_shown(t.feedback[0])}")
         say(f"  w = {_shown(t.feedback[1])}")
         if t.exact:
-            say(f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {_shown(t.det_jacobian)}; "
-                f"det d(v,w)/du = {_shown(t.det_feedback)}")
+            say(
+                f"  exact: dx/dt = X1(x) v + X2(x) w identically; det dx/dz = {_shown(t.det_jacobian)}; "
+                f"det d(v,w)/du = {_shown(t.det_feedback)}"
+            )
         else:
             reasons = []
             if any(r != 0 for r in t.residual):
-                reasons.append("residual dx/dt - X1(x) v - X2(x) w = (" + ", ".join(_shown(r) for r in t.residual) + ")")
+                reasons.append(
+                    "residual dx/dt - X1(x) v - X2(x) w = (" + ", ".join(_shown(r) for r in t.residual) + ")"
+                )
             if not t.linear_in_inputs:
                 reasons.append("(v, w) is not linear in (u1, u2)")
             if t.det_jacobian == 0:
@@ -157,15 +189,23 @@ def run(args) -> int:
         if t.singular:
             say("  singular where " + "; ".join(t.singular))
         if report.transform_singular_at_point is not None:
-            say(f"  at the point: {'singular (not valid near it)' if report.transform_singular_at_point else 'regular'}")
+            say(
+                f"  at the point: {'singular (not valid near it)' if report.transform_singular_at_point else 'regular'}"
+            )
     elif report.construction:
         say(report.construction)
     if report.tried and (t is None or len(report.tried) > 1):
-        say(f"candidates tried ({len(report.tried)}): " + "; ".join(
-            f"h1 = {c.h1}" + (f", h2 = {c.h2}" if c.h2 else "") + f": {c.outcome}" for c in report.tried[:6])
-            + ("; ..." if len(report.tried) > 6 else ""))
-    say(f"method: exact ranks and zero tests in QQ(z, t) (half-angle tangents t for angles; python-flint); "
-        f"{seconds:.2f} s")
+        say(
+            f"candidates tried ({len(report.tried)}): "
+            + "; ".join(
+                f"h1 = {c.h1}" + (f", h2 = {c.h2}" if c.h2 else "") + f": {c.outcome}" for c in report.tried[:6]
+            )
+            + ("; ..." if len(report.tried) > 6 else "")
+        )
+    say(
+        f"method: exact ranks and zero tests in QQ(z, t) (half-angle tangents t for angles; python-flint); "
+        f"{seconds:.2f} s"
+    )
     for note in report.notes:
         say(f"  {note}")
     if args.json:
@@ -181,14 +221,20 @@ def _payload(report, coords, seconds) -> dict:
         "point": {str(k): str(v) for k, v in report.point.items()} if report.point is not None else "generic",
         "convertible": report.convertible,
         "reason": plain(report.reason),
-        "conditions": [{"name": c.name, "holds": c.holds, "where": c.where, "fails_on": list(c.fails_on),
-                        "detail": c.detail} for c in report.conditions],
+        "conditions": [
+            {"name": c.name, "holds": c.holds, "where": c.where, "fails_on": list(c.fails_on), "detail": c.detail}
+            for c in report.conditions
+        ],
         "singular": list(report.singular),
-        "transform": None if t is None else {
+        "transform": None
+        if t is None
+        else {
             "source": t.source,
             "coordinates": [None if e is None else str(e) for e in t.coordinates],
-            "inputs": {"v": None if t.feedback[0] is None else str(t.feedback[0]),
-                       "w": None if t.feedback[1] is None else str(t.feedback[1])},
+            "inputs": {
+                "v": None if t.feedback[0] is None else str(t.feedback[0]),
+                "w": None if t.feedback[1] is None else str(t.feedback[1]),
+            },
             "input_symbols": [str(u) for u in t.inputs],
             "chart_forms": t.chart_forms() if any(e is None for e in (*t.coordinates, *t.feedback)) else None,
             "exact": t.exact,
@@ -202,7 +248,9 @@ def _payload(report, coords, seconds) -> dict:
             "singular_at_point": report.transform_singular_at_point,
         },
         "construction": report.construction,
-        "at_point": None if report.point is None else {
+        "at_point": None
+        if report.point is None
+        else {
             "convertible": report.convertible_at_point,
             "singular": report.point_singular,
             "derived_flag": list(report.derived_at.dims) if report.derived_at else None,
@@ -219,16 +267,31 @@ def _payload(report, coords, seconds) -> dict:
 
 def _singular_json(S) -> dict:
     def comp(c):
-        return {"factor": str(c.factor), "zero_set": c.zero_set, "level": c.level, "drops": c.drops,
-                "strength": c.strength, "how": c.how, "bound": c.bound,
-                "point": None if c.point is None else {str(k): str(v) for k, v in c.point.items()},
-                "lie_flag_at_point": None if c.lie_dims is None else list(c.lie_dims),
-                "derived_flag_at_point": None if c.derived_dims is None else list(c.derived_dims)}
+        return {
+            "factor": str(c.factor),
+            "zero_set": c.zero_set,
+            "level": c.level,
+            "drops": c.drops,
+            "strength": c.strength,
+            "how": c.how,
+            "bound": c.bound,
+            "point": None if c.point is None else {str(k): str(v) for k, v in c.point.items()},
+            "lie_flag_at_point": None if c.lie_dims is None else list(c.lie_dims),
+            "derived_flag_at_point": None if c.derived_dims is None else list(c.derived_dims),
+        }
 
     return {
         "components": [comp(c) for c in S.components],
         "not_singular": [comp(c) for c in S.regular],
-        "rest": [{"level": r.level, "polynomials": [str(p) for p in r.polynomials], "exact": r.exact,
-                  "minors": r.minors, "empty": r.empty} for r in S.residual],
+        "rest": [
+            {
+                "level": r.level,
+                "polynomials": [str(p) for p in r.polynomials],
+                "exact": r.exact,
+                "minors": r.minors,
+                "empty": r.empty,
+            }
+            for r in S.residual
+        ],
         "fields_undefined": list(S.poles),
     }

@@ -4,6 +4,7 @@ Exit status: 0 when every claim was decided (a claim that ``fails`` is a finding
 paper, not an error of the tool), 1 when a check errored or stayed ``unresolved`` (and, with
 ``--strict``, when a claim fails), 2 on bad usage.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -13,6 +14,7 @@ import importlib
 import os
 import sys
 import time
+from typing import NoReturn
 
 from .budget import BudgetExceeded
 from .errors import UsageError
@@ -38,7 +40,7 @@ SUBCOMMANDS = {
 class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line on stderr and exit 2."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse API
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse API
         raise UsageError(f"{self.prog}: {message}")
 
 
@@ -63,17 +65,28 @@ def _main_parser() -> argparse.ArgumentParser:
         description="Check every claim of Courtial-Fruchard-Allibert (ICRA 2012) for a (2,n) chained system. "
         f"Tools: {', '.join(SUBCOMMANDS)} (python -m verify TOOL --help).",
     )
-    parser.add_argument("--n", type=positive_int(2, "--n"), default=5, help="dimension of the (2,n) chained system (default 5)")
+    parser.add_argument(
+        "--n", type=positive_int(2, "--n"), default=5, help="dimension of the (2,n) chained system (default 5)"
+    )
     from .budget import NC_LIMIT
     from .numbers import SEED_LIMIT, integer, real
 
-    parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
-                        help="seed of every random point (default 0)")
-    parser.add_argument("--nc-max", type=integer("--nc-max", 1, NC_LIMIT), default=None,
-                        help="largest control horizon for the identities that do not depend on n (default n)")
-    parser.add_argument("--budget", type=real("--budget"), default=600.0,
-                        help="seconds the run may take: refused up front when estimated longer, and a check still "
-                             "running at the end of it is stopped (unresolved) (default 600)")
+    parser.add_argument(
+        "--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0, help="seed of every random point (default 0)"
+    )
+    parser.add_argument(
+        "--nc-max",
+        type=integer("--nc-max", 1, NC_LIMIT),
+        default=None,
+        help="largest control horizon for the identities that do not depend on n (default n)",
+    )
+    parser.add_argument(
+        "--budget",
+        type=real("--budget"),
+        default=600.0,
+        help="seconds the run may take: refused up front when estimated longer, and a check still "
+        "running at the end of it is stopped (unresolved) (default 600)",
+    )
     parser.add_argument("--only", default=None, help="comma-separated claim ids to run")
     parser.add_argument("--json", metavar="FILE", default=None, help="write the results as JSON (- for stdout)")
     parser.add_argument("--strict", action="store_true", help="also exit 1 when a claim fails")
@@ -93,8 +106,14 @@ def _run_claims(args: argparse.Namespace) -> int:
         for claim_id in REGISTRY:
             print(claim_id)
         if args.json:
-            write_json(args.json, {"claims": [{"id": claim_id, "statement": _first_line(func.__doc__)}
-                                              for claim_id, func in REGISTRY.items()]})
+            write_json(
+                args.json,
+                {
+                    "claims": [
+                        {"id": claim_id, "statement": _first_line(func.__doc__)} for claim_id, func in REGISTRY.items()
+                    ]
+                },
+            )
         return 0
     only = None
     if args.only is not None:
@@ -128,12 +147,19 @@ def _run_claims(args: argparse.Namespace) -> int:
     claims = _run_within_budget(ctx, only, on_start, skipped, budget)
     total = time.perf_counter() - start
 
-    rows = [(c.id, c.ref, c.status, c.strength or "-", c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s")
-            for c in claims]
-    print(table(("id", "reference", "verdict", "strength", "method", "sizes", "time"), rows,
-                max_width=(22, 32, 10, 13, 44, 32, 9)))
+    rows = [
+        (c.id, c.ref, c.status, c.strength or "-", c.method, format_sizes(c.sizes), f"{c.seconds:.2f}s") for c in claims
+    ]
+    print(
+        table(
+            ("id", "reference", "verdict", "strength", "method", "sizes", "time"),
+            rows,
+            max_width=(22, 32, 10, 13, 44, 32, 9),
+        )
+    )
     if args.verbose:
         from .timing import time_table
+
         print("\n" + time_table(claims, total))
         print()
         for c in claims:
@@ -152,13 +178,16 @@ def _run_claims(args: argparse.Namespace) -> int:
     for reason, ids in reasons.items():
         print(f"  not applicable for n = {args.n}: {', '.join(ids)} ({reason})")
     if args.json:
-        write_json(args.json, {
-            "n": args.n,
-            "seed": args.seed,
-            "claims": [c.to_json() for c in claims],
-            "skipped": skipped,
-            "seconds": round(total, 3),
-        })
+        write_json(
+            args.json,
+            {
+                "n": args.n,
+                "seed": args.seed,
+                "claims": [c.to_json() for c in claims],
+                "skipped": skipped,
+                "seconds": round(total, 3),
+            },
+        )
     if counts["unresolved"]:
         return 1
     if args.strict and counts["fails"]:
@@ -186,9 +215,15 @@ def _run_within_budget(ctx, only, on_start, skipped: list, budget: float) -> lis
         on_start(index, len(ids), claim_id)
         func = REGISTRY[claim_id]
         deadline = Deadline(budget, claim_id, start=start)
-        stop = Claim(id=claim_id, ref=getattr(func, "ref", ""), statement=_first_line(func.__doc__),
-                     reading="", status="unresolved", method="not decided: the run's budget ran out",
-                     evidence={"summary": f"not started: the run's budget of {budget:g} s ran out (raise it with --budget)"})
+        stop = Claim(
+            id=claim_id,
+            ref=getattr(func, "ref", ""),
+            statement=_first_line(func.__doc__),
+            reading="",
+            status="unresolved",
+            method="not decided: the run's budget ran out",
+            evidence={"summary": f"not started: the run's budget of {budget:g} s ran out (raise it with --budget)"},
+        )
         if deadline.elapsed() >= budget:
             results.append(stop)
             continue
@@ -201,8 +236,9 @@ def _run_within_budget(ctx, only, on_start, skipped: list, budget: float) -> lis
         except BudgetExceeded:
             ran = time.perf_counter() - began
             stop.seconds = round(ran, 4)
-            stop.evidence["summary"] = (f"stopped after {ran:.1f} s, when the run's budget of {budget:g} s "
-                                        f"ran out (raise it with --budget)")
+            stop.evidence["summary"] = (
+                f"stopped after {ran:.1f} s, when the run's budget of {budget:g} s ran out (raise it with --budget)"
+            )
             results.append(stop)
     return results
 
@@ -221,7 +257,7 @@ def _check_outputs(args) -> None:
             if path != "-":
                 named.append((flag, path))
     for i, (flag, path) in enumerate(named):
-        for other, other_path in named[i + 1:]:
+        for other, other_path in named[i + 1 :]:
             if same_file(path, other_path):
                 raise UsageError(f"{flag} and {other} name the same file {path!r}: give each its own path")
 
@@ -240,14 +276,15 @@ MAIN = "python -m verify"
 def _refuse_what_list_ignores(argv: list) -> None:
     """``--list`` prints the claim ids (``--json`` too); any other option given with it is an error, not ignored."""
     parser = _main_parser()
-    for action in parser._actions:     # parse again with no defaults: only what was given is in the namespace
+    for action in parser._actions:  # parse again with no defaults: only what was given is in the namespace
         action.default = argparse.SUPPRESS
     given = vars(parser.parse_args(argv))
     flags = {a.dest: a.option_strings[-1] for a in parser._actions if a.option_strings}
     ignored = [flags[d] for d in given if d not in ("list", "json", "quiet")]
     if ignored:
-        raise UsageError(f"--list prints the claim ids and takes only --json and -q; it does not use "
-                         f"{', '.join(sorted(ignored))}")
+        raise UsageError(
+            f"--list prints the claim ids and takes only --json and -q; it does not use {', '.join(sorted(ignored))}"
+        )
 
 
 def _run(func, args, command: str) -> int:
@@ -264,7 +301,7 @@ def _run(func, args, command: str) -> int:
         if budget is not None and not getattr(args, "list", False):
             budget = check_budget(budget)
             announce(budget, command)
-            if command != MAIN:     # the main run stops its checks itself (unresolved) and still reports
+            if command != MAIN:  # the main run stops its checks itself (unresolved) and still reports
                 stack.enter_context(Deadline(budget, command, start=clock_start()))
         if getattr(args, "json", None) == "-":
             stack.enter_context(report.json_stream(sys.stdout))
@@ -292,13 +329,13 @@ def main(argv: list[str] | None = None, start: float | None = None) -> int:
 def _flushed(code: int) -> int:
     """Flush stdout now, so that a failed write (a full disk) is one line and exit 2, not a report at exit."""
     try:
-        if sys.stdout is not None:      # None: started with stdout closed (print then writes nothing)
+        if sys.stdout is not None:  # None: started with stdout closed (print then writes nothing)
             sys.stdout.flush()
     except OSError as exc:
         _silence_stdout()
         print(f"error: cannot write the output: {exc.strerror or type(exc).__name__}", file=sys.stderr)
         return 2
-    except ValueError:     # stdout closed by the caller
+    except ValueError:  # stdout closed by the caller
         pass
     return code
 
@@ -358,6 +395,8 @@ def _main(argv: list) -> int:
 def _internal(exc: Exception) -> int:
     if os.environ.get("VERIFY_DEBUG"):
         raise exc
-    print(f"error: internal error, please report it: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}",
-          file=sys.stderr)
+    print(
+        f"error: internal error, please report it: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}",
+        file=sys.stderr,
+    )
     return 1

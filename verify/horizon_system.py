@@ -7,6 +7,7 @@ the rows and prints them (no mathematics here).
 Exit status: 0 when the smallest Nc reaching every target is found with certified witnesses
 (exact or validated), 1 otherwise (some target stays undecided or only numerical), 2 on bad input.
 """
+
 from __future__ import annotations
 
 import sys
@@ -16,7 +17,7 @@ import sympy as sp
 
 from .errors import UsageError
 from .messages import one_input_warning, plain
-from .parsing import split_top_level, parse_expression, parse_field, parse_vars, point_text, resolve_point
+from .parsing import parse_expression, parse_field, parse_vars, point_text, resolve_point, split_top_level
 from .report import table, write_json
 
 
@@ -34,8 +35,10 @@ def parse_target(text: str, n: int, index: int) -> list:
     parts = split_top_level(text)
     if len(parts) != n:
         raise UsageError(f"--target {index}: {len(parts)} component(s) but --vars names {n} variable(s)")
-    return [_number(parse_expression(p, (), f"--target {index}, component {k}"), f"--target {index}, component {k}")
-            for k, p in enumerate(parts, 1)]
+    return [
+        _number(parse_expression(p, (), f"--target {index}, component {k}"), f"--target {index}, component {k}")
+        for k, p in enumerate(parts, 1)
+    ]
 
 
 def _cell(result) -> str:
@@ -54,7 +57,10 @@ def _evidence(result) -> str:
         elif result.witness.get("strength") == "exact":
             how = "exact rational moves, replayed exactly"
         elif result.witness.get("replayed"):
-            how = f"residual {result.witness.get('residual')} in the replay by {result.witness['replayed']}, no existence proof"
+            how = (
+                f"residual {result.witness.get('residual')} in the replay by {result.witness['replayed']}, no "
+                "existence proof"
+            )
         else:
             how = f"residual {result.witness.get('residual')}, no existence proof"
         return f"u = {u}  [{how}]"
@@ -74,26 +80,40 @@ def _evidence(result) -> str:
 
 def _search_text(search: dict) -> str:
     """What a witness search covered, from its record (caps, boxes, starts, homotopies, time, why it stopped)."""
-    by_box = ", ".join(f"{n} from [-{k}, {k}]^(m Nc)" if k != "given" else f"{n} from given starts"
-                       for k, n in search.get("runs_by_box", {}).items()) or "no run"
-    parts = [f"searched: {search.get('runs', 0)} of {search.get('runs_planned')} Levenberg-Marquardt runs "
-             f"({search.get('passes')}; {by_box}; <= {search.get('max_iterations')} iterations, "
-             f"|u| <= {search.get('move_limit', 0):g})"]
+    by_box = (
+        ", ".join(
+            f"{n} from [-{k}, {k}]^(m Nc)" if k != "given" else f"{n} from given starts"
+            for k, n in search.get("runs_by_box", {}).items()
+        )
+        or "no run"
+    )
+    parts = [
+        f"searched: {search.get('runs', 0)} of {search.get('runs_planned')} Levenberg-Marquardt runs "
+        f"({search.get('passes')}; {by_box}; <= {search.get('max_iterations')} iterations, "
+        f"|u| <= {search.get('move_limit', 0):g})"
+    ]
     if search.get("dilations"):
-        parts.append(f"{search.get('dilation_runs', 0)} runs on dilated targets z0 + k (target - z0), k = "
-                     f"{', '.join(search['dilations'])} ({search.get('dilations_solved', 0)} solved, "
-                     f"{search.get('dilations_followed', 0)} followed back to the target)")
+        parts.append(
+            f"{search.get('dilation_runs', 0)} runs on dilated targets z0 + k (target - z0), k = "
+            f"{', '.join(search['dilations'])} ({search.get('dilations_solved', 0)} solved, "
+            f"{search.get('dilations_followed', 0)} followed back to the target)"
+        )
     if search.get("homotopies_planned"):
         parts.append(f"{search.get('homotopies', 0)} of {search['homotopies_planned']} target homotopies")
     elif search.get("deficient_rank"):
         parts.append("no homotopy (rank < n)")
-    parts.append(f"{search.get('evaluations', 0)} flow evaluations in {search.get('seconds', 0):g} s "
-                 f"(cap {search.get('cap_seconds', 0):g} s), ended: {search.get('stopped')}")
+    parts.append(
+        f"{search.get('evaluations', 0)} flow evaluations in {search.get('seconds', 0):g} s "
+        f"(cap {search.get('cap_seconds', 0):g} s), ended: {search.get('stopped')}"
+    )
     best = search.get("best_residual")
     parts.append(f"best residual {best:.3g}" if best is not None else "no start in the domain of the fields")
     if search.get("continued_from_targets"):
-        parts.append("continuation in the target from the witness(es) of target(s) "
-                     + ", ".join(map(str, search["continued_from_targets"])) + " of the row")
+        parts.append(
+            "continuation in the target from the witness(es) of target(s) "
+            + ", ".join(map(str, search["continued_from_targets"]))
+            + " of the row"
+        )
     if search.get("replay_residual") is not None:
         parts.append(f"its solve_ivp replay {search['replay_residual']:.3g}")
     if search.get("groebner"):
@@ -112,10 +132,9 @@ def _source_text(source: dict) -> str:
 
 
 def run_system(args) -> int:
-    from liealg.lie.fields import DriftlessSystem
-    from liealg.profile.horizon import ProfileSettings, estimate_seconds, horizon_profile
     from liealg.flows import held_flow
-    from liealg.profile.horizon import as_chained
+    from liealg.lie.fields import DriftlessSystem
+    from liealg.profile.horizon import ProfileSettings, as_chained, estimate_seconds, horizon_profile
     from paper_checks.horizon_prose import profile_row_json
 
     if not args.field:
@@ -134,7 +153,7 @@ def run_system(args) -> int:
         raise UsageError(plain(exc)) from None
     from liealg.lie.filtration import check_defined
 
-    try:                 # a point off the fields' domain is refused, as growth refuses it
+    try:  # a point off the fields' domain is refused, as growth refuses it
         check_defined(system, point)
     except ValueError as exc:
         raise UsageError(f"cannot compute the profile: {plain(exc)}") from None
@@ -148,8 +167,10 @@ def run_system(args) -> int:
     planned = args.nc_max if args.nc_max is not None else n + 1
     estimate = estimate_seconds(flow.kind, n, m, planned, chained_n)
     if estimate > args.budget:
-        raise UsageError(f"the profile to Nc = {planned} ({flow.kind} flows) is estimated at {estimate:.0f} s, over the "
-                         f"budget of {args.budget:.0f} s: raise --budget or lower --nc-max")
+        raise UsageError(
+            f"the profile to Nc = {planned} ({flow.kind} flows) is estimated at {estimate:.0f} s, over the "
+            f"budget of {args.budget:.0f} s: raise --budget or lower --nc-max"
+        )
 
     def progress(message: str) -> None:
         if not args.quiet:
@@ -157,8 +178,9 @@ def run_system(args) -> int:
 
     start = time.perf_counter()
     settings = ProfileSettings(seed=args.seed)
-    prof = horizon_profile(system, point, targets, nc_max=args.nc_max, settings=settings, progress=progress,
-                           deadline=start + args.budget)
+    prof = horizon_profile(
+        system, point, targets, nc_max=args.nc_max, settings=settings, progress=progress, deadline=start + args.budget
+    )
     total = time.perf_counter() - start
 
     names = ", ".join(map(str, coords))
@@ -168,7 +190,12 @@ def run_system(args) -> int:
     sources = prof.target_sources or [{}] * len(prof.targets)
     for k, (t, source) in enumerate(zip(prof.targets, sources), 1):
         print(f"  target {k}: ({', '.join(t)})  [{_source_text(source)}]")
-    headers = ["Nc", f"rank of ds/du (<= m Nc; n = {n})"] + [f"target {k}" for k in range(1, len(prof.targets) + 1)] + (["onto"] if any(r.onto is not None for r in prof.rows) else []) + ["time"]
+    headers = (
+        ["Nc", f"rank of ds/du (<= m Nc; n = {n})"]
+        + [f"target {k}" for k in range(1, len(prof.targets) + 1)]
+        + (["onto"] if any(r.onto is not None for r in prof.rows) else [])
+        + ["time"]
+    )
     show_onto = any(r.onto is not None for r in prof.rows)
     lines = []
     for r in prof.rows:
@@ -190,31 +217,46 @@ def run_system(args) -> int:
             print(f"  Nc = {r.nc}, target {k}: {_evidence(t)}")
     mn = prof.minimal_nc
     growth = "(" + ", ".join(map(str, prof.growth)) + ")" if prof.growth else "?"
-    full = mn["full_rank"] if mn["full_rank"] is not None else "?" + (
-        f" (numerically: {mn['full_rank_numerical']})" if mn["full_rank_numerical"] else "")
-    print(f"\nsmallest Nc of full rank n = {n}: {full}; "
-          f"smallest Nc reaching every target (certified): {mn['all_targets'] if mn['all_targets'] is not None else '?'}"
-          + (f" (numerically: {mn['all_targets_numerical']})" if mn["all_targets"] is None and mn["all_targets_numerical"] else "")
-          + f"; growth vector {growth}, degree of nonholonomy {prof.degree if prof.degree is not None else '?'}; "
-          f"{len(prof.rows)} rows in {total:.1f} s")
+    full = (
+        mn["full_rank"]
+        if mn["full_rank"] is not None
+        else "?" + (f" (numerically: {mn['full_rank_numerical']})" if mn["full_rank_numerical"] else "")
+    )
+    print(
+        f"\nsmallest Nc of full rank n = {n}: {full}; "
+        f"smallest Nc reaching every target (certified): {mn['all_targets'] if mn['all_targets'] is not None else '?'}"
+        + (
+            f" (numerically: {mn['all_targets_numerical']})"
+            if mn["all_targets"] is None and mn["all_targets_numerical"]
+            else ""
+        )
+        + f"; growth vector {growth}, degree of nonholonomy {prof.degree if prof.degree is not None else '?'}; "
+        f"{len(prof.rows)} rows in {total:.1f} s"
+    )
     if prof.chained_n is not None:
-        print(f"(the (2,{prof.chained_n}) chained system: ranks, reached and onto as in verify horizon --n {prof.chained_n})")
+        print(
+            f"(the (2,{prof.chained_n}) chained system: ranks, reached and onto as in verify horizon --n "
+            f"{prof.chained_n})"
+        )
     for note in prof.notes:
         print(f"note: {plain(note)}")
     if args.json:
-        write_json(args.json, {
-            "vars": [str(c) for c in coords],
-            "point": [str(point[c]) for c in coords],
-            "flows": {"kind": prof.flow_kind, "reason": prof.flow_reason},
-            "targets": prof.targets,
-            "target_sources": prof.target_sources,
-            "rows": [profile_row_json(r) for r in prof.rows],
-            "minimal_nc": mn,
-            "growth": list(prof.growth) if prof.growth else None,
-            "degree": prof.degree,
-            "chained_n": prof.chained_n,
-            "seed": args.seed,
-            "notes": [plain(note) for note in prof.notes],
-            "seconds": round(total, 3),
-        })
+        write_json(
+            args.json,
+            {
+                "vars": [str(c) for c in coords],
+                "point": [str(point[c]) for c in coords],
+                "flows": {"kind": prof.flow_kind, "reason": prof.flow_reason},
+                "targets": prof.targets,
+                "target_sources": prof.target_sources,
+                "rows": [profile_row_json(r) for r in prof.rows],
+                "minimal_nc": mn,
+                "growth": list(prof.growth) if prof.growth else None,
+                "degree": prof.degree,
+                "chained_n": prof.chained_n,
+                "seed": args.seed,
+                "notes": [plain(note) for note in prof.notes],
+                "seconds": round(total, 3),
+            },
+        )
     return 0 if mn["all_targets"] is not None else 1

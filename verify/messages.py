@@ -4,6 +4,7 @@ The engine's exceptions may carry internal representations (sympy's ``Rational f
 x, y over QQ with lex order``, polynomial rings, Dummies); a user sees :func:`plain` of them, one
 line.  :func:`one_input_warning` says when a system's rank condition cannot hold whatever it is.
 """
+
 from __future__ import annotations
 
 import re
@@ -11,9 +12,25 @@ import re
 __all__ = ["plain", "not_rational", "one_input_warning"]
 
 #: Words that only an internal representation contains (a parenthesis holding one is dropped).
-_INTERNAL = ("function field", "polynomial ring", "over QQ with", "over ZZ with", "lex order", "PolyElement",
-             "FracElement", "DomainMatrix", "DMP", "Dummy", "expected an expression convertible", "<class ",
-             "object at 0x", "QQ[", "QQ(", "ZZ[", "Traceback")
+_INTERNAL = (
+    "function field",
+    "polynomial ring",
+    "over QQ with",
+    "over ZZ with",
+    "lex order",
+    "PolyElement",
+    "FracElement",
+    "DomainMatrix",
+    "DMP",
+    "Dummy",
+    "expected an expression convertible",
+    "<class ",
+    "object at 0x",
+    "QQ[",
+    "QQ(",
+    "ZZ[",
+    "Traceback",
+)
 
 
 def _drop_internal_parentheses(text: str) -> str:
@@ -28,8 +45,7 @@ def _drop_internal_parentheses(text: str) -> str:
     drop = [False] * len(text)
     for a, b in spans:
         children = [(c, d) for c, d in spans if a < c and d < b]
-        own = "".join(ch for k, ch in enumerate(text[a + 1:b], a + 1)
-                      if not any(c <= k <= d for c, d in children))
+        own = "".join(ch for k, ch in enumerate(text[a + 1 : b], a + 1) if not any(c <= k <= d for c, d in children))
         if any(w in own for w in _INTERNAL):
             for k in range(a, b + 1):
                 drop[k] = True
@@ -59,11 +75,15 @@ def plain(message) -> str:
 
 def not_rational(message, command: str) -> str:
     """The one line for fields outside the exact engine (``sqrt``, ``exp``, ... of the coordinates)."""
-    reach = {"growth": "horizon --vars and nmpc --vars take them numerically",
-             "chained": "horizon --vars and nmpc --vars take them numerically"}.get(command, "")
-    return (f"unsupported fields: {plain(message)}: {command} computes exactly with fields rational in the "
-            f"coordinates (sin, cos, tan, cot, sec, csc of an angle coordinate are rational in its half-angle "
-            f"tangent)" + (f"; {reach}" if reach else ""))
+    reach = {
+        "growth": "horizon --vars and nmpc --vars take them numerically",
+        "chained": "horizon --vars and nmpc --vars take them numerically",
+    }.get(command, "")
+    return (
+        f"unsupported fields: {plain(message)}: {command} computes exactly with fields rational in the "
+        f"coordinates (sin, cos, tan, cot, sec, csc of an angle coordinate are rational in its half-angle "
+        f"tangent)" + (f"; {reach}" if reach else "")
+    )
 
 
 def one_input_warning(m: int, n: int) -> str | None:
@@ -73,11 +93,14 @@ def one_input_warning(m: int, n: int) -> str | None:
     dimension at most 1 < n: no point is reachable off the field's own orbit, whatever the horizon.
 
     >>> one_input_warning(1, 3)
-    'warning: one field on 3 coordinates: the rank condition cannot hold (its brackets with itself vanish, so every g_k = span{Z1} has dimension <= 1 < 3)'
+    'warning: one field on 3 coordinates: the rank condition cannot hold (its brackets with itself vanish, so every g_k
+    = span{Z1} has dimension <= 1 < 3)'
     >>> one_input_warning(2, 3) is None
     True
     """
     if m != 1 or n < 2:
         return None
-    return (f"warning: one field on {n} coordinates: the rank condition cannot hold (its brackets with itself "
-            f"vanish, so every g_k = span{{Z1}} has dimension <= 1 < {n})")
+    return (
+        f"warning: one field on {n} coordinates: the rank condition cannot hold (its brackets with itself "
+        f"vanish, so every g_k = span{{Z1}} has dimension <= 1 < {n})"
+    )

@@ -10,6 +10,7 @@ Traceback (most recent call last):
 ...
 argparse.ArgumentTypeError: --alpha must be a finite number, got 'inf'
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,7 +20,7 @@ import sys
 __all__ = ["integer", "real", "finite", "vector", "bounds", "SEED_LIMIT", "MAGNITUDE"]
 
 #: Seeds are integers in ``[0, SEED_LIMIT)`` (numpy's generators refuse negative seeds).
-SEED_LIMIT = 2 ** 63
+SEED_LIMIT = 2**63
 #: Largest magnitude of a state, bound or tolerance given on the command line.
 MAGNITUDE = 1e6
 
@@ -29,7 +30,7 @@ def integer(name: str, low: int | None = None, high: int | None = None):
 
     def parse(text: str) -> int:
         try:
-            if len(text) > 64 or not text.isascii():   # int() also reads other scripts' digits
+            if len(text) > 64 or not text.isascii():  # int() also reads other scripts' digits
                 raise ValueError
             value = int(text.strip())
         except (ValueError, AttributeError, TypeError):
@@ -45,7 +46,7 @@ def integer(name: str, low: int | None = None, high: int | None = None):
 
 def _float(name: str, text: str) -> float:
     try:
-        if len(text) > 64 or not text.isascii():   # float() also reads other scripts' digits
+        if len(text) > 64 or not text.isascii():  # float() also reads other scripts' digits
             raise ValueError
         value = float(text)
     except (ValueError, TypeError, AttributeError):
@@ -53,8 +54,10 @@ def _float(name: str, text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {text!r}")
     if value == 0 and _nonzero_digits(text) or 0 < abs(value) < sys.float_info.min:
-        raise argparse.ArgumentTypeError(f"{name}: {text!r} underflows double precision "
-                                         f"(nonzero numbers must be at least {sys.float_info.min:.1e} in size)")
+        raise argparse.ArgumentTypeError(
+            f"{name}: {text!r} underflows double precision "
+            f"(nonzero numbers must be at least {sys.float_info.min:.1e} in size)"
+        )
     return value
 
 
@@ -72,7 +75,8 @@ def finite(text: str, name: str) -> float:
     >>> finite("1e-400", "--x")
     Traceback (most recent call last):
     ...
-    argparse.ArgumentTypeError: --x: '1e-400' underflows double precision (nonzero numbers must be at least 2.2e-308 in size)
+    argparse.ArgumentTypeError: --x: '1e-400' underflows double precision (nonzero numbers must be at least 2.2e-308 in
+    size)
     """
     return _float(name, text)
 

@@ -3,6 +3,7 @@
 Every expression goes through :func:`verify.safe_expr.parse_expression` (a whitelist walk of Python's
 ``ast``; no ``parse_expr``, no ``eval``).
 """
+
 from __future__ import annotations
 
 import sympy as sp
@@ -10,13 +11,22 @@ import sympy as sp
 from .errors import UsageError
 from .safe_expr import parse_constant, parse_expression, parse_vars
 
-__all__ = ["parse_vars", "parse_expression", "parse_field", "parse_point", "resolve_point", "point_text",
-           "parse_transform"]
+__all__ = [
+    "parse_vars",
+    "parse_expression",
+    "parse_field",
+    "parse_point",
+    "resolve_point",
+    "point_text",
+    "parse_transform",
+]
 
 
 def split_top_level(text: str) -> list:
     """Split on commas that are not inside parentheses: ``"sin(a),f(x,y)"`` -> 2 parts."""
-    parts, depth, current = [], 0, []
+    parts: list = []
+    current: list = []
+    depth = 0
     for ch in text:
         if ch in "([":
             depth += 1
@@ -35,9 +45,7 @@ def parse_field(text: str, symbols: tuple, index: int) -> sp.Matrix:
     """``"cos(theta),sin(theta),0"`` -> a column vector; its length must match the variables."""
     parts = split_top_level(text)
     if len(parts) != len(symbols):
-        raise UsageError(
-            f"--field {index}: {len(parts)} component(s) but --vars names {len(symbols)} variable(s)"
-        )
+        raise UsageError(f"--field {index}: {len(parts)} component(s) but --vars names {len(symbols)} variable(s)")
     return sp.Matrix([parse_expression(p, symbols, f"--field {index}, component {k}") for k, p in enumerate(parts, 1)])
 
 
@@ -96,9 +104,9 @@ def parse_transform(transform: str | None, inputs: str | None, symbols: tuple):
     """``--transform`` / ``--inputs`` -> ``(φ, (v, w), (u1, u2))`` for a change to chained form, or ``None``.
 
     ``transform``: the new coordinates ``x1..xn``, comma-separated expressions in the variables (an
-    optional ``x=`` prefix, unless a variable is called ``x``); ``inputs``: ``v``, ``w`` in the variables and the original inputs ``u1, u2``
-    (optional ``v=``, ``w=`` labels).  The inputs are named by the user, so a variable may not be
-    called ``u1`` or ``u2``.
+    optional ``x=`` prefix, unless a variable is called ``x``); ``inputs``: ``v``, ``w`` in the variables and the
+    original inputs ``u1, u2`` (optional ``v=``, ``w=`` labels).  The inputs are named by the user, so a variable may
+    not be called ``u1`` or ``u2``.
 
     >>> p, q, th = parse_vars("p,q,theta")
     >>> parse_transform("x=p,tan(theta),q", "v=u1*cos(theta),w=u2/cos(theta)**2", (p, q, th))
@@ -118,7 +126,8 @@ def parse_transform(transform: str | None, inputs: str | None, symbols: tuple):
     if len(parts) != len(symbols):
         raise UsageError(f"--transform: {len(parts)} coordinate(s) but --vars names {len(symbols)} variable(s)")
     phi = [parse_expression(p, symbols, f"--transform, coordinate x{k}") for k, p in enumerate(parts, 1)]
-    u1, u2 = sp.symbols("u1 u2", real=True)   # typed by the user in --inputs: user-facing names
+    u1, u2 = sp.symbols("u1 u2", real=True)  # typed by the user in --inputs: user-facing names
+    assert inputs is not None  # given together with transform (checked above)
     parts = split_top_level(inputs)
     if len(parts) != 2:
         raise UsageError(f"--inputs: expected 2 expressions (v, w), got {len(parts)}")

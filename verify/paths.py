@@ -12,6 +12,7 @@ links; it is resolved and checked); the folder must exist and be writable and no
 is not).  Renaming replaces the directory entry itself, so even a link created after the check is
 replaced, never followed.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -68,15 +69,18 @@ def check_output(path: str | None, flag: str, kind: str = "json") -> str | None:
     if "\x00" in path:
         raise UsageError(f"{flag}: the path contains a NUL character")
     if os.path.islink(path):
-        raise UsageError(f"{flag}: {path!r} is a symbolic link; give the path of the file itself "
-                         f"(output is never written through a link)")
+        raise UsageError(
+            f"{flag}: {path!r} is a symbolic link; give the path of the file itself "
+            f"(output is never written through a link)"
+        )
     if path.endswith(os.sep) or os.path.isdir(path):
         raise UsageError(f"{flag}: {path!r} is a directory; give a file name")
     if kind == "plot":
         suffix = os.path.splitext(path)[1].lower()
         if suffix not in PLOT_SUFFIXES:
-            raise UsageError(f"{flag}: {path!r}: unknown figure suffix {suffix or '(none)'!r}; "
-                             f"use one of {', '.join(PLOT_SUFFIXES)}")
+            raise UsageError(
+                f"{flag}: {path!r}: unknown figure suffix {suffix or '(none)'!r}; use one of {', '.join(PLOT_SUFFIXES)}"
+            )
     parent = os.path.dirname(os.path.abspath(path)) or "."
     if not os.path.isdir(parent):
         raise UsageError(f"{flag}: {path!r}: the folder {parent!r} does not exist")
@@ -111,6 +115,7 @@ def same_file(a: str, b: str) -> bool:
     >>> same_file("out/a.json", "./out/../out/a.json"), same_file("a.json", "b.json")
     (True, False)
     """
+
     def where(p: str) -> str:
         return os.path.join(os.path.realpath(os.path.dirname(os.path.abspath(p))), os.path.basename(p))
 
@@ -136,6 +141,8 @@ def replacing(path: str, flag: str):
 
     folder = os.path.dirname(os.path.abspath(path))
     base = os.path.basename(path)
+    fd: int | None
+    tmp: str | None
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{base[:40]}.", suffix=".part", dir=folder)
     except OSError as exc:

@@ -1,4 +1,5 @@
 """Figures like Fig. 2 of the paper: states and controls of a closed loop against time (matplotlib, Agg)."""
+
 from __future__ import annotations
 
 #: Axis ranges of the panels of Fig. 2 (from the paper text): states (a-d), controls (e-h).
@@ -47,11 +48,22 @@ def plot_closed_loop(cl, path: str, title: str = "", sim: int | None = None, t_m
     for ax, bound, name, paper in ((ax1, x_bound, "|x_i|", x_range), (ax2, u_bound, "|v|, |w|", u_range)):
         if bound is not None:
             for sgn in (-1, 1):
-                ax.axhline(sgn * bound, color="k", lw=0.9, ls="--", label=f"bound ${name} \\leq {bound:g}$" if sgn > 0 else None)
+                ax.axhline(
+                    sgn * bound,
+                    color="k",
+                    lw=0.9,
+                    ls="--",
+                    label=f"bound ${name} \\leq {bound:g}$" if sgn > 0 else None,
+                )
         if paper is not None:
             for j, edge in enumerate(paper):
-                ax.axhline(edge, color="0.45", lw=0.9, ls=":",
-                           label=f"paper's axis range [{paper[0]:g}, {paper[1]:g}]" if j == 0 else None)
+                ax.axhline(
+                    edge,
+                    color="0.45",
+                    lw=0.9,
+                    ls=":",
+                    label=f"paper's axis range [{paper[0]:g}, {paper[1]:g}]" if j == 0 else None,
+                )
     # fit the axes to what is drawn: the data, the bounds and the paper's range, with a margin
     for ax, values, extra in ((ax1, xs[keep], [x_bound, x_range]), (ax2, uu[k], [u_bound, u_range])):
         lo, hi = float(np.min(values)), float(np.max(values))
@@ -82,13 +94,36 @@ def _finish(fig, ax1, ax2, input_label: str, t_max: float, title: str, path: str
     fig.tight_layout()
     from .paths import replacing
 
-    with replacing(path, "--plot") as tmp:      # written completely or not at all
+    with replacing(path, "--plot") as tmp:  # written completely or not at all
         fig.savefig(tmp, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)
 
 
-_GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu",
-          "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega"}
+_GREEK = {
+    "alpha",
+    "beta",
+    "gamma",
+    "delta",
+    "epsilon",
+    "zeta",
+    "eta",
+    "theta",
+    "iota",
+    "kappa",
+    "lambda",
+    "mu",
+    "nu",
+    "xi",
+    "pi",
+    "rho",
+    "sigma",
+    "tau",
+    "upsilon",
+    "phi",
+    "chi",
+    "psi",
+    "omega",
+}
 
 
 def _tex_name(name: str) -> str:
@@ -132,8 +167,13 @@ def plot_model_loop(cl, path: str, names, title: str = "", points: int = 16) -> 
         (line,) = ax1.plot(ts, xs[:, i], label=f"${tex}$")
         if xm is not None and np.isfinite(xm[i]):
             for sgn in (-1, 1):
-                ax1.axhline(sgn * xm[i], color=line.get_color(), lw=0.9, ls="--",
-                            label=f"bound $|{tex}| \\leq {xm[i]:g}$" if sgn > 0 else None)
+                ax1.axhline(
+                    sgn * xm[i],
+                    color=line.get_color(),
+                    lw=0.9,
+                    ls="--",
+                    label=f"bound $|{tex}| \\leq {xm[i]:g}$" if sgn > 0 else None,
+                )
     tu = np.arange(len(cl.u) + 1) * Te
     uu = np.vstack([cl.u, cl.u[-1:]])
     for i in range(uu.shape[1]):

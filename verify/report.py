@@ -1,10 +1,11 @@
 """Plain-text tables and JSON for the command line (formatting only, no mathematics)."""
+
 from __future__ import annotations
 
 import contextlib
 import json
 import sys
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 #: Where ``write_json("-", ...)`` writes (``None``: the current ``sys.stdout``); see :func:`json_stream`.
 _JSON_STREAM = None

@@ -43,6 +43,7 @@ Traceback (most recent call last):
 ...
 verify.errors.UsageError: expression: 'sin.__class__': attribute access (.__class__) is not allowed
 """
+
 from __future__ import annotations
 
 import ast
@@ -53,15 +54,44 @@ import sympy as sp
 
 from .errors import UsageError
 
-__all__ = ["FUNCTIONS", "CONSTANTS", "parse_expression", "parse_vars", "parse_constant",
-           "MAX_CHARS", "MAX_NODES", "MAX_DEPTH", "MAX_BRACKETS", "MAX_EXPONENT", "MAX_DEGREE", "MAX_LITERAL",
-           "MAX_LITERAL_DIGITS", "MAX_CONSTANT_BITS", "MAX_VARIABLES"]
+__all__ = [
+    "FUNCTIONS",
+    "CONSTANTS",
+    "parse_expression",
+    "parse_vars",
+    "parse_constant",
+    "MAX_CHARS",
+    "MAX_NODES",
+    "MAX_DEPTH",
+    "MAX_BRACKETS",
+    "MAX_EXPONENT",
+    "MAX_DEGREE",
+    "MAX_LITERAL",
+    "MAX_LITERAL_DIGITS",
+    "MAX_CONSTANT_BITS",
+    "MAX_VARIABLES",
+]
 
 #: The functions an expression may call (one argument each), mapped to sympy.
 FUNCTIONS = {
     name: getattr(sp, name)
-    for name in ("sin", "cos", "tan", "cot", "sec", "csc", "exp", "log", "sqrt",
-                 "sinh", "cosh", "tanh", "atan", "asin", "acos")
+    for name in (
+        "sin",
+        "cos",
+        "tan",
+        "cot",
+        "sec",
+        "csc",
+        "exp",
+        "log",
+        "sqrt",
+        "sinh",
+        "cosh",
+        "tanh",
+        "atan",
+        "asin",
+        "acos",
+    )
 }
 #: The named constants an expression may use.
 CONSTANTS = {"pi": sp.pi, "E": sp.E}
@@ -79,7 +109,7 @@ MAX_EXPONENT = 64
 #: Largest estimated polynomial degree of an expression (a product adds degrees, a power multiplies them).
 MAX_DEGREE = 256
 #: Largest magnitude of a number literal (and smallest nonzero one is 1/MAX_LITERAL).
-MAX_LITERAL = 10.0 ** 100
+MAX_LITERAL = 10.0**100
 #: Most digits in a number literal.
 MAX_LITERAL_DIGITS = 120
 #: Largest size, in bits, of an exact rational constant built from powers of literals.
@@ -92,12 +122,28 @@ _UNARY = {ast.UAdd: "+", ast.USub: "-"}
 
 #: Human names of refused node types, for the one-line message.
 _REFUSED = {
-    "Attribute": "attribute access", "Subscript": "subscripts", "Lambda": "lambda", "ListComp": "comprehensions",
-    "SetComp": "comprehensions", "DictComp": "comprehensions", "GeneratorExp": "comprehensions",
-    "JoinedStr": "f-strings", "FormattedValue": "f-strings", "Starred": "starred arguments", "Compare": "comparisons",
-    "BoolOp": "boolean operators", "IfExp": "conditional expressions", "NamedExpr": "assignment expressions",
-    "List": "lists", "Tuple": "tuples", "Set": "sets", "Dict": "dicts", "Await": "await", "Yield": "yield",
-    "YieldFrom": "yield", "Slice": "slices",
+    "Attribute": "attribute access",
+    "Subscript": "subscripts",
+    "Lambda": "lambda",
+    "ListComp": "comprehensions",
+    "SetComp": "comprehensions",
+    "DictComp": "comprehensions",
+    "GeneratorExp": "comprehensions",
+    "JoinedStr": "f-strings",
+    "FormattedValue": "f-strings",
+    "Starred": "starred arguments",
+    "Compare": "comparisons",
+    "BoolOp": "boolean operators",
+    "IfExp": "conditional expressions",
+    "NamedExpr": "assignment expressions",
+    "List": "lists",
+    "Tuple": "tuples",
+    "Set": "sets",
+    "Dict": "dicts",
+    "Await": "await",
+    "Yield": "yield",
+    "YieldFrom": "yield",
+    "Slice": "slices",
 }
 
 
@@ -140,7 +186,7 @@ def _literal(value, what: str, text: str, source: str | None = None) -> sp.Ratio
         if not math.isfinite(value):
             raise _fail(what, text, "number literal is not finite")
         underflow = value == 0 and any(c in "123456789" for c in (source or "").lower().split("e")[0])
-        if underflow or value != 0 and not (1 / MAX_LITERAL <= abs(value) <= MAX_LITERAL):   # 1e-400 reads as 0
+        if underflow or value != 0 and not (1 / MAX_LITERAL <= abs(value) <= MAX_LITERAL):  # 1e-400 reads as 0
             raise _fail(what, text, f"number literal outside [{1 / MAX_LITERAL:.0e}, {MAX_LITERAL:.0e}]")
         return sp.Rational(repr(value))
     kind = {str: "strings", bytes: "bytes", complex: "complex numbers", bool: "booleans"}.get(type(value), repr(value))
@@ -178,8 +224,9 @@ class _Builder:
             if name in FUNCTIONS:
                 raise self.fail(f"function {name!r} must be called, e.g. {name}(x)")
             allowed = ", ".join(n for n in self.names) or "none"
-            raise self.fail(f"unknown symbol {name!r} (variables: {allowed}; functions: {', '.join(FUNCTIONS)}; "
-                            f"constants: pi, E)")
+            raise self.fail(
+                f"unknown symbol {name!r} (variables: {allowed}; functions: {', '.join(FUNCTIONS)}; constants: pi, E)"
+            )
         if isinstance(node, ast.UnaryOp):
             if type(node.op) not in _UNARY:
                 raise self.fail(f"operator {type(node.op).__name__} is not allowed (only unary + and -)")
@@ -203,8 +250,12 @@ class _Builder:
                 raise self.fail("division by zero")
             for value in (left, right):
                 self.check_constant(value)
-            expr = {ast.Add: lambda: left + right, ast.Sub: lambda: left - right, ast.Mult: lambda: left * right,
-                    ast.Div: lambda: left / right}[type(node.op)]()
+            expr = {
+                ast.Add: lambda: left + right,
+                ast.Sub: lambda: left - right,
+                ast.Mult: lambda: left * right,
+                ast.Div: lambda: left / right,
+            }[type(node.op)]()
             self.check_constant(expr)
             return expr, deg, vl or vr
         if isinstance(node, ast.Call):
@@ -242,8 +293,11 @@ class _Builder:
             p, q = int(exponent.p), int(exponent.q)
             if abs(p) > MAX_EXPONENT or q > MAX_EXPONENT:
                 shown = exponent if _bits(exponent) < 64 else "(huge)"
-                limit = (f"outside [-{MAX_EXPONENT}, {MAX_EXPONENT}]" if abs(p) > MAX_EXPONENT
-                         else f"a fraction with a denominator above {MAX_EXPONENT}")
+                limit = (
+                    f"outside [-{MAX_EXPONENT}, {MAX_EXPONENT}]"
+                    if abs(p) > MAX_EXPONENT
+                    else f"a fraction with a denominator above {MAX_EXPONENT}"
+                )
                 raise self.fail(f"exponent {shown} is {limit}")
             scale = Fraction(abs(p), q)
         else:
@@ -270,8 +324,10 @@ class _Builder:
         # function not differentiable where it vanishes (no Lie bracket there)
         if expr.has(sp.Abs):
             shown = ast.get_source_segment(self.text.strip(), node) or "it"
-            raise self.fail(f"{shown} is an absolute value for real variables (e.g. sqrt(x**2) = |x|), which "
-                            f"is not differentiable where it vanishes: write the field without it")
+            raise self.fail(
+                f"{shown} is an absolute value for real variables (e.g. sqrt(x**2) = |x|), which "
+                f"is not differentiable where it vanishes: write the field without it"
+            )
 
     def check_degree(self, deg) -> None:
         if deg > MAX_DEGREE:
@@ -322,7 +378,9 @@ def parse_expression(text: str, variables: tuple = (), what: str = "expression")
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
-        raise _fail(what, text, f"cannot parse (syntax error{f' at column {exc.offset}' if exc.offset else ''})") from None
+        raise _fail(
+            what, text, f"cannot parse (syntax error{f' at column {exc.offset}' if exc.offset else ''})"
+        ) from None
     except (ValueError, RecursionError, MemoryError, OverflowError):
         raise _fail(what, text, "cannot parse") from None
     nodes = sum(1 for _ in ast.walk(tree))
@@ -335,7 +393,15 @@ def parse_expression(text: str, variables: tuple = (), what: str = "expression")
         expr, _, _ = _Builder(text, names, what).build(tree.body)
     except UsageError:
         raise
-    except (RecursionError, MemoryError, OverflowError, ValueError, TypeError, ZeroDivisionError, ArithmeticError) as exc:
+    except (
+        RecursionError,
+        MemoryError,
+        OverflowError,
+        ValueError,
+        TypeError,
+        ZeroDivisionError,
+        ArithmeticError,
+    ) as exc:
         raise _fail(what, text, f"cannot build ({type(exc).__name__})") from None
     if not isinstance(expr, sp.Expr):
         raise _fail(what, text, "not an expression")

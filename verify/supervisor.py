@@ -11,9 +11,11 @@ the end of its budget, the parent kills the child's process group (workers inclu
 command's one line (:func:`verify.budget.stop_message`) on stderr and exits 2; otherwise it exits with
 the child's status (``128 + N`` when signal ``N`` ended it).  It forwards ``SIGINT``, ``SIGTERM``,
 ``SIGHUP`` and ``SIGQUIT`` to the child's group (and stops and continues it with the parent on
-``SIGTSTP``/``SIGCONT``), and whatever the child left running in its group when it ended is killed.  Without ``os.fork`` (Windows) the command runs in this process, with the soft
-stop only.  The parent imports nothing heavy: it forks before numpy, sympy or any thread exists.
+``SIGTSTP``/``SIGCONT``), and whatever the child left running in its group when it ended is killed.  Without ``os.fork``
+(Windows) the command runs in this process, with the soft stop only.  The parent imports nothing heavy: it forks before
+numpy, sympy or any thread exists.
 """
+
 from __future__ import annotations
 
 import json
@@ -43,11 +45,11 @@ def program(argv: list | None = None) -> int:
         return main(argv, start=start)
     read_end, write_end = os.pipe()
     parent = os.getpid()
-    for stream in (sys.stdout, sys.stderr):   # nothing buffered twice (None: the descriptor is closed)
+    for stream in (sys.stdout, sys.stderr):  # nothing buffered twice (None: the descriptor is closed)
         if stream is not None:
             stream.flush()
     pid = os.fork()
-    if pid == 0:                                   # the child: the command itself
+    if pid == 0:  # the child: the command itself
         os.close(read_end)
         try:
             os.setpgid(0, 0)
@@ -60,7 +62,7 @@ def program(argv: list | None = None) -> int:
         return code
     os.close(write_end)
     try:
-        os.setpgid(pid, pid)                       # also here: no race with the child's own call
+        os.setpgid(pid, pid)  # also here: no race with the child's own call
     except OSError:
         pass
     return _supervise(pid, read_end)
@@ -71,10 +73,10 @@ def _die_with(parent: int) -> None:
     try:
         import ctypes
 
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)   # PR_SET_PDEATHSIG
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError, ImportError):
         return
-    if os.getppid() != parent:                     # it died before prctl
+    if os.getppid() != parent:  # it died before prctl
         os._exit(1)
 
 
@@ -110,31 +112,38 @@ def _suspend(pid: int) -> None:
     os.kill(os.getpid(), signal.SIGSTOP)
 
 
-def _supervise(pid: int, read_end: int) -> int:
+def _supervise(pid: int, read_end: int | None) -> int:
     for sig in FORWARDED:
         signal.signal(sig, lambda signum, frame: _kill_group(pid, signum))
     if hasattr(signal, "SIGTSTP"):
         signal.signal(signal.SIGTSTP, lambda signum, frame: _suspend(pid))
         signal.signal(signal.SIGCONT, lambda signum, frame: _kill_group(pid, signal.SIGCONT))
     try:
-        watch = os.pidfd_open(pid)                 # readable once the child has ended (Linux >= 5.3)
+        watch = os.pidfd_open(pid)  # readable once the child has ended (Linux >= 5.3)
     except (AttributeError, OSError):
         watch = None
-    kill_at, plan, code, pending = None, None, None, b""
+    kill_at: float | None = None
+    plan: dict | None = None
+    code: int | None = None
+    pending = b""
     while True:
         if _exited(pid):
-            _kill_group(pid)                       # what the child left running (its workers)
+            _kill_group(pid)  # what the child left running (its workers)
             return _status(pid)
         now = time.monotonic()
         if kill_at is not None and now >= kill_at:
             _kill_group(pid)
             _status(pid)
-            if code is not None:                   # it had answered and was only slow to exit
+            if code is not None:  # it had answered and was only slow to exit
                 return code
             from .budget import stop_message
 
-            print(f"error: {stop_message(plan['what'], now - plan['start'], plan['budget'], plan['flag'])}",
-                  file=sys.stderr, flush=True)
+            assert plan is not None  # the child's plan came with its kill time
+            print(
+                f"error: {stop_message(plan['what'], now - plan['start'], plan['budget'], plan['flag'])}",
+                file=sys.stderr,
+                flush=True,
+            )
             return 2
         wait = LONGEST if kill_at is None else min(max(kill_at - now, 0.0), LONGEST)
         fds = [fd for fd in (read_end, watch) if fd is not None]
@@ -143,7 +152,7 @@ def _supervise(pid: int, read_end: int) -> int:
         ready, _, _ = select.select(fds, [], [], wait)
         if read_end in ready:
             data = os.read(read_end, 65536)
-            if not data:                           # the child closed its end: watch it end
+            if not data:  # the child closed its end: watch it end
                 read_end = None
                 continue
             pending += data

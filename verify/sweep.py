@@ -15,6 +15,7 @@ job's coordinates (:func:`liealg.nmpc.sweep.job_seed`).  Timing is reported besi
 "residual", "final_residual", "steps_to_reach", "max_violation", "failures", "first_cost", ...}],
 "timing": [...]}``; with pandas and pyarrow, the rows also as Parquet (FILE.parquet or ``--parquet``).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -77,6 +78,7 @@ def int_list(flag: str, minimum: int, maximum: int):
                 raise argparse.ArgumentTypeError(f"{flag}: values must be >= {minimum} and <= {maximum}, got {v}")
             values.append(v)
         return tuple(values)
+
     return parse
 
 
@@ -92,11 +94,14 @@ def float_list(flag: str, minimum: float, strict: bool, none: bool = False, maxi
                 continue
             v = finite(p, flag)
             if v < minimum or (strict and v == minimum):
-                raise argparse.ArgumentTypeError(f"{flag}: values must be {'>' if strict else '>='} {minimum:g}, got {p}")
+                raise argparse.ArgumentTypeError(
+                    f"{flag}: values must be {'>' if strict else '>='} {minimum:g}, got {p}"
+                )
             if v > maximum:
                 raise argparse.ArgumentTypeError(f"{flag}: values must be <= {maximum:g}, got {p}")
             values.append(v)
         return tuple(values)
+
     return parse
 
 
@@ -108,6 +113,7 @@ def positive_float(flag: str, maximum: float | None = MAGNITUDE):
         if maximum is not None and v > maximum:
             raise argparse.ArgumentTypeError(f"{flag} must be <= {maximum:g}, got {text}")
         return v
+
     return parse
 
 
@@ -136,7 +142,9 @@ def _grid(text: str) -> dict:
             name, spec = item.split("=")
             lo, hi, count = spec.split(":")
         except ValueError:
-            raise argparse.ArgumentTypeError(f"--x0-grid: expected xI=LO:HI:COUNT[,xJ=LO:HI:COUNT], got {item!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"--x0-grid: expected xI=LO:HI:COUNT[,xJ=LO:HI:COUNT], got {item!r}"
+            ) from None
         name = name.strip()
         if not (name.startswith("x") and name[1:].isascii() and name[1:].isdigit() and int(name[1:]) >= 1):
             raise argparse.ArgumentTypeError(f"--x0-grid: {name!r} is not a coordinate name x1, x2, ...")
@@ -167,54 +175,147 @@ def axis_values(lo: float, hi: float, count: int) -> tuple:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from .budget import NC_LIMIT
-    from .numbers import SEED_LIMIT, integer, real
     from .nmpc import MULTISTART_LIMIT, NP_LIMIT, STEPS_LIMIT
+    from .numbers import SEED_LIMIT, integer, real
 
     parser.add_argument("--sim", type=int, choices=(1, 2, 3, 4), required=True, help="simulation of Section V (1..4)")
-    parser.add_argument("--n", type=integer("--n", 2, N_LIMIT), default=5, help="dimension of the chained system (default 5)")
-    parser.add_argument("--nc", type=int_list("--nc", 1, NC_LIMIT), default=None, help="control horizons, e.g. 3,5 (default 5)")
-    parser.add_argument("--np", dest="np_", metavar="NP", type=integer("--np", 1, NP_LIMIT), default=None,
-                        help=f"prediction horizon Np (default 10, at most {NP_LIMIT})")
-    parser.add_argument("--alpha", type=float_list("--alpha", 1.0, strict=False), default=None,
-                        help="weight growths alpha >= 1 of eq. (14), e.g. 2,5 (default the simulation's)")
-    parser.add_argument("--umax", type=float_list("--umax", 0.0, strict=True, none=True), default=None,
-                        help="bounds on |v| and |w|, e.g. 1,2,none (default the simulation's)")
-    parser.add_argument("--xmax", type=float_list("--xmax", 0.0, strict=True, none=True), default=None,
-                        help="bounds on every |x_i|, e.g. 4,none (default the simulation's)")
-    parser.add_argument("--x0", type=lambda t: _states(t, "--x0"), default=None, metavar="STATES",
-                        help=f"explicit initial states: numbers separated by ',', states by ';' (|x_i| <= {MAGNITUDE:g})")
-    parser.add_argument("--x0-random", type=integer("--x0-random", 1, JOB_LIMIT), default=None, metavar="N",
-                        help="N initial states uniform in [-R, R]^n (R = --x0-scale), seeded by --seed")
-    parser.add_argument("--x0-scale", type=positive_float("--x0-scale"), default=1.0, metavar="R",
-                        help=f"half-width of the box of the random states (default 1, at most {MAGNITUDE:g})")
-    parser.add_argument("--x0-grid", type=_grid, default=None, metavar="SPEC",
-                        help="grid over one or two coordinates: xI=LO:HI:COUNT[,xJ=LO:HI:COUNT]")
-    parser.add_argument("--x0-base", type=lambda t: _states(t, "--x0-base"), default=None, metavar="STATE",
-                        help="the other coordinates of the grid's states (default 0)")
-    parser.add_argument("--steps", type=integer("--steps", 1, STEPS_LIMIT), default=20,
-                        help="sampling periods per closed loop (default 20)")
-    parser.add_argument("--reach", type=positive_float("--reach"), default=1e-3,
-                        help="residual threshold of steps_to_reach (default 1e-3)")
-    parser.add_argument("--multistart", type=integer("--multistart", 0, MULTISTART_LIMIT), default=4,
-                        help="random first-step plans per closed loop (default 4)")
-    parser.add_argument("--seed", type=integer("--seed", 0, SEED_LIMIT - 1), default=0,
-                        help="seed of the random states and of every job's multistart (default 0)")
-    parser.add_argument("--engine", choices=("dask", "serial"), default="dask",
-                        help="dask (default: an embedded LocalCluster, or --scheduler) or serial (this process)")
-    parser.add_argument("--workers", type=integer("--workers", 1, WORKER_LIMIT), default=None,
-                        help="worker processes of the embedded LocalCluster (default one per core)")
-    parser.add_argument("--batch", type=integer("--batch", 1, JOB_LIMIT), default=1, metavar="B",
-                        help="closed loops per Dask task (default 1; raise it when loops are short and workers many)")
-    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                        help="address of an existing Dask scheduler, e.g. tcp://127.0.0.1:8786")
-    parser.add_argument("--connect-timeout", type=positive_float("--connect-timeout", None), default=10.0, metavar="SECONDS",
-                        help="how long to try to reach --scheduler, handshake included (default 10; never past --budget)")
-    parser.add_argument("--budget", type=real("--budget"), default=600.0,
-                        help="seconds the whole sweep may take (wall clock from its start: refused up front when "
-                             "estimated longer, stopped with a one-line error beyond) (default 600)")
+    parser.add_argument(
+        "--n", type=integer("--n", 2, N_LIMIT), default=5, help="dimension of the chained system (default 5)"
+    )
+    parser.add_argument(
+        "--nc", type=int_list("--nc", 1, NC_LIMIT), default=None, help="control horizons, e.g. 3,5 (default 5)"
+    )
+    parser.add_argument(
+        "--np",
+        dest="np_",
+        metavar="NP",
+        type=integer("--np", 1, NP_LIMIT),
+        default=None,
+        help=f"prediction horizon Np (default 10, at most {NP_LIMIT})",
+    )
+    parser.add_argument(
+        "--alpha",
+        type=float_list("--alpha", 1.0, strict=False),
+        default=None,
+        help="weight growths alpha >= 1 of eq. (14), e.g. 2,5 (default the simulation's)",
+    )
+    parser.add_argument(
+        "--umax",
+        type=float_list("--umax", 0.0, strict=True, none=True),
+        default=None,
+        help="bounds on |v| and |w|, e.g. 1,2,none (default the simulation's)",
+    )
+    parser.add_argument(
+        "--xmax",
+        type=float_list("--xmax", 0.0, strict=True, none=True),
+        default=None,
+        help="bounds on every |x_i|, e.g. 4,none (default the simulation's)",
+    )
+    parser.add_argument(
+        "--x0",
+        type=lambda t: _states(t, "--x0"),
+        default=None,
+        metavar="STATES",
+        help=f"explicit initial states: numbers separated by ',', states by ';' (|x_i| <= {MAGNITUDE:g})",
+    )
+    parser.add_argument(
+        "--x0-random",
+        type=integer("--x0-random", 1, JOB_LIMIT),
+        default=None,
+        metavar="N",
+        help="N initial states uniform in [-R, R]^n (R = --x0-scale), seeded by --seed",
+    )
+    parser.add_argument(
+        "--x0-scale",
+        type=positive_float("--x0-scale"),
+        default=1.0,
+        metavar="R",
+        help=f"half-width of the box of the random states (default 1, at most {MAGNITUDE:g})",
+    )
+    parser.add_argument(
+        "--x0-grid",
+        type=_grid,
+        default=None,
+        metavar="SPEC",
+        help="grid over one or two coordinates: xI=LO:HI:COUNT[,xJ=LO:HI:COUNT]",
+    )
+    parser.add_argument(
+        "--x0-base",
+        type=lambda t: _states(t, "--x0-base"),
+        default=None,
+        metavar="STATE",
+        help="the other coordinates of the grid's states (default 0)",
+    )
+    parser.add_argument(
+        "--steps",
+        type=integer("--steps", 1, STEPS_LIMIT),
+        default=20,
+        help="sampling periods per closed loop (default 20)",
+    )
+    parser.add_argument(
+        "--reach",
+        type=positive_float("--reach"),
+        default=1e-3,
+        help="residual threshold of steps_to_reach (default 1e-3)",
+    )
+    parser.add_argument(
+        "--multistart",
+        type=integer("--multistart", 0, MULTISTART_LIMIT),
+        default=4,
+        help="random first-step plans per closed loop (default 4)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=integer("--seed", 0, SEED_LIMIT - 1),
+        default=0,
+        help="seed of the random states and of every job's multistart (default 0)",
+    )
+    parser.add_argument(
+        "--engine",
+        choices=("dask", "serial"),
+        default="dask",
+        help="dask (default: an embedded LocalCluster, or --scheduler) or serial (this process)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=integer("--workers", 1, WORKER_LIMIT),
+        default=None,
+        help="worker processes of the embedded LocalCluster (default one per core)",
+    )
+    parser.add_argument(
+        "--batch",
+        type=integer("--batch", 1, JOB_LIMIT),
+        default=1,
+        metavar="B",
+        help="closed loops per Dask task (default 1; raise it when loops are short and workers many)",
+    )
+    parser.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="address of an existing Dask scheduler, e.g. tcp://127.0.0.1:8786",
+    )
+    parser.add_argument(
+        "--connect-timeout",
+        type=positive_float("--connect-timeout", None),
+        default=10.0,
+        metavar="SECONDS",
+        help="how long to try to reach --scheduler, handshake included (default 10; never past --budget)",
+    )
+    parser.add_argument(
+        "--budget",
+        type=real("--budget"),
+        default=600.0,
+        help="seconds the whole sweep may take (wall clock from its start: refused up front when "
+        "estimated longer, stopped with a one-line error beyond) (default 600)",
+    )
     parser.add_argument("--json", metavar="FILE", default=None, help="write the table as JSON (- for stdout)")
-    parser.add_argument("--parquet", metavar="FILE", default=None,
-                        help="write the rows as Parquet (default FILE.parquet beside --json FILE; needs pandas and pyarrow)")
+    parser.add_argument(
+        "--parquet",
+        metavar="FILE",
+        default=None,
+        help="write the rows as Parquet (default FILE.parquet beside --json FILE; needs pandas and pyarrow)",
+    )
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="draw steps to reach by initial state and Nc")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar on stderr")
 
@@ -250,16 +351,20 @@ def validate(args) -> None:
         raise UsageError(f"--n {n}: give initial states (--x0, --x0-random or --x0-grid); the paper's are for n = 5")
     jobs = expected_jobs(args)
     if jobs > JOB_LIMIT:
-        raise UsageError(f"the sweep asks for {jobs:.3g} closed loops, more than the limit of {JOB_LIMIT}: "
-                         f"split it, or shrink --x0-random, --x0-grid or the lists of --nc, --alpha, --umax, --xmax")
+        raise UsageError(
+            f"the sweep asks for {jobs:.3g} closed loops, more than the limit of {JOB_LIMIT}: "
+            f"split it, or shrink --x0-random, --x0-grid or the lists of --nc, --alpha, --umax, --xmax"
+        )
     np_ = args.np_ if args.np_ is not None else 10
     if args.nc is not None and max(args.nc) > np_:
         raise UsageError(f"--nc: Nc = {max(args.nc)} exceeds the prediction horizon Np = {np_}")
     base = paper_settings(args.sim, n=n)
     alpha = max(args.alpha or (base.alpha,))
     if (np_ - 1) * math.log10(alpha) > math.log10(WEIGHT_LIMIT):
-        raise UsageError(f"--alpha {alpha:g} with --np {np_}: the weight alpha^(Np-1) of eq. (14) exceeds "
-                         f"{WEIGHT_LIMIT:.0e} (the cost would overflow); choose a smaller --np or --alpha")
+        raise UsageError(
+            f"--alpha {alpha:g} with --np {np_}: the weight alpha^(Np-1) of eq. (14) exceeds "
+            f"{WEIGHT_LIMIT:.0e} (the cost would overflow); choose a smaller --np or --alpha"
+        )
 
 
 def plan(args) -> tuple:
@@ -277,13 +382,21 @@ def plan(args) -> tuple:
         axes = {k: axis_values(*spec) for k, spec in args.x0_grid.items()}
         base = args.x0_base[0] if args.x0_base is not None else None
         grid = grid_states(n, axes, base)
-        source["grid"] = {"axes": {f"x{k + 1}": list(v) for k, v in axes.items()},
-                          "base": list(base) if base is not None else [0.0] * n, "first": len(states), "count": len(grid)}
+        source["grid"] = {
+            "axes": {f"x{k + 1}": list(v) for k, v in axes.items()},
+            "base": list(base) if base is not None else [0.0] * n,
+            "first": len(states),
+            "count": len(grid),
+        }
         states += grid
     if args.x0_random is not None:
         states += random_states(args.x0_random, n, args.seed, args.x0_scale)
-        source["random"] = {"count": args.x0_random, "seed": args.seed, "distribution": "uniform",
-                            "box": [-args.x0_scale, args.x0_scale]}
+        source["random"] = {
+            "count": args.x0_random,
+            "seed": args.seed,
+            "distribution": "uniform",
+            "box": [-args.x0_scale, args.x0_scale],
+        }
     if not states:
         states = [PAPER_X0[args.sim]]
         source["paper"] = 1
@@ -293,9 +406,20 @@ def plan(args) -> tuple:
             raise UsageError(f"initial state {s} appears twice")
         seen.add(s)
     try:
-        jobs = make_jobs(args.sim, states, nc=args.nc or (5,), alpha=args.alpha, u_max=args.umax, x_max=args.xmax,
-                         steps=args.steps, seed=args.seed, multistart=args.multistart, np_=args.np_, reach=args.reach,
-                         n=n)
+        jobs = make_jobs(
+            args.sim,
+            states,
+            nc=args.nc or (5,),
+            alpha=args.alpha,
+            u_max=args.umax,
+            x_max=args.xmax,
+            steps=args.steps,
+            seed=args.seed,
+            multistart=args.multistart,
+            np_=args.np_,
+            reach=args.reach,
+            n=n,
+        )
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     return states, source, jobs
@@ -367,7 +491,8 @@ class Progress:
 # ---- the engines ------------------------------------------------------------------------------
 def code_fingerprint() -> dict:
     """Where ``liealg`` is imported from and a hash of the code a job runs (every ``.py`` file of
-    ``liealg``, its rooms included, and this file), to check that the workers run the client's code; importing it warms a worker up."""
+    ``liealg``, its rooms included, and this file), to check that the workers run the client's code; importing it warms
+    a worker up."""
     import hashlib
     from pathlib import Path
 
@@ -439,7 +564,7 @@ def run_dask(jobs: list, progress: Progress, client, batch: int = 1) -> list:
     from dask.base import tokenize
     from distributed import as_completed
 
-    batches = [jobs[i:i + batch] for i in range(0, len(jobs), batch)]
+    batches = [jobs[i : i + batch] for i in range(0, len(jobs), batch)]
     futures = client.map(run_batch_on_worker, batches, key=[f"sweep-{b[0]['index']}-{tokenize(b)}" for b in batches])
     results = []
     for future in as_completed(futures):
@@ -466,14 +591,22 @@ class _Cluster:
         try:
             from distributed import Client, LocalCluster
         except ImportError as exc:
-            raise UsageError(f"--engine dask needs dask.distributed (pip install 'chained-nmpc[sweep]'): {exc}") from None
+            raise UsageError(
+                f"--engine dask needs dask.distributed (pip install 'chained-nmpc[sweep]'): {exc}"
+            ) from None
         if self.address is not None:
             self.client = self._connect(Client)
             return self.client
         # Worker processes are spawned with this process's sys.path, so they import the same code
         # (checked anyway: check_workers).
-        self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                    dashboard_address=None, silence_logs=logging.ERROR)
+        self.cluster = LocalCluster(
+            n_workers=self.workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
         self.client = Client(self.cluster)
         return self.client
 
@@ -487,29 +620,33 @@ class _Cluster:
         # handshake, which Dask waits for without a limit
         deadline = Deadline(self.timeout + HANDSHAKE_SLACK, where, flag="--connect-timeout")
         quiet = logging.getLogger("distributed")
-        level, quiet.level = quiet.level, logging.CRITICAL      # its retries and failures are said in one line here
+        level, quiet.level = quiet.level, logging.CRITICAL  # its retries and failures are said in one line here
         try:
             with deadline:
                 return Client(self.address, timeout=f"{self.timeout}s")
         except BudgetExceeded:
-            if deadline.stopped_by is not None:       # the sweep's budget ran out first: its own message
+            if deadline.stopped_by is not None:  # the sweep's budget ran out first: its own message
                 raise
-            raise UsageError(f"{where}: no Dask scheduler answered within {self.timeout + HANDSHAKE_SLACK:g} s (connection and handshake; "
-                             f"raise it with --connect-timeout)") from None
-        except (OSError, TimeoutError, ValueError) as exc:     # ValueError: not an address
+            raise UsageError(
+                f"{where}: no Dask scheduler answered within {self.timeout + HANDSHAKE_SLACK:g} s (connection and "
+                "handshake; "
+                f"raise it with --connect-timeout)"
+            ) from None
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: not an address
             raise UsageError(f"{where}: cannot connect ({type(exc).__name__}: {' '.join(str(exc).split())})") from None
-        except MemoryError:        # a server that is not Dask's: its first bytes read as an enormous length
+        except MemoryError:  # a server that is not Dask's: its first bytes read as an enormous length
             raise UsageError(f"{where}: not a Dask scheduler (its answer is not Dask's protocol)") from None
-        except Exception as exc:   # ditto: its answer is no handshake
-            raise UsageError(f"{where}: not a Dask scheduler ({type(exc).__name__}: "
-                             f"{' '.join(str(exc).split())[:120]})") from None
+        except Exception as exc:  # ditto: its answer is no handshake
+            raise UsageError(
+                f"{where}: not a Dask scheduler ({type(exc).__name__}: {' '.join(str(exc).split())[:120]})"
+            ) from None
         finally:
             quiet.level = level
 
     def __exit__(self, *exc):
         from .budget import cleanup
 
-        with cleanup():            # closed even after the budget ran out (the supervisor still bounds it)
+        with cleanup():  # closed even after the budget ran out (the supervisor still bounds it)
             if self.client is not None:
                 self.client.close(timeout=5 if exc[0] is not None else None)
             if self.cluster is not None:
@@ -550,9 +687,9 @@ def sweep(args) -> dict:
         address = None
     else:
         workers = args.workers or (None if args.scheduler else default_workers())
-        if args.scheduler is None:      # a bad state is refused before a cluster starts
+        if args.scheduler is None:  # a bad state is refused before a cluster starts
             states, source, jobs = plan(args)
-        left = clock_start() + args.budget - time.monotonic()      # the sweep's budget bounds the connection too
+        left = clock_start() + args.budget - time.monotonic()  # the sweep's budget bounds the connection too
         with _Cluster(workers, args.scheduler, min(args.connect_timeout, max(left - HANDSHAKE_SLACK, 1e-3))) as client:
             address = client.scheduler.address
             nthreads = client.nthreads()
@@ -560,9 +697,13 @@ def sweep(args) -> dict:
                 raise UsageError(f"--scheduler {args.scheduler}: the cluster has no workers")
             workers = len(nthreads)
             if max(nthreads.values()) > 1 and not args.quiet:
-                print(f"note: the cluster's workers have up to {max(nthreads.values())} threads; each runs one closed loop "
-                      f"at a time (the NMPC is not thread-safe): start them with --nthreads 1", file=sys.stderr)
-            if args.scheduler is not None:     # its workers known: estimated again, then built
+                print(
+                    f"note: the cluster's workers have up to {max(nthreads.values())} threads; each runs one closed "
+                    "loop "
+                    f"at a time (the NMPC is not thread-safe): start them with --nthreads 1",
+                    file=sys.stderr,
+                )
+            if args.scheduler is not None:  # its workers known: estimated again, then built
                 _guard(args, workers, "scheduler")
                 states, source, jobs = plan(args)
             check_workers(client, code_fingerprint())
@@ -575,22 +716,45 @@ def sweep(args) -> dict:
     seconds = time.perf_counter() - start
     results.sort(key=lambda r: r[0]["index"])
     rows = [r[0] for r in results]
-    timing = [{"index": r[0]["index"], "seconds": round(r[1]["seconds"], 4), "cpu_seconds": round(r[1]["cpu_seconds"], 4),
-               "solve_ms_median": round(r[1]["solve_ms_median"], 4), "worker": r[2]} for r in results]
+    timing = [
+        {
+            "index": r[0]["index"],
+            "seconds": round(r[1]["seconds"], 4),
+            "cpu_seconds": round(r[1]["cpu_seconds"], 4),
+            "solve_ms_median": round(r[1]["solve_ms_median"], 4),
+            "worker": r[2],
+        }
+        for r in results
+    ]
     first = jobs[0]
     return {
-        "engine": args.engine, "workers": workers, "scheduler": address if args.scheduler else None,
-        "sim": args.sim, "n": first["n"], "np": first["np"], "steps": args.steps, "seed": args.seed,
-        "reach": args.reach, "multistart": args.multistart, "batch": args.batch if args.engine == "dask" else None,
-        "grid": {"states": source, "nc": sorted({j["nc"] for j in jobs}),
-                 "alpha": _unique([j["alpha"] for j in jobs]),
-                 "u_max": _unique([j["u_max"] for j in jobs]),
-                 "x_max": _unique([j["x_max"] for j in jobs]), "count": len(states)},
-        "jobs": len(jobs), "seconds": round(seconds, 3),
-        "seconds_startup": round(ready - start, 3), "seconds_loops": round(done - ready, 3),
+        "engine": args.engine,
+        "workers": workers,
+        "scheduler": address if args.scheduler else None,
+        "sim": args.sim,
+        "n": first["n"],
+        "np": first["np"],
+        "steps": args.steps,
+        "seed": args.seed,
+        "reach": args.reach,
+        "multistart": args.multistart,
+        "batch": args.batch if args.engine == "dask" else None,
+        "grid": {
+            "states": source,
+            "nc": sorted({j["nc"] for j in jobs}),
+            "alpha": _unique([j["alpha"] for j in jobs]),
+            "u_max": _unique([j["u_max"] for j in jobs]),
+            "x_max": _unique([j["x_max"] for j in jobs]),
+            "count": len(states),
+        },
+        "jobs": len(jobs),
+        "seconds": round(seconds, 3),
+        "seconds_startup": round(ready - start, 3),
+        "seconds_loops": round(done - ready, 3),
         "loops_per_second": round(len(jobs) / (done - ready), 4) if done > ready else None,
         "code": code_fingerprint(),
-        "rows": rows, "timing": timing,
+        "rows": rows,
+        "timing": timing,
     }
 
 
@@ -608,9 +772,11 @@ def _guard(args, workers: int, startup: str = "serial") -> None:
     estimate = estimate_seconds(args, workers, startup)
     if not estimate <= args.budget:
         jobs = expected_jobs(args)
-        raise UsageError(f"the sweep is estimated at {estimate:.0f} s ({jobs} closed loop{'s' * (jobs != 1)} x {args.steps} "
-                         f"steps, {workers} worker{'s' * (workers > 1)}) > --budget {args.budget:g}: raise --budget "
-                         f"or shrink the sweep")
+        raise UsageError(
+            f"the sweep is estimated at {estimate:.0f} s ({jobs} closed loop{'s' * (jobs != 1)} x {args.steps} "
+            f"steps, {workers} worker{'s' * (workers > 1)}) > --budget {args.budget:g}: raise --budget "
+            f"or shrink the sweep"
+        )
 
 
 def summary(table: dict) -> list:
@@ -622,6 +788,7 @@ def summary(table: dict) -> list:
         key = (r["nc"], r["alpha"], tuple(r["u_max"]) if r["u_max"] else None, r["x_max"])
         groups.setdefault(key, []).append(r)
     lines = []
+
     def order(key):
         nc, alpha, um, xm = key
         return (nc, alpha, um is not None, um or (), xm is not None, xm or 0.0)
@@ -629,9 +796,18 @@ def summary(table: dict) -> list:
     for (nc, alpha, um, xm), rows in sorted(groups.items(), key=lambda kv: order(kv[0])):
         reached = [r["steps_to_reach"] for r in rows if r["steps_to_reach"] is not None]
         median = f"{statistics.median(reached):g}" if reached else "-"
-        lines.append((str(nc), f"{alpha:g}", "-" if um is None else f"{um[0]:g},{um[1]:g}", "-" if xm is None else f"{xm:g}",
-                      f"{len(reached)}/{len(rows)}", median, str(sum(r["failures"] for r in rows)),
-                      f"{max((r['max_violation'] or 0) for r in rows):.1e}"))
+        lines.append(
+            (
+                str(nc),
+                f"{alpha:g}",
+                "-" if um is None else f"{um[0]:g},{um[1]:g}",
+                "-" if xm is None else f"{xm:g}",
+                f"{len(reached)}/{len(rows)}",
+                median,
+                str(sum(r["failures"] for r in rows)),
+                f"{max((r['max_violation'] or 0) for r in rows):.1e}",
+            )
+        )
     return lines
 
 
@@ -658,7 +834,7 @@ def run(args) -> int:
     if args.parquet == "-":
         raise UsageError("--parquet: give a file name (Parquet is binary)")
     parquet = args.parquet or (os.path.splitext(args.json)[0] + ".parquet" if args.json and args.json != "-" else None)
-    if parquet is not None and args.parquet is None:     # the one beside --json FILE: checked up front too
+    if parquet is not None and args.parquet is None:  # the one beside --json FILE: checked up front too
         check_output(parquet, "--parquet (beside --json)")
     if args.plot is not None:
         try:
@@ -666,16 +842,37 @@ def run(args) -> int:
         except ImportError as exc:
             raise UsageError(f"--plot needs matplotlib (pip install 'chained-nmpc[plot]'): {exc}") from None
     result = sweep(args)
-    out = sys.stderr if args.json == "-" else sys.stdout    # keep stdout for the JSON
-    where = f"scheduler {result['scheduler']}" if result["scheduler"] else ("in process" if args.engine == "serial" else "LocalCluster")
+    out = sys.stderr if args.json == "-" else sys.stdout  # keep stdout for the JSON
+    where = (
+        f"scheduler {result['scheduler']}"
+        if result["scheduler"]
+        else ("in process" if args.engine == "serial" else "LocalCluster")
+    )
     count = result["grid"]["count"]
-    print(f"sweep of simulation {args.sim}: {result['jobs']} closed loops ({count} initial state{'s' * (count > 1)} x "
-          f"Nc {','.join(map(str, result['grid']['nc']))}), {args.steps} steps each; engine {result['engine']} "
-          f"({where}, {result['workers']} worker{'s' * (result['workers'] > 1)}): {result['seconds']:.1f} s "
-          f"(start-up {result['seconds_startup']:.1f} s, closed loops {result['seconds_loops']:.1f} s: "
-          f"{result['loops_per_second']:.2f} closed loops/s)", file=out)
-    print(table(("Nc", "alpha", "u_max", "x_max", f"reached {args.reach:g}", "median steps", "failed solves", "max violation"),
-                summary(result)), file=out)
+    print(
+        f"sweep of simulation {args.sim}: {result['jobs']} closed loops ({count} initial state{'s' * (count > 1)} x "
+        f"Nc {','.join(map(str, result['grid']['nc']))}), {args.steps} steps each; engine {result['engine']} "
+        f"({where}, {result['workers']} worker{'s' * (result['workers'] > 1)}): {result['seconds']:.1f} s "
+        f"(start-up {result['seconds_startup']:.1f} s, closed loops {result['seconds_loops']:.1f} s: "
+        f"{result['loops_per_second']:.2f} closed loops/s)",
+        file=out,
+    )
+    print(
+        table(
+            (
+                "Nc",
+                "alpha",
+                "u_max",
+                "x_max",
+                f"reached {args.reach:g}",
+                "median steps",
+                "failed solves",
+                "max violation",
+            ),
+            summary(result),
+        ),
+        file=out,
+    )
     if args.json:
         write_json(args.json, result)
     if parquet and _parquet(result, parquet, args.quiet):

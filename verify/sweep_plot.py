@@ -9,6 +9,7 @@ Two layouts, chosen by the states of the sweep:
 
 Extra axes (several alpha, u_max or x_max) get one row of panels each.
 """
+
 from __future__ import annotations
 
 import math
@@ -18,7 +19,13 @@ import os
 def _combo_label(key) -> str:
     alpha, um, xm = key
     parts = [f"α = {alpha:g}"]
-    parts.append("no bound on u" if um is None else f"|v|,|w| ≤ {um[0]:g}" if um[0] == um[1] else f"|v| ≤ {um[0]:g}, |w| ≤ {um[1]:g}")
+    parts.append(
+        "no bound on u"
+        if um is None
+        else f"|v|,|w| ≤ {um[0]:g}"
+        if um[0] == um[1]
+        else f"|v| ≤ {um[0]:g}, |w| ≤ {um[1]:g}"
+    )
     parts.append("no state bound" if xm is None else f"|x_i| ≤ {xm:g}")
     return ", ".join(parts)
 
@@ -49,8 +56,10 @@ def plot_sweep(table: dict, path: str) -> None:
     states = table["grid"]["states"]
     grid = states.get("grid")
     two_d = grid is not None and len(grid["axes"]) == 2 and grid["count"] == table["grid"]["count"]
-    title = (f"Simulation {table['sim']}: steps until ||x|| stays below {table['reach']:g} "
-             f"({table['steps']} steps per run, engine {table['engine']})")
+    title = (
+        f"Simulation {table['sim']}: steps until ||x|| stays below {table['reach']:g} "
+        f"({table['steps']} steps per run, engine {table['engine']})"
+    )
     if two_d:
         fig = _maps(plt, table, rows, ncs, combos, grid)
     else:
@@ -58,7 +67,7 @@ def plot_sweep(table: dict, path: str) -> None:
     fig.suptitle(title, fontsize=10)
     from .paths import replacing
 
-    with replacing(path, "--plot") as tmp:      # written completely or not at all
+    with replacing(path, "--plot") as tmp:  # written completely or not at all
         fig.savefig(tmp, dpi=110, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
     plt.close(fig)
 
@@ -71,8 +80,13 @@ def _strips(plt, table, rows, ncs, combos):
     x0 = {r["state"]: r["x0"] for r in rows}
     order = sorted(x0, key=lambda k: (math.fsum(v * v for v in x0[k]), k))
     position = {k: i for i, k in enumerate(order)}
-    fig, axes = plt.subplots(len(combos), 1, figsize=(max(6.0, min(14.0, 2.5 + 0.28 * count)), 3.2 * len(combos) + 0.4),
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        len(combos),
+        1,
+        figsize=(max(6.0, min(14.0, 2.5 + 0.28 * count)), 3.2 * len(combos) + 0.4),
+        squeeze=False,
+        layout="constrained",
+    )
     markers = "osD^vP*X"
     width = 0.6
     for ax, (key, group) in zip(axes[:, 0], sorted(combos.items(), key=lambda kv: _order(kv[0]))):
@@ -81,8 +95,14 @@ def _strips(plt, table, rows, ncs, combos):
             pts = [(position[r["state"]] + shift, r["steps_to_reach"]) for r in group if r["nc"] == nc]
             ok = [(x, y) for x, y in pts if y is not None]
             bad = [x for x, y in pts if y is None]
-            line = ax.plot([p[0] for p in ok], [p[1] for p in ok], markers[j % len(markers)], ms=5, ls="none",
-                           label=f"Nc = {nc} ({len(ok)}/{len(pts)} reached)")[0]
+            line = ax.plot(
+                [p[0] for p in ok],
+                [p[1] for p in ok],
+                markers[j % len(markers)],
+                ms=5,
+                ls="none",
+                label=f"Nc = {nc} ({len(ok)}/{len(pts)} reached)",
+            )[0]
             if bad:
                 ax.plot(bad, [steps + 1] * len(bad), "x", color=line.get_color(), ms=6, ls="none")
         ax.axhline(steps + 0.5, color="0.6", lw=0.6)
@@ -112,10 +132,15 @@ def _maps(plt, table, rows, ncs, combos, grid):
     steps = table["steps"]
     # at most 3 panels a row, so that the figure reads at a page's width (about 7.5 in)
     cols = min(len(ncs), 3)
-    per = -(-len(ncs) // cols)                   # rows of panels per combination
-    fig, axes = plt.subplots(len(combos) * per, cols, figsize=(2.3 * cols + 0.9, 2.3 * len(combos) * per + 0.5),
-                             squeeze=False, layout="constrained")
-    for i in range(len(combos)):                 # the empty places of a last, shorter row
+    per = -(-len(ncs) // cols)  # rows of panels per combination
+    fig, axes = plt.subplots(
+        len(combos) * per,
+        cols,
+        figsize=(2.3 * cols + 0.9, 2.3 * len(combos) * per + 0.5),
+        squeeze=False,
+        layout="constrained",
+    )
+    for i in range(len(combos)):  # the empty places of a last, shorter row
         for j in range(len(ncs), per * cols):
             axes[i * per + j // cols, j % cols].set_visible(False)
     cmap = plt.get_cmap("viridis").with_extremes(bad="white")
@@ -134,13 +159,28 @@ def _maps(plt, table, rows, ncs, combos, grid):
             da = (values_a[1] - values_a[0]) if len(values_a) > 1 else 1.0
             db = (values_b[1] - values_b[0]) if len(values_b) > 1 else 1.0
             extent = (values_b[0] - db / 2, values_b[-1] + db / 2, values_a[0] - da / 2, values_a[-1] + da / 2)
-            image = ax.imshow(np.ma.masked_invalid(data), origin="lower", extent=extent, aspect="auto", cmap=cmap,
-                              vmin=0, vmax=steps, interpolation="nearest")
+            image = ax.imshow(
+                np.ma.masked_invalid(data),
+                origin="lower",
+                extent=extent,
+                aspect="auto",
+                cmap=cmap,
+                vmin=0,
+                vmax=steps,
+                interpolation="nearest",
+            )
             if data.size <= 144:
                 for (a, b), value in np.ndenumerate(data):
                     if not np.isnan(value):
-                        ax.text(values_b[b], values_a[a], f"{value:g}", ha="center", va="center", fontsize=7,
-                                color="white" if value < 0.6 * steps else "black")
+                        ax.text(
+                            values_b[b],
+                            values_a[a],
+                            f"{value:g}",
+                            ha="center",
+                            va="center",
+                            fontsize=7,
+                            color="white" if value < 0.6 * steps else "black",
+                        )
             miss = np.argwhere(np.isnan(data))
             if len(miss):
                 ax.plot([values_b[b] for _, b in miss], [values_a[a] for a, _ in miss], "x", color="0.3", ms=5)

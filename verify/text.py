@@ -10,6 +10,7 @@ as a ``\\uXXXX`` escape when it has none.
 >>> ascii_spelling("dim g₁ ≤ 3 — θ²…")
 'dim g_1 <= 3 -- theta^2...'
 """
+
 from __future__ import annotations
 
 import codecs
@@ -21,12 +22,38 @@ __all__ = ["ascii_fallback", "ascii_spelling", "ERRORS"]
 ERRORS = "verify-ascii"
 
 _SPELLINGS = {
-    "\u2014": "--", "\u2013": "-", "\u2212": "-", "\u2026": "...", "\u2264": "<=", "\u2265": ">=",
-    "\u2260": "!=", "\u00b1": "+-", "\u00d7": "x", "\u00b7": "*", "\u2192": "->", "\u2190": "<-",
-    "\u21a6": "|->", "\u2016": "||", "\u2202": "d", "\u221a": "sqrt", "\u221e": "inf", "\u2248": "~",
-    "\u2208": " in ", "\u2282": " subset ", "\u2200": "for all ", "\u2203": "exists ", "\u2211": "sum",
-    "\u2018": "'", "\u2019": "'", "\u201c": '"', "\u201d": '"', "\u00a0": " ", "\u2009": " ",
-    "\u2207": "grad", "\u2218": "o", "\u22c5": "*",
+    "\u2014": "--",
+    "\u2013": "-",
+    "\u2212": "-",
+    "\u2026": "...",
+    "\u2264": "<=",
+    "\u2265": ">=",
+    "\u2260": "!=",
+    "\u00b1": "+-",
+    "\u00d7": "x",
+    "\u00b7": "*",
+    "\u2192": "->",
+    "\u2190": "<-",
+    "\u21a6": "|->",
+    "\u2016": "||",
+    "\u2202": "d",
+    "\u221a": "sqrt",
+    "\u221e": "inf",
+    "\u2248": "~",
+    "\u2208": " in ",
+    "\u2282": " subset ",
+    "\u2200": "for all ",
+    "\u2203": "exists ",
+    "\u2211": "sum",
+    "\u2018": "'",
+    "\u2019": "'",
+    "\u201c": '"',
+    "\u201d": '"',
+    "\u00a0": " ",
+    "\u2009": " ",
+    "\u2207": "grad",
+    "\u2218": "o",
+    "\u22c5": "*",
 }
 
 
@@ -57,8 +84,8 @@ def ascii_spelling(text: str) -> str:
 def _handler(error: UnicodeError):
     if not isinstance(error, UnicodeEncodeError):
         raise error
-    text = error.object[error.start:error.end]
-    if all(0xDC80 <= ord(ch) <= 0xDCFF for ch in text):    # bytes of a file name that were not text: as they were
+    text = error.object[error.start : error.end]
+    if all(0xDC80 <= ord(ch) <= 0xDCFF for ch in text):  # bytes of a file name that were not text: as they were
         return bytes(ord(ch) - 0xDC00 for ch in text), error.end
     return ascii_spelling(text), error.end
 

@@ -1,7 +1,8 @@
 """The per-check time table of ``python -m verify -v``: where the seconds of a run went."""
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from .report import table
 
@@ -38,7 +39,11 @@ def time_table(claims: Sequence, total: float) -> str:
     rows, running = [], 0.0
     for c in sorted(claims, key=lambda c: -float(c.seconds)):
         running += float(c.seconds)
-        rows.append((c.id, f"{float(c.seconds):.2f}", f"{100 * float(c.seconds) / total:.1f}%", f"{100 * running / total:.1f}%"))
+        rows.append(
+            (c.id, f"{float(c.seconds):.2f}", f"{100 * float(c.seconds) / total:.1f}%", f"{100 * running / total:.1f}%")
+        )
     rest = max(total - running, 0.0)
-    return (table(("check", "seconds", "share", "cumulative"), rows)
-            + f"\noutside the checks: {rest:.2f} s ({100 * rest / total:.1f}%)")
+    return (
+        table(("check", "seconds", "share", "cumulative"), rows)
+        + f"\noutside the checks: {rest:.2f} s ({100 * rest / total:.1f}%)"
+    )

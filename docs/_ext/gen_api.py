@@ -54,7 +54,7 @@ def submodules(room: str) -> list[str]:
     return [m for m in modules() if m.startswith(room + ".") and "." not in m[len(room) + 1 :]]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def assigned(name: str) -> frozenset:
     """The names a module defines at its top level (``def``, ``class``, assignments), read from its source."""
     path = getattr(importlib.import_module(name), "__file__", None)
@@ -64,7 +64,9 @@ def assigned(name: str) -> frozenset:
     for node in ast.parse(Path(path).read_text(encoding="utf-8")).body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
             out.add(node.name)
-        targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+        targets = (
+            node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+        )
         out.update(t.id for t in targets if isinstance(t, ast.Name))
     return frozenset(out)
 

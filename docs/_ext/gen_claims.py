@@ -3,14 +3,30 @@
 The runs are ``python -m verify --n N --json FILE`` (the public JSON interface); the page shows the
 verdict, method, sizes and evidence of each claim, for each n, and offers the JSON for download.
 """
+
 from __future__ import annotations
 
 import json
 from datetime import datetime, timezone
 
 from engine_pages import Run
-from render import (HIDDEN_KEYS, code_block, escape, evidence_table, folded, heading, label, list_table, literal,
-                    raw_json, slug, statement_text, text_with_math, value_rst, verdict)
+from render import (
+    HIDDEN_KEYS,
+    code_block,
+    escape,
+    evidence_table,
+    folded,
+    heading,
+    label,
+    list_table,
+    literal,
+    raw_json,
+    slug,
+    statement_text,
+    text_with_math,
+    value_rst,
+    verdict,
+)
 
 STATUSES = ("holds", "corrected", "fails", "unresolved")
 STRENGTHS = ("proof", "exact", "probabilistic", "validated", "numerical")
@@ -20,10 +36,10 @@ STRENGTH_MEANING = {
     "proof": "an argument valid for every size, whose steps the engine re-checks",
     "exact": "exact computation (rational or polynomial arithmetic) for the sizes listed",
     "probabilistic": "exact arithmetic at random points; the evidence gives the points, the seed and the "
-                     "Schwartz–Zippel bound on a false verdict",
+    "Schwartz–Zippel bound on a false verdict",
     "validated": "ball or interval arithmetic with rigorous error bounds",
     "numerical": "floating point without rigorous bounds (searches, simulations); a claim about a continuum "
-                 "is never decided on this strength alone",
+    "is never decided on this strength alone",
 }
 
 
@@ -57,8 +73,10 @@ def counts_line(data: dict) -> str:
         if group and status != "unresolved":
             text += " (" + ", ".join(f"{k} {st}" for st, k in by if k) + ")"
         parts.append(text)
-    return (f"**n = {data['n']}** (seed {data['seed']}): {len(data['claims'])} claims: {', '.join(parts)}; "
-            f"{data['seconds']:.1f} s")
+    return (
+        f"**n = {data['n']}** (seed {data['seed']}): {len(data['claims'])} claims: {', '.join(parts)}; "
+        f"{data['seconds']:.1f} s"
+    )
 
 
 def printed_math(tex: str) -> str:
@@ -74,7 +92,7 @@ def printed_math(tex: str) -> str:
         ch = tex[k]
         depth += {"{": 1, "}": -1}.get(ch, 0)
         sep = next((x for x in seps if tex.startswith(x, k)), None) if depth == 0 else None
-        if sep and "\\begin" not in tex[start:k] + tex[k:k + 8]:
+        if sep and "\\begin" not in tex[start:k] + tex[k : k + 8]:
             parts.append(tex[start:k] + ("," if sep.startswith(",") else ";" if sep.startswith(";") else ""))
             k += len(sep)
             start = k
@@ -95,18 +113,28 @@ def legend() -> str:
 
 def one_size(per_n: dict[int, dict]) -> bool:
     """Whether every run checked the same sizes (a claim that always runs at n = 5, say)."""
+
     def key(c):
         sizes = {k: v for k, v in (c.get("sizes") or {}).items() if k != "n_asked"}
         return json.dumps(sizes, sort_keys=True, default=str), c["status"], c.get("strength")
-    return len(per_n) > 1 and len({key(c) for c in per_n.values()}) == 1 and all(
-        "n_asked" in (c.get("sizes") or {}) for c in per_n.values())
+
+    return (
+        len(per_n) > 1
+        and len({key(c) for c in per_n.values()}) == 1
+        and all("n_asked" in (c.get("sizes") or {}) for c in per_n.values())
+    )
 
 
 def format_sizes(sizes: dict) -> str:
     parts = []
     for key, value in sizes.items():
-        if isinstance(value, list) and value and all(isinstance(v, int) for v in value) \
-                and value == list(range(value[0], value[0] + len(value))) and len(value) > 2:
+        if (
+            isinstance(value, list)
+            and value
+            and all(isinstance(v, int) for v in value)
+            and value == list(range(value[0], value[0] + len(value)))
+            and len(value) > 2
+        ):
             value = f"{value[0]}..{value[-1]}"
         elif isinstance(value, list):
             value = ", ".join(str(v) for v in value)
@@ -128,14 +156,17 @@ def parts_table(claim: dict) -> str:
     parts = (claim.get("evidence") or {}).get("parts") or []
     if not parts:
         return ""
+
     def computed(p):
         if p.get("summary"):
             return text_with_math(p["summary"])
         numbers = p.get("numbers") or {}
         return value_rst(numbers) if numbers else ""
 
-    rows = [(literal(p["name"]), text_with_math(p.get("asserts", "")), verdict(p["status"], p.get("strength")),
-             computed(p)) for p in parts]
+    rows = [
+        (literal(p["name"]), text_with_math(p.get("asserts", "")), verdict(p["status"], p.get("strength")), computed(p))
+        for p in parts
+    ]
     return list_table(("part", "asserts", "verdict", "computed"), rows, widths=(14, 36, 14, 36), classes="claim-parts")
 
 
@@ -160,8 +191,10 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
     """One claim's record for each n; ``level`` is the heading underline, ``prefix`` the label's."""
     first = next(iter(per_n.values()))
     out = [label(f"{prefix}-{cid}"), heading(f"{cid} — {first['ref']}" if first.get("ref") else cid, level)]
-    fields = [("As printed", statement_text(first.get("statement", ""))),
-              ("Reading checked", statement_text(first.get("reading", "")))]
+    fields = [
+        ("As printed", statement_text(first.get("statement", ""))),
+        ("Reading checked", statement_text(first.get("reading", ""))),
+    ]
     if first.get("statement_tex"):
         fields.insert(1, ("Printed formula", printed_math(first["statement_tex"])))
     for key, name in (("correction", "Holds instead"), ("method", "Method")):
@@ -174,13 +207,23 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
             fields.append((name + suffix, statement_text(text) if key == "correction" else text_with_math(text)))
     scope = first.get("scope")
     if scope:
-        fields.append(("Quantifies over", ("one given computation: it may be decided on numerical evidence"
-                       if scope == "instance" else "a continuum: it is decided only on a proof, exact, "
-                       "probabilistic or validated check, never on numerics alone")
-                       + (f" (set by the paper's words {escape(first['scope_words'])})" if first.get("scope_words") else "")))
+        fields.append(
+            (
+                "Quantifies over",
+                (
+                    "one given computation: it may be decided on numerical evidence"
+                    if scope == "instance"
+                    else "a continuum: it is decided only on a proof, exact, "
+                    "probabilistic or validated check, never on numerics alone"
+                )
+                + (f" (set by the paper's words {escape(first['scope_words'])})" if first.get("scope_words") else ""),
+            )
+        )
     for name, body in fields:
         if body and "\n" in body.strip():  # a directive (a displayed formula) goes on its own lines
-            out.append(f":{name}:\n\n" + "\n".join(("   " + l) if l.strip() else "" for l in body.strip().splitlines()) + "\n")
+            out.append(
+                f":{name}:\n\n" + "\n".join(("   " + l) if l.strip() else "" for l in body.strip().splitlines()) + "\n"
+            )
         elif body:
             out.append(f":{name}: {body}")
     out.append("")
@@ -188,17 +231,30 @@ def claim_section(cid: str, per_n: dict[int, dict], level: str = "-", prefix: st
     if fixed:
         n0 = next(iter(per_n))
         per_n = {n0: per_n[n0]}
-        out.append(f"This claim is about one given size, so every run checks the same thing "
-                   f"(sizes: {format_sizes({k: v for k, v in (per_n[n0].get('sizes') or {}).items() if k != 'n_asked'})}); "
-                   f"it is shown once.\n")
+        out.append(
+            f"This claim is about one given size, so every run checks the same thing "
+            f"(sizes: {format_sizes({k: v for k, v in (per_n[n0].get('sizes') or {}).items() if k != 'n_asked'})}); "
+            f"it is shown once.\n"
+        )
     rows = []
     for n, claim in per_n.items():
-        rows.append((str(n) if not fixed else "any", verdict(claim["status"], claim.get("strength")),
-                     format_sizes({k: v for k, v in (claim.get("sizes") or {}).items() if k != "n_asked"}),
-                     f"{claim.get('seconds', 0):.2f} s",
-                     text_with_math(claim.get("evidence", {}).get("summary", ""))))
-    out.append(list_table(("run --n", "verdict", "sizes covered", "time", "evidence (summary)"), rows,
-                          widths=(6, 14, 20, 8, 52), classes="claim-runs"))
+        rows.append(
+            (
+                str(n) if not fixed else "any",
+                verdict(claim["status"], claim.get("strength")),
+                format_sizes({k: v for k, v in (claim.get("sizes") or {}).items() if k != "n_asked"}),
+                f"{claim.get('seconds', 0):.2f} s",
+                text_with_math(claim.get("evidence", {}).get("summary", "")),
+            )
+        )
+    out.append(
+        list_table(
+            ("run --n", "verdict", "sizes covered", "time", "evidence (summary)"),
+            rows,
+            widths=(6, 14, 20, 8, 52),
+            classes="claim-runs",
+        )
+    )
     shown_parts: list[str] = []
     for n, claim in per_n.items():
         table = parts_table(claim)
@@ -248,8 +304,13 @@ def summary(data: dict[int, dict]) -> str:
         for cid, per in flagged.items():
             first = next(iter(per.values()))
             statuses = verdicts_by_n(per)
-            rows.append((f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", statuses,
-                         text_with_math(first.get("evidence", {}).get("summary", ""))))
+            rows.append(
+                (
+                    f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`",
+                    statuses,
+                    text_with_math(first.get("evidence", {}).get("summary", "")),
+                )
+            )
         out.append(list_table(("claim", "verdict", "evidence (summary)"), rows, widths=(14, 30, 56)))
     return "\n".join(out)
 
@@ -263,9 +324,12 @@ def render(config, context):
                 ids.append(c["id"])
     machine = context["machine"]
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    out = [f"Generated {stamp} by running every registered check on {escape(machine['cpu'])} "
-           f"({machine['cores']} cores, Python {machine['python']}). Downloads: "
-           + ", ".join(f":download:`n = {n} </_generated/claims-n{n}.json>`" for n in data) + ".\n"]
+    out = [
+        f"Generated {stamp} by running every registered check on {escape(machine['cpu'])} "
+        f"({machine['cores']} cores, Python {machine['python']}). Downloads: "
+        + ", ".join(f":download:`n = {n} </_generated/claims-n{n}.json>`" for n in data)
+        + ".\n"
+    ]
     out.append("\n".join(f"* {counts_line(d)}" for d in data.values()) + "\n")
     out.append("Each verdict carries its strength, how sure it is:\n")
     out.append(legend())
@@ -280,8 +344,11 @@ def render(config, context):
         else:
             cells = [verdict(c["status"], c.get("strength")) if c else "not run" for c in per.values()]
         rows.append([f":ref:`{escape(cid)} <{slug('claim-' + cid)}>`", escape(some.get("ref", ""))] + cells)
-    out.append(list_table(["claim", "where in the paper"] + [f"n = {n}" for n in data], rows,
-                          widths=[14, 40] + [23] * len(data)))
+    out.append(
+        list_table(
+            ["claim", "where in the paper"] + [f"n = {n}" for n in data], rows, widths=[14, 40] + [23] * len(data)
+        )
+    )
     for cid in ids:
         per = {n: c for n, d in data.items() for c in d["claims"] if c["id"] == cid}
         out.append(claim_section(cid, per))

@@ -3,11 +3,11 @@
 Nothing here is written by hand: the printed statement, the formula that holds and the
 counterexample all come from the claims' JSON (the same runs as the claims page).
 """
+
 from __future__ import annotations
 
 from gen_claims import claims_by_n, claims_run, format_sizes, parts_table, printed_math, verdicts_by_n
-from render import (escape, evidence_table, heading, label, list_table, raw_json, slug,
-                    statement_text, text_with_math)
+from render import escape, evidence_table, heading, label, list_table, raw_json, slug, statement_text, text_with_math
 
 #: Evidence keys that carry a counterexample or a witness, shown first.
 COUNTER_KEYS = ("counterexample", "counter", "witness", "point", "mismatch", "example")
@@ -18,8 +18,11 @@ def runs(config):
 
 
 def _counter_items(evidence: dict) -> list[tuple[str, object]]:
-    items = [(k, v) for k, v in evidence.items()
-             if k not in ("summary", "traceback") and any(word in k.lower() for word in COUNTER_KEYS)]
+    items = [
+        (k, v)
+        for k, v in evidence.items()
+        if k not in ("summary", "traceback") and any(word in k.lower() for word in COUNTER_KEYS)
+    ]
     return items
 
 
@@ -38,10 +41,10 @@ def render(config, context):
     rows = []
     for cid, per in errata.items():
         first = next(iter(per.values()))
-        rows.append((f":ref:`{escape(cid)} <{slug('erratum-' + cid)}>`", escape(first.get("ref", "")),
-                     verdicts_by_n(per)))
-    out.append(f"{len(errata)} of the paper's claims fail or hold only in a corrected form "
-               f"in the runs for n = {ns}.\n")
+        rows.append(
+            (f":ref:`{escape(cid)} <{slug('erratum-' + cid)}>`", escape(first.get("ref", "")), verdicts_by_n(per))
+        )
+    out.append(f"{len(errata)} of the paper's claims fail or hold only in a corrected form in the runs for n = {ns}.\n")
     out.append(list_table(("claim", "where in the paper", "verdict"), rows, widths=(15, 55, 30)))
     for cid, per in errata.items():
         first = next(iter(per.values()))
@@ -51,8 +54,10 @@ def render(config, context):
         printed = statement_text(first.get("statement", ""))
         if first.get("statement_tex"):
             printed = printed_math(first["statement_tex"]) + "\n\n" + printed
-        side = [("As printed", printed),
-                ("Holds instead", statement_text(corr) if corr else "no formula that holds was found (verdict *fails*)")]
+        side = [
+            ("As printed", printed),
+            ("Holds instead", statement_text(corr) if corr else "no formula that holds was found (verdict *fails*)"),
+        ]
         out.append(list_table(("version", "formula"), side, widths=(18, 82), classes="erratum"))
         if first.get("reading"):
             out.append(f":Reading checked: {statement_text(first['reading'])}")
@@ -67,8 +72,10 @@ def render(config, context):
                 body.append("The parts of the sentence and their verdicts:\n")
                 body.append(parts_table(c))
             if not items:
-                body.append(f"(No separate counterexample: the evidence above is the measurement; every "
-                            f"number is in :ref:`the full record <{slug('claim-' + cid)}>`.)\n")
+                body.append(
+                    f"(No separate counterexample: the evidence above is the measurement; every "
+                    f"number is in :ref:`the full record <{slug('claim-' + cid)}>`.)\n"
+                )
             if items:
                 body.append(evidence_table(dict(items)))
                 body.append(raw_json(dict(items), "Raw JSON of the counterexample"))

@@ -4,6 +4,7 @@ One table across n (what each control horizon reaches), then per n the rows with
 certificates and exact witnesses, and the records of the claims ``P1-necessary`` and
 ``P1-sufficient`` from the claims runs.
 """
+
 from __future__ import annotations
 
 import json
@@ -26,8 +27,9 @@ def horizon_run(n: int) -> Run:
 
 
 def runs(config):
-    return [horizon_run(n) for n in config.engine_pages_horizon_n] + \
-        [claims_run(n) for n in config.engine_pages_claims_n]
+    return [horizon_run(n) for n in config.engine_pages_horizon_n] + [
+        claims_run(n) for n in config.engine_pages_claims_n
+    ]
 
 
 def _yes(value) -> str:
@@ -57,15 +59,19 @@ def _certificate(n: int, row: dict) -> str:
     if "groebner_basis" in cert:
         gb = ", ".join(cert["groebner_basis"])
         f5 = ", ".join(cert.get("groebner_basis_f5b") or [])
-        items.append(f"reduced Gröbner basis of {escape(cert.get('ideal', 'the ideal'))}: "
-                     f":math:`\\{{{gb}\\}}` ({escape(cert.get('method', ''))})"
-                     + (f", recomputed by F5B: :math:`\\{{{f5}\\}}`" if f5 else ""))
+        items.append(
+            f"reduced Gröbner basis of {escape(cert.get('ideal', 'the ideal'))}: "
+            f":math:`\\{{{gb}\\}}` ({escape(cert.get('method', ''))})"
+            + (f", recomputed by F5B: :math:`\\{{{f5}\\}}`" if f5 else "")
+        )
     null = cert.get("nullstellensatz")
     if null:
         cof = null.get("cofactors") or []
-        items.append(f"Nullstellensatz identity {escape(null.get('identity', ''))}; expanded to zero: "
-                     f"**{'yes' if null.get('expanded_to_zero') else 'no'}**"
-                     + ("" if n <= 4 else f" ({len(cof)} cofactors, in the JSON download)"))
+        items.append(
+            f"Nullstellensatz identity {escape(null.get('identity', ''))}; expanded to zero: "
+            f"**{'yes' if null.get('expanded_to_zero') else 'no'}**"
+            + ("" if n <= 4 else f" ({len(cof)} cofactors, in the JSON download)")
+        )
     if cert.get("onto_off_s1_zero"):
         extra = cert["onto_off_s1_zero"]
         items.append(escape(extra.get("statement", "")) + f" (:math:`\\tilde v = ({', '.join(extra.get('v', []))})`)")
@@ -75,18 +81,20 @@ def _certificate(n: int, row: dict) -> str:
             if isinstance(cert.get(key), dict):
                 w = cert[key]
                 minor = w.get("minor") or {}
-                items.append(f"{key}: :math:`\\tilde v = ({', '.join(w.get('v', []))})`, maximal minor on columns "
-                             f"{escape(str(minor.get('columns')))} equal to :math:`{minor.get('det')}`")
+                items.append(
+                    f"{key}: :math:`\\tilde v = ({', '.join(w.get('v', []))})`, maximal minor on columns "
+                    f"{escape(str(minor.get('columns')))} equal to :math:`{minor.get('det')}`"
+                )
     if row.get("witness"):
-        items.append(f"witness replayed by exact flow composition: "
-                     f"**{'yes' if row['witness'].get('replayed') else 'no'}**")
+        items.append(
+            f"witness replayed by exact flow composition: **{'yes' if row['witness'].get('replayed') else 'no'}**"
+        )
     for note in row.get("notes") or []:
         items.append(f"*{escape(note)}*")
     out = [f".. rubric:: n = {n}, Nc = {row['nc']}: {escape(kind)}\n"]
     out.append("\n".join(f"* {item}" for item in items) + "\n")
     if null and n <= 4 and any(c != "0" for c in null.get("cofactors") or []):
-        out.append(math_block(equations([(f"c_{{{k + 1}}}", _poly_lines(c))
-                                         for k, c in enumerate(null["cofactors"])])))
+        out.append(math_block(equations([(f"c_{{{k + 1}}}", _poly_lines(c)) for k, c in enumerate(null["cofactors"])])))
     return "\n".join(out)
 
 
@@ -117,10 +125,12 @@ def render(config, context):
                 cells.append(":v-fails:`misses eₙ`")
         rows.append(cells)
     out.append(heading("What each control horizon reaches", "-"))
-    out.append("Rows: the dimension :math:`n`; columns: the control horizon :math:`N_c`. *onto*: every "
-               "target is reached by some sequence of :math:`N_c` moves; *misses* :math:`e_n`: no real "
-               "control sequence reaches the hardest target :math:`e_n = (0,\\dots,0,1)` (certificate "
-               "below).\n")
+    out.append(
+        "Rows: the dimension :math:`n`; columns: the control horizon :math:`N_c`. *onto*: every "
+        "target is reached by some sequence of :math:`N_c` moves; *misses* :math:`e_n`: no real "
+        "control sequence reaches the hardest target :math:`e_n = (0,\\dots,0,1)` (certificate "
+        "below).\n"
+    )
     out.append(list_table(["n"] + [f"Nc = {nc}" for nc in nc_all], rows, widths=[6] + [12] * len(nc_all)))
     out.append(general_argument())
     out.append(heading("The claims of Proposition 1 and Remark 3", "-"))
@@ -135,8 +145,10 @@ def render(config, context):
         raise RuntimeError("no claim of Proposition 1 / Remark 3 is registered")
     # --- per n ---------------------------------------------------------------------------------
     out.append(heading("The tables, n by n, with their certificates", "-"))
-    out.append("Each row as ``python -m verify horizon --n N`` reports it, and below the table how each "
-               "row is certified. The full JSON of each table is offered for download.\n")
+    out.append(
+        "Each row as ``python -m verify horizon --n N`` reports it, and below the table how each "
+        "row is certified. The full JSON of each table is offered for download.\n"
+    )
     first = next(iter(tables.values())).json
     if first.get("rank_explanation"):
         out.append(heading("What a rank count proves", "~"))
@@ -144,15 +156,30 @@ def render(config, context):
         out.append(".. epigraph::\n\n" + "   " + escape(first["rank_explanation"]) + "\n")
     for n, res in tables.items():
         out.append(heading(f"n = {n}", "~"))
-        out.append(f"``{escape(res.run.shown())}`` ran in {res.seconds:.1f} s "
-                   f"(:download:`JSON </_generated/horizon-n{n}.json>`).\n")
+        out.append(
+            f"``{escape(res.run.shown())}`` ran in {res.seconds:.1f} s "
+            f"(:download:`JSON </_generated/horizon-n{n}.json>`).\n"
+        )
         rows = []
         for row in res.json["rows"]:
             cert = row.get("certificate") or {}
-            rows.append((str(row["nc"]), str(row.get("jacobian_rank", "—")), _yes(row.get("hardest_reachable")),
-                         _yes(row.get("surjective")), escape(cert.get("kind", "—")), _witness(row.get("witness"))))
-        out.append(list_table(("Nc", "generic rank of ∂s/∂ν̃", "eₙ reachable", "s onto", "certificate",
-                               "exact witness reaching eₙ"), rows, widths=(5, 12, 10, 8, 20, 45)))
+            rows.append(
+                (
+                    str(row["nc"]),
+                    str(row.get("jacobian_rank", "—")),
+                    _yes(row.get("hardest_reachable")),
+                    _yes(row.get("surjective")),
+                    escape(cert.get("kind", "—")),
+                    _witness(row.get("witness")),
+                )
+            )
+        out.append(
+            list_table(
+                ("Nc", "generic rank of ∂s/∂ν̃", "eₙ reachable", "s onto", "certificate", "exact witness reaching eₙ"),
+                rows,
+                widths=(5, 12, 10, 8, 20, 45),
+            )
+        )
         for row in res.json["rows"]:
             out.append(_certificate(n, row))
     files = {"reachability.rst": "\n".join(out)}
@@ -169,21 +196,35 @@ def proof_steps_table() -> str:
     from paper_checks.proposition1_proof import NECESSITY_STEPS, STEPS, SUFFICIENCY_STEPS, check_steps
 
     steps = check_steps()
-    rows = [(escape(k), escape(STEPS[k]), "holds" if steps[k] else "**fails**",
-             ", ".join(w for w, group in (("necessity", NECESSITY_STEPS), ("sufficiency", SUFFICIENCY_STEPS)) if k in group))
-            for k in STEPS]
-    out = [list_table(("step", "identity (symbols stand for every n, k, m, Nc)", "checked", "used by"), rows,
-                      widths=(18, 52, 10, 20))]
+    rows = [
+        (
+            escape(k),
+            escape(STEPS[k]),
+            "holds" if steps[k] else "**fails**",
+            ", ".join(
+                w for w, group in (("necessity", NECESSITY_STEPS), ("sufficiency", SUFFICIENCY_STEPS)) if k in group
+            ),
+        )
+        for k in STEPS
+    ]
+    out = [
+        list_table(
+            ("step", "identity (symbols stand for every n, k, m, Nc)", "checked", "used by"),
+            rows,
+            widths=(18, 52, 10, 20),
+        )
+    ]
     two = run_check("P1-necessary", Context(n=2))
-    out.append(f"At :math:`n = 2` the claim ``P1-necessary`` is {verdict(two.status, two.strength)}: "
-               f"{text_with_math(two.evidence.get('summary', ''))} (``python -m verify --n 2``).\n")
+    out.append(
+        f"At :math:`n = 2` the claim ``P1-necessary`` is {verdict(two.status, two.strength)}: "
+        f"{text_with_math(two.evidence.get('summary', ''))} (``python -m verify --n 2``).\n"
+    )
     return "\n".join(out)
 
 
 def general_argument() -> str:
     """The argument for every n, with each step re-checked by the engine for the sizes above."""
     import time
-
 
     from liealg.chained import reachability as rc
     from render import to_expr
@@ -224,7 +265,8 @@ def general_argument() -> str:
         "below, while this page was built. For every :math:`n` at once, the claims ``P1-necessary`` and "
         "``P1-sufficient`` rest on the argument of ``paper_checks.proposition1_proof``, whose identities are "
         "checked in symbols (the next table); the table after it is the machine check of the certificates "
-        "for these sizes.\n")
+        "for these sizes.\n"
+    )
     out.append(proof_steps_table())
     rows = []
     for n in GENERAL_N:
@@ -234,16 +276,29 @@ def general_argument() -> str:
         for nc in range(1, n):
             R, c = rc.nullstellensatz_certificate(n, nc)
             certs.append(rc.check_nullstellensatz(n, nc, c, R))
-        rows.append((str(n), f"1..{n - 1}", "holds" if moment else "**fails**",
-                     f"{sum(certs)} of {len(certs)} checked" if all(certs) else f"**{len(certs) - sum(certs)} fail**",
-                     f"{time.perf_counter() - t0:.2f} s"))
+        rows.append(
+            (
+                str(n),
+                f"1..{n - 1}",
+                "holds" if moment else "**fails**",
+                f"{sum(certs)} of {len(certs)} checked" if all(certs) else f"**{len(certs) - sum(certs)} fail**",
+                f"{time.perf_counter() - t0:.2f} s",
+            )
+        )
         if not (moment and all(certs)):
             raise RuntimeError(f"a step of the general argument fails for n = {n}")
-    out.append(list_table(("n", "Nc", "moment form (step 1)", "certificate s_n = Σ c_k s_k (step 3)", "time"),
-                          rows, widths=(8, 12, 25, 40, 15)))
+    out.append(
+        list_table(
+            ("n", "Nc", "moment form (step 1)", "certificate s_n = Σ c_k s_k (step 3)", "time"),
+            rows,
+            widths=(8, 12, 25, 40, 15),
+        )
+    )
     n, nc = SHOWN
     R, c = rc.nullstellensatz_certificate(n, nc)
-    out.append(f"The certificate for :math:`n = {n}`, :math:`N_c = {nc}`: "
-               f":math:`s_{n} = " + " + ".join(f"c_{k + 1} s_{k + 1}" for k in range(n - 1)) + "` with\n")
+    out.append(
+        f"The certificate for :math:`n = {n}`, :math:`N_c = {nc}`: "
+        f":math:`s_{n} = " + " + ".join(f"c_{k + 1} s_{k + 1}" for k in range(n - 1)) + "` with\n"
+    )
     out.append(math_block(equations([(f"c_{{{k + 1}}}", sum_lines(to_expr(ck))) for k, ck in enumerate(c)])))
     return "\n".join(out)

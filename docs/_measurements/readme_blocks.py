@@ -12,6 +12,7 @@ benchmark recordings for *Benchmarks*.  A recording made with other code than th
 mark and the command that re-records it; a missing recording says so.  ``tests/test_readme.py``
 checks that README.md is what this script writes.
 """
+
 from __future__ import annotations
 
 import json
@@ -33,6 +34,7 @@ BLOCK = re.compile(r"(<!-- generated: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- 
 # recordings
 # ------------------------------------------------------------------------------------------------
 
+
 def load(stem: str) -> dict | None:
     path = HERE / f"{stem}.json"
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
@@ -45,16 +47,22 @@ def script_of(rec: dict) -> str:
 def provenance(rec: dict | None, stem: str) -> str:
     """One line: where the numbers come from, and whether the code has changed since (stale)."""
     if rec is None:
-        return f"*No recording of `benchmarks/{stem}.py` yet: `python docs/_measurements/record.py benchmarks/{stem}.py`.*"
+        return (
+            f"*No recording of `benchmarks/{stem}.py` yet: `python docs/_measurements/record.py benchmarks/{stem}.py`.*"
+        )
     m = rec.get("machine") or {}
-    where = (f"`{rec['command']}`, recorded {rec['date']} on {m.get('cpu', '?')} ({m.get('cores', '?')} cores, "
-             f"load {fmt(m.get('load_1min_at_start'), 2)})")
+    where = (
+        f"`{rec['command']}`, recorded {rec['date']} on {m.get('cpu', '?')} ({m.get('cores', '?')} cores, "
+        f"load {fmt(m.get('load_1min_at_start'), 2)})"
+    )
     script = script_of(rec)
     if not (ROOT / script).exists():
         return where + f" — **stale**: `{script}` no longer exists."
     if rec.get("code_sha256") != record.code_sha256(script):
-        return (where + " — **stale**: recorded with other code than this checkout's; re-record with "
-                f"`python docs/_measurements/record.py {rec['command'][len('python '):]}`.")
+        return (
+            where + " — **stale**: recorded with other code than this checkout's; re-record with "
+            f"`python docs/_measurements/record.py {rec['command'][len('python ') :]}`."
+        )
     return where + "."
 
 
@@ -69,6 +77,7 @@ def fmt(x, digits: int = 3) -> str:
 # ------------------------------------------------------------------------------------------------
 # What it finds: the claims run
 # ------------------------------------------------------------------------------------------------
+
 
 def _short(text: str, limit: int = 260) -> str:
     text = " ".join(str(text).split())
@@ -94,7 +103,11 @@ def what_it_finds(rec: dict | None) -> str:
         out.append("- **Holds.** " + "; ".join(f"{st}: {', '.join(ids)}" for st, ids in groups.items()) + ".")
     for status, word in (("fails", "Fails"), ("corrected", "Corrected"), ("unresolved", "Unresolved")):
         for c in by.get(status, []):
-            text = c.get("correction") if status == "corrected" and c.get("correction") else c["evidence"].get("summary", "")
+            text = (
+                c.get("correction")
+                if status == "corrected" and c.get("correction")
+                else c["evidence"].get("summary", "")
+            )
             out.append(f"- **{word}** `{c['id']}` ({c.get('strength')}): {_short(text)}")
     return "\n".join(out) + "\n"
 
@@ -102,6 +115,7 @@ def what_it_finds(rec: dict | None) -> str:
 # ------------------------------------------------------------------------------------------------
 # Benchmarks
 # ------------------------------------------------------------------------------------------------
+
 
 def growth(rec: dict | None) -> str:
     out = ["**Growth vectors** — " + provenance(rec, "bench_growth")]
@@ -113,14 +127,19 @@ def growth(rec: dict | None) -> str:
 
 
 def nmpc(rec: dict | None) -> str:
-    out = ["**One NMPC solve** (median over warm-started closed-loop problems per simulation; *warm*: best of the "
-           "back-to-back repeats, *interleaved*: best of the rounds in which the solvers take turns; ratios are the "
-           "other solver's time over this controller's) — " + provenance(rec, "bench_nmpc")]
+    out = [
+        "**One NMPC solve** (median over warm-started closed-loop problems per simulation; *warm*: best of the "
+        "back-to-back repeats, *interleaved*: best of the rounds in which the solvers take turns; ratios are the "
+        "other solver's time over this controller's) — " + provenance(rec, "bench_nmpc")
+    ]
     if rec and rec.get("data"):
         rows = rec["data"]["rows"]
         solvers = list(dict.fromkeys(r["solver"] for r in rows if r["solver"] != "this"))
-        out.append("\n| simulation | this controller, ms (warm / interleaved) | "
-                   + " | ".join(f"{s}: warm / interleaved ratio (worse cost)" for s in solvers) + " |")
+        out.append(
+            "\n| simulation | this controller, ms (warm / interleaved) | "
+            + " | ".join(f"{s}: warm / interleaved ratio (worse cost)" for s in solvers)
+            + " |"
+        )
         out.append("|---" * (2 + len(solvers)) + "|")
         for sim in sorted({r["sim"] for r in rows}):
             mine = {r["solver"]: r for r in rows if r["sim"] == sim}
@@ -138,17 +157,23 @@ def nmpc(rec: dict | None) -> str:
 
 
 def sweep(rec: dict | None) -> str:
-    out = ["**Sweep throughput** (independent closed loops on Dask; rows identical on every engine) — "
-           + provenance(rec, "bench_sweep")]
+    out = [
+        "**Sweep throughput** (independent closed loops on Dask; rows identical on every engine) — "
+        + provenance(rec, "bench_sweep")
+    ]
     if rec and rec.get("data"):
         rows = [r for r in rec["data"]["rows"] if r.get("kind") == "measured"]
         out.append("\n| engine | workers | loops | loops/s | CPU ms per loop | start-up s |\n|---|---|---|---|---|---|")
         for r in rows:
-            out.append(f"| {r['engine']} | {r['workers']} | {r['loops']} | {fmt(r['loops_per_s'])} | "
-                       f"{fmt(r['cpu_ms_per_loop'])} | {fmt(r.get('startup_s'))} |")
+            out.append(
+                f"| {r['engine']} | {r['workers']} | {r['loops']} | {fmt(r['loops_per_s'])} | "
+                f"{fmt(r['cpu_ms_per_loop'])} | {fmt(r.get('startup_s'))} |"
+            )
         d = rec["data"]
-        out.append(f"\nLoad at the recording: {fmt(d.get('load'))}; serial fraction of a Dask task "
-                   f"{fmt(d.get('serial_fraction'))} (the Benchmarks page projects it to N cores).")
+        out.append(
+            f"\nLoad at the recording: {fmt(d.get('load'))}; serial fraction of a Dask task "
+            f"{fmt(d.get('serial_fraction'))} (the Benchmarks page projects it to N cores)."
+        )
     return "\n".join(out) + "\n"
 
 
@@ -158,16 +183,20 @@ def first_step(search: dict | None, step: dict | None, heldout: dict | None) -> 
     if search and search.get("data"):
         d = search["data"]
         cells = sorted({(r["sim"], r["nc"]) for r in d["rows"]})
-        out.append(f"  the default schedule finds the best first plan of a {d['ref_starts']}-start reference (same "
-                   f"algorithm, {d['ref_seeds']} seeds) on every one of {len(cells)} (simulation, Nc) cells and seeds "
-                   f"0..{d['seeds'] - 1}: {d['default_matches_everywhere']}; the fewest random starts that do so "
-                   f"everywhere: {d['starts_needed_everywhere']}.")
+        out.append(
+            f"  the default schedule finds the best first plan of a {d['ref_starts']}-start reference (same "
+            f"algorithm, {d['ref_seeds']} seeds) on every one of {len(cells)} (simulation, Nc) cells and seeds "
+            f"0..{d['seeds'] - 1}: {d['default_matches_everywhere']}; the fewest random starts that do so "
+            f"everywhere: {d['starts_needed_everywhere']}."
+        )
     out.append("- Time (" + provenance(step, "bench_first_step") + ")")
     if step and step.get("data"):
         rows = step["data"]["rows"]
         ok = all(all(r["matches"]) for r in rows)
-        out.append(f"  every run of {len(rows)} (simulation, Nc) cells matches the recorded reference: {ok}; "
-                   f"largest CPU time of one first step {fmt(max(r['cpu_seconds_max'] for r in rows))} s.")
+        out.append(
+            f"  every run of {len(rows)} (simulation, Nc) cells matches the recorded reference: {ok}; "
+            f"largest CPU time of one first step {fmt(max(r['cpu_seconds_max'] for r in rows))} s."
+        )
     out.append("- Held out (" + provenance(heldout, "bench_first_search_heldout") + ")")
     if heldout and heldout.get("data"):
         d = heldout["data"]
@@ -176,8 +205,12 @@ def first_step(search: dict | None, step: dict | None, heldout: dict | None) -> 
 
 
 def benchmarks() -> str:
-    parts = [growth(load("bench_growth")), nmpc(load("bench_nmpc")), sweep(load("bench_sweep")),
-             first_step(load("bench_first_search"), load("bench_first_step"), load("bench_first_search_heldout"))]
+    parts = [
+        growth(load("bench_growth")),
+        nmpc(load("bench_nmpc")),
+        sweep(load("bench_sweep")),
+        first_step(load("bench_first_search"), load("bench_first_step"), load("bench_first_search_heldout")),
+    ]
     return "\n".join(parts)
 
 
@@ -186,6 +219,7 @@ BLOCKS = {"what-it-finds": lambda: what_it_finds(load("bench_claims")), "benchma
 
 def render(text: str) -> str:
     """``text`` (the README) with every generated block rewritten."""
+
     def sub(m):
         name = m.group("name")
         if name not in BLOCKS:
@@ -200,7 +234,9 @@ def main(argv: list[str]) -> int:
     new = render(text)
     if "--check" in argv:
         if new != text:
-            print("README.md differs from its recordings: run python docs/_measurements/readme_blocks.py", file=sys.stderr)
+            print(
+                "README.md differs from its recordings: run python docs/_measurements/readme_blocks.py", file=sys.stderr
+            )
             return 1
         return 0
     README.write_text(new, encoding="utf-8")

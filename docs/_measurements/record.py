@@ -9,6 +9,7 @@ and writes ``docs/_measurements/<script name>.json`` with the command, the date,
 the wall time, everything the script printed and its JSON output if any.  The benchmarks page
 renders every such file as it was measured; re-run this to refresh a table after the code changes.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -118,8 +119,13 @@ def machine() -> dict:
         load = os.getloadavg()[0]
     except OSError:
         load = None
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "system": f"{platform.system()} {platform.release()}", "load_1min_at_start": load}
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "system": f"{platform.system()} {platform.release()}",
+        "load_1min_at_start": load,
+    }
 
 
 def main(argv: list[str]) -> int:
@@ -128,8 +134,9 @@ def main(argv: list[str]) -> int:
         return 2
     script, args = argv[0], argv[1:]
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), MPLBACKEND="Agg")
-    help_text = subprocess.run([sys.executable, script, "--help"], cwd=ROOT, capture_output=True, text=True,
-                               env=env).stdout
+    help_text = subprocess.run(
+        [sys.executable, script, "--help"], cwd=ROOT, capture_output=True, text=True, env=env
+    ).stdout
     json_path = None
     if "--json" in help_text and "--json" not in args:
         json_path = Path(tempfile.mkdtemp()) / "out.json"
@@ -143,8 +150,17 @@ def main(argv: list[str]) -> int:
         print(f"{script} exited {proc.returncode}: nothing recorded", file=sys.stderr)
         return 1
     shown_args = [a for a in args if not (json_path and a in ("--json", str(json_path)))]
-    doc = subprocess.run([sys.executable, "-c", "import ast,sys; print((ast.get_docstring(ast.parse(open(sys.argv[1]).read())) or '').split(chr(10))[0])", script],
-                         cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    doc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import ast,sys; print((ast.get_docstring(ast.parse(open(sys.argv[1]).read())) or '').split(chr(10))[0])",
+            script,
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
     record = {
         "title": doc or Path(script).stem,
         "command": " ".join(["python", script, *shown_args]),

@@ -13,11 +13,52 @@ The system itself is :func:`liealg.models.car`.  ``liealg.car`` was the module n
 
 May use: :mod:`liealg.models`.
 """
-from .moves import move_mp, moves_mp, heading_integral_mp, theta_max_abs, is_retracing, moves_float, heading_integral_float, solve_three_moves_mp, solve_three_moves_float
-from .search import moves_quad, solve_speeds, search_symmetric
-from .symmetry import pushforward_identity, reflection_symmetry, wheelbase_scaling, feedback_rates_along_held_move, speed_rate_along_held_chained_move
-from .validated import PREC, to_arb, ball_record, heading_integral_arb, move_integrals_arb, moves_arb, theta_max_abs_arb, three_move_system, upper_decimal, refine_three_moves, KrawczykResult, krawczyk_three_moves
-from .rotation import Family, FAMILIES, SPLIT, rescaled_float, branch, krawczyk_rotation, cover, CoverResult, every_rotation, steering_inside
+
+from .moves import (
+    heading_integral_float,
+    heading_integral_mp,
+    is_retracing,
+    move_mp,
+    moves_float,
+    moves_mp,
+    solve_three_moves_float,
+    solve_three_moves_mp,
+    theta_max_abs,
+)
+from .rotation import (
+    FAMILIES,
+    SPLIT,
+    CoverResult,
+    Family,
+    branch,
+    cover,
+    every_rotation,
+    krawczyk_rotation,
+    rescaled_float,
+    steering_inside,
+)
+from .search import moves_quad, search_symmetric, solve_speeds
+from .symmetry import (
+    feedback_rates_along_held_move,
+    pushforward_identity,
+    reflection_symmetry,
+    speed_rate_along_held_chained_move,
+    wheelbase_scaling,
+)
+from .validated import (
+    PREC,
+    KrawczykResult,
+    ball_record,
+    heading_integral_arb,
+    krawczyk_three_moves,
+    move_integrals_arb,
+    moves_arb,
+    refine_three_moves,
+    theta_max_abs_arb,
+    three_move_system,
+    to_arb,
+    upper_decimal,
+)
 
 __all__ = [
     # moves

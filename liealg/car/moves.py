@@ -15,10 +15,11 @@ A held move is a straight segment in the plane of ``(σ, φ)``, ``σ`` the signe
 ``(u1_j, u2_j)`` parallel, ``sum u = 0``) goes back and forth on one segment and returns to its
 start whatever the car does on the way (:func:`is_retracing`).
 """
+
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import mpmath as mp
 import numpy as np
@@ -187,7 +188,9 @@ def heading_integral_float(phi0: float, b: float) -> float:
     return float(-_logcos_ratio(phi0, b) / b)
 
 
-def moves_float(u1s: Sequence[float], u2s: Sequence[float], start: Sequence[float] = (0.0, 0.0, 0.0, 0.0), l: float = 1.0):
+def moves_float(
+    u1s: Sequence[float], u2s: Sequence[float], start: Sequence[float] = (0.0, 0.0, 0.0, 0.0), l: float = 1.0
+):
     """Final state and ``max |θ|`` of a held-control sequence (composite Gauss-Legendre).
 
     Returns ``(state, theta_max)``, or ``(None, None)`` when ``|φ|`` reaches ``π/2``.

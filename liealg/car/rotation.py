@@ -21,21 +21,33 @@ with every term enclosed by ball arithmetic (``acb.integral``), proves, when ``K
 continuation of the root (which only proposes the boxes).  Negative angles follow from the exact
 reflection symmetry (``u2 -> -u2``), ``Δθ = 0`` from the zero controls.
 """
+
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
+from typing import Any
 
 import numpy as np
 from flint import acb, arb, ctx
 
 from .validated import g_factory, heading_integral_arb, to_arb
 
-__all__ = ["Family", "FAMILIES", "SPLIT", "rescaled_float", "branch", "krawczyk_rotation", "cover", "CoverResult",
-           "every_rotation", "steering_inside"]
+__all__ = [
+    "Family",
+    "FAMILIES",
+    "SPLIT",
+    "rescaled_float",
+    "branch",
+    "krawczyk_rotation",
+    "cover",
+    "CoverResult",
+    "every_rotation",
+    "steering_inside",
+]
 
 #: Working precision (bits) of the cover: the enclosures need a few correct digits, not many.
 PREC = 64
@@ -76,6 +88,7 @@ SPLIT = (0.0, 1.0, math.nextafter(math.pi, math.inf))
 # floating point: the model that proposes boxes
 # ------------------------------------------------------------------------------------------------
 
+
 def _setup(u2s):
     bs = [float(b) for b in u2s]
     phis = [0.0, bs[0], bs[0] + bs[1]]
@@ -99,8 +112,9 @@ def rescaled_float(ah, eps: float, setup) -> np.ndarray:
 
 
 def _jac_float(ah, eps, setup, h=1e-7):
-    return np.column_stack([(rescaled_float(ah + h * e, eps, setup) - rescaled_float(ah - h * e, eps, setup)) / (2 * h)
-                            for e in np.eye(2)])
+    return np.column_stack(
+        [(rescaled_float(ah + h * e, eps, setup) - rescaled_float(ah - h * e, eps, setup)) / (2 * h) for e in np.eye(2)]
+    )
 
 
 def _newton(x, eps, setup, iterations=12):
@@ -129,6 +143,7 @@ def branch(family: Family, eps: float, guess=None):
 # ball arithmetic: the enclosures
 # ------------------------------------------------------------------------------------------------
 
+
 def _integrals(a1: arb, a2: arb, eps: arb, u2s, what: Sequence[str], l=1):
     """Per move ``k``: the heading integrals ``G``, the speeds ``â`` and the requested integrals over ``[0, 1]``
     (``C = ∫cos(εφ)``, ``S = ∫φ sinc(εφ)``, ``Cg = ∫cos(εφ) g``, ``Sg = ∫φ sinc(εφ) g``, ``PC = ∫φ cos(εφ)``,
@@ -143,13 +158,18 @@ def _integrals(a1: arb, a2: arb, eps: arb, u2s, what: Sequence[str], l=1):
     for k in range(3):
         gk = g_factory(phis[k], bs[k], l)
         A, T = acb(a[k]), acb(Th[k])
-        phi = lambda t, an, A=A, T=T, gk=gk: T + A * gk(t, an)
-        fs = {"C": lambda t, an, phi=phi: (E * phi(t, an)).cos(),
-              "S": lambda t, an, phi=phi: phi(t, an) * (E * phi(t, an)).sinc(),
-              "Cg": lambda t, an, phi=phi, gk=gk: (E * phi(t, an)).cos() * gk(t, an),
-              "Sg": lambda t, an, phi=phi, gk=gk: phi(t, an) * (E * phi(t, an)).sinc() * gk(t, an),
-              "PC": lambda t, an, phi=phi: phi(t, an) * (E * phi(t, an)).cos(),
-              "PS": lambda t, an, phi=phi: phi(t, an) * (E * phi(t, an)).sin()}
+
+        def phi(t, an, A=A, T=T, gk=gk):
+            return T + A * gk(t, an)
+
+        fs: dict[str, Any] = {
+            "C": lambda t, an, phi=phi: (E * phi(t, an)).cos(),
+            "S": lambda t, an, phi=phi: phi(t, an) * (E * phi(t, an)).sinc(),
+            "Cg": lambda t, an, phi=phi, gk=gk: (E * phi(t, an)).cos() * gk(t, an),
+            "Sg": lambda t, an, phi=phi, gk=gk: phi(t, an) * (E * phi(t, an)).sinc() * gk(t, an),
+            "PC": lambda t, an, phi=phi: phi(t, an) * (E * phi(t, an)).cos(),
+            "PS": lambda t, an, phi=phi: phi(t, an) * (E * phi(t, an)).sin(),
+        }
         vals = {}
         for w in what:
             v = acb.integral(fs[w], 0, 1, rel_tol=TOL, abs_tol=TOL)
@@ -168,8 +188,10 @@ def _F(a1, a2, eps, u2s):
 def _F_eps(a1, a2, eps, u2s):
     """∂F/∂ε (``eps`` a ball not containing 0)."""
     _, a, I = _integrals(a1, a2, eps, u2s, ("S", "PC", "PS"))
-    return [-sum((a[k] * I[k]["PS"] for k in range(3)), arb(0)),
-            sum((a[k] * (I[k]["PC"] - I[k]["S"]) for k in range(3)), arb(0)) / eps]
+    return [
+        -sum((a[k] * I[k]["PS"] for k in range(3)), arb(0)),
+        sum((a[k] * (I[k]["PC"] - I[k]["S"]) for k in range(3)), arb(0)) / eps,
+    ]
 
 
 def _F_a(a1, a2, eps, u2s):
@@ -177,8 +199,11 @@ def _F_a(a1, a2, eps, u2s):
     G, a, I = _integrals(a1, a2, eps, u2s, ("C", "S", "Cg", "Sg"))
     da = [(arb(1), arb(0)), (arb(0), arb(1)), (-G[0] / G[2], -G[1] / G[2])]
     # ∂φ_k/∂â_j = c + d g_k(t)
-    cd = [[(arb(0), arb(1)), (arb(0), arb(0))], [(G[0], arb(0)), (arb(0), arb(1))],
-          [(G[0], -G[0] / G[2]), (G[1], -G[1] / G[2])]]
+    cd = [
+        [(arb(0), arb(1)), (arb(0), arb(0))],
+        [(G[0], arb(0)), (arb(0), arb(1))],
+        [(G[0], -G[0] / G[2]), (G[1], -G[1] / G[2])],
+    ]
     J = [[arb(0), arb(0)], [arb(0), arb(0)]]
     for k in range(3):
         for j in range(2):
@@ -233,8 +258,10 @@ def krawczyk_rotation(mid: Sequence[float], rad: Sequence[float], lo: float, hi:
         JX = _F_a(X[0], X[1], E, u2s)
         Yb = [[arb(float(Y[p][q])) for q in range(2)] for p in range(2)]
         YF = [Yb[p][0] * Fm[0] + Yb[p][1] * Fm[1] for p in range(2)]
-        M = [[(arb(1) if p == q else arb(0)) - (Yb[p][0] * JX[0][q] + Yb[p][1] * JX[1][q]) for q in range(2)]
-             for p in range(2)]
+        M = [
+            [(arb(1) if p == q else arb(0)) - (Yb[p][0] * JX[0][q] + Yb[p][1] * JX[1][q]) for q in range(2)]
+            for p in range(2)
+        ]
         D = [X[q] - m[q] for q in range(2)]
         K = [m[p] - YF[p] + M[p][0] * D[0] + M[p][1] * D[1] for p in range(2)]
         return all(X[p].contains_interior(K[p]) for p in range(2)), K, X
@@ -259,15 +286,30 @@ class CoverResult:
         return self.covered_to >= self.hi
 
     def to_json(self) -> dict:
-        return {"rates": list(self.family.rates) + [str(self.family.u2()[2])], "interval": [self.lo, self.hi],
-                "covered_to": self.covered_to, "complete": self.complete, "boxes": len(self.boxes),
-                "tests": self.tests, "seconds": round(self.seconds, 2),
-                "largest_box_radius": max((max(b[4], b[5]) for b in self.boxes), default=None),
-                "first_box": self.boxes[0] if self.boxes else None, "last_box": self.boxes[-1] if self.boxes else None}
+        return {
+            "rates": list(self.family.rates) + [str(self.family.u2()[2])],
+            "interval": [self.lo, self.hi],
+            "covered_to": self.covered_to,
+            "complete": self.complete,
+            "boxes": len(self.boxes),
+            "tests": self.tests,
+            "seconds": round(self.seconds, 2),
+            "largest_box_radius": max((max(b[4], b[5]) for b in self.boxes), default=None),
+            "first_box": self.boxes[0] if self.boxes else None,
+            "last_box": self.boxes[-1] if self.boxes else None,
+        }
 
 
-def cover(family: Family, lo: float, hi: float, width: float = 0.01, max_width: float = 0.05,
-          min_width: float = 1e-5, deadline: float | None = None, grow: float = 1.15) -> CoverResult:
+def cover(
+    family: Family,
+    lo: float,
+    hi: float,
+    width: float = 0.01,
+    max_width: float = 0.05,
+    min_width: float = 1e-5,
+    deadline: float | None = None,
+    grow: float = 1.15,
+) -> CoverResult:
     """Chain parametric Krawczyk tests over the angles ``[lo, hi]`` along the family's root branch.
 
     Each interval of angles is proposed with the floating-point root at its ends and middle; its box

@@ -2,19 +2,20 @@
 
 The quadrature of :func:`liealg.car.moves.moves_float` (fixed Gauss-Legendre) loses accuracy when the
 steering angle comes within ``1e-4`` of ``±π/2`` (the heading has a logarithmic singularity just
-beyond the move's end); here each move is integrated on panels graded towards such an end.  A search only *proposes* candidates: they are certified by
-:mod:`liealg.car.validated`.
+beyond the move's end); here each move is integrated on panels graded towards such an end.  A search only *proposes*
+candidates: they are certified by :mod:`liealg.car.validated`.
 
 The search family: steering rates ``u2 = (s β, -2 s β, s β)`` (``φ`` goes ``0 → sβ → -sβ → 0``,
 so ``φ`` ends at 0 exactly) with ``β = π/2 - ε``, and the three speeds solved from
 ``(xc, yc, θ) = target``.
 """
+
 from __future__ import annotations
 
 import math
 import random
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 __all__ = ["moves_quad", "solve_speeds", "search_symmetric"]
 
@@ -133,8 +134,11 @@ def search_symmetric(rng: random.Random, d: float, margins: Sequence[float], sta
             u2 = [s * beta, -2 * s * beta, s * beta]
             u2f = [float(b) for b in u2]
             for _ in range(starts):
-                guess = [rng.uniform(-3, 3) / L, rng.choice((-1, 1)) * 10 ** rng.uniform(-1, 1) * max(abs(d), 0.05),
-                         rng.uniform(-3, 3) / L]
+                guess = [
+                    rng.uniform(-3, 3) / L,
+                    rng.choice((-1, 1)) * 10 ** rng.uniform(-1, 1) * max(abs(d), 0.05),
+                    rng.uniform(-3, 3) / L,
+                ]
                 sol = solve_speeds((0.0, d, 0.0), u2f, guess)
                 if sol is None or sol[1] > 1e-10 or abs(sol[0][0]) + abs(sol[0][2]) < 1e-9:
                     continue

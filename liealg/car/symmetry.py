@@ -10,14 +10,20 @@
 
 All checks are symbolic identities (``sympy.simplify`` of a difference to 0).
 """
+
 from __future__ import annotations
 
 import sympy as sp
 
 from ..models import car, car_chained_feedback
 
-__all__ = ["pushforward_identity", "reflection_symmetry", "wheelbase_scaling",
-           "feedback_rates_along_held_move", "speed_rate_along_held_chained_move"]
+__all__ = [
+    "pushforward_identity",
+    "reflection_symmetry",
+    "wheelbase_scaling",
+    "feedback_rates_along_held_move",
+    "speed_rate_along_held_chained_move",
+]
 
 
 def pushforward_identity(l, phi_map, u1_new, u2_new, l_new) -> bool:
@@ -74,8 +80,13 @@ def feedback_rates_along_held_move(l=1) -> dict:
     dw = (sp.Matrix([w]).jacobian(z) * f)[0]
     th, ph = system.coords[2], system.coords[3]
     closed = sp.simplify(dv - (-(u1**2) * sp.sin(th) * sp.tan(ph) / l)) == 0
-    return {"dv_dt": sp.simplify(dv), "dv_dt_closed_form_holds": closed, "dw_dt": dw,
-            "coords": system.coords, "inputs": (u1, u2)}
+    return {
+        "dv_dt": sp.simplify(dv),
+        "dv_dt_closed_form_holds": closed,
+        "dw_dt": dw,
+        "coords": system.coords,
+        "inputs": (u1, u2),
+    }
 
 
 def speed_rate_along_held_chained_move() -> dict:

@@ -23,12 +23,13 @@ here, so that time is exact.
 
 Everything returned is plain data: ``flint.arb`` balls, or strings and booleans in the records.
 """
+
 from __future__ import annotations
 
-import math
+import math  # noqa: F401  (the doctests use it)
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
 
 from flint import acb, arb, ctx
 
@@ -123,7 +124,10 @@ def move_integrals_arb(phi0: Fraction, b: Fraction, a: arb, l=1, derivative: boo
         raise ValueError("the steering angle is not certified inside (-π/2, π/2) on the move")
     g = g_factory(phi0, b, l)
     ia = acb(0, 1) * acb(a)
-    integrand = lambda t, analytic: (ia * g(t, analytic)).exp()
+
+    def integrand(t, analytic):
+        return (ia * g(t, analytic)).exp()
+
     I = acb.integral(integrand, 0, 1)
     dI = None
     if derivative:
@@ -330,8 +334,10 @@ def krawczyk_three_moves(mid: Sequence, rad: Sequence, u2s: Sequence, target: Se
         det = j[0][0] * j[1][1] - j[0][1] * j[1][0]
         Y = [[arb(j[1][1] / det), arb(-j[0][1] / det)], [arb(-j[1][0] / det), arb(j[0][0] / det)]]
         YF = [Y[p][0] * Fm[0] + Y[p][1] * Fm[1] for p in range(2)]
-        M = [[(arb(1) if p == q else arb(0)) - (Y[p][0] * JX[0][q] + Y[p][1] * JX[1][q]) for q in range(2)]
-             for p in range(2)]
+        M = [
+            [(arb(1) if p == q else arb(0)) - (Y[p][0] * JX[0][q] + Y[p][1] * JX[1][q]) for q in range(2)]
+            for p in range(2)
+        ]
         D = [X[q] - m[q] for q in range(2)]
         K = [m[p] - YF[p] + M[p][0] * D[0] + M[p][1] * D[1] for p in range(2)]
         unique = all(X[p].contains_interior(K[p]) for p in range(2))
@@ -356,8 +362,9 @@ def krawczyk_three_moves(mid: Sequence, rad: Sequence, u2s: Sequence, target: Se
         )
 
 
-def refine_three_moves(guess: Sequence, u2s: Sequence, target: Sequence, l=1, steps: int = 4,
-                       digits: int = 25) -> tuple:
+def refine_three_moves(
+    guess: Sequence, u2s: Sequence, target: Sequence, l=1, steps: int = 4, digits: int = 25
+) -> tuple:
     """Newton steps on the 3-move system of :func:`three_move_system`, in ball arithmetic at the centre.
 
     Only proposes a centre for :func:`krawczyk_three_moves` (it proves nothing by itself).

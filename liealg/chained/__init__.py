@@ -19,13 +19,52 @@ of :mod:`.appendix`).
 
 May use: :mod:`liealg.exact`, :mod:`liealg.arguments`.
 """
-from .group import identity, group_product, group_inverse, exp_shift, exp_point, flow, endpoint, trajectory, flow_by_integration
-from .endpoint_jacobian import controls_ring, jacobian_at, jacobian_rank_at, jacobian_rank_mod_p, generic_jacobian_rank, JACOBIAN_PRIME
-from .surjectivity import w_matrix, hermite_multiplicity, hardest_target, full_rank_v, surjectivity_witness
-from .steering import relative_target, default_v, steer, steer_float
-from .certificate import node_polynomial, node_cofactors, partial_sum_ring, endpoint_flint, expansion_terms, EXACT_TERM_LIMIT, SECONDS_PER_TERM, POINTS, BOUND, check_exact, check_points, check_certificate, FORMULA
-from .unreachability import groebner_certificate, nullstellensatz_certificate, check_nullstellensatz, sympy_route_terms, moment_identity_holds, generating_function_holds
-from .reachability import HorizonRow, horizon_row, horizon_table, row_estimate_seconds, GROEBNER_MAX_N, SYMPY_TERM_LIMIT
+
+from .certificate import (
+    BOUND,
+    EXACT_TERM_LIMIT,
+    FORMULA,
+    POINTS,
+    SECONDS_PER_TERM,
+    check_certificate,
+    check_exact,
+    check_points,
+    endpoint_flint,
+    expansion_terms,
+    node_cofactors,
+    node_polynomial,
+    partial_sum_ring,
+)
+from .endpoint_jacobian import (
+    JACOBIAN_PRIME,
+    controls_ring,
+    generic_jacobian_rank,
+    jacobian_at,
+    jacobian_rank_at,
+    jacobian_rank_mod_p,
+)
+from .group import (
+    endpoint,
+    exp_point,
+    exp_shift,
+    flow,
+    flow_by_integration,
+    group_inverse,
+    group_product,
+    identity,
+    trajectory,
+)
+from .reachability import GROEBNER_MAX_N, SYMPY_TERM_LIMIT, HorizonRow, horizon_row, horizon_table, row_estimate_seconds
+from .steering import default_v, relative_target, steer, steer_float
+from .surjectivity import full_rank_v, hardest_target, hermite_multiplicity, surjectivity_witness, w_matrix
+from .unreachability import (
+    check_nullstellensatz,
+    generating_function_holds,
+    groebner_certificate,
+    moment_identity_holds,
+    nullstellensatz_certificate,
+    sympy_route_terms,
+)
 
 __all__ = [
     # group

@@ -26,17 +26,18 @@ Derived formulas beyond the paper, proved per size by the checks in
 - ``det E = c_E prod_{1<=a<b<=Nc-2, b-a>=2} (S_b - S_a) Q_Nc`` with ``Q_Nc`` the sum of (A.31)
   (:func:`det_E_factored`).
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
 from itertools import combinations_with_replacement
 from math import comb, factorial
-from typing import Sequence
 
 import sympy
 
-from .group import endpoint
 from ..exact.polyring import Controls, bareiss, control_ring, det_ring
+from .group import endpoint
 
 __all__ = [
     "endpoint_polys",
@@ -80,9 +81,10 @@ __all__ = [
 
 # --------------------------------------------------------------------------- derived objects
 
+
 def _pw(x, e: int, C: Controls):
     """``x**e`` with ``0**0 = 1`` (sympy's ring refuses ``0**0``)."""
-    return C.one if e == 0 else x ** e
+    return C.one if e == 0 else x**e
 
 
 def endpoint_polys(n: int, Nc: int, C: Controls | None = None) -> tuple[Controls, list]:
@@ -126,8 +128,15 @@ def B_printed(n: int, Nc: int, C: Controls) -> list:
                 row.append(v[Nc - 1] ** i * Fraction(1, factorial(i + 1)))
                 continue
             tail = C.run(j + 1, Nc)
-            row.append(sum((tail ** (i - r) * v[j - 1] ** r * Fraction(1, factorial(i - r) * factorial(r + 1))
-                            for r in range(i + 1)), C.zero))
+            row.append(
+                sum(
+                    (
+                        tail ** (i - r) * v[j - 1] ** r * Fraction(1, factorial(i - r) * factorial(r + 1))
+                        for r in range(i + 1)
+                    ),
+                    C.zero,
+                )
+            )
         rows.append(row)
     return rows
 
@@ -169,7 +178,7 @@ def Bbar_printed(n: int, Nc: int, C: Controls, sign: int = -1) -> list:
         row = []
         for j in range(1, Nc):
             inner = sum((comb(i + 1, q) * v[j - 1] ** (i - q) * _pw(C.S(j - 1), q, C) for q in range(i + 1)), C.zero)
-            row.append((SN ** i + inner * sign) * Fraction((-1) ** (i + 1), factorial(i + 1)))
+            row.append((SN**i + inner * sign) * Fraction((-1) ** (i + 1), factorial(i + 1)))
         rows.append(row)
     return rows
 
@@ -253,6 +262,7 @@ def leading_minors(M: Sequence) -> list:
 
 
 # --------------------------------------------------------------------------- printed formulas
+
 
 def P_printed(Nc: int, q: int, C: Controls):
     """``P_{Nc,q}`` as printed in (A.29).
@@ -453,6 +463,7 @@ def s_A32_printed(Nc: int, q: int, C: Controls, reading: str = "sums", P=None):
 
 # --------------------------------------------------------------------------- factored forms
 
+
 def genericity_factors(Nc: int) -> list:
     """The sums of successive controls that divide ``det F_{Nc+q}`` besides ``v_{Nc-1}`` and ``P``.
 
@@ -544,6 +555,7 @@ def det_E_factored(Nc: int) -> sympy.Expr:
 
 # --------------------------------------------------------------------------- the same objects at a point
 
+
 def _unit(Nc: int, j: int, minus_last: bool = False) -> list:
     e = [Fraction(0)] * Nc
     e[j] += 1
@@ -633,10 +645,10 @@ def constraint_kernel(vbar: Sequence, r: Sequence | None = None) -> list:
     vs = close_chain(vbar)
     Nc = len(vs)
     B = B_at(max(Nc - 1, 2), vs)  # rows s_3..s_{Nc-1}
-    M = [[Fraction(1)] * Nc] + [row for row in B[:Nc - 3]]
+    M = [[Fraction(1)] * Nc] + [row for row in B[: Nc - 3]]
     r = [Fraction(j + 1) for j in range(Nc)] if r is None else [Fraction(x) for x in r]
     N = M + [r]
-    return [(-1) ** j * det_fraction([row[:j] + row[j + 1:] for row in N]) for j in range(Nc)]
+    return [(-1) ** j * det_fraction([row[:j] + row[j + 1 :] for row in N]) for j in range(Nc)]
 
 
 def constraint_point(vbar: Sequence, alpha, beta, r: Sequence | None = None) -> tuple[list, list]:
@@ -668,7 +680,7 @@ def top_direction_reachable(vbar: Sequence, n: int) -> bool:
     vs = close_chain(vbar)
     Nc = len(vs)
     B = B_at(n, vs)
-    M = [[Fraction(1)] * Nc] + B[:n - 3]
+    M = [[Fraction(1)] * Nc] + B[: n - 3]
     return rank_fraction(M + [B[n - 3]]) > rank_fraction(M)
 
 
@@ -701,7 +713,7 @@ def step4_conditions(Nc: int) -> dict:
     v = sympy.symbols(f"v1:{Nc}")
 
     def run(a, b):
-        return sympy.Add(*v[a - 1:b])
+        return sympy.Add(*v[a - 1 : b])
 
     paper = []
     for e in [v[Nc - 2]] + [run(a, a + length - 1) for length in range(1, Nc - 2) for a in range(1, Nc - length + 1)]:
@@ -710,10 +722,18 @@ def step4_conditions(Nc: int) -> dict:
     numerator = [v[Nc - 2]] + [run(1, i) for i in range(2, Nc - 1)] + [run(Nc - i, Nc - 1) for i in range(2, Nc - 1)]
     S = [run(1, j) for j in range(1, Nc - 2)]
     T = [run(Nc - j, Nc - 1) for j in range(1, Nc - 2)]
-    Q = sympy.expand(sympy.Add(*[sympy.Mul(*S[:i], *[-t for t in T[:Nc - 3 - i]]) for i in range(Nc - 2)])) if Nc > 3 else sympy.Integer(1)
+    Q = (
+        sympy.expand(sympy.Add(*[sympy.Mul(*S[:i], *[-t for t in T[: Nc - 3 - i]]) for i in range(Nc - 2)]))
+        if Nc > 3
+        else sympy.Integer(1)
+    )
     interior = [run(j, j + i - 1) for i in range(2, Nc - 2) for j in range(2, Nc - i)]
-    return {"paper": paper, "numerator": numerator, "denominator": interior + ([Q] if Nc > 3 else []),
-            "motion": [run(a, b) for a, b in genericity_factors(Nc)]}
+    return {
+        "paper": paper,
+        "numerator": numerator,
+        "denominator": interior + ([Q] if Nc > 3 else []),
+        "motion": [run(a, b) for a, b in genericity_factors(Nc)],
+    }
 
 
 def schur_numerator(D: Sequence, Nc: int, q: int, one):

@@ -19,10 +19,10 @@ closed-form cofactors
 
     c_{m+1} = (-1)^n m! g_m / (n-1)!  (m = 1..n-2),      c_1 = (-1)^n w_Nc H / (n-1)!
 
-(from ``mu(g) = sum_{m>=1} m! g_m s_{m+1} = -s_1 w_Nc H`` and ``g_{n-1} = (-1)^{n-1}``; see :func:`node_cofactors`).  At a preimage of ``e_n`` the right side is
-0 and the left side 1: ``e_n`` is unreachable, with no case distinction (``1 = sum c_k s_k - (s_n - 1)``
-is a Nullstellensatz certificate).  Every ``c_k`` (``k >= 2``) depends on ``v`` only; ``c_1`` is a
-product.
+(from ``mu(g) = sum_{m>=1} m! g_m s_{m+1} = -s_1 w_Nc H`` and ``g_{n-1} = (-1)^{n-1}``; see :func:`node_cofactors`).  At
+a preimage of ``e_n`` the right side is 0 and the left side 1: ``e_n`` is unreachable, with no case distinction (``1 =
+sum c_k s_k - (s_n - 1)`` is a Nullstellensatz certificate).  Every ``c_k`` (``k >= 2``) depends on ``v`` only; ``c_1``
+is a product.
 
 How it is checked (:func:`check_certificate`) -- never by the derivation above, always against ``s``
 recomputed from the group law (:func:`liealg.chained.group.endpoint`):
@@ -33,8 +33,8 @@ recomputed from the group law (:func:`liealg.chained.group.endpoint`):
     the work is the sum of the term products ``|c_k| |s_k|`` (:func:`expansion_terms`);
 ``probabilistic``
     the identity at ``K`` exact random integer points ``(v, w)`` (``s`` by the group law in exact
-    rationals, python-flint ``fmpq``, the cofactors at the point): the difference ``P = sum c_k s_k - s_n`` has total degree
-    ``<= n-1`` in ``(v, w)`` (``deg c_k = n-k``, ``deg s_k = k-1``, ``deg c_1 = n-2``), so a nonzero
+    rationals, python-flint ``fmpq``, the cofactors at the point): the difference ``P = sum c_k s_k - s_n`` has total
+    degree ``<= n-1`` in ``(v, w)`` (``deg c_k = n-k``, ``deg s_k = k-1``, ``deg c_1 = n-2``), so a nonzero
     ``P`` vanishes at all ``K`` independent uniform points of ``{-B..B}^{2 Nc}`` with probability at
     most ``((n-1)/(2B+1))^K`` (Schwartz-Zippel).  Exact rationals throughout: no modular reduction.
 
@@ -51,14 +51,15 @@ True
 >>> r["holds"], r["strength"]
 (True, 'probabilistic')
 """
+
 from __future__ import annotations
 
 import random
 import time
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 from functools import lru_cache
 from math import comb, factorial
-from typing import Callable, Sequence
 
 from .group import endpoint
 
@@ -86,12 +87,15 @@ SECONDS_PER_TERM = 1.0e-6
 #: Random points of the probabilistic route.
 POINTS = 3
 #: Coordinates of the random points are integers in ``[-BOUND, BOUND]``.
-BOUND = 2 ** 31
+BOUND = 2**31
 
 #: The certificate in one line (JSON and reports).
-FORMULA = ("s_n = sum_{k<n} c_k s_k with, in Y_j = s_1 - (v_1+...+v_j): g(t) = (Y_0 - t)^(n-1-Nc) prod_{i<Nc} (Y_i - t) "
-           "= sum g_m t^m, c_(m+1) = (-1)^n m! g_m/(n-1)! (m = 1..n-2), c_1 = (-1)^n w_Nc Y_0^(n-1-Nc) prod_{0<i<Nc-1} Y_i/(n-1)! "
-           "(Y_0^(n-3) for Nc = 1)")
+FORMULA = (
+    "s_n = sum_{k<n} c_k s_k with, in Y_j = s_1 - (v_1+...+v_j): g(t) = (Y_0 - t)^(n-1-Nc) prod_{i<Nc} (Y_i - t) "
+    "= sum g_m t^m, c_(m+1) = (-1)^n m! g_m/(n-1)! (m = 1..n-2), c_1 = (-1)^n w_Nc Y_0^(n-1-Nc) prod_{0<i<Nc-1} "
+    "Y_i/(n-1)! "
+    "(Y_0^(n-3) for Nc = 1)"
+)
 
 
 def _check_sizes(n: int, nc: int) -> None:
@@ -148,6 +152,7 @@ def node_cofactors(n: int, nc: int, Y: Sequence, w_last, one, scalar: Callable =
 
 # ----------------------------------------------------------------------------------- flint
 
+
 def partial_sum_ring(nc: int):
     """``Q[Y_0..Y_{Nc-1}, w_1..w_Nc]`` in flint: ``(ctx, Y, w, v)`` with ``Y[Nc] = 0``, ``v_j = Y_{j-1} - Y_j``.
 
@@ -186,7 +191,8 @@ def endpoint_flint(n: int, nc: int):
 
 
 def _terms_c(n: int, nc: int, m: int) -> int:
-    """Terms of ``g_m``: elementary symmetric of degree ``n-1-m`` in ``n-Nc`` copies of ``Y_0`` and ``Y_1..Y_{Nc-1}``."""
+    """Terms of ``g_m``: elementary symmetric of degree ``n-1-m`` in ``n-Nc`` copies of ``Y_0`` and
+    ``Y_1..Y_{Nc-1}``."""
     e = n - 1 - m
     return sum(comb(nc - 1, e - a) for a in range(0, min(n - nc, e) + 1) if 0 <= e - a <= nc - 1)
 
@@ -248,13 +254,25 @@ def check_exact(n: int, nc: int, cofactors: Callable | None = None) -> dict:
     for k in range(n - 1):
         products += len(cof[k]) * len(s[k])
         total = total + cof[k] * s[k]
-    return {"route": "exact", "strength": "exact", "holds": total.is_zero(), "term_products": products,
-            "ring": f"Q[Y_0..Y_{nc - 1}, w_1..w_{nc}] (python-flint fmpq_mpoly), Y_j = s_1 - (v_1+...+v_j)",
-            "seconds": round(time.perf_counter() - start, 4)}
+    return {
+        "route": "exact",
+        "strength": "exact",
+        "holds": total.is_zero(),
+        "term_products": products,
+        "ring": f"Q[Y_0..Y_{nc - 1}, w_1..w_{nc}] (python-flint fmpq_mpoly), Y_j = s_1 - (v_1+...+v_j)",
+        "seconds": round(time.perf_counter() - start, 4),
+    }
 
 
-def check_points(n: int, nc: int, rng: random.Random, points: int = POINTS, bound: int = BOUND,
-                 cofactors: Callable | None = None, seed=None) -> dict:
+def check_points(
+    n: int,
+    nc: int,
+    rng: random.Random,
+    points: int = POINTS,
+    bound: int = BOUND,
+    cofactors: Callable | None = None,
+    seed=None,
+) -> dict:
     """The identity at ``points`` exact random integer points, with the Schwartz-Zippel bound.
 
     Examples
@@ -267,7 +285,7 @@ def check_points(n: int, nc: int, rng: random.Random, points: int = POINTS, boun
     _check_sizes(n, nc)
     start = time.perf_counter()
     holds = True
-    shown = []
+    shown: list = []
     zero, one = flint.fmpq(0), flint.fmpq(1)
     for _ in range(points):
         vi = [rng.randint(-bound, bound) for _ in range(nc)]
@@ -284,20 +302,34 @@ def check_points(n: int, nc: int, rng: random.Random, points: int = POINTS, boun
         if len(shown) < 1:
             shown.append({"v": [str(x) for x in vi], "w": [str(x) for x in wi]})
     values = 2 * bound + 1
-    return {"route": "points", "strength": "probabilistic", "holds": holds, "points": points,
-            "coordinates": f"integers uniform in [-{bound}, {bound}] for v_1..v_Nc, w_1..w_Nc",
-            "seed": seed, "replay": "liealg.chained.certificate.check_points(n, nc, random.Random(seed))" if seed is not None else None,
-            "first_point": shown[0] if shown else None,
-            "schwartz_zippel": f"P = sum c_k s_k - s_n has total degree <= {n - 1}; a nonzero P vanishes at {points} "
-                               f"independent points with probability <= ({n - 1}/{values})^{points} "
-                               f"= {float(Fraction(n - 1, values) ** points):.1e}",
-            "error_bound": float(Fraction(n - 1, values) ** points),
-            "degree": n - 1, "values": values,
-            "seconds": round(time.perf_counter() - start, 4)}
+    return {
+        "route": "points",
+        "strength": "probabilistic",
+        "holds": holds,
+        "points": points,
+        "coordinates": f"integers uniform in [-{bound}, {bound}] for v_1..v_Nc, w_1..w_Nc",
+        "seed": seed,
+        "replay": "liealg.chained.certificate.check_points(n, nc, random.Random(seed))" if seed is not None else None,
+        "first_point": shown[0] if shown else None,
+        "schwartz_zippel": f"P = sum c_k s_k - s_n has total degree <= {n - 1}; a nonzero P vanishes at {points} "
+        f"independent points with probability <= ({n - 1}/{values})^{points} "
+        f"= {float(Fraction(n - 1, values) ** points):.1e}",
+        "error_bound": float(Fraction(n - 1, values) ** points),
+        "degree": n - 1,
+        "values": values,
+        "seconds": round(time.perf_counter() - start, 4),
+    }
 
 
-def check_certificate(n: int, nc: int, route: str = "auto", rng: random.Random | None = None,
-                      term_limit: int = EXACT_TERM_LIMIT, cofactors: Callable | None = None, seed=None) -> dict:
+def check_certificate(
+    n: int,
+    nc: int,
+    route: str = "auto",
+    rng: random.Random | None = None,
+    term_limit: int = EXACT_TERM_LIMIT,
+    cofactors: Callable | None = None,
+    seed=None,
+) -> dict:
     """Check the node-polynomial certificate by the route that fits: ``"exact"``, ``"points"`` or ``"auto"``.
 
     ``auto`` expands exactly when :func:`expansion_terms` ``<= term_limit``, else uses points.

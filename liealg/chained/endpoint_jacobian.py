@@ -12,18 +12,19 @@ polynomial map ``s : Q^{2 Nc} -> Q^n``:
 
 Indices are 0-based in code (``s[0]`` is the paper's ``s_1``).
 """
+
 from __future__ import annotations
 
 import random
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 import flint
 from sympy import QQ
 from sympy.polys.rings import ring
 
-from .group import endpoint
 from ..exact.qq import exact_rank, to_fraction
+from .group import endpoint
 
 __all__ = [
     "controls_ring",
@@ -157,7 +158,7 @@ def jacobian_rank_at(n: int, vs: Sequence, ws: Sequence) -> int:
 
 
 #: The prime of :func:`jacobian_rank_mod_p` (a Mersenne prime, larger than every factorial denominator met).
-JACOBIAN_PRIME = 2 ** 61 - 1
+JACOBIAN_PRIME = 2**61 - 1
 
 
 class _ModJet:
@@ -268,4 +269,3 @@ def generic_jacobian_rank(n: int, nc: int, rng: random.Random | None = None, tri
         "method": method,
         "point": {"v": [str(x) for x in best_point[:nc]], "w": [str(x) for x in best_point[nc:]]},
     }
-

@@ -15,12 +15,13 @@ numerics, and elements of a sympy polynomial ring (``sympy.polys.rings``) over `
 the endpoint map as exact polynomials in the controls.  Indices are 0-based in code:
 ``x[0]`` is the paper's ``x_1``.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
-from functools import lru_cache
+from functools import cache
 from math import factorial
-from typing import Sequence
 
 __all__ = [
     "identity",
@@ -39,7 +40,7 @@ def _is_flint(*xs) -> bool:
     return any(type(x).__module__.startswith("flint") for x in xs)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _inv_fact(m: int, flint_scalar: bool = False):
     """``1/m!``: a Fraction, or a ``flint.fmpq`` for python-flint numbers (which refuse Fractions)."""
     if flint_scalar:
@@ -70,7 +71,7 @@ def exp_shift(tau, x: Sequence) -> list:
     out = [x[0]] if n else []
     fl = _is_flint(tau, *x)
     powers = [1]
-    for m in range(1, n):
+    for _ in range(1, n):
         powers.append(powers[-1] * tau)
     scaled = [None] + [powers[m] * _inv_fact(m, fl) for m in range(1, n)]
     for k in range(1, n):  # 0-based k is the paper's k+1 >= 2

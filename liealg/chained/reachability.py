@@ -14,26 +14,40 @@ Their names are also importable from here, as before the split.  The rows are da
 certificate means in words is written by the callers (:mod:`paper_checks.horizon_prose`).
 Indices are 0-based in code (``s[0]`` is the paper's ``s_1``).
 """
+
 from __future__ import annotations
 
 import random
 import time
 from dataclasses import dataclass, field
 
+from ..exact.qq import exact_rank, nonzero_maximal_minor, solve_exact, solve_min_norm, to_fraction
 from . import certificate
 from .certificate import FORMULA, check_certificate
 from .certificate import estimate_seconds as cert_seconds
-from .endpoint_jacobian import (JACOBIAN_PRIME, controls_ring, endpoint_polys, generic_jacobian_rank, jacobian_at,
-                                jacobian_rank_at, jacobian_rank_mod_p)
+from .endpoint_jacobian import (
+    controls_ring,
+    endpoint_polys,
+    generic_jacobian_rank,
+    jacobian_at,
+    jacobian_rank_at,
+    jacobian_rank_mod_p,
+)
 from .group import endpoint
-from ..exact.qq import exact_rank, nonzero_maximal_minor, solve_exact, solve_min_norm, to_fraction
 from .steering import steer
 from .surjectivity import full_rank_v, hardest_target, hermite_multiplicity, surjectivity_witness, w_matrix
-from .unreachability import (check_nullstellensatz, generating_function_holds, groebner_certificate,
-                             moment_identity_holds, nullstellensatz_certificate, sympy_route_terms)
+from .unreachability import (
+    check_nullstellensatz,
+    generating_function_holds,
+    groebner_certificate,
+    moment_identity_holds,
+    nullstellensatz_certificate,
+    sympy_route_terms,
+)
 
 __all__ = [
-    # re-exported from liealg.exact.qq, liealg.chained.endpoint_jacobian, liealg.chained.surjectivity, liealg.chained.unreachability
+    # re-exported from liealg.exact.qq, liealg.chained.endpoint_jacobian, liealg.chained.surjectivity,
+    # liealg.chained.unreachability
     "to_fraction",
     "exact_rank",
     "solve_min_norm",
@@ -111,7 +125,8 @@ class HorizonRow:
 #: Largest ``n`` for which the Groebner route (a second, independent certificate) runs by default;
 #: beyond it its cost grows about 12x per ``n`` (69 s at n = 9, Nc = 8) and it is reported as skipped.
 GROEBNER_MAX_N = 8
-#: Largest size (terms of ``s_n`` in ``Q[v, w]``, :func:`~liealg.chained.unreachability.sympy_route_terms`) of the sympy derivation route.
+#: Largest size (terms of ``s_n`` in ``Q[v, w]``, :func:`~liealg.chained.unreachability.sympy_route_terms`) of the sympy
+#: derivation route.
 SYMPY_TERM_LIMIT = 7000
 
 
@@ -159,7 +174,7 @@ def estimate_seconds(n: int, nc_max: int | None = None, groebner: bool | None = 
     return 0.1 + sum(row_estimate_seconds(n, nc, groebner) for nc in range(1, nc_max + 1))
 
 
-def _witness_row(n, nc, jac, notes, rng) -> "HorizonRow | None":
+def _witness_row(n, nc, jac, notes, rng) -> HorizonRow | None:
     wit = surjectivity_witness(n, nc, rng)
     if wit is None:
         return None
@@ -177,13 +192,18 @@ def _witness_row(n, nc, jac, notes, rng) -> "HorizonRow | None":
     )
 
 
-def _unreachable_row(n, nc, jac, notes, rng, groebner, second_method, term_limit) -> "HorizonRow":
+def _unreachable_row(n, nc, jac, notes, rng, groebner, second_method, term_limit) -> HorizonRow:
     cert = {"kind": "nullstellensatz"}
     # route 1: the node-polynomial identity, expanded in flint or at exact random points
     sub = rng.getrandbits(64)  # a seed of its own: the points replay with check_points(n, nc, random.Random(sub))
     ns = check_certificate(n, nc, "auto", rng=random.Random(sub), term_limit=term_limit, seed=sub)
-    null = {"formula": FORMULA, "route": ns["route"], "strength": ns["strength"], "holds": ns["holds"],
-            "check": {k: v for k, v in ns.items() if k not in ("formula", "holds", "route", "strength")}}
+    null = {
+        "formula": FORMULA,
+        "route": ns["route"],
+        "strength": ns["strength"],
+        "holds": ns["holds"],
+        "check": {k: v for k, v in ns.items() if k not in ("formula", "holds", "route", "strength")},
+    }
     if ns["route"] == "exact":
         null["expanded_to_zero"] = ns["holds"]
     strengths = [ns["strength"]] if ns["holds"] else []
@@ -222,15 +242,24 @@ def _unreachable_row(n, nc, jac, notes, rng, groebner, second_method, term_limit
         cert["groebner"] = {"skipped": "size", "n": n, "max_n": GROEBNER_MAX_N, "seconds": _groebner_seconds(n, nc)}
     strength = "exact" if "exact" in strengths else ("probabilistic" if strengths else None)
     cert["strength"] = strength if ok else None
-    row = HorizonRow(nc=nc, jacobian_rank=jac["rank"], jacobian=jac, hardest_reachable=False if ok else None,
-                     surjective=False if ok else None, certificate=cert, notes=notes)
+    row = HorizonRow(
+        nc=nc,
+        jacobian_rank=jac["rank"],
+        jacobian=jac,
+        hardest_reachable=False if ok else None,
+        surjective=False if ok else None,
+        certificate=cert,
+        notes=notes,
+    )
     if not ok:
         notes.append("a certificate route did not confirm: undecided")
         return row
     if ns["strength"] == "probabilistic" and strength == "probabilistic":
-        notes.append(f"the identity is checked at {ns['points']} exact random points (Schwartz-Zippel error <= "
-                     f"{ns['error_bound']:.1e}); its full expansion ({ns['expansion_terms']} term products) is over the "
-                     f"limit {term_limit}")
+        notes.append(
+            f"the identity is checked at {ns['points']} exact random points (Schwartz-Zippel error <= "
+            f"{ns['error_bound']:.1e}); its full expansion ({ns['expansion_terms']} term products) is over the "
+            f"limit {term_limit}"
+        )
     if jac["rank"] == n:
         notes.append("rank = n although e_n is unreachable: a rank count proves nothing here")
     if nc == n - 1:  # for Nc <= n-2, A(v) has Nc < n-1 columns: never rank n-1
@@ -241,18 +270,24 @@ def _unreachable_row(n, nc, jac, notes, rng, groebner, second_method, term_limit
     return row
 
 
-def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method: bool = True,
-                groebner: bool | None = None, term_limit: int | None = None) -> HorizonRow:
+def horizon_row(
+    n: int,
+    nc: int,
+    rng: random.Random | None = None,
+    second_method: bool = True,
+    groebner: bool | None = None,
+    term_limit: int | None = None,
+) -> HorizonRow:
     """Decide reachability of ``e_n`` and surjectivity for one horizon, with a certificate.
 
     For ``n >= 3`` and ``Nc <= n-1``, the node-polynomial identity ``s_n = sum c_k s_k``
     (:mod:`liealg.chained.certificate`) is checked by the route that fits: expanded in flint (``exact``)
     or at exact random points (``probabilistic``, Schwartz-Zippel bound in the row); for small
-    sizes also derived and expanded in sympy (:func:`~liealg.chained.unreachability.nullstellensatz_certificate`), and for
-    ``n <= GROEBNER_MAX_N`` (or ``groebner=True``) the Groebner basis of ``(s_1..s_{n-1}, s_n - 1)``
+    sizes also derived and expanded in sympy (:func:`~liealg.chained.unreachability.nullstellensatz_certificate`), and
+    for ``n <= GROEBNER_MAX_N`` (or ``groebner=True``) the Groebner basis of ``(s_1..s_{n-1}, s_n - 1)``
     is computed by two algorithms.  Every route that runs must confirm.  Otherwise exact
-    surjectivity witnesses are searched (:func:`~liealg.chained.surjectivity.surjectivity_witness`) and ``e_n`` is reached by
-    exact steering, replayed.  ``certificate["strength"]`` is the strongest route that confirmed.
+    surjectivity witnesses are searched (:func:`~liealg.chained.surjectivity.surjectivity_witness`) and ``e_n`` is
+    reached by exact steering, replayed.  ``certificate["strength"]`` is the strongest route that confirmed.
 
     Parameters
     ----------
@@ -290,15 +325,27 @@ def horizon_row(n: int, nc: int, rng: random.Random | None = None, second_method
     else:
         row = _witness_row(n, nc, jac, notes, rng)
         if row is None:
-            row = HorizonRow(nc=nc, jacobian_rank=jac["rank"], jacobian=jac, hardest_reachable=None,
-                             surjective=None, certificate={"kind": "none", "strength": None},
-                             notes=notes + ["no surjectivity witness found: undecided"])
+            row = HorizonRow(
+                nc=nc,
+                jacobian_rank=jac["rank"],
+                jacobian=jac,
+                hardest_reachable=None,
+                surjective=None,
+                certificate={"kind": "none", "strength": None},
+                notes=notes + ["no surjectivity witness found: undecided"],
+            )
     row.seconds = time.perf_counter() - start
     return row
 
 
-def horizon_table(n: int, nc_max: int | None = None, rng: random.Random | None = None, progress=None,
-                  groebner: bool | None = None, term_limit: int | None = None) -> list[HorizonRow]:
+def horizon_table(
+    n: int,
+    nc_max: int | None = None,
+    rng: random.Random | None = None,
+    progress=None,
+    groebner: bool | None = None,
+    term_limit: int | None = None,
+) -> list[HorizonRow]:
     """:func:`horizon_row` for ``Nc = 1 .. nc_max`` (default ``n + 1``).
 
     Parameters
@@ -336,5 +383,7 @@ def horizon_table(n: int, nc_max: int | None = None, rng: random.Random | None =
 def __getattr__(name):
     # the words of verify horizon are no longer the engine's: say where they went
     if name == "RANK_EXPLANATION":
-        raise AttributeError("liealg.chained.reachability.RANK_EXPLANATION is prose: it is paper_checks.horizon_prose.RANK_EXPLANATION")
+        raise AttributeError(
+            "liealg.chained.reachability.RANK_EXPLANATION is prose: it is paper_checks.horizon_prose.RANK_EXPLANATION"
+        )
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -11,15 +11,16 @@ linear map ``w -> (s_2..s_n) = A(v) w`` has full rank ``n - 1`` (a polynomial of
   when ``s_1 != 0``);
 - :func:`steer_float` — the same construction in floating point (numpy), e.g. as a warm start.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 import numpy as np
 
-from .group import endpoint, group_inverse, group_product
 from ..exact.qq import exact_rank, solve_min_norm, to_fraction
+from .group import endpoint, group_inverse, group_product
 from .surjectivity import w_matrix
 
 __all__ = ["relative_target", "default_v", "steer", "steer_float"]

@@ -5,19 +5,20 @@
 ``s(l v, w)_k = l^{k-2} s(v, w)_k`` proves that ``s`` is onto; :func:`hermite_multiplicity` is the
 count of nodes that decides that rank.  Steering (:mod:`liealg.chained.steering`) solves ``A(v) w = y``.
 """
+
 from __future__ import annotations
 
 import random
+from collections.abc import Sequence
 from fractions import Fraction
-from functools import lru_cache
-from typing import Sequence
+from functools import cache
 
 import flint
 from sympy import QQ
 from sympy.polys.rings import ring
 
-from .group import endpoint, exp_point, group_product
 from ..exact.qq import nonzero_maximal_minor, to_fraction
+from .group import endpoint, exp_point, group_product
 
 __all__ = ["w_matrix", "hermite_multiplicity", "hardest_target", "full_rank_v", "surjectivity_witness"]
 
@@ -126,7 +127,7 @@ def surjectivity_witness(n: int, nc: int, rng: random.Random | None = None, trie
     (['1', '1', '-2'], '-1')
     """
     rng = rng or random.Random(0)
-    found = {}
+    found: dict = {}
     for key, total in (("sum0", Fraction(0)), ("sum1", Fraction(1))):
         hit = full_rank_v(n, nc, total, rng, tries)
         if hit is None:
@@ -138,7 +139,7 @@ def surjectivity_witness(n: int, nc: int, rng: random.Random | None = None, trie
     return found
 
 
-@lru_cache(maxsize=None)
+@cache
 def _homogeneity_holds(n: int, nc: int | None = None) -> bool:
     """``s_1 = sum v``; ``s_k`` (k >= 2) is linear in ``w`` and homogeneous of degree ``k-2`` in ``v``.
 
@@ -154,7 +155,7 @@ def _homogeneity_holds(n: int, nc: int | None = None) -> bool:
     """
     names = ["l", "v", "w"] + [f"x{k}" for k in range(1, n + 1)] + [f"y{k}" for k in range(1, n + 1)]
     R, *g = ring(",".join(names), QQ)
-    lam, v, w, x, y = g[0], g[1], g[2], g[3:3 + n], g[3 + n:]
+    lam, v, w, x, y = g[0], g[1], g[2], g[3 : 3 + n], g[3 + n :]
 
     def dil(p):
         return [lam * p[0]] + [p[k] * (lam ** (k - 1) if k > 1 else 1) for k in range(1, n)]
@@ -173,4 +174,3 @@ def _homogeneity_holds(n: int, nc: int | None = None) -> bool:
             if sum(monom[3 + i] for i in range(1, n)) + sum(monom[3 + n + i] for i in range(1, n)) != 1:
                 return False
     return all(m[2] == 1 for k in range(1, n) for m in exp_point(v, w, n)[k].monoms())
-

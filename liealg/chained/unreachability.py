@@ -11,10 +11,11 @@
 
 The closed-form node-polynomial route, checked in flint or at points, is :mod:`liealg.chained.certificate`.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from math import comb, factorial
-from typing import Sequence
 
 import flint
 from sympy import QQ
@@ -41,8 +42,8 @@ def groebner_certificate(n: int, nc: int, method: str = "buchberger", eliminate:
     ``[1]`` proves that no complex, hence no real, control sequence of ``Nc`` moves reaches
     ``e_n``, with no case distinction (zero moves, vanishing partial sums, ``v_{Nc-1} = 0`` are
     all points of the variety that is shown empty).  With ``eliminate`` the linear equations
-    ``s_1 = sum v``, ``s_2 = sum w`` are solved first (see :func:`~liealg.chained.endpoint_jacobian.controls_ring`; for ``n = 2``
-    nothing is eliminated, as ``s_2 = 1`` is the target equation).  ``method`` is
+    ``s_1 = sum v``, ``s_2 = sum w`` are solved first (see :func:`~liealg.chained.endpoint_jacobian.controls_ring`; for
+    ``n = 2`` nothing is eliminated, as ``s_2 = 1`` is the target equation).  ``method`` is
     sympy's ``"buchberger"`` or ``"f5b"``.
 
     Examples
@@ -63,8 +64,8 @@ def nullstellensatz_certificate(n: int, nc: int):
 
     Hence ``1 = sum_k c_k s_k - (s_n - 1)``: a Nullstellensatz certificate that
     ``s_1 = ... = s_{n-1} = 0, s_n = 1`` has no solution.  This is the *derivation* route, in the
-    ring of :func:`~liealg.chained.endpoint_jacobian.endpoint_polys` (variables ``v, w``): ``c_2..c_{n-1}`` are the Taylor
-    coefficients of the node polynomial ``g(t) = (Y_0 - t)^{n-1-Nc} prod_{i<Nc} (Y_i - t)``,
+    ring of :func:`~liealg.chained.endpoint_jacobian.endpoint_polys` (variables ``v, w``): ``c_2..c_{n-1}`` are the
+    Taylor coefficients of the node polynomial ``g(t) = (Y_0 - t)^{n-1-Nc} prod_{i<Nc} (Y_i - t)``,
     ``Y_i = s_1 - S_i`` (:func:`liealg.chained.certificate.node_polynomial`, computed here in sympy), and
     ``c_1`` is obtained by exact division of ``s_n - sum_{k>=2} c_k s_k`` by ``s_1`` (it must
     divide: the general argument).  :mod:`liealg.chained.certificate` gives ``c_1`` in closed form instead
@@ -104,8 +105,8 @@ def nullstellensatz_certificate(n: int, nc: int):
 def check_nullstellensatz(n: int, nc: int, cofactors: Sequence, R=None) -> bool:
     """Expand ``sum_k c_k s_k - s_n`` and test it is the zero polynomial.
 
-    ``cofactors`` are elements of the ring of :func:`~liealg.chained.endpoint_jacobian.endpoint_polys` ``(n, nc)`` (or of ``R``,
-    a ring with the same generators); ``s`` is recomputed from the group law here.
+    ``cofactors`` are elements of the ring of :func:`~liealg.chained.endpoint_jacobian.endpoint_polys` ``(n, nc)`` (or
+    of ``R``, a ring with the same generators); ``s`` is recomputed from the group law here.
 
     Examples
     --------
@@ -161,7 +162,7 @@ def moment_identity_holds(n: int, nc: int) -> bool:
         total = ctx.from_dict({})
         for j in range(1, nc + 1):
             a, b = Y[j - 1], Y[j]
-            h = sum((a ** i * b ** (k - 2 - i) for i in range(k - 1)), ctx.from_dict({}))
+            h = sum((a**i * b ** (k - 2 - i) for i in range(k - 1)), ctx.from_dict({}))
             total = total + w[j - 1] * h
         if s[k - 1] != total * flint.fmpq(1, factorial(k - 1)):
             return False
@@ -189,7 +190,9 @@ def generating_function_holds(n: int) -> bool:
     x, y, v, w = gens[:n], gens[n : 2 * n], gens[2 * n], gens[2 * n + 1]
     prod = group_product(list(x), list(y))
     for k in range(2, n + 1):  # coefficient of t^{k-2} of e^{y1 t} G_x + G_y
-        series = sum((_pow(y[0], m, R) * QQ(1, factorial(m)) * x[k - 1 - m] for m in range(0, k - 1)), R.zero) + y[k - 1]
+        series = (
+            sum((_pow(y[0], m, R) * QQ(1, factorial(m)) * x[k - 1 - m] for m in range(0, k - 1)), R.zero) + y[k - 1]
+        )
         if prod[k - 1] != series:
             return False
     point = exp_point(v, w, n)

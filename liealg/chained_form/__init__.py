@@ -13,11 +13,12 @@
 
 May use: :mod:`liealg.lie`, :mod:`liealg.exact`.
 """
+
 from ..lie.flags import Flag, derived_flag, derived_flag_at, lie_flag, murray_sastry
-from .equivalence import Condition, ChainedReport, chained_form
-from .transform import Transform, verify_transform, construct_transform, input_symbols, Candidate, DISPLAY_TERMS
+from .equivalence import ChainedReport, Condition, chained_form
+from .feedback import half_angle_rational, singular_factors, transformation_residual
 from .singularities import Component, Residual, SingularSet, singular_set
-from .feedback import half_angle_rational, transformation_residual, singular_factors
+from .transform import DISPLAY_TERMS, Candidate, Transform, construct_transform, input_symbols, verify_transform
 
 __all__ = [
     # equivalence

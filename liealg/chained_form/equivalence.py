@@ -15,8 +15,8 @@ chained form ``X1 = (1, 0, x2, ..., x_(n-1))``, ``X2 = e2`` both flags are
 ``span{X1, e2, ..., e_(i+2)}``, of dimension ``i + 2`` at every point.
 
 **Theorem** (Murray 1994, the conversion theorem for two-input distributions; the Goursat normal
-form of Tilbury, Murray and Sastry 1995 and Bushnell, Tilbury and Sastry 1995).  ``Δ`` is feedback-equivalent to the (2,n)
-chained form on a neighbourhood of ``p`` if and only if, near ``p``,
+form of Tilbury, Murray and Sastry 1995 and Bushnell, Tilbury and Sastry 1995).  ``Δ`` is feedback-equivalent to the
+(2,n) chained form on a neighbourhood of ``p`` if and only if, near ``p``,
 ``dim Δ^(i) = dim E_i = i + 2`` for ``i = 0, ..., n - 2``.
 
 So the generic verdict is: the three conditions ``rank Δ = 2``, derived flag of growth
@@ -49,8 +49,8 @@ so only ``h2`` is constrained: it is a first integral of ``span{f2, ..., ad_f1^(
 ``span{f2, ..., ad^(n-2) f2}`` (dimension ``n - 1``), ``h2`` the smaller
 ``span{f2, ..., ad^(n-3) f2}`` (dimension ``n - 2``); for the chained form itself ``h1 = x1``,
 ``h2 = x_n``.  (iii) For ``n >= 4``, ``dh1`` annihilates the Cauchy characteristic of ``Δ^(n-3)``
-(intrinsic: ``span{e2, ..., e_(n-2)}`` in chained form).  :func:`~liealg.chained_form.transform.construct_transform` tries ``h1``
-among the combinations of coordinates, sines and cosines that do (coordinates first, then sums and
+(intrinsic: ``span{e2, ..., e_(n-2)}`` in chained form).  :func:`~liealg.chained_form.transform.construct_transform`
+tries ``h1`` among the combinations of coordinates, sines and cosines that do (coordinates first, then sums and
 differences of two: this finds the trailer's position ``x - cos θ1`` for the 1-trailer system), then
 solves *linearly* for ``h2`` in a finite family of functions
 (coordinates, sines and cosines; then monomials of degree <= 2, 3, 4 in the non-angle coordinates,
@@ -73,7 +73,8 @@ normal form", IEEE TAC 40(5), 1995.
 L. Bushnell, D. Tilbury, S. S. Sastry, "Steering three-input nonholonomic systems: the fire truck example",
 IJRR 14(4), 1995 (Goursat and extended Goursat normal forms).
 
-The pieces: :mod:`liealg.lie.function_field` (exact zero tests and generic ranks), :mod:`liealg.chained_form.singularities`,
+The pieces: :mod:`liealg.lie.function_field` (exact zero tests and generic ranks),
+:mod:`liealg.chained_form.singularities`,
 :mod:`liealg.lie.flags` (the two flags and the Murray-Sastry distributions) and
 :mod:`liealg.chained_form.transform` (verifying and constructing the transformation); this module
 holds the test and its report, and its public names are importable from here as before.
@@ -85,19 +86,20 @@ Examples
 >>> report.convertible, [str(c) for c in report.transform.coordinates]
 (True, ['x', 'tan(theta)', 'y'])
 """
+
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import sympy as sp
 
-from .transform import Candidate, Transform, construct_transform, input_symbols, regular_at, verify_transform
 from ..lie.fields import DriftlessSystem
 from ..lie.filtration import filtration_at
 from ..lie.flags import Flag, derived_flag, derived_flag_at, lie_flag, murray_sastry, system_field
 from ..lie.function_field import NotInField
 from .singularities import SingularSet, singular_set
+from .transform import Transform, construct_transform, regular_at, verify_transform
 
 __all__ = [
     "Condition",
@@ -233,8 +235,14 @@ def _pole_factors(system, F) -> list:
     return out
 
 
-def chained_form(system: DriftlessSystem, point: Mapping | None = None, transform=None, seed: int = 0,
-                 construct: bool = True, deadline: float | None = None) -> ChainedReport:
+def chained_form(
+    system: DriftlessSystem,
+    point: Mapping | None = None,
+    transform=None,
+    seed: int = 0,
+    construct: bool = True,
+    deadline: float | None = None,
+) -> ChainedReport:
     """Whether a 2-input system is feedback-equivalent to the (2,n) chained form, generically and at ``point``.
 
     Parameters
@@ -277,16 +285,26 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
         F = system_field(system, seed)
         G = [F.vector(g) for g in system.fields]
     except NotInField as exc:
-        return ChainedReport(n, None, f"undecided: the fields are not rational or trigonometric over QQ ({exc})",
-                             (), (), None, None, full_point, construction="no transformation constructed: undecided",
-                             notes=tuple(notes))
+        return ChainedReport(
+            n,
+            None,
+            f"undecided: the fields are not rational or trigonometric over QQ ({exc})",
+            (),
+            (),
+            None,
+            None,
+            full_point,
+            construction="no transformation constructed: undecided",
+            notes=tuple(notes),
+        )
     conditions = []
     rank = F.rank_rows(G)
     conditions.append(Condition("rank of span{g1, g2} is 2", rank == 2, "generic", (), f"rank {rank}"))
     derived = derived_flag(system, seed, F)
     lie = lie_flag(system, seed, F)
-    conditions.append(Condition(f"derived flag growth {want}", derived.dims == target, "generic", (),
-                                f"dims {derived.dims}"))
+    conditions.append(
+        Condition(f"derived flag growth {want}", derived.dims == target, "generic", (), f"dims {derived.dims}")
+    )
     conditions.append(Condition(f"Lie flag growth {want}", lie.dims == target, "generic", (), f"dims {lie.dims}"))
     if n == 1:
         convertible, reason = False, "rank of span{g1, g2} is at most 1 on R^1"
@@ -298,8 +316,11 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
         convertible, reason = False, f"the Lie flag has growth {lie.dims}, not {want}"
     else:
         convertible = True
-        reason = ("n = 2: the fields span the plane, which is the (2,2) chained form" if n == 2 else
-                  f"derived flag and Lie flag both have growth {want} generically (Murray 1994)")
+        reason = (
+            "n = 2: the fields span the plane, which is the (2,2) chained form"
+            if n == 2
+            else f"derived flag and Lie flag both have growth {want} generically (Murray 1994)"
+        )
     poles = _pole_factors(system, F)
     S = None
     singular: tuple = tuple(f"{p} (fields undefined)" for p in poles)
@@ -332,8 +353,15 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
             derived_at = derived_flag_at(system, full_point, derived)
             derived_ok = derived_at.dims == target
             conditions.append(Condition("rank of span{g1, g2} is 2", fa.dims[0] == 2, shown, (), f"rank {fa.dims[0]}"))
-            conditions.append(Condition(f"derived flag growth {want}", derived_ok, shown, (),
-                                        f"dims {derived_at.dims}" + (" (drops here)" if derived_at.stopped == "drops at the point" else "")))
+            conditions.append(
+                Condition(
+                    f"derived flag growth {want}",
+                    derived_ok,
+                    shown,
+                    (),
+                    f"dims {derived_at.dims}" + (" (drops here)" if derived_at.stopped == "drops at the point" else ""),
+                )
+            )
             conditions.append(Condition(f"Lie flag growth {want}", lie_ok, shown, (), f"dims {tuple(fa.dims)}"))
             convertible_at = bool(convertible) and lie_ok and derived_ok if convertible is not None else None
             point_singular = bool(convertible) and not (lie_ok and derived_ok)
@@ -352,17 +380,38 @@ def chained_form(system: DriftlessSystem, point: Mapping | None = None, transfor
         elif normalised is not None:
             conditions[first_point:first_point] = _ms_implied(n, f"after the feedback found, h1 = {t.h1}")
     elif construct:
-        construction = ("no transformation constructed: the conditions fail" if convertible is False
-                        else "no transformation constructed: undecided")
+        construction = (
+            "no transformation constructed: the conditions fail"
+            if convertible is False
+            else "no transformation constructed: undecided"
+        )
     if t is not None and t.singular:
-        singular = tuple(singular) + tuple(f"{x} (transformation singular)" for x in t.singular
-                                           if f"{x} (fields undefined)" not in singular)
+        singular = tuple(singular) + tuple(
+            f"{x} (transformation singular)" for x in t.singular if f"{x} (fields undefined)" not in singular
+        )
     t_at = None
     if t is not None and full_point is not None and t.exact_parts:
         t_at = not regular_at(t, full_point)[0]
-    return ChainedReport(n, convertible, reason, tuple(conditions), tuple(singular), derived, lie, full_point,
-                         convertible_at, point_singular, derived_at, lie_at, t, t_at, construction, tuple(notes),
-                         S, tried)
+    return ChainedReport(
+        n,
+        convertible,
+        reason,
+        tuple(conditions),
+        tuple(singular),
+        derived,
+        lie,
+        full_point,
+        convertible_at,
+        point_singular,
+        derived_at,
+        lie_at,
+        t,
+        t_at,
+        construction,
+        tuple(notes),
+        S,
+        tried,
+    )
 
 
 def _ms_implied(n, label, f="f"):
@@ -371,29 +420,64 @@ def _ms_implied(n, label, f="f"):
     each ``span{f2, ..., ad^k f2}`` is involutive because ``x1`` and ``x_(k+3), ..., x_n`` are ``n - k - 1``
     independent first integrals of it (in the chained coordinates it is ``span{e2, ..., e_(k+2)}``), the
     two largest ones checked directly (``h1``, ``h2`` verified as first integrals)."""
-    out = [Condition(f"Murray-Sastry ({label}): dim span{{{f}2, ..., ad_{f}1^k {f}2}} = k + 1 (k <= {n - 2}), "
-                     f"and with {f}1 spans R^{n}", True, "generic", (),
-                     f"dims {tuple(range(1, n))}, with {f}1: {n} (independent at an exact point)")]
+    out = [
+        Condition(
+            f"Murray-Sastry ({label}): dim span{{{f}2, ..., ad_{f}1^k {f}2}} = k + 1 (k <= {n - 2}), "
+            f"and with {f}1 spans R^{n}",
+            True,
+            "generic",
+            (),
+            f"dims {tuple(range(1, n))}, with {f}1: {n} (independent at an exact point)",
+        )
+    ]
     for k in range(n - 1):
         role = " (h2 annihilates it)" if k == n - 3 else (" (h1 annihilates it)" if k == n - 2 else "")
-        how = ("h1, h2 checked exactly as first integrals" if k == n - 3 else
-               "h1 checked exactly as a first integral" if k == n - 2 else
-               f"x1, x{k + 3}..x{n} of the exact transformation are first integrals")
-        out.append(Condition(f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
-                             True, "generic", (), how))
+        how = (
+            "h1, h2 checked exactly as first integrals"
+            if k == n - 3
+            else "h1 checked exactly as a first integral"
+            if k == n - 2
+            else f"x1, x{k + 3}..x{n} of the exact transformation are first integrals"
+        )
+        out.append(
+            Condition(
+                f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
+                True,
+                "generic",
+                (),
+                how,
+            )
+        )
     return out
 
 
 def _ms_conditions(ms, n, label, f="g"):
     dims_ok = all(d == k + 1 for k, d in enumerate(ms["dims"])) and ms["full"] == n
-    out = [Condition(f"Murray-Sastry ({label}): dim span{{{f}2, ..., ad_{f}1^k {f}2}} = k + 1 (k <= {n - 2}), "
-                     f"and with {f}1 spans R^{n}",
-                     dims_ok, "generic", (), f"dims {tuple(ms['dims'])}, with {f}1: {ms['full']}")]
+    out = [
+        Condition(
+            f"Murray-Sastry ({label}): dim span{{{f}2, ..., ad_{f}1^k {f}2}} = k + 1 (k <= {n - 2}), "
+            f"and with {f}1 spans R^{n}",
+            dims_ok,
+            "generic",
+            (),
+            f"dims {tuple(ms['dims'])}, with {f}1: {ms['full']}",
+        )
+    ]
     for k in range(n - 1):
         inv = ms["involutive"][k]
-        detail = "dimension not k + 1" if inv is None else (
-            f"{ms['failing'][k].replace('f2', f + '2')} leaves the span" if inv is False else "")
+        detail = (
+            "dimension not k + 1"
+            if inv is None
+            else (f"{ms['failing'][k].replace('f2', f + '2')} leaves the span" if inv is False else "")
+        )
         role = " (h2 annihilates it)" if k == n - 3 else (" (h1 annihilates it)" if k == n - 2 else "")
-        out.append(Condition(f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
-                             inv, "generic", (), detail))
+        out.append(
+            Condition(
+                f"Murray-Sastry ({label}): span{{{f}2, ..., ad_{f}1^{k} {f}2}} involutive{role}",
+                inv,
+                "generic",
+                (),
+                detail,
+            )
+        )
     return out

@@ -6,14 +6,15 @@ Trigonometric identities are decided exactly by writing every angle through its 
 tangent, which turns both sides into rational functions over QQ (then ``cancel`` is a decision
 procedure).  The singular set is where the map, the feedback or their inverses are undefined.
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import sympy as sp
 
+from ..lie.charts import angle_coordinates, to_sin_cos
 from ..lie.fields import DriftlessSystem, jacobian
-from ..lie.charts import to_sin_cos, angle_coordinates
 
 __all__ = ["half_angle_rational", "transformation_residual", "singular_factors"]
 
@@ -36,8 +37,13 @@ def half_angle_rational(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> sp.Expr:
     return sp.cancel(sp.together(e.xreplace(rep)))
 
 
-def transformation_residual(system: DriftlessSystem, phi: sp.Matrix, target: Sequence[sp.Matrix],
-                            feedback: Sequence[sp.Expr], inputs: Sequence[sp.Symbol]) -> list:
+def transformation_residual(
+    system: DriftlessSystem,
+    phi: sp.Matrix,
+    target: Sequence[sp.Matrix],
+    feedback: Sequence[sp.Expr],
+    inputs: Sequence[sp.Symbol],
+) -> list:
     """Components of ``dφ/dt - Σ_k X_k(φ(z)) β_k(z, u)``, each as an exact rational function.
 
     Parameters
@@ -57,7 +63,15 @@ def transformation_residual(system: DriftlessSystem, phi: sp.Matrix, target: Seq
     xs = sp.symbols(f"x1:{len(phi) + 1}")  # the symbols of ``target`` (liealg.models.chained)
     on_x = {xs[i]: phi[i] for i in range(len(phi))}  # simultaneous: a coordinate named x2 is not substituted twice
     rhs = sum((sp.Matrix(X).xreplace(on_x) * b for X, b in zip(target, feedback)), sp.zeros(len(phi), 1))
-    angles = sorted(angle_coordinates(system) | {a for a in z if any(e.has(sp.sin(a)) or e.has(sp.cos(a)) or e.has(sp.tan(a)) for e in list(phi) + list(feedback))}, key=str)
+    angles = sorted(
+        angle_coordinates(system)
+        | {
+            a
+            for a in z
+            if any(e.has(sp.sin(a)) or e.has(sp.cos(a)) or e.has(sp.tan(a)) for e in list(phi) + list(feedback))
+        },
+        key=str,
+    )
     return [half_angle_rational(xdot[i] - rhs[i], angles) for i in range(len(phi))]
 
 

@@ -28,19 +28,21 @@ the common zeros of the ``(i + 2)``-minors of the matrix of generators (the Lynd
 
 The sample points are exact; where rational, the Lie and derived flags at them are reported too.
 """
+
 from __future__ import annotations
 
 import itertools
 import random
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any
 
 import flint
 import sympy as sp
 
+from ..exact.ratfun import RF
 from ..lie.flags import derived_flag_at, flag_generators
 from ..lie.function_field import FunctionField
-from ..exact.ratfun import RF
 
 __all__ = ["Component", "Residual", "SingularSet", "singular_set"]
 
@@ -86,7 +88,7 @@ class Residual:
     polynomials: tuple
     """The distinct quotients (readable), ``()`` when the part is empty."""
     exact: bool
-    """``True``: all minors were computed, so the part is exactly the common zero set; ``False``: it is contained in it."""
+    """Whether all minors were computed: ``True``, the part is the common zero set; ``False``, it contains it."""
     minors: int
     """How many minors were computed."""
     empty: bool
@@ -114,7 +116,7 @@ def _poly_rows(rows: Sequence[tuple]) -> list:
     out = []
     for v in rows:
         dens = [e.den for e in v if e]
-        L = dens[0] if dens else None
+        L: Any = dens[0] if dens else None  # no denominator: every entry is zero, L is not used
         for d in dens[1:]:
             if d != L:
                 L = L * (d // L.gcd(d))
@@ -147,7 +149,8 @@ def _det(M: list):
 def _minors(P: list, r: int, row_sets, limit: int) -> tuple:
     """``r``-minors of the polynomial matrix ``P`` over the given row subsets and every column subset."""
     n = len(P[0])
-    out, count, complete = [], 0, True
+    out: list = []
+    count, complete = 0, True
     for rows in row_sets:
         for cols in itertools.combinations(range(n), r):
             if count >= limit:
@@ -280,8 +283,9 @@ def _rank_algebraic(F: FunctionField, rows: Sequence[tuple], f, k: int, rng: ran
     ctx = F.K.ctx
     names = ctx.names()
     for _ in range(8):
-        values = {names[j]: flint.fmpq(rng.randint(-RANGE, RANGE), rng.randint(1, 31))
-                  for j in range(F.K.nvars) if j != k}
+        values = {
+            names[j]: flint.fmpq(rng.randint(-RANGE, RANGE), rng.randint(1, 31)) for j in range(F.K.nvars) if j != k
+        }
         uni = _univariate(f.subs(values), k)
         if uni.degree() < 1:
             continue
@@ -307,8 +311,11 @@ def _rank_algebraic(F: FunctionField, rows: Sequence[tuple], f, k: int, rng: ran
             M.append(row)
         if not ok:
             continue
-        return _rank_mod(M, Q), {"values": {str(s): str(values[names[j]]) for j, s in enumerate(F.chart_symbols)
-                                             if j != k}, "root_of": str(p), "variable": str(F.chart_symbols[k])}
+        return _rank_mod(M, Q), {
+            "values": {str(s): str(values[names[j]]) for j, s in enumerate(F.chart_symbols) if j != k},
+            "root_of": str(p),
+            "variable": str(F.chart_symbols[k]),
+        }
     return None
 
 
@@ -388,7 +395,9 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
     """
     n = system.dimension
     rng = random.Random(seed + 11)
-    components, regular, residual = [], [], []
+    components: list = []
+    regular: list = []
+    residual: list = []
     seen: dict = {}
     skip = _units_and_poles(system, F)
     for level in range(n - 1):
@@ -419,7 +428,8 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
                 seen[key] = comp
                 (components if comp.drops else regular).append(comp)
         # the rest: minors divided by their gcd
-        quotients, empty = [], False
+        quotients: list = []
+        empty = False
         for m in minors:
             q = _strip(m // all_g if all_g is not None else m, skip)
             if q.is_constant():
@@ -439,9 +449,16 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
             gens = [v for _, v in flag_generators(system, "lie", level, F)]
             rank = _rank_restricted(F, gens, _AtInfinity(F, k))
             if rank is None or rank < r:
-                comp = Component(sp.cos(a) + 1, f"{a} = pi", level, True, "exact",
-                                 "rank over the function field of the hypersurface (the generators' values as "
-                                 f"tan({a}/2) -> oo)" if rank is not None else "the generators have a pole there")
+                comp = Component(
+                    sp.cos(a) + 1,
+                    f"{a} = pi",
+                    level,
+                    True,
+                    "exact",
+                    f"rank over the function field of the hypersurface (the generators' values as tan({a}/2) -> oo)"
+                    if rank is not None
+                    else "the generators have a pole there",
+                )
                 components.append(comp)
                 break
     return SingularSet(tuple(components), tuple(regular), tuple(residual), tuple(pole_factors), n - 1)
@@ -509,8 +526,11 @@ def _label(F: FunctionField, f, point: dict | None) -> tuple:
             arg = e.args[0]
             if point is not None:
                 value = float(arg.subs(point))
-                sols = [sv for sv in _solutions(e) if abs(((value - float(sv)) + 3.141592653589793)
-                                                          % 6.283185307179586 - 3.141592653589793) < 1e-9]
+                sols = [
+                    sv
+                    for sv in _solutions(e)
+                    if abs(((value - float(sv)) + 3.141592653589793) % 6.283185307179586 - 3.141592653589793) < 1e-9
+                ]
                 if sols:
                     branch = f" ({sp.sstr(arg)} = {sp.sstr(sols[0])} mod 2 pi)"
             return e, f"{sp.sstr(e)} = 0{branch}"
@@ -551,14 +571,24 @@ def _decide(system, F: FunctionField, gens, r: int, level: int, f, rng, derived=
         rank = _rank_restricted(F, gens, sub)
         half = {t: sp.tan(a / 2) for a, t in F.tsyms.items()}
         var = F.chart_symbols[k]
-        how = (f"exact rank over the function field of the hypersurface ({sp.sstr(half.get(var, var))} = "
-               f"{sp.sstr(F.to_sympy(RF(F.K, -sub.b, sub.a)).xreplace(half))})")
+        how = (
+            f"exact rank over the function field of the hypersurface ({sp.sstr(half.get(var, var))} = "
+            f"{sp.sstr(F.to_sympy(RF(F.K, -sub.b, sub.a)).xreplace(half))})"
+        )
         drops = rank is None or rank < r
         point, lie_dims, derived_dims = _rational_point(system, F, sub, k, rng, derived)
         readable, zero = _label(F, f, point)
-        return Component(readable, zero, level, drops, "exact", how + (f": rank {rank}" if rank is not None else
-                                                                       ": the generators have a pole there"),
-                         point, lie_dims, derived_dims)
+        return Component(
+            readable,
+            zero,
+            level,
+            drops,
+            "exact",
+            how + (f": rank {rank}" if rank is not None else ": the generators have a pole there"),
+            point,
+            lie_dims,
+            derived_dims,
+        )
     readable, zero = _label(F, f, None)
     k = min((j for j, d in enumerate(degs) if d > 0), key=lambda j: degs[j])
     ranks, points = [], []
@@ -570,16 +600,27 @@ def _decide(system, F: FunctionField, gens, r: int, level: int, f, rng, derived=
         ranks.append(rank)
         points.append(where)
         if rank == r:
-            how = (f"exact: rank {r} at a point of it over the algebraic numbers ({where['variable']} a root of "
-                   f"{where['root_of']}, the other chart coordinates {where['values']})")
+            how = (
+                f"exact: rank {r} at a point of it over the algebraic numbers ({where['variable']} a root of "
+                f"{where['root_of']}, the other chart coordinates {where['values']})"
+            )
             return Component(readable, zero, level, False, "exact", how)
     if not ranks:
-        return Component(readable, zero, level, True, "probabilistic",
-                         "undecided: no point of it found (kept as a component, the safe side)", bound=1.0)
+        return Component(
+            readable,
+            zero,
+            level,
+            True,
+            "probabilistic",
+            "undecided: no point of it found (kept as a component, the safe side)",
+            bound=1.0,
+        )
     N = (2 * RANGE + 1) * 31
     bound = min(1.0, (sum(degs) * _degree(gens[:r]) / N) ** len(ranks))
-    how = (f"probabilistic: rank below {r} at {len(ranks)} random points of it over the algebraic numbers "
-           f"(error probability <= {bound:.2g})")
+    how = (
+        f"probabilistic: rank below {r} at {len(ranks)} random points of it over the algebraic numbers "
+        f"(error probability <= {bound:.2g})"
+    )
     return Component(readable, zero, level, True, "probabilistic", how, bound=bound)
 
 

@@ -6,21 +6,21 @@ integrals found by linear algebra in finite families of functions; see :mod:`lie
 for the theorem) and verifies it the same way.  All the work is exact, in the field of functions of
 :mod:`liealg.lie.function_field`; expressions are made readable only for the result.
 """
+
 from __future__ import annotations
 
 import itertools
 import random
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from dataclasses import field as _field
-from typing import Mapping, Sequence
 
 import flint
 import sympy as sp
 
 from ..lie.fields import DriftlessSystem
-from ..lie.flags import murray_sastry
-from ..lie.function_field import FunctionField, NotInField, angle_symbols
+from ..lie.function_field import FunctionField, angle_symbols
 
 __all__ = [
     "Transform",
@@ -119,8 +119,12 @@ class Transform:
     def exact(self) -> bool:
         """The transformation maps the system onto the chained form identically, with a
         generically invertible Jacobian and feedback."""
-        return (all(r == 0 for r in self.residual) and self.linear_in_inputs
-                and self.det_jacobian != 0 and self.det_feedback != 0)
+        return (
+            all(r == 0 for r in self.residual)
+            and self.linear_in_inputs
+            and self.det_jacobian != 0
+            and self.det_feedback != 0
+        )
 
     def singular_at(self, point: Mapping) -> bool | None:
         """Whether ``point`` lies where the transformation is singular (exact), ``None`` if undecided."""
@@ -242,9 +246,17 @@ def _transform_field(system: DriftlessSystem, exprs: Sequence, inputs: Sequence)
     return FunctionField(coords, angles, tuple(inputs), outside=angles)
 
 
-def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: Sequence,
-                     inputs: Sequence[sp.Symbol], source: str = "given", h1=None, h2=None,
-                     F: FunctionField | None = None, parts: dict | None = None) -> Transform:
+def verify_transform(
+    system: DriftlessSystem,
+    coordinates: Sequence,
+    feedback: Sequence,
+    inputs: Sequence[sp.Symbol],
+    source: str = "given",
+    h1=None,
+    h2=None,
+    F: FunctionField | None = None,
+    parts: dict | None = None,
+) -> Transform:
     """Check exactly that ``x = φ(z)``, ``(v, w) = β(z, u)`` turn the system into the (2,n) chained form.
 
     As claim E1 does for (8): ``dφ/dt`` along ``z' = g1 u1 + g2 u2`` minus ``X1(φ) v + X2(φ) w``
@@ -273,7 +285,6 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
         v, w = F.elem(v_e), F.elem(w_e)
     else:
         phi, v, w = parts["phi"], parts["v"], parts["w"]
-    K = F.K
     checked = _check(system, F, phi, v, w, (u1, u2))
     residual, linear, G, detJ, detG = (checked[k] for k in ("residual", "linear", "G", "detJ", "detG"))
     exact_parts = {"phi": phi, "v": v, "w": w, "G": G, "detJ": detJ, "detG": detG}
@@ -291,13 +302,28 @@ def verify_transform(system: DriftlessSystem, coordinates: Sequence, feedback: S
             for q in F.denominator_factors(e.inverse()):
                 found.setdefault(sp.sstr(q), q)
         factors = [found[k] for k in sorted(found)]
+
     def readable(p):
         return show(p) if p.size() <= DISPLAY_TERMS else None
 
     shown_phi = tuple(phi_e) if source == "given" else tuple(readable(p) for p in phi)
     shown_fb = (v_e, w_e) if source == "given" else (readable(v), readable(w))
-    return Transform(shown_phi, shown_fb, (u1, u2), residual_e, linear, detJ_e, detG_e,
-                     tuple(zero_set_text(f, coords) for f in factors), tuple(factors), source, h1, h2, F, exact_parts)
+    return Transform(
+        shown_phi,
+        shown_fb,
+        (u1, u2),
+        residual_e,
+        linear,
+        detJ_e,
+        detG_e,
+        tuple(zero_set_text(f, coords) for f in factors),
+        tuple(factors),
+        source,
+        h1,
+        h2,
+        F,
+        exact_parts,
+    )
 
 
 def _check(system, F: FunctionField, phi, v, w, inputs, stop_early: bool = False) -> dict:
@@ -319,8 +345,11 @@ def _check(system, F: FunctionField, phi, v, w, inputs, stop_early: bool = False
             return None
     dv = (F.d(v, u1), F.d(v, u2))
     dw = (F.d(w, u1), F.d(w, u2))
-    linear = (v - dv[0] * U1 - dv[1] * U2 == K.zero) and (w - dw[0] * U1 - dw[1] * U2 == K.zero) and \
-        not any(F.d(e, u) for e in dv + dw for u in (u1, u2))
+    linear = (
+        (v - dv[0] * U1 - dv[1] * U2 == K.zero)
+        and (w - dw[0] * U1 - dw[1] * U2 == K.zero)
+        and not any(F.d(e, u) for e in dv + dw for u in (u1, u2))
+    )
     if stop_early and not linear:
         return None
     G = [dv[0], dv[1], dw[0], dw[1]]
@@ -350,7 +379,9 @@ def zero_set_text(f: sp.Expr, coords) -> str:
         try:
             sols = sp.solveset(f, syms[0], sp.Interval.Lopen(-sp.pi, sp.pi))
             if isinstance(sols, sp.FiniteSet) and sols:
-                text += f" ({syms[0]} = {', '.join(sp.sstr(s) for s in sorted(sols, key=lambda s: float(s)))} in (-pi, pi])"
+                text += (
+                    f" ({syms[0]} = {', '.join(sp.sstr(s) for s in sorted(sols, key=lambda s: float(s)))} in (-pi, pi])"
+                )
         except Exception:  # solveset may give up on a factor; the factor itself is the answer
             pass
     return text
@@ -381,8 +412,15 @@ def _families(system: DriftlessSystem, angles: Sequence) -> list:
     out = [list(coords) + trig]
     plain = [c for c in coords if c not in angles]
     for degree in (2, 3, 4):
-        fam = [sp.Mul(*combo) for d in range(1, degree + 1)
-               for combo in itertools.combinations_with_replacement(plain, d)] + list(angles) + trig
+        fam = (
+            [
+                sp.Mul(*combo)
+                for d in range(1, degree + 1)
+                for combo in itertools.combinations_with_replacement(plain, d)
+            ]
+            + list(angles)
+            + trig
+        )
         if len(fam) > _MAX_FAMILY or len(fam) == len(out[-1]):
             break
         out.append(fam)
@@ -428,8 +466,9 @@ class FieldValues:
             self.values.append(vals)
 
 
-def first_integrals(F: FunctionField, distribution, family: Sequence, rng: random.Random | None = None,
-                    check: bool = True) -> list:
+def first_integrals(
+    F: FunctionField, distribution, family: Sequence, rng: random.Random | None = None, check: bool = True
+) -> list:
     """Rational combinations ``h = Σ c_m ψ_m`` of the family with ``L_Y h = 0`` for every ``Y`` of a distribution.
 
     Candidates come from the values of ``L_Y ψ_m = Σ_j Y_j ∂_j ψ_m`` at exact random points (a
@@ -458,8 +497,12 @@ def first_integrals(F: FunctionField, distribution, family: Sequence, rng: rando
             if any(v is None for r in dv for v in r):
                 continue
             for Y in Yv:
-                out.append([sum((Y[j] * dv[k][j] for j in range(n) if Y[j] != 0 and dv[k][j] != 0), flint.fmpq(0))
-                            for k in range(m)])
+                out.append(
+                    [
+                        sum((Y[j] * dv[k][j] for j in range(n) if Y[j] != 0 and dv[k][j] != 0), flint.fmpq(0))
+                        for k in range(m)
+                    ]
+                )
         return out
 
     want = (m + 4 + per_point - 1) // per_point + 1
@@ -528,7 +571,7 @@ class PointwiseDistribution:
 
 
 def _leading_negative(expr: sp.Expr, coords) -> bool:
-    """Whether the coefficient of the first coordinate appearing linearly in ``expr`` is negative (else: sympy's sign)."""
+    """Whether the coefficient of the first coordinate linear in ``expr`` is negative (else: sympy's sign)."""
     terms = sp.Add.make_args(expr)
     for c in coords:
         for t in terms:
@@ -610,8 +653,14 @@ def _ordered(cands: list, key) -> list:
     return sorted(out, key=lambda ev: (key(ev), len(sp.Add.make_args(ev[0])), sp.count_ops(ev[0])))
 
 
-def construct_transform(system: DriftlessSystem, point: Mapping | None = None, seed: int = 0,
-                        deadline: float | None = None, max_candidates: int = 40, tried: list | None = None):
+def construct_transform(
+    system: DriftlessSystem,
+    point: Mapping | None = None,
+    seed: int = 0,
+    deadline: float | None = None,
+    max_candidates: int = 40,
+    tried: list | None = None,
+):
     """Murray and Sastry's construction, with ``h1`` and ``h2`` found as first integrals in finite families.
 
     ``h1`` must annihilate the Cauchy characteristic of ``Δ^(n-3)`` (``n >= 4``); ``h2`` the
@@ -686,8 +735,11 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
 
         for h1, H1 in _ordered(h1s, regular_normalisation):
             if count >= max_candidates or (deadline is not None and time.perf_counter() > deadline):
-                note = ("stopped at the budget" if deadline is not None and time.perf_counter() > deadline
-                        else f"stopped after {max_candidates} candidates for h1")
+                note = (
+                    "stopped at the budget"
+                    if deadline is not None and time.perf_counter() > deadline
+                    else f"stopped after {max_candidates} candidates for h1"
+                )
                 return fallback if fallback else (None, note, None)
             count += 1
             got = _with_h1(system, F, G1, G2, h1, H1, base, families, rng, point, (u1, u2), tried, deadline)
@@ -703,10 +755,16 @@ def construct_transform(system: DriftlessSystem, point: Mapping | None = None, s
         return fallback
     if not tried:
         sizes = ", ".join(str(len(f)) for f in families)
-        return None, ("no h1 among the candidate functions: no combination of the families tried (coordinates, "
-                      "sines and cosines of the angles, monomials of low degree; " + sizes + " functions) is a first "
-                      "integral of the Cauchy characteristic of the derived flag's member Δ^(n-3); first integrals of "
-                      "a generic distribution seldom have a closed form (the verdict above does not depend on it)"), None
+        return (
+            None,
+            (
+                "no h1 among the candidate functions: no combination of the families tried (coordinates, "
+                "sines and cosines of the angles, monomials of low degree; " + sizes + " functions) is a first "
+                "integral of the Cauchy characteristic of the derived flag's member Δ^(n-3); first integrals of "
+                "a generic distribution seldom have a closed form (the verdict above does not depend on it)"
+            ),
+            None,
+        )
     why = "; ".join(f"h1 = {c.h1}: {c.outcome}" for c in tried[:4]) + (", ..." if len(tried) > 4 else "")
     return None, f"no h1, h2 found among the candidate functions ({why})", None
 
@@ -790,8 +848,14 @@ def _with_h1(system, F, G1, G2, h1, H1, base, families, rng, point, inputs, trie
             v = a * F.elem(u1) + b * F.elem(u2)
             w = F.lie(phi[1], G1) * F.elem(u1) + F.lie(phi[1], G2) * F.elem(u2)
             if _check(system, F, phi, v, w, (u1, u2), stop_early=True) is None:
-                tried.append(Candidate(str(h1), str(h2), "not exact: dh2 does not annihilate the distribution "
-                                                         "(a first integral only at the points sampled)"))
+                tried.append(
+                    Candidate(
+                        str(h1),
+                        str(h2),
+                        "not exact: dh2 does not annihilate the distribution "
+                        "(a first integral only at the points sampled)",
+                    )
+                )
                 continue
             parts = {"phi": phi, "v": v, "w": w}
             t = verify_transform(system, [None] * n, (None, None), (u1, u2), "constructed", h1, h2, F, parts)

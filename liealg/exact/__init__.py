@@ -11,10 +11,38 @@ computed here, on python-flint (``fmpq_mat``, ``fmpq_mpoly``) or sympy's ``PolyR
 
 May use: nothing else of liealg.
 """
-from .qq import to_fraction, to_fmpq_mat, rank, exact_rank, det, solve, rref, nullspace, from_fmpq, nonzero_maximal_minor, solve_min_norm, solve_exact
+
 from .fracs import DenominatorBasis, Frac, poly_diff
-from .polyring import Controls, ControlPoint, control_ring, bareiss, det_ring, berkowitz_det, berkowitz_det_flint, to_flint, det_fraction, solve_fraction, row_echelon_fraction, evaluate, rank_fraction
-from .ratfun import RationalFunctionField, RF
+from .polyring import (
+    ControlPoint,
+    Controls,
+    bareiss,
+    berkowitz_det,
+    berkowitz_det_flint,
+    control_ring,
+    det_fraction,
+    det_ring,
+    evaluate,
+    rank_fraction,
+    row_echelon_fraction,
+    solve_fraction,
+    to_flint,
+)
+from .qq import (
+    det,
+    exact_rank,
+    from_fmpq,
+    nonzero_maximal_minor,
+    nullspace,
+    rank,
+    rref,
+    solve,
+    solve_exact,
+    solve_min_norm,
+    to_fmpq_mat,
+    to_fraction,
+)
+from .ratfun import RF, RationalFunctionField
 
 __all__ = [
     # qq

@@ -8,6 +8,7 @@ denominator of a sum is the componentwise maximum of exponents); a numerator is 
 fraction-field arithmetic (heuristic gcd in pure Python) while staying exact: the value is the
 same rational function, only not always in lowest terms.
 """
+
 from __future__ import annotations
 
 from sympy import QQ
@@ -56,11 +57,11 @@ class DenominatorBasis:
             self._powers[key] = self.factors[i] ** e
         return self._powers[key]
 
-    def from_field(self, element) -> "Frac":
+    def from_field(self, element) -> Frac:
         """A fraction-field element ``p/q`` as a :class:`Frac` over this basis (factors ``q``)."""
         num, den = element.numer, element.denom
         coeff, parts = den.factor_list()
-        exps = {}
+        exps: dict = {}
         for f, k in parts:
             lc = f.LC
             i = self.add_factor(f)

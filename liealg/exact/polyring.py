@@ -12,11 +12,12 @@ At a point the same matrices are rational matrices (:func:`det_fraction`, by :mo
 FLINT's ``fmpq_mat``; :func:`berkowitz_det` over Fractions is the independent second route), which
 the checks use for Schwartz-Zippel decisions when full expansion is too large.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Sequence
 
 from sympy import QQ
 from sympy.polys.rings import PolyElement, PolyRing, ring
@@ -75,7 +76,7 @@ class Controls:
 
     def run(self, a: int, b: int) -> PolyElement:
         """Sum of the successive controls ``v_a + ... + v_b`` (1-based, inclusive)."""
-        return sum(self.v[a - 1:b], self.ring.zero)
+        return sum(self.v[a - 1 : b], self.ring.zero)
 
 
 @dataclass(frozen=True)
@@ -109,7 +110,7 @@ class ControlPoint:
 
     def run(self, a: int, b: int) -> Fraction:
         """``v_a + ... + v_b`` (1-based, inclusive)."""
-        return sum(self.v[a - 1:b], Fraction(0))
+        return sum(self.v[a - 1 : b], Fraction(0))
 
 
 def control_ring(Nc: int) -> Controls:
@@ -126,7 +127,7 @@ def control_ring(Nc: int) -> Controls:
     names = [f"v{j}" for j in range(1, Nc + 1)] + [f"w{j}" for j in range(1, Nc + 1)]
     names += [f"l{j}" for j in range(1, Nc - 1)]
     R, *gens = ring(",".join(names), QQ)
-    return Controls(Nc, R, tuple(gens[:Nc]), tuple(gens[Nc:2 * Nc]), tuple(gens[2 * Nc:]))
+    return Controls(Nc, R, tuple(gens[:Nc]), tuple(gens[Nc : 2 * Nc]), tuple(gens[2 * Nc :]))
 
 
 def _exquo(a: PolyElement, b: PolyElement) -> PolyElement:

@@ -11,15 +11,28 @@ Bareiss and Berkowitz are the two independent routes the Appendix checks compare
 Gauss-Jordan over Python Fractions on 10 x 10 to 30 x 30 matrices (``benchmarks/bench_linalg.py``,
 recorded on the Benchmarks page).
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 import flint
 
-__all__ = ["to_fraction", "to_fmpq_mat", "rank", "exact_rank", "det", "solve", "rref", "nullspace", "from_fmpq",
-           "nonzero_maximal_minor", "solve_min_norm", "solve_exact"]
+__all__ = [
+    "to_fraction",
+    "to_fmpq_mat",
+    "rank",
+    "exact_rank",
+    "det",
+    "solve",
+    "rref",
+    "nullspace",
+    "from_fmpq",
+    "nonzero_maximal_minor",
+    "solve_min_norm",
+    "solve_exact",
+]
 
 
 def to_fraction(value) -> Fraction:
@@ -267,7 +280,7 @@ def solve_min_norm(matrix: Sequence[Sequence], rhs: Sequence) -> list[Fraction]:
         raise ValueError("the matrix does not have full row rank")
     y = [red[i][rows] for i in range(rows)]
     cols = len(A[0]) if A else 0
-    return [sum(A[i][j] * y[i] for i in range(rows)) for j in range(cols)]
+    return [sum((A[i][j] * y[i] for i in range(rows)), Fraction(0)) for j in range(cols)]
 
 
 def solve_exact(matrix: Sequence[Sequence], rhs: Sequence) -> list[Fraction] | None:

@@ -9,10 +9,11 @@ system spent 326 of 420 s there).
 The field knows nothing of what its variables mean; :mod:`liealg.lie.function_field` maps a system's
 coordinates (and half-angle tangents of its angles) onto them.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 import flint
 
@@ -43,18 +44,18 @@ class RationalFunctionField:
         self.one = self.constant(1)
         self.gens = tuple(RF(self, g, self.one.den, reduced=True) for g in self.ctx.gens()[: self.nvars])
 
-    def constant(self, value) -> "RF":
+    def constant(self, value) -> RF:
         """A rational number as an element (``int``, ``Fraction``, ``fmpq``)."""
         if isinstance(value, Fraction):
             value = flint.fmpq(value.numerator, value.denominator)
         one = self.ctx.from_dict({(0,) * self.ctx.nvars(): 1})
         return RF(self, one * value, one, reduced=True)
 
-    def poly(self, p) -> "RF":
+    def poly(self, p) -> RF:
         """A polynomial of this context as an element."""
         return RF(self, p, self.ctx.from_dict({(0,) * self.ctx.nvars(): 1}), reduced=True)
 
-    def from_terms(self, terms: dict) -> "RF":
+    def from_terms(self, terms: dict) -> RF:
         """The polynomial ``{exponent tuple: rational}`` as an element."""
         return self.poly(self.ctx.from_dict({m: _fmpq(c) for m, c in terms.items()}))
 
@@ -69,6 +70,9 @@ class RF:
     """One element ``num / den`` of a :class:`RationalFunctionField` (reduced, ``den`` monic)."""
 
     __slots__ = ("K", "num", "den")
+    K: RationalFunctionField
+    num: flint.fmpq_mpoly
+    den: flint.fmpq_mpoly
 
     def __init__(self, K: RationalFunctionField, num, den, reduced: bool = False):
         if not reduced:
@@ -86,7 +90,7 @@ class RF:
         self.K, self.num, self.den = K, num, den
 
     # arithmetic ------------------------------------------------------------------------------
-    def _lift(self, other) -> "RF":
+    def _lift(self, other) -> RF:
         if isinstance(other, RF):
             return other
         if isinstance(other, (int, Fraction)) or type(other).__name__ == "fmpq":
@@ -102,8 +106,11 @@ class RF:
         if other.num.is_zero():
             return self
         if self.den == other.den:
-            return RF(self.K, self.num + other.num, self.den) if not self.den.is_one() else \
-                RF(self.K, self.num + other.num, self.den, reduced=True)
+            return (
+                RF(self.K, self.num + other.num, self.den)
+                if not self.den.is_one()
+                else RF(self.K, self.num + other.num, self.den, reduced=True)
+            )
         # Henrici: work with g = gcd(b, d) so that only small gcds are needed
         g = self.den.gcd(other.den)
         if g.is_one():
@@ -149,7 +156,7 @@ class RF:
 
     __rmul__ = __mul__
 
-    def inverse(self) -> "RF":
+    def inverse(self) -> RF:
         if self.num.is_zero():
             raise ZeroDivisionError("division by zero in a rational function")
         return RF(self.K, self.den, self.num, reduced=True)._monic()
@@ -169,7 +176,7 @@ class RF:
             return self.inverse() ** (-k)
         return RF(self.K, self.num**k, self.den**k, reduced=True)
 
-    def _monic(self) -> "RF":
+    def _monic(self) -> RF:
         lc = self.den.leading_coefficient()
         if lc != 1:
             self.num, self.den = self.num / lc, self.den / lc
@@ -194,7 +201,7 @@ class RF:
         return f"RF(({self.num})/({self.den}))"
 
     # calculus and evaluation ------------------------------------------------------------------
-    def derivative(self, i: int) -> "RF":
+    def derivative(self, i: int) -> RF:
         """``d/dy_i``, reduced without a gcd of the large numerator with the whole denominator.
 
         With ``g = gcd(d, d')`` and ``r = d/g``, ``(n/d)' = (n' r - n (d'/g)) / (d r)``.  A prime of ``d``

@@ -14,9 +14,20 @@ that moves reach, exactly, enclosed in balls or numerically.
 
 May use: :mod:`liealg.lie`.
 """
-from .held import triangular_order, is_polynomial_system, PolynomialFlow, LieSeriesFlow, ClosedFormFlow, NumericalFlow, held_flow, NotEnclosable, ball_evaluator
-from .field_model import FieldModel, ModelDomainError, ModelAccuracyError, domain_guards, to_casadi
-from .compiled_move import JIT_AFTER, cache_dir, compiler, CompiledMove, library_for, start_compile
+
+from .compiled_move import JIT_AFTER, CompiledMove, cache_dir, compiler, library_for, start_compile
+from .field_model import FieldModel, ModelAccuracyError, ModelDomainError, domain_guards, to_casadi
+from .held import (
+    ClosedFormFlow,
+    LieSeriesFlow,
+    NotEnclosable,
+    NumericalFlow,
+    PolynomialFlow,
+    ball_evaluator,
+    held_flow,
+    is_polynomial_system,
+    triangular_order,
+)
 from .independent_replay import replay
 
 __all__ = [

@@ -15,6 +15,7 @@ it in a background thread only once it has been evaluated :data:`JIT_AFTER` time
 not a one-off prediction) and goes on with the virtual machine until the library is there.
 ``CHAINED_NMPC_JIT=0`` turns the compiled route off; without a C compiler it is off.
 """
+
 from __future__ import annotations
 
 import atexit
@@ -25,6 +26,7 @@ import shutil
 import subprocess
 import tempfile
 import threading
+from typing import Any, cast
 
 import numpy as np
 
@@ -35,7 +37,7 @@ JIT_AFTER = 200
 #: Compiler flags: -O1 compiles the car's move in a third of -O2's time, at the same speed here.
 CFLAGS = ("-O1", "-fPIC", "-shared")
 
-_RUNNING: set = set()          # compiler processes still running (ended at exit)
+_RUNNING: set = set()  # compiler processes still running (ended at exit)
 _LOCK = threading.Lock()
 
 
@@ -79,8 +81,9 @@ def _compile(source: str, target: pathlib.Path, cc: str) -> bool:
         src = pathlib.Path(tmp) / "move.c"
         src.write_text(source)
         out = pathlib.Path(tmp) / "move.so"
-        proc = subprocess.Popen([cc, *CFLAGS, str(src), "-o", str(out), "-lm"], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            [cc, *CFLAGS, str(src), "-o", str(out), "-lm"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
         with _LOCK:
             _RUNNING.add(proc)
         try:
@@ -153,13 +156,14 @@ class CompiledMove:
             return hit
         import casadi as ca
 
-        if len(self._chains) >= 8:            # the horizons of one controller: a few lengths
+        if len(self._chains) >= 8:  # the horizons of one controller: a few lengths
             self._chains.pop(next(iter(self._chains)))
         n, m = self.n, self.m
         x0 = ca.MX.sym("x0", n)
         U = ca.MX.sym("U", m, N)
         s = self._sign(x0)
-        state, xs, gs, rows = x0, [], [], []
+        state, xs, gs = x0, [], []
+        rows: list = []
         for j in range(N):
             state, D, g = self._move(state, U[:, j], s)
             xs.append(state)
@@ -169,16 +173,18 @@ class CompiledMove:
                 rows.append([ca.mtimes(Dx, blk) for blk in (rows[-1] if rows else [])] + [Du])
         outs = [ca.horzcat(*xs), ca.horzcat(*gs)]
         if jacobian:
-            outs.append(ca.densify(ca.vertcat(*[ca.horzcat(*(row + [ca.MX.zeros(n, m)] * (N - len(row))))
-                                                for row in rows])))
+            outs.append(
+                ca.densify(ca.vertcat(*[ca.horzcat(*(row + [ca.MX.zeros(n, m)] * (N - len(row)))) for row in rows]))
+            )
         fn = ca.Function(f"chain{N}", [x0, U], outs)
-        buf, run = fn.buffer()
+        # casadi's stubs give set_arg/set_res a size argument that the buffer API does not need
+        buf, run = cast(Any, fn.buffer())
         ins = [np.zeros(n), np.zeros(m * N)]
         res = [np.zeros(fn.nnz_out(i)) for i in range(len(outs))]
         for i, a in enumerate(ins):
-            buf.set_arg(i, memoryview(a))
+            buf.set_arg(i, memoryview(cast(Any, a)))
         for i, a in enumerate(res):
-            buf.set_res(i, memoryview(a))
+            buf.set_res(i, memoryview(cast(Any, a)))
         hit = self._chains[key] = (fn, buf, run, ins, res)
         return hit
 
@@ -190,7 +196,7 @@ class CompiledMove:
         N = len(U)
         _, _, run, ins, res = self._chain(N, jacobian)
         ins[0][:] = x0
-        ins[1][:] = U.ravel()                   # column j of the (m, N) input is move j
+        ins[1][:] = U.ravel()  # column j of the (m, N) input is move j
         run()
         X = res[0].reshape(N, n).copy()
         G = res[1].reshape(N, ng + 1).T

@@ -36,9 +36,10 @@ pole the error estimate still fires.
 CasADi is the optional extra ``model`` (``pip install 'chained-nmpc[model]'``); without it
 ``method="auto"`` falls back to scipy.
 """
+
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import sympy as sp
@@ -81,8 +82,17 @@ class ModelAccuracyError(ModelDomainError):
 # ---------------------------------------------------------------------------------------------
 
 _CASADI_FUNCS = {
-    "sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log", "sinh": "sinh",
-    "cosh": "cosh", "tanh": "tanh", "atan": "atan", "asin": "asin", "acos": "acos",
+    "sin": "sin",
+    "cos": "cos",
+    "tan": "tan",
+    "exp": "exp",
+    "log": "log",
+    "sinh": "sinh",
+    "cosh": "cosh",
+    "tanh": "tanh",
+    "atan": "atan",
+    "asin": "asin",
+    "acos": "acos",
 }
 
 
@@ -261,9 +271,16 @@ class FieldModel:
     array([1.        , 1.        , 0.5       , 0.16666667])
     """
 
-    def __init__(self, system: DriftlessSystem, Te: float = 1.0, method: str = "auto",
-                 substeps: int | None = None, parameters: Mapping | None = None, max_error_estimate: float = 1e-6,
-                 jit: bool | None = None):
+    def __init__(
+        self,
+        system: DriftlessSystem,
+        Te: float = 1.0,
+        method: str = "auto",
+        substeps: int | None = None,
+        parameters: Mapping | None = None,
+        max_error_estimate: float = 1e-6,
+        jit: bool | None = None,
+    ):
         system = _with_parameters(system, parameters)
         self.system = system
         self._jit_option = jit
@@ -297,9 +314,9 @@ class FieldModel:
                 self._casadi: dict = {}
                 self._build_casadi_move()
                 self._evaluations = 0
-                self._jit = None            # the compiled move (liealg.flows.compiled_move), once loaded
-                self._jit_path = None       # its library, once compiled (set by the compiling thread)
-                self._jit_state = "vm" if jit is not False else "off"   # "vm", "compiling", "compiled" or "off"
+                self._jit = None  # the compiled move (liealg.flows.compiled_move), once loaded
+                self._jit_path = None  # its library, once compiled (set by the compiling thread)
+                self._jit_state = "vm" if jit is not False else "off"  # "vm", "compiling", "compiled" or "off"
                 if jit:
                     self.compile(block=True)
                 return
@@ -457,10 +474,9 @@ class FieldModel:
         try:
             self._jit = CompiledMove(self._jit_path, self.n, self.m, len(self.guards))
             self._jit_state = "compiled"
-        except RuntimeError:            # a library that does not load (a broken cache file): the VM goes on
+        except RuntimeError:  # a library that does not load (a broken cache file): the VM goes on
             self._jit_state = "off"
         self._jit_path = None if self._jit is None else self._jit_path
-
 
     def _checked(self, x0, U):
         x0 = np.asarray(x0, dtype=float).reshape(self.n)
@@ -487,8 +503,10 @@ class FieldModel:
                 self._domain_error(j, self.guards[k][0])
             self._check_finite(X, J)
             if not error <= self.max_error_estimate:
-                raise ModelAccuracyError(f"the integrator's error estimate {error:.1e} exceeds {self.max_error_estimate:.0e} "
-                                         f"(moves too large, or too close to where the fields are undefined)")
+                raise ModelAccuracyError(
+                    f"the integrator's error estimate {error:.1e} exceeds {self.max_error_estimate:.0e} "
+                    f"(moves too large, or too close to where the fields are undefined)"
+                )
         else:
             got = self._moves(x0, U * self.Te)
             if got is None:
@@ -506,10 +524,17 @@ class FieldModel:
     def _domain_error(self, move, guard):
         if guard is None:
             where = f" in move {move}" if move is not None else ""
-            raise ModelDomainError(f"the prediction leaves the domain of the fields{where} (a result is not finite "
-                                   f"or a guard changed sign)", move, None)
-        raise ModelDomainError(f"the prediction leaves the domain of the fields in move {move}: "
-                               f"{guard} changes sign or vanishes", move, guard)
+            raise ModelDomainError(
+                f"the prediction leaves the domain of the fields{where} (a result is not finite "
+                f"or a guard changed sign)",
+                move,
+                None,
+            )
+        raise ModelDomainError(
+            f"the prediction leaves the domain of the fields in move {move}: {guard} changes sign or vanishes",
+            move,
+            guard,
+        )
 
     def _scipy_parts(self):
         """The sympy right-hand side with variational equations and the guards on balls, built once."""
@@ -538,7 +563,7 @@ class FieldModel:
             if scipy and not np.all(signs * self._guard_values(z) > 0):
                 return None
             row = np.hstack([D[:, :n] @ row, D[:, n:]])
-            J[j * n:(j + 1) * n, :row.shape[1]] = row
+            J[j * n : (j + 1) * n, : row.shape[1]] = row
             states.append(z)
         return np.array(states), J
 
@@ -563,8 +588,7 @@ class FieldModel:
         y0 = np.concatenate([z, np.hstack([np.eye(n), np.zeros((n, m))]).ravel()])
         try:
             with np.errstate(all="ignore"):
-                sol = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=tol, atol=tol,
-                                events=events or None)
+                sol = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=tol, atol=tol, events=events or None)
             status = sol.status
         except (ArithmeticError, ValueError):
             status = -1
@@ -585,7 +609,7 @@ class FieldModel:
         from flint import acb
 
         out = []
-        for f in (self._guard_f if only is None else [self._guard_f[only]]):
+        for f in self._guard_f if only is None else [self._guard_f[only]]:
             if f is None:
                 out.append(1.0)
                 continue
@@ -637,24 +661,33 @@ class FieldModel:
         xu = ca.vertcat(x, u)
         self._move_sx = (x, u, s, z, ca.jacobian(z, xu), gmin, error)
         # the move alone, dense outputs: what liealg.flows.compiled_move compiles to C
-        self._move_fn = ca.Function("move", [x, u, s], [z, ca.densify(self._move_sx[4]),
-                                                        ca.densify(ca.vertcat(gmin, error))])
-        self._guard_sign = ca.Function("sign", [x], [ca.vertcat(*[
-            ca.DM(1) if positive else ca.sign(ge) for ge, (_, positive) in zip(gexpr, self.guards)])
-            if gexpr else ca.DM.zeros(0, 1)])
+        self._move_fn = ca.Function(
+            "move", [x, u, s], [z, ca.densify(self._move_sx[4]), ca.densify(ca.vertcat(gmin, error))]
+        )
+        self._guard_sign = ca.Function(
+            "sign",
+            [x],
+            [
+                ca.vertcat(*[ca.DM(1) if positive else ca.sign(ge) for ge, (_, positive) in zip(gexpr, self.guards)])
+                if gexpr
+                else ca.DM.zeros(0, 1)
+            ],
+        )
         self._sign_fn = ca.Function("sign", [x], [ca.densify(self._guard_sign(x))])
 
     def _casadi_function(self, N: int, jacobian: bool):
         key = (N, jacobian)
         if key in self._casadi:
             return self._casadi[key]
-        if len(self._casadi) >= 16:           # the horizons of a few controllers: bounded
+        if len(self._casadi) >= 16:  # the horizons of a few controllers: bounded
             self._casadi.pop(next(iter(self._casadi)))
         import casadi as ca
 
         n, m = self.n, self.m
         x, u, s, z, D, gmin, error = self._move_sx
-        step = ca.Function("step", [x, u, s], [z, D, ca.vertcat(gmin, error)] if jacobian else [z, ca.vertcat(gmin, error)])
+        step = ca.Function(
+            "step", [x, u, s], [z, D, ca.vertcat(gmin, error)] if jacobian else [z, ca.vertcat(gmin, error)]
+        )
         X0 = ca.SX.sym("x0", n)
         U = ca.SX.sym("U", m, N)
         S = self._guard_sign(X0)
@@ -712,8 +745,10 @@ def _with_parameters(system: DriftlessSystem, parameters: Mapping | None) -> Dri
     extra = sorted({s for Z in fields for s in Z.free_symbols} - coords, key=str)
     if extra:
         names = ", ".join(str(s) for s in extra)
-        raise ValueError(f"the fields have free symbol(s) {names} that are not coordinates "
-                         f"{tuple(str(c) for c in system.coords)}: give their values (parameters={{'{extra[0]}': ...}})")
+        raise ValueError(
+            f"the fields have free symbol(s) {names} that are not coordinates "
+            f"{tuple(str(c) for c in system.coords)}: give their values (parameters={{'{extra[0]}': ...}})"
+        )
     return DriftlessSystem(system.coords, fields, name=system.name)
 
 
@@ -739,12 +774,12 @@ class _ExactMoves:
         R, s = flow.polys(2)
         gens = list(R.symbols)
         mm = m + n
-        x = [sp.Dummy(f"x{k}") for k in range(n)]     # Dummies: never a coordinate's name
+        x = [sp.Dummy(f"x{k}") for k in range(n)]  # Dummies: never a coordinate's name
         u = [sp.Dummy(f"u{i}") for i in range(m)]
         subs = {}
         for i in range(mm):
-            subs[gens[i]] = 0 if i < m else x[i - m]          # move 1: u = 0, v = x
-            subs[gens[mm + i]] = u[i] if i < m else 0          # move 2: u, v = 0
+            subs[gens[i]] = 0 if i < m else x[i - m]  # move 1: u = 0, v = x
+            subs[gens[mm + i]] = u[i] if i < m else 0  # move 2: u, v = 0
         variables = list(x) + list(u)
         self.n, self.m = n, m
         # every value and every partial derivative as rows of one matrix over one set of monomials
@@ -764,6 +799,6 @@ class _ExactMoves:
     def move(self, z, u):
         v = np.concatenate([np.asarray(z, float), np.asarray(u, float)])
         with np.errstate(all="ignore"):
-            values = self.coefficients @ np.prod(v ** self.exponents, axis=1)
+            values = self.coefficients @ np.prod(v**self.exponents, axis=1)
         n = self.n
         return values[:n], values[n:].reshape(n, n + self.m)

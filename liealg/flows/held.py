@@ -31,10 +31,11 @@ the flow leaves the domain of the fields.  Exact flows offer ``polys(nc)``; exac
 flows offer ``evaluate_ball(U)`` on python-flint balls (an enclosure for every control in the
 balls).
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
@@ -56,7 +57,6 @@ __all__ = [
 ]
 
 
-
 def _compose_moves(z, U, m, move):
     """Endpoint and Jacobian of a sequence of held moves, by the chain rule.
 
@@ -73,6 +73,7 @@ def _compose_moves(z, U, m, move):
         J = D[:, :n] @ J
         J[:, j * m : (j + 1) * m] = D[:, n:]
     return z, J
+
 
 class NotEnclosable(ValueError):
     """The held-input flow has no closed form / quadrature description known to this module."""
@@ -111,7 +112,8 @@ def triangular_order(system: DriftlessSystem) -> list | None:
         if k in d:
             return None
         deps.append(d)
-    order, done = [], set()
+    order: list = []
+    done: set = set()
     while len(order) < n:
         ready = [k for k in range(n) if k not in done and deps[k] <= done]
         if not ready:
@@ -274,7 +276,9 @@ class PolynomialFlow:
             self._float[nc] = (sp.lambdify(syms[:-1], exprs, "numpy"), sp.lambdify(syms[:-1], jac, "numpy"))
         f, df = self._float[nc]
         flat = [float(c) for move in U for c in move]
-        return np.array(f(*flat), dtype=float).reshape(self.n), np.array(df(*flat), dtype=float).reshape(self.n, nc * self.m)
+        return np.array(f(*flat), dtype=float).reshape(self.n), np.array(df(*flat), dtype=float).reshape(
+            self.n, nc * self.m
+        )
 
     def evaluate_ball(self, U):
         """Endpoint and Jacobian on balls (python-flint ``arb``), an enclosure."""
@@ -309,8 +313,7 @@ class LieSeriesFlow(PolynomialFlow):
     ['2', '-1', '3']
     """
 
-    def __init__(self, system: DriftlessSystem, point: Sequence, max_order: int | None = None,
-                 max_terms: int = 2000):
+    def __init__(self, system: DriftlessSystem, point: Sequence, max_order: int | None = None, max_terms: int = 2000):
         from sympy import QQ
         from sympy.polys.rings import ring
 
@@ -338,15 +341,18 @@ class LieSeriesFlow(PolynomialFlow):
                 if not term:
                     break
                 if j > max_order:
-                    raise NotEnclosable(f"the Lie series of the fields does not end by order {max_order}: "
-                                        "no polynomial flow found")
+                    raise NotEnclosable(
+                        f"the Lie series of the fields does not end by order {max_order}: no polynomial flow found"
+                    )
                 if len(term.terms()) > max_terms:
-                    raise NotEnclosable(f"the Lie series of the fields has over {max_terms} terms at order {j}: "
-                                        "no polynomial flow found")
+                    raise NotEnclosable(
+                        f"the Lie series of the fields has over {max_terms} terms at order {j}: "
+                        "no polynomial flow found"
+                    )
                 fact *= j
                 total += term * QQ(1, fact)
             phi.append(total)
-        self.order = None
+        self.order = None  # type: ignore[assignment]  # no triangular order: the series gives the flow
         self._phi = phi
         self._cache: dict = {}
         self._float: dict = {}
@@ -582,10 +588,14 @@ class ClosedFormFlow:
         self.quad_d = {k: [sp.diff(h, p) for p in self.params] for k, h in self.quad.items()}
         # double precision
         args = list(self.params)
-        self._f_closed = {k: sp.lambdify(args, [e] + d, "numpy") for k, (e, d) in
-                          ((k, (self.closed[k], self.closed_d[k])) for k in self.closed)}
-        self._f_quad = {k: sp.lambdify(args + [t], [h] + d, "numpy") for k, (h, d) in
-                        ((k, (self.quad[k], self.quad_d[k])) for k in self.quad)}
+        self._f_closed = {
+            k: sp.lambdify(args, [e] + d, "numpy")
+            for k, (e, d) in ((k, (self.closed[k], self.closed_d[k])) for k in self.closed)
+        }
+        self._f_quad = {
+            k: sp.lambdify(args + [t], [h] + d, "numpy")
+            for k, (h, d) in ((k, (self.quad[k], self.quad_d[k])) for k in self.quad)
+        }
         nodes, weights = np.polynomial.legendre.leggauss(40)
         panels = 4
         self._t = np.concatenate([(p + (nodes + 1) / 2) / panels for p in range(panels)])
@@ -624,11 +634,20 @@ class ClosedFormFlow:
         if self._ball is None:
             args = list(self.params)
             self._ball = {
-                "closed": {k: (ball_evaluator(self.closed[k], args), [None if d == 0 else ball_evaluator(d, args) for d in self.closed_d[k]])
-                           for k in self.closed},
-                "quad": {k: (ball_evaluator(self.quad[k], args + [self.t]),
-                             [None if d == 0 else ball_evaluator(d, args + [self.t]) for d in self.quad_d[k]])
-                         for k in self.quad},
+                "closed": {
+                    k: (
+                        ball_evaluator(self.closed[k], args),
+                        [None if d == 0 else ball_evaluator(d, args) for d in self.closed_d[k]],
+                    )
+                    for k in self.closed
+                },
+                "quad": {
+                    k: (
+                        ball_evaluator(self.quad[k], args + [self.t]),
+                        [None if d == 0 else ball_evaluator(d, args + [self.t]) for d in self.quad_d[k]],
+                    )
+                    for k in self.quad
+                },
             }
         return self._ball
 
@@ -738,8 +757,15 @@ class NumericalFlow:
         n, m = self.n, self.m
         y0 = np.concatenate([np.asarray(z, float), np.hstack([np.eye(n), np.zeros((n, m))]).ravel()])
         with np.errstate(all="ignore"):
-            sol = solve_ivp(self._rhs, (0.0, 1.0), y0, method=self.method, rtol=self.rtol, atol=self.atol,
-                            args=(np.asarray(u, float),))
+            sol = solve_ivp(
+                self._rhs,
+                (0.0, 1.0),
+                y0,
+                method=self.method,
+                rtol=self.rtol,
+                atol=self.atol,
+                args=(np.asarray(u, float),),
+            )
         if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
             return None
         y = sol.y[:, -1]
@@ -767,7 +793,8 @@ def held_flow(system: DriftlessSystem, point: Sequence):
         if is_polynomial_system(system):
             try:
                 return LieSeriesFlow(system, point), "; ".join(
-                    reasons + ["polynomial fields whose Lie series ends (polynomial flows): exact flows"])
+                    reasons + ["polynomial fields whose Lie series ends (polynomial flows): exact flows"]
+                )
             except NotEnclosable as exc2:
                 reasons.append(str(exc2))
             except ValueError as exc2:

@@ -6,9 +6,10 @@ the start, move by move, so that any reported state can be checked against it.  
 side is compiled by ``sympy.lambdify`` from the sympy fields (sympy objects, never text: the
 command line's expressions are parsed by :mod:`verify.safe_expr` first).
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import sympy as sp
@@ -18,8 +19,14 @@ from ..lie.fields import DriftlessSystem
 __all__ = ["replay"]
 
 
-def replay(system: DriftlessSystem, x0: Sequence[float], U, Te: float = 1.0, rtol: float = 1e-13,
-           atol: float = 1e-13) -> dict:
+def replay(
+    system: DriftlessSystem,
+    x0: Sequence[float] | np.ndarray,
+    U,
+    Te: float = 1.0,
+    rtol: float = 1e-13,
+    atol: float = 1e-13,
+) -> dict:
     """States after each held move, by ``solve_ivp`` (DOP853) at tight tolerance.
 
     Parameters
@@ -58,8 +65,9 @@ def replay(system: DriftlessSystem, x0: Sequence[float], U, Te: float = 1.0, rto
     xs = [np.asarray(x0, dtype=float)]
     ok = True
     for move in U:
-        sol = solve_ivp(lambda t, y, m=tuple(move): f(y, m), (0.0, float(Te)), xs[-1], method="DOP853",
-                        rtol=rtol, atol=atol)
+        sol = solve_ivp(
+            lambda t, y, m=tuple(move): f(y, m), (0.0, float(Te)), xs[-1], method="DOP853", rtol=rtol, atol=atol
+        )
         ok = ok and bool(sol.success)
         xs.append(sol.y[:, -1])
     return {"x": np.array(xs), "method": f"solve_ivp (DOP853, rtol = {rtol:g}, atol = {atol:g})", "success": ok}

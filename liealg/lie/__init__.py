@@ -11,11 +11,23 @@
 
 May use: :mod:`liealg.exact`, :mod:`liealg.arguments`.
 """
-from .fields import DriftlessSystem, jacobian, bracket, lie_derivative, is_zero_field
-from .filtration import Filtration, generic_filtration, filtration_at, growth_vector, degree_of_nonholonomy, rank_condition, is_regular, lie_algebra_span, growth_everywhere, check_defined
-from .charts import NotRational, RationalChart, rational_chart, angle_coordinates
+
+from .charts import NotRational, RationalChart, angle_coordinates, rational_chart
+from .fields import DriftlessSystem, bracket, is_zero_field, jacobian, lie_derivative
+from .filtration import (
+    Filtration,
+    check_defined,
+    degree_of_nonholonomy,
+    filtration_at,
+    generic_filtration,
+    growth_everywhere,
+    growth_vector,
+    is_regular,
+    lie_algebra_span,
+    rank_condition,
+)
+from .flags import Flag, derived_flag, derived_flag_at, flag_generators, lie_flag, murray_sastry, system_field
 from .function_field import FunctionField, NotInField, angle_symbols
-from .flags import Flag, system_field, derived_flag, lie_flag, derived_flag_at, murray_sastry, flag_generators
 
 __all__ = [
     # fields

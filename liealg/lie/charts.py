@@ -8,10 +8,12 @@ so ranks computed in this chart are the ranks of the original system.  The field
 as elements of the fraction field ``QQ(chart coordinates)`` (``sympy.polys`` domain), where
 sums, products, derivatives and zero tests are exact and fast.
 """
+
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Any
 
 import sympy as sp
 from sympy import QQ
@@ -35,7 +37,7 @@ class RationalChart:
     """The system in its own coordinates."""
     symbols: tuple
     """Chart coordinates: the system's own, with each angle ``θ`` replaced by ``t_θ``."""
-    domain: object
+    domain: Any
     """The fraction field ``QQ(symbols)`` (a sympy domain)."""
     fields: tuple
     """The fields as tuples of domain elements."""
@@ -71,7 +73,7 @@ def angle_coordinates(system: DriftlessSystem) -> set:
 
 
 def to_sin_cos(expr: sp.Expr) -> sp.Expr:
-    """``expr`` with ``tan``, ``cot``, ``sec``, ``csc`` written through ``sin`` and ``cos``, trigonometric sums expanded.
+    """``expr`` with ``tan``, ``cot``, ``sec``, ``csc`` through ``sin`` and ``cos``, trigonometric sums expanded.
 
     Examples
     --------
@@ -129,11 +131,14 @@ def rational_chart(system: DriftlessSystem, near: Mapping | None = None) -> Rati
     ['(1 - _t_theta**2)/(_t_theta**2 + 1)', '2*_t_theta/(_t_theta**2 + 1)', '0']
     """
     near = near or {}
-    params = sorted({str(s) for f in system.fields for e in f for s in sp.sympify(e).free_symbols} - {str(c) for c in system.coords})
+    params = sorted(
+        {str(s) for f in system.fields for e in f for s in sp.sympify(e).free_symbols} - {str(c) for c in system.coords}
+    )
     if params:
         raise NotRational(
             f"the fields contain the parameter(s) {', '.join(params)}, which are not coordinates; symbolic "
-            f"parameters are not supported: give each a rational value (e.g. {params[0]} = 1)")
+            f"parameters are not supported: give each a rational value (e.g. {params[0]} = 1)"
+        )
     angles = angle_coordinates(system)
     symbols, bases, replace = [], {}, {}
     for c in system.coords:

@@ -4,10 +4,11 @@ A vector field is a ``sympy.Matrix`` column over a tuple of coordinate symbols; 
 system ``z' = sum_i u_i Z_i(z)`` (eq. (3)) is a :class:`DriftlessSystem`.  The bracket is
 computed with Jacobians, not with ``sympy.diffgeom`` (its ``Commutator`` is known to miss cases).
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import sympy as sp
 
@@ -57,8 +58,9 @@ class DriftlessSystem:
         if not isinstance(self.name, str):
             raise TypeError(f"name must be a str, got {type(self.name).__name__}")
         if isinstance(self.fields, (str, bytes, sp.MatrixBase)) or not hasattr(self.fields, "__iter__"):
-            raise TypeError(f"fields must be a sequence of vector fields (one column each), got "
-                            f"{type(self.fields).__name__}")
+            raise TypeError(
+                f"fields must be a sequence of vector fields (one column each), got {type(self.fields).__name__}"
+            )
         fields = tuple(_field(f, f"fields[{k}]") for k, f in enumerate(self.fields))
         if not fields:
             raise ValueError("a system needs at least one vector field")
@@ -90,15 +92,16 @@ def _field(value, name: str) -> sp.Matrix:
         return sp.Matrix(value)
 
     def entries(item, where):
-        if hasattr(item, "tolist") and not isinstance(item, sp.Basic):   # numpy arrays
+        if hasattr(item, "tolist") and not isinstance(item, sp.Basic):  # numpy arrays
             item = item.tolist()
         if isinstance(item, (list, tuple)):
             return [entries(e, f"{where}[{i}]") for i, e in enumerate(item)]
         return expression(item, where)
 
     if isinstance(value, (str, bytes)) or not (hasattr(value, "__iter__") or hasattr(value, "tolist")):
-        raise TypeError(f"{name} must be a sympy Matrix or a sequence of components, got {type(value).__name__} "
-                        f"{value!r:.60}")
+        raise TypeError(
+            f"{name} must be a sympy Matrix or a sequence of components, got {type(value).__name__} {value!r:.60}"
+        )
     return sp.Matrix(entries(value if hasattr(value, "tolist") else list(value), name))
 
 

@@ -18,11 +18,12 @@ both exactly:
 All work is in a :mod:`~liealg.lie.charts`, where polynomial, rational and trigonometric fields
 have exact rational entries.
 """
+
 from __future__ import annotations
 
 import random
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
 
 import sympy as sp
 from sympy import QQ
@@ -30,9 +31,10 @@ from sympy.polys.matrices import DomainMatrix
 from sympy.polys.rings import ring
 
 from ..exact import qq
-from .fields import DriftlessSystem
-from ..exact.fracs import DenominatorBasis, Frac, poly_diff as _poly_diff
+from ..exact.fracs import DenominatorBasis, Frac
+from ..exact.fracs import poly_diff as _poly_diff
 from .charts import RationalChart, rational_chart
+from .fields import DriftlessSystem
 
 __all__ = [
     "Filtration",
@@ -381,7 +383,8 @@ def generic_filtration(system: DriftlessSystem, max_length: int | None = None, s
         newest = added
     notes = (
         f"lower bounds: exact rank at a random rational point of the chart (seed {seed})",
-        f"{span.certified} apparent dependence(s) certified by exact rank over QQ({', '.join(map(str, chart.symbols))})",
+        f"{span.certified} apparent dependence(s) certified by exact rank over "
+        f"QQ({', '.join(map(str, chart.symbols))})",
     )
     return Filtration(tuple(dims), n, None, stopped, tuple(words), "exact: rank over the field of functions", notes)
 
@@ -392,8 +395,10 @@ def _doors(system, point=..., max_length=None, seed: int = 0, optional_point: bo
     from ..arguments import expression, integer, shown
 
     if not isinstance(system, DriftlessSystem):
-        raise TypeError(f"system must be a liealg.DriftlessSystem (coordinates and vector fields), got "
-                        f"{type(system).__name__} {shown(system)}")
+        raise TypeError(
+            f"system must be a liealg.DriftlessSystem (coordinates and vector fields), got "
+            f"{type(system).__name__} {shown(system)}"
+        )
     if max_length is not None:
         integer(max_length, "max_length", low=1)
     integer(seed, "seed")
@@ -578,7 +583,10 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
         if c not in full_point:
             if c in used:
                 full_point[c] = sp.Rational(rng.randint(-97, 97), rng.randint(1, 31))
-                notes.append(f"{c} not given: the fields depend on it, so it took the random value {full_point[c]} (seed {seed + 1})")
+                notes.append(
+                    f"{c} not given: the fields depend on it, so it took the random value {full_point[c]} (seed "
+                    f"{seed + 1})"
+                )
             else:
                 full_point[c] = sp.Integer(0)
     _check_defined(system, full_point)
@@ -589,8 +597,9 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
         # named by the user's coordinates (the chart's half-angle tangents are internal)
         raise ValueError(
             "the point is not exact in the half-angle chart: "
-            + ", ".join(f"{c} = {full_point[c]} has the half-angle tangent {cpoint[s]}, not rational"
-                        for c, s in irrational)
+            + ", ".join(
+                f"{c} = {full_point[c]} has the half-angle tangent {cpoint[s]}, not rational" for c, s in irrational
+            )
             + "; give an angle as a multiple of pi/2 or as 2*atan(p/q)"
         )
     z0 = tuple(sp.Rational(cpoint[s]) for s in chart.symbols)
@@ -602,7 +611,9 @@ def filtration_at(system: DriftlessSystem, point: Mapping, max_length: int | Non
             break
         R = min(max_length, R + max(2, R // 2))  # deepen: longer brackets may still add directions
     notes.insert(0, f"exact Taylor jets at the point, brackets up to length {R}")
-    return Filtration(tuple(dims), n, dict(point), stopped, tuple(words), "exact: values of brackets on Taylor jets", tuple(notes))
+    return Filtration(
+        tuple(dims), n, dict(point), stopped, tuple(words), "exact: values of brackets on Taylor jets", tuple(notes)
+    )
 
 
 def _jet_filtration(chart: RationalChart, z0: tuple, R: int, bound: int):
@@ -795,7 +806,6 @@ def growth_everywhere(system: DriftlessSystem, seed: int = 0):
     if not closed:
         return None, "the Lie algebra did not close over R within the length tried"
     lengths = [w.count("Z") for w in words]
-    n = system.dimension
     rng = random.Random(seed)
     point = {c: sp.Rational(rng.randint(-97, 97), rng.randint(1, 31)) for c in system.coords}
     dims, certificate = [], []

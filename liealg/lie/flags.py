@@ -9,12 +9,13 @@ construction.  :func:`liealg.chained_form.equivalence.chained_form` decides the 
 Every vector here is a tuple over the field ``K`` of a :class:`~liealg.lie.function_field.FunctionField`;
 :attr:`Flag.basis` gives the readable sympy columns on demand.
 """
+
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from dataclasses import dataclass
 from dataclasses import field as _field
-from typing import Mapping
 
 import flint
 import sympy as sp
@@ -22,8 +23,7 @@ import sympy as sp
 from .fields import DriftlessSystem
 from .function_field import FunctionField
 
-__all__ = ["Flag", "system_field", "derived_flag", "lie_flag", "derived_flag_at", "murray_sastry",
-           "flag_generators"]
+__all__ = ["Flag", "system_field", "derived_flag", "lie_flag", "derived_flag_at", "murray_sastry", "flag_generators"]
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ def _fields(system: DriftlessSystem, F: FunctionField) -> list:
 
 
 class _GreedySpan:
-    """An adapted basis grown one vector at a time (each addition decided exactly, :class:`~liealg.lie.function_field.Echelon`)."""
+    """An adapted basis grown one vector at a time, each addition decided exactly (:class:`.function_field.Echelon`)."""
 
     def __init__(self, F: FunctionField, n: int):
         self.F, self.n = F, n

@@ -15,11 +15,12 @@ checking every component) and the way back to a readable trigonometric expressio
 (:meth:`FunctionField.to_trig`).  The chart misses ``a = π`` (``t_a = ∞``); callers that reason about
 points there say so (:mod:`liealg.chained_form.singularities` treats ``a = π`` separately).
 """
+
 from __future__ import annotations
 
 import itertools
 import random
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import flint
 import sympy as sp
@@ -71,17 +72,23 @@ class FunctionField:
     2*sin(theta)
     """
 
-    def __init__(self, coords: Sequence[sp.Symbol], angles: Sequence[sp.Symbol] = (), extra: Sequence = (),
-                 seed: int = 0, outside: Sequence = ()):
+    def __init__(
+        self,
+        coords: Sequence[sp.Symbol],
+        angles: Sequence[sp.Symbol] = (),
+        extra: Sequence = (),
+        seed: int = 0,
+        outside: Sequence = (),
+    ):
         self.coords = tuple(coords)
         self.angles = tuple(c for c in self.coords if c in set(angles))
         self.extra = tuple(extra)
-        outside = set(outside)
+        outside_set = set(outside)
         # chart variables: plain coordinates and angles used outside trig keep their own variable
         names: list = []
         self._var: dict = {}
         for c in self.coords:
-            if c not in self.angles or c in outside:
+            if c not in self.angles or c in outside_set:
                 self._var[c] = len(names)
                 names.append(c)
         self._tvar: dict = {}
@@ -108,7 +115,7 @@ class FunctionField:
         self.rng = random.Random(seed)
         self._cache: dict = {}
         self._jac: dict = {}
-        self._point = None
+        self._point: tuple | None = None
 
     @classmethod
     def for_exprs(cls, coords: Sequence[sp.Symbol], exprs: Sequence, extra: Sequence = (), seed: int = 0):
@@ -284,7 +291,7 @@ class FunctionField:
         chosen: list = []
         coefficients: dict = {}
         nonzero = [i for i, r in enumerate(rows) if any(r)]
-        for i, r in enumerate(rows):
+        for i in range(len(rows)):
             if i not in nonzero:
                 coefficients[i] = tuple(self.K.zero for _ in chosen)
         if not nonzero:
@@ -335,7 +342,7 @@ class FunctionField:
                 return None
         return tuple(c)
 
-    def echelon(self) -> "Echelon":
+    def echelon(self) -> Echelon:
         """An empty :class:`Echelon` over this field (exact independence tests, no random points)."""
         return Echelon(self)
 
@@ -430,8 +437,8 @@ class Echelon:
         self.F = F
         self.vectors: list = []
         self._point = None
-        self._vals: list = []      # reduced rows of values at the point (rationals), with their pivots
-        self._rows: list = []      # Bareiss rows (polynomials) of the first len(self._rows) vectors
+        self._vals: list = []  # reduced rows of values at the point (rationals), with their pivots
+        self._rows: list = []  # Bareiss rows (polynomials) of the first len(self._rows) vectors
         self._pivots: list = []
 
     def __len__(self) -> int:
@@ -545,7 +552,7 @@ class Echelon:
         when ``True``; ``False`` decides nothing)."""
         return self._reduce_values(self._values(tuple(v))) is not None
 
-    def copy(self) -> "Echelon":
+    def copy(self) -> Echelon:
         E = Echelon(self.F)
         E.vectors, E._point, E._vals = list(self.vectors), self._point, list(self._vals)
         E._rows, E._pivots = list(self._rows), list(self._pivots)
@@ -571,7 +578,8 @@ def _poly_to_sympy(p, symbols) -> sp.Expr:
 
 def _independent_at_point(vals: list) -> list:
     """Indices of a maximal independent subset of rows of a rational matrix, greedily in order."""
-    chosen, echelon = [], []  # echelon: list of (pivot column, row) reduced rows
+    chosen: list = []
+    echelon: list = []  # (pivot column, row) reduced rows
     for i, row in enumerate(vals):
         r = list(row)
         for col, e in echelon:
@@ -588,7 +596,7 @@ def _independent_at_point(vals: list) -> list:
 def _pivot_columns(vals: list) -> list:
     """Columns where the rows (independent) have a nonzero maximal minor, by elimination at the point."""
     M = [list(r) for r in vals]
-    cols = []
+    cols: list = []
     for r in range(len(M)):
         piv = next((j for j in range(len(M[r])) if M[r][j] != 0 and j not in cols), None)
         if piv is None:
@@ -637,8 +645,8 @@ class _TrigForm:
         self.ctx = flint.fmpq_mpoly_ctx.get(tuple(names) or ("z",), "lex")
         g = self.ctx.gens()
         self.S = g[:na]
-        self.P = g[na:na + len(self.plain)]
-        self.C = g[na + len(self.plain):na + len(self.plain) + na]
+        self.P = g[na : na + len(self.plain)]
+        self.C = g[na + len(self.plain) : na + len(self.plain) + na]
         self.rel = [s * s + c * c - 1 for s, c in zip(self.S, self.C)]
         self.back = [sp.sin(a) for a in F.angles] + list(self.plain) + [sp.cos(a) for a in F.angles]
         # chart variable index -> (kind, index in its group)
@@ -778,7 +786,8 @@ class _TrigForm:
         cn, fn = _factor(N)
         cd, fd = _factor(D)
         const = sp.Rational(int(cn.p), int(cn.q)) / sp.Rational(int(cd.p), int(cd.q))
-        num, den = {}, {}
+        num: dict = {}
+        den: dict = {}
         for target, factors in ((num, fn), (den, fd)):
             for q, k in factors:
                 expr = self._readable(q)
@@ -793,8 +802,12 @@ class _TrigForm:
         if len(q) <= self._FU_TERMS and len(self.F.angles) >= 1 and expr.has(sp.sin, sp.cos):
             try:
                 short = sp.fu(expr)
-                halved = sp.factor(short.replace(lambda x: isinstance(x, (sp.sin, sp.cos)) and _double(x.args[0]) is not None,
-                                                 lambda x: _halve(x)))
+                halved = sp.factor(
+                    short.replace(
+                        lambda x: isinstance(x, (sp.sin, sp.cos)) and _double(x.args[0]) is not None,
+                        lambda x: _halve(x),
+                    )
+                )
                 for cand in (short, halved):
                     if sp.count_ops(cand) < sp.count_ops(expr):
                         expr = cand

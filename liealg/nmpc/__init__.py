@@ -54,16 +54,17 @@ way to import.
 
 May use: :mod:`liealg.arguments`, :mod:`liealg.lie`, :mod:`liealg.flows`, :mod:`liealg.chained`.
 """
+
 from __future__ import annotations
 
 from .closed_loop import ClosedLoop, simulate
 from .first_step import STEERING_STEPS, FirstSearch, first_search, search_starts, steering_starts
+from .model_problem import ModelProblem, move_matrix
+from .model_steering import ChainedChart, ModelSteering, SingularPath, chained_moves, first_within, steer_model
 from .prediction import cost, expand_moves, predict, predict_with_jacobian, stationary_zero_plan, zero_plan_gradient
 from .reference import flow_float, homogeneous_norm, interval_max_abs
-from .model_problem import ModelProblem, move_matrix
 from .settings import MULTISTART, MULTISTART_STEERED, PAPER_X0, NMPCSettings, model_settings, paper_settings
 from .solver import SolveReport, solve
-from .model_steering import ChainedChart, ModelSteering, SingularPath, chained_moves, first_within, steer_model
 from .sweep import ROW_KEYS, grid_states, job_seed, make_jobs, random_states, run_job, steps_to_reach
 
 __all__ = [

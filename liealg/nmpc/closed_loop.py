@@ -1,9 +1,10 @@
 """The closed loop of Fig. 1: the NMPC with Internal Model Control, warm starts, a terminal mode."""
+
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -32,7 +33,7 @@ class ClosedLoop:
     """One :class:`SolveReport` per step."""
     y_ref: np.ndarray | None = None
     """The reference (constant)."""
-    first_search: "FirstSearch | None" = None
+    first_search: FirstSearch | None = None
     """What the first-step search tried (:func:`first_search`); ``None`` when the first plan was given."""
     model: object = None
     """The user's model (a :class:`~liealg.flows.field_model.FieldModel`), or ``None``: the chained system."""
@@ -50,8 +51,11 @@ class ClosedLoop:
 
     def failures(self) -> list:
         """Steps whose solve did not succeed, with status and message."""
-        return [{"step": i, "status": r.status, "cost": r.cost, "violation": r.violation}
-                for i, r in enumerate(self.reports) if not r.success]
+        return [
+            {"step": i, "status": r.status, "cost": r.cost, "violation": r.violation}
+            for i, r in enumerate(self.reports)
+            if not r.success
+        ]
 
     def between_samples_max_abs(self) -> np.ndarray:
         """``max |x_k(t)|`` of the process over the whole run, per component: exact (root-based) on the
@@ -79,10 +83,21 @@ class ClosedLoop:
         return max(viol, 0.0)
 
 
-def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
-             process: Callable | None = None, output_disturbance=None, imc: str = "parallel",
-             warm: str = "shift", guess=None, multistart: int | None = None,
-             finish: float | None = None, model=None) -> ClosedLoop:
+def simulate(
+    s: NMPCSettings,
+    x0: Sequence[float] | np.ndarray,
+    steps: int,
+    *,
+    y_ref=None,
+    process: Callable | None = None,
+    output_disturbance=None,
+    imc: str = "parallel",
+    warm: str = "shift",
+    guess=None,
+    multistart: int | None = None,
+    finish: float | None = None,
+    model=None,
+) -> ClosedLoop:
     """Closed loop of Fig. 1 for ``steps`` sampling periods.
 
     Parameters
@@ -147,7 +162,8 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
     if model is not None:
         if finish is not None:
             raise ValueError("the terminal mode (finish) steers the chained system; it has no user-model version")
-        def step(x, u):                 # the parallel model: the model's flow, made accurate
+
+        def step(x, u):  # the parallel model: the model's flow, made accurate
             return accurate_flow(model, x, u)
 
         if process is None:
@@ -209,8 +225,16 @@ def simulate(s: NMPCSettings, x0: Sequence[float], steps: int, *, y_ref=None,
             plan = np.vstack([rep.u[1:], rep.u[-1:]]) if s.Nc > 1 else rep.u.copy()
         else:
             plan = None
-    return ClosedLoop(settings=s, x=np.array(xs), y=np.array(ys), u=np.array(us).reshape(len(us), s.m),
-                      reports=reports, y_ref=y_ref, first_search=searched, model=model)
+    return ClosedLoop(
+        settings=s,
+        x=np.array(xs),
+        y=np.array(ys),
+        u=np.array(us).reshape(len(us), s.m),
+        reports=reports,
+        y_ref=y_ref,
+        first_search=searched,
+        model=model,
+    )
 
 
 def _steering_reports(start, y_d, s: NMPCSettings) -> list:
@@ -224,13 +248,24 @@ def _steering_reports(start, y_d, s: NMPCSettings) -> list:
     # (homogeneity; left invariance makes steering e to 0 the same as start to y_d)
     a = homogeneous_norm(e)
     r = np.maximum(np.arange(s.n), 1).astype(float)
-    v, w = steer_float(e / a ** r, np.zeros(s.n), nc=s.n)
+    v, w = steer_float(e / a**r, np.zeros(s.n), nc=s.n)
     v, w = v * a / s.Te, w * a / s.Te
     seconds = (time.perf_counter() - t0) / s.n
     out = []
     for i in range(s.n):
         plan = np.zeros((s.Nc, 2))
         plan[: s.n - i] = np.column_stack([v[i:], w[i:]])
-        out.append(SolveReport(u=plan, cost=float("nan"), status="converged", success=True, iterations=0,
-                               nfev=0, njev=0, seconds=seconds, method="steering (terminal mode)"))
+        out.append(
+            SolveReport(
+                u=plan,
+                cost=float("nan"),
+                status="converged",
+                success=True,
+                iterations=0,
+                nfev=0,
+                njev=0,
+                seconds=seconds,
+                method="steering (terminal mode)",
+            )
+        )
     return out

@@ -18,6 +18,7 @@ Every function takes plain arrays: ``idx[j]`` is the free move used by interval 
 zero move), ``scale`` the residual weights ``(Np, n)``.  Nothing here is imported unless numba is
 installed and the compiled engine is chosen (:mod:`.engine`).
 """
+
 from __future__ import annotations
 
 import math
@@ -77,8 +78,15 @@ def _advance(x, S, ncol, v, w, t, col, xo, So, cm, jac):
 @njit(cache=True)
 def _gram_work(n, nv, Np):
     """The work arrays of :func:`_gram` (allocated once per solve: a cold allocation is slow)."""
-    return (np.empty(n), np.empty(n), np.zeros((n, nv)), np.zeros((n, nv)), np.empty(n),
-            np.zeros((nv + 1, Np * n)), np.empty(nv + 1, dtype=np.int64))
+    return (
+        np.empty(n),
+        np.empty(n),
+        np.zeros((n, nv)),
+        np.zeros((n, nv)),
+        np.empty(n),
+        np.zeros((nv + 1, Np * n)),
+        np.empty(nv + 1, dtype=np.int64),
+    )
 
 
 @njit(cache=True)
@@ -214,8 +222,16 @@ def _chol_solve(A, rows, nr, b, out, L):
 @njit(cache=True)
 def _qp_work(nv):
     """The work arrays of :func:`_box_qp`."""
-    return (np.empty(nv, dtype=np.bool_), np.empty(nv, dtype=np.bool_), np.empty(nv), np.empty(nv, dtype=np.int64),
-            np.empty(nv, dtype=np.int64), np.empty(nv), np.empty(nv), np.empty((nv, nv)))
+    return (
+        np.empty(nv, dtype=np.bool_),
+        np.empty(nv, dtype=np.bool_),
+        np.empty(nv),
+        np.empty(nv, dtype=np.int64),
+        np.empty(nv, dtype=np.int64),
+        np.empty(nv),
+        np.empty(nv),
+        np.empty((nv, nv)),
+    )
 
 
 @njit(cache=True)
@@ -365,7 +381,7 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
     f = G[0, 0]
     dmax = 1.0
     znorm = 0.0
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007  (the count of iterations is returned after the loop)
         if fresh:
             f = G[0, 0]
             for i in range(nv):
@@ -408,8 +424,9 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
             if have_retry:
                 info = _box_qp(A, g, lo_z, hi_z, was_lo, was_hi, retry, True, held_lo, held_hi, p, fi, hj, rhs, pf, L)
             else:
-                info = _box_qp(A, g, lo_z, hi_z, start_lo, start_hi, retry, False, held_lo, held_hi, p, fi, hj, rhs,
-                               pf, L)
+                info = _box_qp(
+                    A, g, lo_z, hi_z, start_lo, start_hi, retry, False, held_lo, held_hi, p, fi, hj, rhs, pf, L
+                )
             for i in range(nv):
                 was_lo[i] = p[i] <= lo_z[i]
                 was_hi[i] = p[i] >= hi_z[i]
@@ -417,7 +434,7 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
             have_retry = info == 0
             ss = 0.0
             for i in range(nv):
-                zt = min(max(z[i] + p[i], lb[i]), ub[i])      # rounding only: p is in the box
+                zt = min(max(z[i] + p[i], lb[i]), ub[i])  # rounding only: p is in the box
                 if was_lo[i]:
                     zt = lb[i]
                 if was_hi[i]:
@@ -435,7 +452,7 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
                 dHd += dz[a] * s
             pred = -(2.0 * gd + dHd)
         else:
-            info = _chol_solve(A, rows, nv, g, dz, L)     # dz = step, the move is -step
+            info = _chol_solve(A, rows, nv, g, dz, L)  # dz = step, the move is -step
             ss = 0.0
             gs = 0.0
             ds = 0.0
@@ -460,7 +477,7 @@ def lm(x0, yd, idx, T, scale, z0, lb, ub, boxed, max_iter, tol):
         f_t = Gt[0, 0]
         rho = (f - f_t) / pred if pred > 0 else -1.0
         if rho > 0:
-            small = (f - f_t) <= tol * f and mu <= 1e-6 * dmax     # not a heavily damped step
+            small = (f - f_t) <= tol * f and mu <= 1e-6 * dmax  # not a heavily damped step
             for i in range(nv):
                 z[i] = z_try[i]
             G, Gt = Gt, G

@@ -7,6 +7,7 @@ process free of numba's import and first compilation).  Both engines run the sam
 step (:mod:`.compiled` against :func:`.solver.levenberg_marquardt`), and the tests compare them.  A user's model
 (:class:`.model_problem.ModelProblem`) always runs on the numpy loop.
 """
+
 from __future__ import annotations
 
 import functools

@@ -1,9 +1,10 @@
 """The first NMPC step of a closed loop: a search over many starts (the first problem has several minima)."""
+
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
@@ -64,7 +65,7 @@ def search_starts(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, co
     out = []
     for i in range(count):
         kind = i % 4
-        if kind == 3:       # near a corner: every move near a bound (bang-bang), random signs
+        if kind == 3:  # near a corner: every move near a bound (bang-bang), random signs
             out.append(rng.choice((-0.9, 0.9), size=(s.Nc, s.m)) * lim)
         else:
             out.append(rng.uniform(-1, 1, size=(s.Nc, s.m)) * lim * (1.0, 0.5, 0.25)[kind])
@@ -87,12 +88,14 @@ def _lowest(pool: list, count: int) -> list:
     first_ok = next((i for i, item in enumerate(order) if not item[0][0]), None)
     if first_ok is not None and first_ok >= count > 0:
         order.insert(count - 1, order.pop(first_ok))
-    chosen = []
+    chosen: list = []
     for key, z in order:
         if len(chosen) >= count:
             break
-        if any(abs(key[1] - k[1]) <= 1e-9 * max(abs(k[1]), 1e-300) and np.allclose(z, c, rtol=1e-6, atol=1e-9)
-               for k, c in chosen):
+        if any(
+            abs(key[1] - k[1]) <= 1e-9 * max(abs(k[1]), 1e-300) and np.allclose(z, c, rtol=1e-6, atol=1e-9)
+            for k, c in chosen
+        ):
             continue
         chosen.append((key, z))
     return chosen
@@ -160,9 +163,18 @@ def _steer_moves(x0, y_d, m: int, a: float):
     return moves if np.all(np.isfinite(moves)) else None
 
 
-def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, starts: int | None = None,
-                 explore: int | None = None, refine: int | None = None, seed: int | None = None,
-                 continuation: bool | None = None, extra: Sequence | None = None, model=None):
+def first_search(
+    x0: Sequence[float],
+    y_d: Sequence[float],
+    s: NMPCSettings,
+    starts: int | None = None,
+    explore: int | None = None,
+    refine: int | None = None,
+    seed: int | None = None,
+    continuation: bool | None = None,
+    extra: Sequence | None = None,
+    model=None,
+):
     """The first NMPC optimisation of a closed loop, searched over many starts (issue 10, point 6).
 
     The first problem is nonconvex with several local minima (there is no previous plan to
@@ -218,7 +230,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
         count = int(starts)
     elif model is None:
         count = s.random_starts()
-    else:                              # no steering starts on a user's model: the full count
+    else:  # no steering starts on a user's model: the full count
         count = MULTISTART if s.multistart is None else int(s.multistart)
     explore = s.first_explore if explore is None else int(explore)
     refine = s.first_refine if refine is None else max(int(refine), 1)
@@ -231,8 +243,17 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
     if continuation and s.Nc >= 2:
         from dataclasses import replace
 
-        inner = first_search(x0, y_d, replace(s, Nc=s.Nc - 1), starts=count, explore=explore, refine=refine,
-                             seed=seed, continuation=True, model=model)
+        inner = first_search(
+            x0,
+            y_d,
+            replace(s, Nc=s.Nc - 1),
+            starts=count,
+            explore=explore,
+            refine=refine,
+            seed=seed,
+            continuation=True,
+            model=model,
+        )
         u = inner[0].u
         candidates.append(np.vstack([u, u[-1:]]).ravel())
     for plan in extra or []:
@@ -260,7 +281,7 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
         results.append(((viol > 1e-6, c), z, status, viol, stage))
     results.sort(key=lambda item: item[0])
     (_, c), z, status, viol, stage = results[0]
-    minima = []
+    minima: list = []
     for (bad, cost_), *_ in results:
         if not bad and not any(abs(cost_ - m) <= 1e-7 * max(abs(m), 1e-300) for m in minima):
             minima.append(cost_)
@@ -272,8 +293,19 @@ def first_search(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, sta
         nfev, njev, flops = nfev + rep_in.nfev, njev + rep_in.njev, flops + rep_in.flops
         ntried += fs_in.starts
     seconds = time.perf_counter() - t0
-    rep = SolveReport(u=z.reshape(s.Nc, s.m), cost=c, status=status, success=(status == "converged" and viol <= 1e-6),
-                      iterations=iters, nfev=nfev, njev=njev, seconds=seconds,
-                      method=f"{stage}, first-step search({ntried} starts)", flops=flops, violation=viol)
-    return rep, FirstSearch(starts=ntried, distinct_minima=len(minima), best_cost=c, seconds=seconds,
-                            minima=sorted(minima))
+    rep = SolveReport(
+        u=z.reshape(s.Nc, s.m),
+        cost=c,
+        status=status,
+        success=(status == "converged" and viol <= 1e-6),
+        iterations=iters,
+        nfev=nfev,
+        njev=njev,
+        seconds=seconds,
+        method=f"{stage}, first-step search({ntried} starts)",
+        flops=flops,
+        violation=viol,
+    )
+    return rep, FirstSearch(
+        starts=ntried, distinct_minima=len(minima), best_cost=c, seconds=seconds, minima=sorted(minima)
+    )

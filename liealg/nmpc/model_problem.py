@@ -9,9 +9,10 @@ per move, by a second model of period ``Te / substeps``.  Where the model leaves
 (:class:`~liealg.flows.field_model.ModelDomainError`) the cost is ``+inf``: the Levenberg-Marquardt step
 is rejected and damped, an explored start is ranked last.
 
-It offers what :func:`liealg.nmpc.solver.levenberg_marquardt`, ``_slsqp`` and :func:`~liealg.nmpc.solver.refine_plan` read of a problem
-(``gram``, ``residual_jac``, ``cost_of``, ``state_constraints``, ``violation``, ``bounds``, ...).
+It offers what :func:`liealg.nmpc.solver.levenberg_marquardt`, ``_slsqp`` and :func:`~liealg.nmpc.solver.refine_plan`
+read of a problem (``gram``, ``residual_jac``, ``cost_of``, ``state_constraints``, ``violation``, ``bounds``, ...).
 """
+
 from __future__ import annotations
 
 import math
@@ -31,8 +32,13 @@ def _variant(model: FieldModel, Te: float, substeps: int | None) -> FieldModel:
     key = (float(Te), substeps)
     if key not in cache:
         method = {"exact": "exact", "casadi-dop853": "casadi", "scipy-dop853": "scipy"}.get(model.kind, "auto")
-        cache[key] = FieldModel(model.system, key[0], method=method, substeps=substeps,
-                                jit=False if getattr(model, "_jit_option", None) is False else None)
+        cache[key] = FieldModel(
+            model.system,
+            key[0],
+            method=method,
+            substeps=substeps,
+            jit=False if getattr(model, "_jit_option", None) is False else None,
+        )
     return cache[key]
 
 
@@ -77,13 +83,15 @@ def accurate_flow(model: FieldModel, x, u, tol: float = 1e-12, max_substeps: int
     while k <= max_substeps:
         try:
             cur = _variant(model, model.Te, k).flow(x, u)
-        except ModelAccuracyError:     # too coarse for this move: refine
+        except ModelAccuracyError:  # too coarse for this move: refine
             cur = None
         if cur is not None and prev is not None and np.max(np.abs(cur - prev)) <= tol * (1 + np.max(np.abs(cur))):
             return cur
         prev, k = cur, 2 * k
-    raise ModelAccuracyError(f"the held move u = {tuple(np.asarray(u, dtype=float))} does not settle to {tol:g} "
-                             f"with {max_substeps} fixed steps")
+    raise ModelAccuracyError(
+        f"the held move u = {tuple(np.asarray(u, dtype=float))} does not settle to {tol:g} "
+        f"with {max_substeps} fixed steps"
+    )
 
 
 def move_matrix(Np: int, Nc: int, m: int, tail: str = "hold", repeat: int = 1) -> np.ndarray:
@@ -115,7 +123,7 @@ def move_matrix(Np: int, Nc: int, m: int, tail: str = "hold", repeat: int = 1) -
             continue
         for r in range(repeat):
             row = (j * repeat + r) * m
-            E[row:row + m, c * m:(c + 1) * m] = eye
+            E[row : row + m, c * m : (c + 1) * m] = eye
     return E
 
 
@@ -200,8 +208,10 @@ class ModelProblem:
         s = self.s
         fine = getattr(self, "_fine_model", None)
         if fine is None:
-            fine = self._fine_model = (with_period(self.model, self.model.Te / s.substeps),
-                                       move_matrix(s.Np, s.Nc, s.m, s.tail, repeat=s.substeps))
+            fine = self._fine_model = (
+                with_period(self.model, self.model.Te / s.substeps),
+                move_matrix(s.Np, s.Nc, s.m, s.tail, repeat=s.substeps),
+            )
         return fine
 
     def state_constraints(self, z):

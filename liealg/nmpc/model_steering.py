@@ -17,11 +17,12 @@ controls: ``n`` of them steer any state to any other exactly (:func:`liealg.chai
 
 :func:`steer_model` does all of it; :func:`first_within` finds where a closed loop hands over.
 """
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
@@ -41,7 +42,7 @@ class SingularPath(ValueError):
 
 
 class ChainedChart:
-    """A transformation to chained form compiled for floats: ``φ``, ``G = d(v, w)/du``, the fields, its singular factors.
+    """A transformation to chained form compiled for floats: ``φ``, ``G = d(v, w)/du``, the fields, singular factors.
 
     Parameters
     ----------
@@ -109,7 +110,7 @@ class ChainedChart:
     def regular(self, z) -> bool:
         """``z`` is off the transformation's singular set (by :data:`FACTOR_FLOOR`) and ``φ(z)`` is finite."""
         m = self.margin(z)
-        return bool(m > FACTOR_FLOOR and np.all(np.isfinite(self.phi(z))))   # nan > floor is False
+        return bool(m > FACTOR_FLOOR and np.all(np.isfinite(self.phi(z))))  # nan > floor is False
 
     def inputs(self, z, vw) -> np.ndarray:
         """The model's inputs ``u = G(z)^{-1} (v, w)`` giving the chained inputs ``(v, w)`` at ``z``."""
@@ -124,11 +125,11 @@ class ChainedChart:
 def _values(f, z):
     try:
         return f([float(c) for c in z])
-    except (ValueError, ZeroDivisionError, OverflowError):   # math domain errors: off the domain
+    except (ValueError, ZeroDivisionError, OverflowError):  # math domain errors: off the domain
         return float("nan")
 
 
-def chained_moves(start: Sequence[float], target: Sequence[float]) -> np.ndarray:
+def chained_moves(start: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray) -> np.ndarray:
     """``n`` held ``(v, w)`` moves (unit time) taking ``start`` to ``target`` in the (2,n) chained form.
 
     The group error ``e = target^{-1} . start`` is dilated to unit size, ``Δ_{1/a}(e)`` with
@@ -150,8 +151,8 @@ def chained_moves(start: Sequence[float], target: Sequence[float]) -> np.ndarray
     [0.0, 0.0, 0.0, 0.0]
     """
     from ..chained.group import group_inverse, group_product
-    from .reference import homogeneous_norm
     from ..chained.steering import steer
+    from .reference import homogeneous_norm
 
     start = [float(c) for c in start]
     target = [float(c) for c in target]
@@ -166,8 +167,8 @@ def chained_moves(start: Sequence[float], target: Sequence[float]) -> np.ndarray
         return np.zeros((n, 2))
     r = np.maximum(np.arange(n), 1).astype(float)
     # the unit error read on a grid of 2^-64 (within 1e-19 of the float; small exact rationals)
-    unit_error = np.sign(e) * (np.abs(e) ** (1.0 / r) / a) ** r   # e_k / a^r_k, never 0/0 when a^r_k underflows
-    unit = [Fraction(round(float(c) * 2 ** 64), 2 ** 64) for c in unit_error]
+    unit_error = np.sign(e) * (np.abs(e) ** (1.0 / r) / a) ** r  # e_k / a^r_k, never 0/0 when a^r_k underflows
+    unit = [Fraction(round(float(c) * 2**64), 2**64) for c in unit_error]
     vs, ws = steer(unit, [0] * n, nc=n)
     return a * np.array([[float(v), float(w)] for v, w in zip(vs, ws)])
 
@@ -196,9 +197,16 @@ class ModelSteering:
     """How the path was integrated."""
 
 
-def steer_model(system: DriftlessSystem, transform, start: Sequence[float], target: Sequence[float],
-                Te: float = 1.0, rtol: float = 1e-13, atol: float = 1e-13, chart: ChainedChart | None = None
-                ) -> ModelSteering:
+def steer_model(
+    system: DriftlessSystem,
+    transform,
+    start: Sequence[float] | np.ndarray,
+    target: Sequence[float] | np.ndarray,
+    Te: float = 1.0,
+    rtol: float = 1e-13,
+    atol: float = 1e-13,
+    chart: ChainedChart | None = None,
+) -> ModelSteering:
     """Steer ``system`` from ``start`` to ``target`` exactly through the chained form ``transform``.
 
     Parameters
@@ -268,7 +276,7 @@ def steer_model(system: DriftlessSystem, transform, start: Sequence[float], targ
             raise SingularPath(f"the transformation to chained form is singular on the path, at {_shown(z)}")
         firsts.append(chart.inputs(z, held))
 
-        def rhs(t, y):
+        def rhs(t, y, held=held):
             with np.errstate(all="ignore"):
                 try:
                     return chart.velocity(y, held)
@@ -278,12 +286,13 @@ def steer_model(system: DriftlessSystem, transform, start: Sequence[float], targ
         def crossing(t, y):  # a singular factor changing sign: singular between samples
             return chart.sign(y)
 
-        crossing.terminal = True
-        sol = solve_ivp(rhs, (0.0, Te), z, method="DOP853", rtol=rtol, atol=atol, dense_output=True,
-                        events=crossing)
+        crossing.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads an event's attributes
+        sol = solve_ivp(rhs, (0.0, Te), z, method="DOP853", rtol=rtol, atol=atol, dense_output=True, events=crossing)
         if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
-            raise SingularPath(f"the transformation to chained form is singular on the path (the feedback "
-                               f"loop stopped near {_shown(sol.y[:, -1])})")
+            raise SingularPath(
+                f"the transformation to chained form is singular on the path (the feedback "
+                f"loop stopped near {_shown(sol.y[:, -1])})"
+            )
         for t in samples:
             y = sol.sol(t)
             if not regular(y):
@@ -295,12 +304,20 @@ def steer_model(system: DriftlessSystem, transform, start: Sequence[float], targ
     X = np.array(states)
     C = np.array(chained)
     replay = float(np.max(np.abs(np.array([chart.phi(z) for z in X]) - C)))
-    return ModelSteering(moves=moves, chained=C, x=X, u_first=np.array(firsts), max_abs_u=max_u,
-                         max_abs_x=max_x, replay_error=replay, final_error=float(np.linalg.norm(X[-1] - target)),
-                         method=f"solve_ivp (DOP853, rtol = {rtol:g}, atol = {atol:g}) of z' = g(z) G(z)^-1 (v, w)")
+    return ModelSteering(
+        moves=moves,
+        chained=C,
+        x=X,
+        u_first=np.array(firsts),
+        max_abs_u=max_u,
+        max_abs_x=max_x,
+        replay_error=replay,
+        final_error=float(np.linalg.norm(X[-1] - target)),
+        method=f"solve_ivp (DOP853, rtol = {rtol:g}, atol = {atol:g}) of z' = g(z) G(z)^-1 (v, w)",
+    )
 
 
-def first_within(x: np.ndarray, target: Sequence[float], radius: float) -> int | None:
+def first_within(x: np.ndarray, target: Sequence[float] | np.ndarray, radius: float) -> int | None:
     """The first index ``k`` with ``||x[k] - target|| < radius`` (where a closed loop hands over), or ``None``.
 
     >>> first_within(np.array([[1.0, 0.0], [0.1, 0.0], [0.01, 0.0]]), [0.0, 0.0], 0.5)

@@ -1,9 +1,9 @@
 """The prediction (11)-(12) of a plan and the cost (1): states at any times, with the analytic Jacobian."""
+
 from __future__ import annotations
 
 import functools
-import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -62,11 +62,10 @@ class _Layout:
         M = len(offsets)
         self.n, self.Np, self.Nc, self.M = n, Np, Nc, M
         self.t = np.asarray(offsets, dtype=float)
-        idx = np.array([(move_index(j, Nc, tail) if move_index(j, Nc, tail) is not None else -1)
-                        for j in range(Np)])
+        idx = np.array([(move_index(j, Nc, tail) if move_index(j, Nc, tail) is not None else -1) for j in range(Np)])
         self.live = (idx >= 0).astype(float)
         self.idx0 = np.maximum(idx, 0)
-        sel = np.zeros((Np + 1, Nc))          # source i' = r + 1 -> column of move r
+        sel = np.zeros((Np + 1, Nc))  # source i' = r + 1 -> column of move r
         for r, col in enumerate(idx):
             if col >= 0:
                 sel[r + 1, col] = 1.0
@@ -84,11 +83,11 @@ class _Layout:
         self.kdiv_inv = 1.0 / np.maximum(np.arange(n, dtype=float), 1.0)
         self.npow = npow
         self.inv_k = 1.0 / np.maximum(np.arange(max(n, npow) + 1, dtype=float), 1.0)
-        self.gather_t = np.ascontiguousarray(gi.T)            # (m, n)
-        self.maskT3 = np.ascontiguousarray(mask.T)[:, :, None]   # (Np+1, Q, 1)
-        self.selT = np.ascontiguousarray(sel.T)               # (Nc, Np+1)
+        self.gather_t = np.ascontiguousarray(gi.T)  # (m, n)
+        self.maskT3 = np.ascontiguousarray(mask.T)[:, :, None]  # (Np+1, Q, 1)
+        self.selT = np.ascontiguousarray(sel.T)  # (Nc, Np+1)
         self.live3 = self.live[:, None, None]
-        self.col_q = np.maximum(idx, 0)[q_interval]           # column of each target's own move
+        self.col_q = np.maximum(idx, 0)[q_interval]  # column of each target's own move
         self.arange_q = np.arange(len(q_interval))
         self.live_q3 = self.live[q_interval][:, None, None]
 
@@ -127,7 +126,7 @@ def states_at_offsets(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     kdi = L.kdiv_inv
     Q = len(L.q_interval)
     # full increments b_r = g_r: (vT, wT, v w T^2/2, ..., v^{k-1} w T^k / k!); src rows = sources
-    C = _powers_last(VT, n, inv)                                        # (Np, n): (vT)^k/k!
+    C = _powers_last(VT, n, inv)  # (Np, n): (vT)^k/k!
     src = np.zeros((Np + 1, n + 1))
     src[0, :n] = x0
     src[1:, 0] = VT
@@ -138,14 +137,14 @@ def states_at_offsets(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     Wq = W[qi]
     tq = L.q_t
     Vt = Vq * tq
-    tauT = (E[qi] + Vt)[None, :] - E[:, None]                           # (Np+1, Q)
-    P = _powers_last(tauT, L.npow, inv)                                 # (Np+1, Q, m)
+    tauT = (E[qi] + Vt)[None, :] - E[:, None]  # (Np+1, Q)
+    P = _powers_last(tauT, L.npow, inv)  # (Np+1, Q, m)
     P *= L.maskT3
-    Ct = _powers_last(Vt, n, inv)                                       # (Q, n)
+    Ct = _powers_last(Vt, n, inv)  # (Q, n)
     bt = np.empty((Q, n))
     bt[:, 0] = Vt
     bt[:, 1:] = (Wq * tq)[:, None] * (Ct[:, :-1] * kdi[1:])
-    D = src[:, L.gather_t]                                              # (Np+1, m, n)
+    D = src[:, L.gather_t]  # (Np+1, m, n)
     X = np.matmul(P, D).sum(axis=0) + bt
     if not jac:
         return X, None
@@ -160,20 +159,22 @@ def states_at_offsets(x0, u, s: NMPCSettings, offsets: tuple, jac: bool):
     dsrc[1:, 1, 1] = T
     if n > 2:
         kk = kdi[2:]
-        dsrc[1:, 2:n, 0] = T * (Xs[:, 1:n - 1] - src[1:, 1:n - 1]) + (W * T * T)[:, None] * (C[:, :n - 2] * kk)
-        dsrc[1:, 2:n, 1] = T * (C[:, 1:n - 1] * kk)
+        dsrc[1:, 2:n, 0] = T * (Xs[:, 1 : n - 1] - src[1:, 1 : n - 1]) + (W * T * T)[:, None] * (C[:, : n - 2] * kk)
+        dsrc[1:, 2:n, 1] = T * (C[:, 1 : n - 1] * kk)
     dsrc[1:] *= L.live3
-    Dd = dsrc[:, L.gather_t, :].reshape(Np + 1, L.npow, 2 * n)          # (Np+1, m, n*2)
-    Y = np.matmul(P, Dd)                                                # (Np+1, Q, n*2)
-    S = (L.selT @ Y.reshape(Np + 1, -1)).reshape(nc, Q, n, 2)           # sum over the intervals of a column
+    Dd = dsrc[:, L.gather_t, :].reshape(Np + 1, L.npow, 2 * n)  # (Np+1, m, n*2)
+    Y = np.matmul(P, Dd)  # (Np+1, Q, n*2)
+    S = (L.selT @ Y.reshape(Np + 1, -1)).reshape(nc, Q, n, 2)  # sum over the intervals of a column
     # own move of the target's interval, at offset t: x_i . g_i(t)
     own = np.zeros((Q, n, 2))
     own[:, 0, 0] = tq
     own[:, 1, 1] = tq
     if n > 2:
         kk = kdi[2:]
-        own[:, 2:, 0] = tq[:, None] * (X[:, 1:n - 1] - bt[:, 1:n - 1]) + (Wq * tq * tq)[:, None] * (Ct[:, :n - 2] * kk)
-        own[:, 2:, 1] = tq[:, None] * (Ct[:, 1:n - 1] * kk)
+        own[:, 2:, 0] = tq[:, None] * (X[:, 1 : n - 1] - bt[:, 1 : n - 1]) + (Wq * tq * tq)[:, None] * (
+            Ct[:, : n - 2] * kk
+        )
+        own[:, 2:, 1] = tq[:, None] * (Ct[:, 1 : n - 1] * kk)
     own *= L.live_q3
     S[L.col_q, L.arange_q] += own
     return X, S.transpose(1, 2, 0, 3).reshape(Q, n, 2 * nc)
@@ -234,7 +235,7 @@ def zero_plan_gradient(x: Sequence[float], y_d: Sequence[float], s: NMPCSettings
     return 2.0 * np.einsum("jk,jkl->l", r, S)
 
 
-def stationary_zero_plan(x: Sequence[float], y_d: Sequence[float] | None = None) -> bool:
+def stationary_zero_plan(x: Sequence[float] | np.ndarray, y_d: Sequence[float] | None = None) -> bool:
     """Is the zero plan a stationary point of ``J`` (``Q(1) = I``)?
 
     At ``u = 0`` every predicted state is ``x``, ``dx_j/dv_i = X1(x)`` and ``dx_j/dw_i = e_2``, so

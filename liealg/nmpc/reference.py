@@ -8,11 +8,12 @@ sensitivities (:class:`_Model`) are what the fast evaluators of :mod:`.predictio
 steps the process and the parallel model with it.  :func:`interval_max_abs` gives the exact
 extrema between samples, :func:`homogeneous_norm` the size of an error under the dilations of (6).
 """
+
 from __future__ import annotations
 
 import functools
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -50,13 +51,13 @@ class _Model:
         tau = v * t
         phi = self.flow_matrix(tau)
         px = phi @ x
-        tk = (t ** self.k) * self.inv_fact  # t^k/k!
-        vk = v ** self.e_v
+        tk = (t**self.k) * self.inv_fact  # t^k/k!
+        vk = v**self.e_v
         b = w * vk * tk
         b[0] = tau
         b[1] = w * t
         # db/dv = (k-1) v^{k-2} w t^k/k! for k >= 2
-        dbv = (self.k - 1) * (v ** self.e_dv) * w * tk
+        dbv = (self.k - 1) * (v**self.e_dv) * w * tk
         dbv[0] = t
         dbv[1] = 0.0
         dbw = vk * tk
@@ -69,7 +70,7 @@ class _Model:
         return px + b, phi, dv, dbw
 
 
-def flow_float(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.ndarray:
+def flow_float(x: Sequence[float] | np.ndarray, v: float, w: float, Te: float = 1.0) -> np.ndarray:
     """State after holding ``(v, w)`` for ``Te`` from ``x`` (float version of :func:`liealg.chained.group.flow`).
 
     Examples
@@ -88,7 +89,7 @@ def _model(n: int) -> _Model:
 
 
 # --------------------------------------------------------------------------------------------
-def interval_max_abs(x: Sequence[float], v: float, w: float, Te: float = 1.0) -> np.ndarray:
+def interval_max_abs(x: Sequence[float] | np.ndarray, v: float, w: float, Te: float = 1.0) -> np.ndarray:
     """``max_{0<=t<=Te} |x_k(t)|`` for each k along a held control (exact up to rounding).
 
     ``x_k(t)`` is a polynomial of degree ``k`` in ``t`` (see the module docstring); its maximum
@@ -110,7 +111,7 @@ def interval_max_abs(x: Sequence[float], v: float, w: float, Te: float = 1.0) ->
         else:
             c = np.zeros(k + 1)
             for m in range(k):
-                c[m] = v ** m / math.factorial(m) * x[k - m]
+                c[m] = v**m / math.factorial(m) * x[k - m]
             c[k] += v ** (k - 1) * w / math.factorial(k)
         p = np.polynomial.Polynomial(c)
         pts = [0.0, Te]
@@ -127,7 +128,7 @@ def interval_max_abs(x: Sequence[float], v: float, w: float, Te: float = 1.0) ->
     return out
 
 
-def homogeneous_norm(e: Sequence[float]) -> float:
+def homogeneous_norm(e: Sequence[float] | np.ndarray) -> float:
     """``max_k |e_k|^{1/r_k}`` with the dilation weights ``r = (1, 1, 2, ..., n-1)`` of (6).
 
     The chained system is homogeneous: ``Delta_d(x) = (d x_1, d x_2, d^2 x_3, ..., d^{n-1} x_n)``

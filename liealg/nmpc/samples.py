@@ -1,4 +1,5 @@
 """The samples ``x(k+1..k+Np|k)`` of a plan and their Jacobian in two matrix products: what the solver evaluates."""
+
 from __future__ import annotations
 
 import functools
@@ -40,8 +41,8 @@ class SampleLayout:
         self.n, self.Np, self.Nc, self.T = n, Np, Nc, float(Te)
         T = self.T
         idx = [(-1 if move_index(j, Nc, tail) is None else move_index(j, Nc, tail)) for j in range(Np)]
-        npow = max(n - 1, 1)                  # powers m = 0..n-2 of exp(A tau)
-        NS = Np + 2                           # sources s = 0..Np, and the pseudo-source of a^e/e!
+        npow = max(n - 1, 1)  # powers m = 0..n-2 of exp(A tau)
+        NS = Np + 2  # sources s = 0..Np, and the pseudo-source of a^e/e!
         self.npow = npow
         # (a_r, w_r) of interval r, as one matrix on z
         msel = np.zeros((2 * Np, 2 * Nc))
@@ -59,29 +60,29 @@ class SampleLayout:
         mt *= (1.0 / np.arange(1, npow))[:, None, None, None]
         self.mlin = np.vstack([mt.reshape(-1, Np) @ msel[:Np], msel])
         # the flat buffer
-        o_P1 = NS * Np                        # P[1:] starts here
+        o_P1 = NS * Np  # P[1:] starts here
         o_a = npow * NS * Np
         o_w = o_a + Np
         o_x0 = o_w + Np
-        o_b = o_x0 + n                        # b_{r,k}, k = 1..n-1
-        o_dv = o_b + (n - 1) * Np             # d/dv of x_{r+1,k} from move r, k = 2..n-1
-        o_dw = o_dv + max(n - 2, 0) * Np      # d/dw, k = 1..n-1
+        o_b = o_x0 + n  # b_{r,k}, k = 1..n-1
+        o_dv = o_b + (n - 1) * Np  # d/dv of x_{r+1,k} from move r, k = 2..n-1
+        o_dw = o_dv + max(n - 2, 0) * Np  # d/dw, k = 1..n-1
         o_T = o_dw + (n - 1) * Np
         o_0 = o_T + 1
         v = self.vals = np.zeros(o_0 + 1)
         v[o_T] = T
         self.P = v[:o_a].reshape(npow, NS, Np)
-        self.P[0, :Np + 1] = (np.arange(Np + 1)[:, None] <= np.arange(1, Np + 1)[None, :])
+        self.P[0, : Np + 1] = np.arange(Np + 1)[:, None] <= np.arange(1, Np + 1)[None, :]
         self.P[0, Np + 1] = 1.0
         self.Pflat = v[:o_a].reshape(npow * NS, Np)
-        self.lin = v[o_P1:o_x0]               # P[1:], a, w: written by one product
-        self.pw = self.P[:, Np + 1, :]        # a^e/e!, e = 0..n-2 (a view)
+        self.lin = v[o_P1:o_x0]  # P[1:], a, w: written by one product
+        self.pw = self.P[:, Np + 1, :]  # a^e/e!, e = 0..n-2 (a view)
         self.x0v = v[o_x0:o_b]
         self.w = v[o_w:o_x0]
         self.bk = v[o_b:o_dv].reshape(n - 1, Np)
         self.dv = v[o_dv:o_dw].reshape(max(n - 2, 0), Np)
         self.dw = v[o_dw:o_T].reshape(n - 1, Np)
-        self.x0_of = None                     # the start state now in x0v (by identity)
+        self.x0_of = None  # the start state now in x0v (by identity)
 
         def src(k, s_):
             if s_ == 0:
@@ -139,20 +140,20 @@ def fill_samples(L: SampleLayout, x0: np.ndarray, z: np.ndarray, jac: bool = Tru
     if L.x0_of is not x0:
         L.x0v[:] = x0
         L.x0_of = x0
-    np.dot(L.mlin, z, out=L.lin)                         # (E_j - E_s)/m, a_r/m (m >= 1); a_r = v_r Te, w_r
+    np.dot(L.mlin, z, out=L.lin)  # (E_j - E_s)/m, a_r/m (m >= 1); a_r = v_r Te, w_r
     P = L.P
     for m in range(2, L.npow):
-        P[m] *= P[m - 1]                                 # (E_j - E_s)^m/m!, a_r^m/m!
-    np.multiply(L.pw, L.tk, out=L.dw)                    # d b_{r,k}/dw = Te a^{k-1}/k!
-    np.multiply(L.dw, L.w, out=L.bk)                     # b_{r,k} = w Te a^{k-1}/k!
+        P[m] *= P[m - 1]  # (E_j - E_s)^m/m!, a_r^m/m!
+    np.multiply(L.pw, L.tk, out=L.dw)  # d b_{r,k}/dw = Te a^{k-1}/k!
+    np.multiply(L.dw, L.w, out=L.bk)  # b_{r,k} = w Te a^{k-1}/k!
     L.vals.take(L.gather, out=L.Dbuf)
     np.matmul(L.Dbuf, L.Pflat, out=L.XT)
     if jac:
         if n > 2:
             # d/dv x_{r+1,k} = Te (x_{r+1,k-1} - b_{r,k-1}) + d b_{r,k}/dv = Te (x_{r+1,k-1} - b_{r,k-1}/k)
             dv = L.dv
-            np.multiply(L.bk[:n - 2], L.ik, out=dv)
-            np.subtract(L.XT[1:n - 1], dv, out=dv)
+            np.multiply(L.bk[: n - 2], L.ik, out=dv)
+            np.subtract(L.XT[1 : n - 1], dv, out=dv)
             if L.T != 1.0:
                 dv *= L.T
         L.Zflat[L.zpos] = L.vals[L.zsrc]
@@ -163,10 +164,10 @@ def fill_samples(L: SampleLayout, x0: np.ndarray, z: np.ndarray, jac: bool = Tru
 def samples_t(x0: np.ndarray, z: np.ndarray, L: SampleLayout, jac: bool = True):
     """Transposed samples ``X^T`` (n, Np) and Jacobian ``S^T`` (2Nc, n, Np) of the plan ``z`` (fresh arrays)."""
     B = fill_samples(L, x0, z, jac)
-    XT = B[:L.n].copy()
+    XT = B[: L.n].copy()
     if not jac:
         return XT, None
-    return XT, B[L.n:].reshape(2 * L.Nc, L.n, L.Np).copy()
+    return XT, B[L.n :].reshape(2 * L.Nc, L.n, L.Np).copy()
 
 
 def _samples(x0: np.ndarray, z: np.ndarray, s: NMPCSettings, jac: bool = True, L=None):

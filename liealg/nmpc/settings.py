@@ -1,4 +1,5 @@
 """Settings of the NMPC of Sections IV-V (eqs. (1), (13), (14)) and the simulations of Section V."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,7 +18,7 @@ MULTISTART = 24
 #: a margin and hold the first step under a second (benchmarks/bench_first_search.py).
 MULTISTART_STEERED = 8
 #: Largest state or input dimension and largest horizon the settings accept (arrays of these sizes are built).
-DIMENSION_LIMIT, HORIZON_LIMIT = 10 ** 4, 10 ** 4
+DIMENSION_LIMIT, HORIZON_LIMIT = 10**4, 10**4
 #: Largest power of ten of the weights alpha^(Np-1) of eq. (14) (beyond, costs overflow double precision).
 WEIGHT_EXPONENT_LIMIT = 300
 
@@ -104,8 +105,8 @@ class NMPCSettings:
     """Bounds ``(v_max, w_max)``: ``|v| <= v_max``, ``|w| <= w_max``; ``None``: no bound."""
     x_max: float | tuple | None = None
     """Bound on the states over the prediction, ``|x_i(t)| <= x_max[i]`` (a number for all i;
-    ``inf`` leaves a state unbounded); ``None``: no state bound.  Imposed at the samples and at ``substeps`` points inside each
-    interval; the closed-loop trajectory is then checked exactly between samples
+    ``inf`` leaves a state unbounded); ``None``: no state bound.  Imposed at the samples and at ``substeps`` points
+    inside each interval; the closed-loop trajectory is then checked exactly between samples
     (:func:`interval_max_abs`)."""
     substeps: int = 4
     """Points per interval (the sample included) where state bounds are imposed in the solver."""
@@ -183,8 +184,10 @@ class NMPCSettings:
         if self.engine not in ("auto", "compiled", "numpy"):
             raise ValueError(f"engine must be 'auto', 'compiled' or 'numpy', got {self.engine!r}")
         if (self.multistart is not None and self.multistart < 0) or self.first_explore < 0 or self.first_refine < 1:
-            raise ValueError(f"the first-step search needs multistart >= 0, first_explore >= 0 and first_refine >= 1, "
-                             f"got {self.multistart}, {self.first_explore}, {self.first_refine}")
+            raise ValueError(
+                f"the first-step search needs multistart >= 0, first_explore >= 0 and first_refine >= 1, "
+                f"got {self.multistart}, {self.first_explore}, {self.first_refine}"
+            )
 
     def _check_types(self) -> None:
         """Every scalar setting: its type (integers integral, reals real, flags bool), finiteness and range,
@@ -193,9 +196,17 @@ class NMPCSettings:
 
         from ..arguments import integer, real
 
-        ints = {"n": (1, DIMENSION_LIMIT), "Np": (1, HORIZON_LIMIT), "Nc": (1, HORIZON_LIMIT), "m": (1, DIMENSION_LIMIT),
-                "substeps": (1, 10 ** 4), "max_iter": (1, None), "seed": (0, None), "first_explore": (0, None),
-                "first_refine": (1, None)}
+        ints = {
+            "n": (1, DIMENSION_LIMIT),
+            "Np": (1, HORIZON_LIMIT),
+            "Nc": (1, HORIZON_LIMIT),
+            "m": (1, DIMENSION_LIMIT),
+            "substeps": (1, 10**4),
+            "max_iter": (1, None),
+            "seed": (0, None),
+            "first_explore": (0, None),
+            "first_refine": (1, None),
+        }
         for name, (low, high) in ints.items():
             object.__setattr__(self, name, integer(getattr(self, name), name, low, high))
         if self.multistart is not None:
@@ -210,8 +221,10 @@ class NMPCSettings:
         if not isinstance(self.tail, str):
             raise TypeError(f"tail must be 'hold' or 'zero', got {self.tail!r}")
         if (self.Np - 1) * math.log10(self.alpha) > WEIGHT_EXPONENT_LIMIT:
-            raise ValueError(f"alpha = {self.alpha:g} with Np = {self.Np}: the weight alpha^(Np-1) of eq. (14) exceeds "
-                             f"1e{WEIGHT_EXPONENT_LIMIT} (the cost would overflow double precision)")
+            raise ValueError(
+                f"alpha = {self.alpha:g} with Np = {self.Np}: the weight alpha^(Np-1) of eq. (14) exceeds "
+                f"1e{WEIGHT_EXPONENT_LIMIT} (the cost would overflow double precision)"
+            )
 
     def random_starts(self) -> int:
         """Seeded random plans of the first-step search: ``multistart``, or by default
@@ -256,8 +269,12 @@ class NMPCSettings:
 
 
 #: Initial states of Section V: simulations 1-3 and simulation 4.
-PAPER_X0 = {1: (0.0, 0.0, 0.0, 0.0, 1.0), 2: (0.0, 0.0, 0.0, 0.0, 1.0), 3: (0.0, 0.0, 0.0, 0.0, 1.0),
-            4: (0.2, -0.6, 0.25, -0.3, 0.5)}
+PAPER_X0 = {
+    1: (0.0, 0.0, 0.0, 0.0, 1.0),
+    2: (0.0, 0.0, 0.0, 0.0, 1.0),
+    3: (0.0, 0.0, 0.0, 0.0, 1.0),
+    4: (0.2, -0.6, 0.25, -0.3, 0.5),
+}
 
 
 def paper_settings(sim: int, **changes) -> NMPCSettings:

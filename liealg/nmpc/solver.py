@@ -1,18 +1,19 @@
 """One NMPC optimisation (2): Levenberg-Marquardt on the box of the bounds, SLSQP under state bounds."""
+
 from __future__ import annotations
 
 import functools
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
 from .engine import resolve_engine
-from .prediction import states_at_offsets, move_index, residual_scale, predict_with_jacobian
-from .samples import fill_samples, sample_layout, samples_t
 from .model_problem import ModelProblem
+from .prediction import move_index, predict_with_jacobian, residual_scale, states_at_offsets
+from .samples import fill_samples, sample_layout, samples_t
 from .settings import NMPCSettings
 
 __all__ = ["SolveReport", "solve", "Problem", "make_problem", "levenberg_marquardt", "refine_plan", "lapack_dposv"]
@@ -55,13 +56,26 @@ def _constants(s: NMPCSettings) -> tuple:
     nv = 2 * s.Nc
     # flops of one evaluation: the two products D P and Z P, and the scaling
     ev = 2 * s.Np * npow * (s.Np + 1) * s.n * (1 + nv) + 2 * s.Np * s.n * nv
-    ev += 2 * s.Np * s.n * (nv + 1) ** 2 + s.Np * s.n * (nv + 1)      # the Gram product and scaling
-    idx = np.array([-1 if move_index(j, s.Nc, s.tail) is None else move_index(j, s.Nc, s.tail)
-                    for j in range(s.Np)], dtype=np.int64)
+    ev += 2 * s.Np * s.n * (nv + 1) ** 2 + s.Np * s.n * (nv + 1)  # the Gram product and scaling
+    idx = np.array(
+        [-1 if move_index(j, s.Nc, s.tail) is None else move_index(j, s.Nc, s.tail) for j in range(s.Np)],
+        dtype=np.int64,
+    )
     xm = s.x_max_vector()
-    return (sc, float(s.weights()[-1]), sample_layout(s.n, s.Np, s.Nc, s.tail, s.Te), np.ascontiguousarray(sc.T),
-            ev, s.bounds(), s.u_max is not None, np.eye(2 * s.Nc), resolve_engine(s.engine), idx,
-            np.ascontiguousarray(sc), None if xm is None else np.ascontiguousarray(np.minimum(xm, 1e300)))
+    return (
+        sc,
+        float(s.weights()[-1]),
+        sample_layout(s.n, s.Np, s.Nc, s.tail, s.Te),
+        np.ascontiguousarray(sc.T),
+        ev,
+        s.bounds(),
+        s.u_max is not None,
+        np.eye(2 * s.Nc),
+        resolve_engine(s.engine),
+        idx,
+        np.ascontiguousarray(sc),
+        None if xm is None else np.ascontiguousarray(np.minimum(xm, 1e300)),
+    )
 
 
 class Problem:
@@ -74,13 +88,27 @@ class Problem:
 
     def __init__(self, x0, y_d, s: NMPCSettings):
         if s.m != 2:
-            raise ValueError(f"the chained system has two inputs (v, w), the settings have m = {s.m}: "
-                             "give the model (model=FieldModel(...)) for another system")
-        self.x0 = np.array(x0, dtype=float)     # own copy: the layout caches the start state by identity
+            raise ValueError(
+                f"the chained system has two inputs (v, w), the settings have m = {s.m}: "
+                "give the model (model=FieldModel(...)) for another system"
+            )
+        self.x0 = np.array(x0, dtype=float)  # own copy: the layout caches the start state by identity
         self.y_d = np.ascontiguousarray(y_d, dtype=float)
         self.s = s
-        (self.scale, self.unscale, self._layout, self._scaleT, self._eval_flops, self.bounds, self.boxed,
-         self.eye, self.kernels, self._idx, self._scale_c, self._xmax) = _constants(s)
+        (
+            self.scale,
+            self.unscale,
+            self._layout,
+            self._scaleT,
+            self._eval_flops,
+            self.bounds,
+            self.boxed,
+            self.eye,
+            self.kernels,
+            self._idx,
+            self._scale_c,
+            self._xmax,
+        ) = _constants(s)
         self.nfev = 0
         self.njev = 0
         self.flops = 0
@@ -101,15 +129,16 @@ class Problem:
         self.flops += self._eval_flops
         if self.kernels is not None:
             G = np.empty((1 + self.nvar, 1 + self.nvar))
-            self.kernels.gram(self.x0, self.y_d, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te),
-                              self._scale_c, G)
+            self.kernels.gram(
+                self.x0, self.y_d, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), self._scale_c, G
+            )
             return G
         L = self._layout
         B = fill_samples(L, self.x0, z)
         B3 = B.reshape(1 + self.nvar, L.n, L.Np)
         np.multiply(B3, self._scaleT, out=B3)
         if self._ydsc is not None:
-            B[:L.n] -= self._ydsc
+            B[: L.n] -= self._ydsc
         B2 = B.reshape(1 + self.nvar, -1)
         return B2 @ B2.T
 
@@ -123,7 +152,9 @@ class Problem:
         self.njev += 1
         self.flops += self._eval_flops
         if self.kernels is not None:
-            X, S = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1, True)
+            X, S = self.kernels.states(
+                self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1, True
+            )
             r = ((X - self.y_d) * self.scale).T.ravel()
             J = (S * self.scale[:, :, None]).transpose(1, 0, 2).reshape(-1, self.nvar)
             return r, J
@@ -138,8 +169,9 @@ class Problem:
         if last is not None and (last[0] is z or np.array_equal(last[0], z)):
             return last[1] * self.unscale
         if self.kernels is not None:
-            X, _ = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1,
-                                       False)
+            X, _ = self.kernels.states(
+                self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(self.s.Te), 1, False
+            )
             return float(np.sum(((X - self.y_d) * self.scale) ** 2)) * self.unscale
         XT, _ = samples_t(self.x0, np.asarray(z, dtype=float), self._layout, False)
         return float(np.sum(((XT - self._ydT) * self._scaleT) ** 2)) * self.unscale
@@ -150,8 +182,9 @@ class Problem:
         self.nfev += 1
         self.njev += 1
         if self.kernels is not None:
-            X, S = self.kernels.states(self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(s.Te),
-                                       s.substeps, True)
+            X, S = self.kernels.states(
+                self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(s.Te), s.substeps, True
+            )
         else:
             X, S = predict_with_jacobian(self.x0, z, s, substeps=s.substeps)
         xm = s.x_max_vector()
@@ -168,8 +201,11 @@ class Problem:
             return 0.0
         self.nfev += 1
         if self.kernels is not None:
-            return float(self.kernels.max_violation(self.x0, np.ascontiguousarray(z, dtype=float), self._idx,
-                                                    float(s.Te), s.substeps, self._xmax))
+            return float(
+                self.kernels.max_violation(
+                    self.x0, np.ascontiguousarray(z, dtype=float), self._idx, float(s.Te), s.substeps, self._xmax
+                )
+            )
         offsets = tuple(float(s.Te) * m / s.substeps for m in range(1, s.substeps + 1))
         X, _ = states_at_offsets(self.x0, z, s, offsets, False)
         return float(max(0.0, np.max(np.abs(X) - s.x_max_vector())))
@@ -186,8 +222,16 @@ def lapack_dposv():
     return _DPOSV
 
 
-def _box_qp(A: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray,
-            dposv, p0: np.ndarray | None = None) -> tuple[np.ndarray, int]:
+def _box_qp(
+    A: np.ndarray,
+    g: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    at_lo: np.ndarray,
+    at_hi: np.ndarray,
+    dposv,
+    p0: np.ndarray | None = None,
+) -> tuple[np.ndarray, int]:
     """``min g.p + p.A.p/2`` on the box ``lo <= p <= hi`` (A positive definite, ``lo <= 0 <= hi``).
 
     Primal active-set method (Nocedal & Wright, Algorithm 16.3, for bounds): from ``p = 0`` with
@@ -295,10 +339,10 @@ def levenberg_marquardt(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.nd
     status = "max_iter"
     it = 0
     fl_iter = len(z) ** 3 // 3 + 3 * len(z) ** 2
-    fresh = True                      # a new point: its gradient, held set and scaling are (re)computed
+    fresh = True  # a new point: its gradient, held set and scaling are (re)computed
     was_lo = was_hi = np.zeros(len(z), dtype=bool)
-    retry = None                      # the last QP's solution, while its step is re-solved with more damping
-    for it in range(1, max_iter + 1):
+    retry = None  # the last QP's solution, while its step is re-solved with more damping
+    for it in range(1, max_iter + 1):  # noqa: B007  (the count of iterations is returned after the loop)
         if fresh:
             f = float(G[0, 0])
             g = G[0, 1:]
@@ -337,14 +381,14 @@ def levenberg_marquardt(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.nd
                 dz, info = _box_qp(A, g, lo_z, hi_z, was_lo, was_hi, dposv, p0=retry)
             was_lo, was_hi = dz <= lo_z, dz >= hi_z
             retry = dz.copy() if info == 0 else None
-            z_try = np.minimum(np.maximum(z + dz, lb), ub)            # rounding only: dz is in the box
-            z_try[was_lo] = lb[was_lo]                                # held variables exactly at their bound
+            z_try = np.minimum(np.maximum(z + dz, lb), ub)  # rounding only: dz is in the box
+            z_try[was_lo] = lb[was_lo]  # held variables exactly at their bound
             z_try[was_hi] = ub[was_hi]
             dz = z_try - z
             ss = float(dz @ dz)
-            pred = -(2.0 * float(g @ dz) + float(dz @ (H @ dz)))     # f - ||r + J dz||^2
+            pred = -(2.0 * float(g @ dz) + float(dz @ (H @ dz)))  # f - ||r + J dz||^2
         else:
-            _, step, info = dposv(A, g, overwrite_a=1)             # dz = -step
+            _, step, info = dposv(A, g, overwrite_a=1)  # dz = -step
             ss = float(step @ step)
             z_try = z - step
             # A step = g: f - ||r - J step||^2 = g.step + mu sum(dfl step^2)
@@ -363,7 +407,7 @@ def levenberg_marquardt(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.nd
         f_t = float(G_t[0, 0])
         rho = (f - f_t) / pred if pred > 0 else -1.0
         if rho > 0:
-            small = (f - f_t) <= tol * f and mu <= 1e-6 * dmax     # not a heavily damped step
+            small = (f - f_t) <= tol * f and mu <= 1e-6 * dmax  # not a heavily damped step
             z, G, fresh, retry = z_try, G_t, True, None
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu = 2.0
@@ -379,15 +423,24 @@ def levenberg_marquardt(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.nd
 
 
 def _lm_compiled(prob: Problem, kernels, z0, lb, ub, boxed: bool, max_iter: int, tol: float):
-    """:func:`levenberg_marquardt` as one compiled call; the counts (evaluations, flop model) as the numpy loop keeps them."""
+    """:func:`levenberg_marquardt` as one compiled call, with the counts (evaluations, flops) the numpy loop keeps."""
     z, f, converged, it, nev, nfact = kernels.lm(
-        prob.x0, prob.y_d, prob._idx, float(prob.s.Te), prob._scale_c, np.ascontiguousarray(z0, dtype=float),
-        np.ascontiguousarray(lb, dtype=float), np.ascontiguousarray(ub, dtype=float), bool(boxed), int(max_iter),
-        float(tol))
+        prob.x0,
+        prob.y_d,
+        prob._idx,
+        float(prob.s.Te),
+        prob._scale_c,
+        np.ascontiguousarray(z0, dtype=float),
+        np.ascontiguousarray(lb, dtype=float),
+        np.ascontiguousarray(ub, dtype=float),
+        bool(boxed),
+        int(max_iter),
+        float(tol),
+    )
     nv = len(z)
     prob.nfev += nev
     prob.njev += nev
-    prob.flops += nev * prob._eval_flops + nfact * (nv ** 3 // 3 + 3 * nv ** 2)
+    prob.flops += nev * prob._eval_flops + nfact * (nv**3 // 3 + 3 * nv**2)
     f = float(f)
     prob._last = (z, f)
     return z, f, ("converged" if converged else "max_iter"), int(it)
@@ -409,7 +462,7 @@ def _slsqp(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_it
         if key not in cache:
             got = prob.residual_jac(z)
             cache.clear()
-            if got is None:                 # off a user's model's domain
+            if got is None:  # off a user's model's domain
                 cache[key] = (np.inf, np.zeros(len(z)))
             else:
                 r, J = got
@@ -430,15 +483,26 @@ def _slsqp(prob: Problem, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_it
     c0, _ = cons(z)
     # an unbounded state (x_max = inf) is never selected: its rows are +inf
     xm2 = np.concatenate([np.tile(np.minimum(prob.s.x_max_vector(), 1e300), len(c0) // (2 * prob.s.n))] * 2)
-    rows = np.flatnonzero(c0 <= 0.25 * xm2)       # |x| >= 0.75 x_max on that side
+    rows = np.flatnonzero(c0 <= 0.25 * xm2)  # |x| >= 0.75 x_max on that side
     nit = 0
     res = None
     for _ in range(4):
         sel = rows.copy()
-        res = minimize(lambda q: fg(q)[0], z, jac=lambda q: fg(q)[1], method="SLSQP", bounds=bounds,
-                       constraints=[{"type": "ineq", "fun": lambda q: cons(q)[0][sel],
-                                     "jac": lambda q: cons(q)[1][sel]}],
-                       options={"maxiter": max_iter, "ftol": max(tol, 1e-14)})
+        res = minimize(
+            lambda q: fg(q)[0],
+            z,
+            jac=lambda q: fg(q)[1],
+            method="SLSQP",
+            bounds=bounds,
+            constraints=[
+                {
+                    "type": "ineq",
+                    "fun": lambda q, sel=sel: cons(q)[0][sel],
+                    "jac": lambda q, sel=sel: cons(q)[1][sel],
+                }
+            ],
+            options={"maxiter": max_iter, "ftol": max(tol, 1e-14)},
+        )
         nit += int(res.nit)
         z = np.clip(res.x, lb, ub)
         c, _ = cons(z)
@@ -467,7 +531,7 @@ def refine_plan(prob: Problem, z: np.ndarray, s: NMPCSettings):
     z, f, status, it = levenberg_marquardt(prob, z, lb, ub, 3 * s.max_iter, s.tol)
     viol = _violation(prob, z)
     stage = "lm"
-    if viol > 1e-9 and np.isfinite(f):      # (f = inf: off a user's model's domain, nothing to repair)
+    if viol > 1e-9 and np.isfinite(f):  # (f = inf: off a user's model's domain, nothing to repair)
         stage = "lm+slsqp"
         z, res, it2 = _slsqp(prob, z, lb, ub, s.max_iter, s.tol)
         it += it2
@@ -501,18 +565,41 @@ def _solve_compiled(x0, y_d, s: NMPCSettings, guess, t0: float):
     z0 = np.zeros(nv) if guess is None else np.ascontiguousarray(guess, dtype=float).reshape(nv)
     lb, ub = c[5]
     out = np.empty(nv + 5)
-    kernels.lm_into(np.ascontiguousarray(x0, dtype=float), np.ascontiguousarray(y_d, dtype=float), c[9], float(s.Te),
-                    c[10], z0, lb, ub, c[6], s.max_iter, s.tol, out)
+    kernels.lm_into(
+        np.ascontiguousarray(x0, dtype=float),
+        np.ascontiguousarray(y_d, dtype=float),
+        c[9],
+        float(s.Te),
+        c[10],
+        z0,
+        lb,
+        ub,
+        c[6],
+        s.max_iter,
+        s.tol,
+        out,
+    )
     f, converged, it, nev, nfact = out[nv:].tolist()
-    flops = int(nev) * c[4] + int(nfact) * (nv ** 3 // 3 + 3 * nv ** 2)
+    flops = int(nev) * c[4] + int(nfact) * (nv**3 // 3 + 3 * nv**2)
     status = "converged" if converged else "max_iter"
-    return SolveReport(u=out[:nv].reshape(s.Nc, 2), cost=f * c[1], status=status, success=bool(converged),
-                       iterations=int(it), nfev=int(nev), njev=int(nev), seconds=time.perf_counter() - t0,
-                       method="lm", flops=flops, violation=0.0)
+    return SolveReport(
+        u=out[:nv].reshape(s.Nc, 2),
+        cost=f * c[1],
+        status=status,
+        success=bool(converged),
+        iterations=int(it),
+        nfev=int(nev),
+        njev=int(nev),
+        seconds=time.perf_counter() - t0,
+        method="lm",
+        flops=flops,
+        violation=0.0,
+    )
 
 
-def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None,
-          model=None) -> SolveReport:
+def solve(
+    x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None, starts=None, model=None
+) -> SolveReport:
     """One NMPC optimisation (2): the plan of ``Nc`` moves minimising (1) from the model state ``x0``.
 
     Parameters
@@ -548,7 +635,7 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
         fast = _solve_compiled(x0, y_d, s, guess, t0)
         if fast is not None:
             return fast
-    lapack_dposv()                          # a one-time import is not solve time
+    lapack_dposv()  # a one-time import is not solve time
     t0 = time.perf_counter()
     prob = make_problem(x0, y_d, s, model)
     lb, ub = prob.bounds
@@ -592,7 +679,16 @@ def solve(x0: Sequence[float], y_d: Sequence[float], s: NMPCSettings, guess=None
         iters += it
         stage = refined if refined != "lm" else stage
     method = stage if len(candidates) == 1 else f"{stage}, multistart({len(candidates)})"
-    return SolveReport(u=z.reshape(s.Nc, s.m), cost=c, status=status,
-                       success=(status == "converged" and viol <= 1e-6), iterations=iters,
-                       nfev=prob.nfev, njev=prob.njev, seconds=time.perf_counter() - t0,
-                       method=method, flops=prob.flops, violation=viol)
+    return SolveReport(
+        u=z.reshape(s.Nc, s.m),
+        cost=c,
+        status=status,
+        success=(status == "converged" and viol <= 1e-6),
+        iterations=iters,
+        nfev=prob.nfev,
+        njev=prob.njev,
+        seconds=time.perf_counter() - t0,
+        method=method,
+        flops=prob.flops,
+        violation=viol,
+    )

@@ -23,13 +23,14 @@ Examples
 >>> run_job(jobs[1])[0] == row          # the same job gives the same row
 True
 """
+
 from __future__ import annotations
 
 import hashlib
 import itertools
 import math
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -39,8 +40,25 @@ from .settings import paper_settings
 __all__ = ["job_seed", "random_states", "grid_states", "make_jobs", "run_job", "steps_to_reach", "ROW_KEYS"]
 
 #: The keys of a row, in order (see :func:`run_job`).
-ROW_KEYS = ("index", "state", "x0", "nc", "alpha", "u_max", "x_max", "np", "steps", "seed", "residual",
-            "final_residual", "steps_to_reach", "max_violation", "max_abs_u", "failures", "first_cost")
+ROW_KEYS = (
+    "index",
+    "state",
+    "x0",
+    "nc",
+    "alpha",
+    "u_max",
+    "x_max",
+    "np",
+    "steps",
+    "seed",
+    "residual",
+    "final_residual",
+    "steps_to_reach",
+    "max_violation",
+    "max_abs_u",
+    "failures",
+    "first_cost",
+)
 
 
 def _canonical(value) -> str:
@@ -63,7 +81,9 @@ def job_seed(seed: int, x0: Sequence[float], nc: int, alpha: float, u_max, x_max
     >>> job_seed(0, (0, 0, 0, 0, 1), 5, 5.0, None, None) == job_seed(1, (0, 0, 0, 0, 1), 5, 5.0, None, None)
     False
     """
-    text = "|".join([str(int(seed)), _canonical(tuple(x0)), str(int(nc))] + [_canonical(v) for v in (alpha, u_max, x_max)])
+    text = "|".join(
+        [str(int(seed)), _canonical(tuple(x0)), str(int(nc))] + [_canonical(v) for v in (alpha, u_max, x_max)]
+    )
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big") >> 1
 
 
@@ -110,9 +130,21 @@ def grid_states(n: int, axes: dict, base: Sequence[float] | None = None) -> list
     return states
 
 
-def make_jobs(sim: int, states: Sequence[Sequence[float]], *, nc: Sequence[int] = (5,), alpha: Sequence[float] | None = None,
-              u_max: Sequence | None = None, x_max: Sequence | None = None, steps: int = 20, seed: int = 0,
-              multistart: int = 4, np_: int | None = None, reach: float = 1e-3, n: int = 5) -> list:
+def make_jobs(
+    sim: int,
+    states: Sequence[Sequence[float]],
+    *,
+    nc: Sequence[int] = (5,),
+    alpha: Sequence[float] | None = None,
+    u_max: Sequence | None = None,
+    x_max: Sequence | None = None,
+    steps: int = 20,
+    seed: int = 0,
+    multistart: int = 4,
+    np_: int | None = None,
+    reach: float = 1e-3,
+    n: int = 5,
+) -> list:
     """The jobs of a sweep, in their canonical order: state (slowest), then ``Nc``, ``alpha``, ``u_max``, ``x_max``.
 
     ``alpha``, ``u_max`` and ``x_max`` default to the simulation's own value (one entry); a ``u_max``
@@ -126,7 +158,7 @@ def make_jobs(sim: int, states: Sequence[Sequence[float]], *, nc: Sequence[int] 
     alphas = tuple(alpha) if alpha is not None else (base.alpha,)
     umaxes = tuple(u_max) if u_max is not None else (base.u_max,)
     xmaxes = tuple(x_max) if x_max is not None else (base.x_max,)
-    jobs = []
+    jobs: list = []
     for k, x0 in enumerate(states):
         x0 = tuple(float(v) for v in x0)
         for c, a, um, xm in itertools.product(nc, alphas, umaxes, xmaxes):
@@ -134,11 +166,23 @@ def make_jobs(sim: int, states: Sequence[Sequence[float]], *, nc: Sequence[int] 
                 um = (float(um), float(um))
             um = tuple(float(v) for v in um) if um is not None else None
             xm = float(xm) if xm is not None else None
-            job = {"index": len(jobs), "state": k, "sim": int(sim), "n": base.n, "np": base.Np, "x0": x0,
-                   "nc": int(c), "alpha": float(a), "u_max": um, "x_max": xm, "steps": int(steps),
-                   "multistart": int(multistart), "reach": float(reach),
-                   "seed": job_seed(seed, x0, c, a, um, xm)}
-            s = _settings(job)          # raises ValueError on a bad combination
+            job = {
+                "index": len(jobs),
+                "state": k,
+                "sim": int(sim),
+                "n": base.n,
+                "np": base.Np,
+                "x0": x0,
+                "nc": int(c),
+                "alpha": float(a),
+                "u_max": um,
+                "x_max": xm,
+                "steps": int(steps),
+                "multistart": int(multistart),
+                "reach": float(reach),
+                "seed": job_seed(seed, x0, c, a, um, xm),
+            }
+            s = _settings(job)  # raises ValueError on a bad combination
             if len(x0) != s.n:
                 raise ValueError(f"state {k} has {len(x0)} components, the system has n = {s.n}")
             if xm is not None and max(abs(v) for v in x0) > xm:
@@ -148,8 +192,17 @@ def make_jobs(sim: int, states: Sequence[Sequence[float]], *, nc: Sequence[int] 
 
 
 def _settings(job: dict):
-    return paper_settings(job["sim"], n=job["n"], Np=job["np"], Nc=job["nc"], alpha=job["alpha"],
-                          u_max=job["u_max"], x_max=job["x_max"], multistart=job["multistart"], seed=job["seed"])
+    return paper_settings(
+        job["sim"],
+        n=job["n"],
+        Np=job["np"],
+        Nc=job["nc"],
+        alpha=job["alpha"],
+        u_max=job["u_max"],
+        x_max=job["x_max"],
+        multistart=job["multistart"],
+        seed=job["seed"],
+    )
 
 
 def steps_to_reach(residuals: Sequence[float], reach: float) -> int | None:
@@ -190,14 +243,27 @@ def run_job(job: dict) -> tuple:
     cl = simulate(s, job["x0"], job["steps"])
     residual = [_plain(cl.residual(k)) for k in range(job["steps"] + 1)]
     row = {
-        "index": job["index"], "state": job["state"], "x0": list(job["x0"]), "nc": job["nc"], "alpha": job["alpha"],
-        "u_max": list(job["u_max"]) if job["u_max"] is not None else None, "x_max": job["x_max"],
-        "np": job["np"], "steps": job["steps"], "seed": job["seed"], "residual": residual,
+        "index": job["index"],
+        "state": job["state"],
+        "x0": list(job["x0"]),
+        "nc": job["nc"],
+        "alpha": job["alpha"],
+        "u_max": list(job["u_max"]) if job["u_max"] is not None else None,
+        "x_max": job["x_max"],
+        "np": job["np"],
+        "steps": job["steps"],
+        "seed": job["seed"],
+        "residual": residual,
         "final_residual": residual[-1],
         "steps_to_reach": steps_to_reach([r if r is not None else math.inf for r in residual], job["reach"]),
-        "max_violation": _plain(cl.max_violation()), "max_abs_u": _plain(np.max(np.abs(cl.u))),
-        "failures": len(cl.failures()), "first_cost": _plain(cl.reports[0].cost),
+        "max_violation": _plain(cl.max_violation()),
+        "max_abs_u": _plain(np.max(np.abs(cl.u))),
+        "failures": len(cl.failures()),
+        "first_cost": _plain(cl.reports[0].cost),
     }
-    timing = {"seconds": time.perf_counter() - start, "cpu_seconds": time.thread_time() - cpu,
-              "solve_ms_median": float(np.median([1e3 * r.seconds for r in cl.reports]))}
+    timing = {
+        "seconds": time.perf_counter() - start,
+        "cpu_seconds": time.thread_time() - cpu,
+        "solve_ms_median": float(np.median([1e3 * r.seconds for r in cl.reports])),
+    }
     return row, timing

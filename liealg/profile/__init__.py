@@ -15,11 +15,19 @@
 May use: :mod:`liealg.exact`, :mod:`liealg.lie`, :mod:`liealg.models`, :mod:`liealg.flows`,
 :mod:`liealg.chained` (a system recognised as chained takes its rows from Proposition 1's table).
 """
-from .data import ProfileSettings, TargetResult, ProfileRow, Profile
-from .horizon import profile_row, horizon_profile, estimate_seconds
-from .targets import as_chained, top_layer_directions, top_layer_fields, bracket_flow, top_layer_targets, default_targets
+
+from .casadi_flow import REPLAY_TOLERANCE, CasadiFlow, polish, polish_on_solve_ivp, replay_endpoint, search_flow
+from .data import Profile, ProfileRow, ProfileSettings, TargetResult
 from .existence import krawczyk
-from .casadi_flow import CasadiFlow, search_flow, replay_endpoint, polish_on_solve_ivp, polish, REPLAY_TOLERANCE
+from .horizon import estimate_seconds, horizon_profile, profile_row
+from .targets import (
+    as_chained,
+    bracket_flow,
+    default_targets,
+    top_layer_directions,
+    top_layer_fields,
+    top_layer_targets,
+)
 
 __all__ = [
     # data

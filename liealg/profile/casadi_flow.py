@@ -15,15 +15,16 @@ Gauss-Newton steps on ``solve_ivp`` (DOP853 with the variational equations,
 the right-hand side from sympy, not from CasADi, :meth:`liealg.flows.field_model.FieldModel.reference`);
 the residual stated is the replay's.
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import sympy as sp
 
-from ..lie.fields import DriftlessSystem
 from ..flows.held import NumericalFlow, held_flow
+from ..lie.fields import DriftlessSystem
 
 __all__ = [
     "CasadiFlow",
@@ -82,8 +83,16 @@ def replay_endpoint(system: DriftlessSystem, point: Sequence, U, tol: float = RE
         return None
 
 
-def polish_on_solve_ivp(system: DriftlessSystem, point: Sequence, target, U, iterations: int = 4,
-                        numerical: NumericalFlow | None = None, model=None, deadline: float | None = None):
+def polish_on_solve_ivp(
+    system: DriftlessSystem,
+    point: Sequence,
+    target,
+    U,
+    iterations: int = 4,
+    numerical: NumericalFlow | None = None,
+    model=None,
+    deadline: float | None = None,
+):
     """Gauss-Newton steps on ``solve_ivp`` flows, then the replay: ``(U, replay residual)``.
 
     Each step is the min-norm solution of ``J du = target - s(U)`` with ``s(U)`` the replay
@@ -152,8 +161,14 @@ class CasadiFlow:
     kind = "numerical"
     method = "CasADi DOP853 in fixed steps (h max|u| <= 0.5, doubled while the error estimate exceeds 1e-6)"
 
-    def __init__(self, system: DriftlessSystem, point: Sequence, step_rate: float = 0.5,
-                 max_error_estimate: float = 1e-6, max_substeps: int = 160):
+    def __init__(
+        self,
+        system: DriftlessSystem,
+        point: Sequence,
+        step_rate: float = 0.5,
+        max_error_estimate: float = 1e-6,
+        max_substeps: int = 160,
+    ):
         from ..flows.field_model import FieldModel
 
         self.system = system
@@ -173,8 +188,9 @@ class CasadiFlow:
         from ..flows.field_model import FieldModel
 
         if substeps not in self._models:
-            self._models[substeps] = FieldModel(self.system, method="casadi", substeps=substeps,
-                                                max_error_estimate=self.max_error_estimate)
+            self._models[substeps] = FieldModel(
+                self.system, method="casadi", substeps=substeps, max_error_estimate=self.max_error_estimate
+            )
         return self._models[substeps]
 
     def substeps_for(self, U) -> int:
@@ -202,7 +218,7 @@ class CasadiFlow:
                 continue
             except (ModelDomainError, ValueError):
                 return None
-            return X[-1], J[-self.n:, :]
+            return X[-1], J[-self.n :, :]
         return None
 
     def replay(self, U):
@@ -213,8 +229,9 @@ class CasadiFlow:
         """:func:`polish_on_solve_ivp` from ``U``: ``(U, replay residual)``."""
         if self._numerical is None:
             self._numerical = NumericalFlow(self.system, self.point)
-        return polish_on_solve_ivp(self.system, self.point, target, U, numerical=self._numerical,
-                                   model=self._reference, deadline=deadline)
+        return polish_on_solve_ivp(
+            self.system, self.point, target, U, numerical=self._numerical, model=self._reference, deadline=deadline
+        )
 
 
 def search_flow(system: DriftlessSystem, point: Sequence):
@@ -238,14 +255,20 @@ def search_flow(system: DriftlessSystem, point: Sequence):
     try:
         fast = CasadiFlow(system, point)
     except (ImportError, ValueError) as exc:
-        why = "CasADi is not installed" if isinstance(exc, ImportError) else f"CasADi cannot translate the fields ({exc})"
-        return flow, (head + "; " if head else "") + f"numerical flows (solve_ivp DOP853 with variational equations; {why})"
-    return fast, (head + "; " if head else "") + ("numerical flows (" + CasadiFlow.method + "; every witness "
-                                                   "polished and replayed by solve_ivp DOP853, rtol = atol = 1e-13)")
+        why = (
+            "CasADi is not installed" if isinstance(exc, ImportError) else f"CasADi cannot translate the fields ({exc})"
+        )
+        return flow, (
+            head + "; " if head else ""
+        ) + f"numerical flows (solve_ivp DOP853 with variational equations; {why})"
+    return fast, (head + "; " if head else "") + (
+        "numerical flows (" + CasadiFlow.method + "; every witness "
+        "polished and replayed by solve_ivp DOP853, rtol = atol = 1e-13)"
+    )
 
 
 def polish(flow, target, U, deadline: float | None = None):
-    """:func:`polish_on_solve_ivp` for any double-precision flow of :mod:`liealg.flows.held` or a :class:`CasadiFlow`."""
+    """:func:`polish_on_solve_ivp` for any double-precision flow (:mod:`liealg.flows.held`, or :class:`CasadiFlow`)."""
     if isinstance(flow, CasadiFlow):
         return flow.polish(target, U, deadline=deadline)
     numerical = flow if isinstance(flow, NumericalFlow) else None

@@ -2,6 +2,7 @@
 
 Also the two ways numbers are written in them: exact rationals as ``"p/q"``, floats by ``repr``.
 """
+
 from __future__ import annotations
 
 import random
@@ -81,7 +82,12 @@ class TargetResult:
     """The search made (caps, boxes, starts, runs, evaluations, time, why it stopped, best residual)."""
 
     def to_json(self) -> dict:
-        out = {"target": self.target, "reached": self.reached, "certificate": self.certificate, "witness": self.witness}
+        out: dict = {
+            "target": self.target,
+            "reached": self.reached,
+            "certificate": self.certificate,
+            "witness": self.witness,
+        }
         if self.coverage is not None:
             out["coverage"] = self.coverage
         if self.search is not None:
@@ -116,9 +122,17 @@ class ProfileRow:
     """Remarks."""
 
     def to_json(self) -> dict:
-        return {"nc": self.nc, "jacobian_rank": self.jacobian_rank, "rank_kind": self.rank_kind, "rank": self.rank,
-                "upper_bound": self.rank.get("upper_bound"), "onto": self.onto,
-                "targets": [t.to_json() for t in self.targets], "seconds": round(self.seconds, 4), "notes": self.notes}
+        return {
+            "nc": self.nc,
+            "jacobian_rank": self.jacobian_rank,
+            "rank_kind": self.rank_kind,
+            "rank": self.rank,
+            "upper_bound": self.rank.get("upper_bound"),
+            "onto": self.onto,
+            "targets": [t.to_json() for t in self.targets],
+            "seconds": round(self.seconds, 4),
+            "notes": self.notes,
+        }
 
 
 @dataclass
@@ -140,6 +154,7 @@ class Profile:
     target_sources: list = field(default_factory=list)
     """Per target: where it comes from (``{"kind": "top-layer bracket flow", "bracket", "s", "flow", ...}``
     or ``{"kind": "given"}``)."""
+
 
 def float_str(x: float) -> str:
     """A float as the records write it: ``repr`` (the shortest string that reads back the same double).
@@ -175,4 +190,3 @@ def random_controls(rng: random.Random, nc: int, m: int, scale: float = 0.5):
     (2, 3, True)
     """
     return [[scale * (2 * rng.random() - 1) for _ in range(m)] for _ in range(nc)]
-

@@ -3,9 +3,10 @@
 The free controls are enclosed in ball arithmetic (python-flint ``arb``); ``K`` inside ``X``
 proves that ``X`` holds exactly one solution.
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import sympy as sp
@@ -89,13 +90,16 @@ def krawczyk(flow, target: Sequence, U: np.ndarray, radii=(1e-12, 1e-10, 1e-8, 1
         if all((K[i, 0].abs_upper() < r) for i in range(n)):
             resid = max(float(abs(zc[i] - target_b[i]).abs_upper()) for i in range(n))
             u = [[strings[j * m + i] for i in range(m)] for j in range(nc)]
-            cert = {"kind": "krawczyk", "strength": "validated", "radius": r,
-                    "free": [[c // m + 1, c % m + 1] for c in free],
-                    "enclosed_residual_at_printed_moves": f"{resid:.3g}"}
+            cert = {
+                "kind": "krawczyk",
+                "strength": "validated",
+                "radius": r,
+                "free": [[c // m + 1, c % m + 1] for c in free],
+                "enclosed_residual_at_printed_moves": f"{resid:.3g}",
+            }
             return {"certificate": cert, "witness": {"u": u, "strength": "validated", "radius": r}}
     return None
 
 
 def _ball_of(value):
     return arb_of(value)
-

@@ -30,27 +30,41 @@ This module drives the rows; the pieces are :mod:`liealg.profile.data` (the reco
 :mod:`liealg.profile.witness_search` (one target: exact moves, search, Groebner) and
 :mod:`liealg.profile.existence` (the existence test); their public names are importable from here.
 """
+
 from __future__ import annotations
 
 import random
 import time
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
 
-from ..lie.fields import DriftlessSystem
-from .existence import krawczyk
-from .data import STRENGTH_ORDER  # noqa: F401 -- importable from here, as before the split
-from .data import Profile, ProfileRow, ProfileSettings, TargetResult, exact_str
-from .casadi_flow import search_flow
-from .ranks import rank_ball_or_numerical, rank_exact
-from .targets import as_chained, default_targets, top_layer_directions, top_layer_targets
 from ..chained.reachability import estimate_seconds as chained_estimate
 from ..chained.reachability import horizon_row
-from .witness_search import (Clock, continuation, levenberg_marquardt, numerical_witness, target_exact,
-                             target_search, exact_components)
+from ..lie.fields import DriftlessSystem
+from .casadi_flow import search_flow
+from .data import (
+    STRENGTH_ORDER,  # noqa: F401 -- importable from here, as before the split
+    Profile,
+    ProfileRow,
+    ProfileSettings,
+    TargetResult,
+    exact_str,
+)
+from .existence import krawczyk
+from .ranks import rank_ball_or_numerical, rank_exact
+from .targets import as_chained, default_targets, top_layer_directions, top_layer_targets
+from .witness_search import (
+    Clock,
+    continuation,
+    exact_components,
+    levenberg_marquardt,
+    numerical_witness,
+    target_exact,
+    target_search,
+)
 
 __all__ = [
     "ProfileSettings",
@@ -101,8 +115,10 @@ def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, t
         cert["strength"] = hr.certificate.get("strength") if hr.hardest_reachable is not None else None
         if sign < 0:
             a, b = _mirror(n)
-            cert["transferred"] = (f"a certificate for e_{n}; the symmetry (v, w) -> ({a:+d} v, {b:+d} w) of (6) maps "
-                                   f"the solutions reaching e_{n} to those reaching -e_{n} and back")
+            cert["transferred"] = (
+                f"a certificate for e_{n}; the symmetry (v, w) -> ({a:+d} v, {b:+d} w) of (6) maps "
+                f"the solutions reaching e_{n} to those reaching -e_{n} and back"
+            )
         strs = [str(c) for c in target]
         if hr.hardest_reachable:
             a, b = _mirror(n) if sign < 0 else (1, 1)
@@ -111,12 +127,21 @@ def _chained_row(n: int, nc: int, rng: random.Random, flow, targets, settings, t
             if z != [_fraction(c) for c in target]:  # the exact replay decides, not the symmetry argument
                 results.append(TargetResult(strs, None, coverage="the transferred witness does not replay exactly"))
                 continue
-            wit = {"u": [[exact_str(c) for c in u] for u in U], "strength": "exact",
-                   "replayed": hr.witness["replayed"] if sign > 0 else "s(u) == target exactly (rational arithmetic)"}
+            wit = {
+                "u": [[exact_str(c) for c in u] for u in U],
+                "strength": "exact",
+                "replayed": hr.witness["replayed"] if sign > 0 else "s(u) == target exactly (rational arithmetic)",
+            }
             results.append(TargetResult(strs, True, certificate=cert, witness=wit))
         else:
-            results.append(TargetResult(strs, hr.hardest_reachable, certificate=cert,
-                                        coverage=None if hr.hardest_reachable is not None else "undecided"))
+            results.append(
+                TargetResult(
+                    strs,
+                    hr.hardest_reachable,
+                    certificate=cert,
+                    coverage=None if hr.hardest_reachable is not None else "undecided",
+                )
+            )
     rank = dict(hr.jacobian)
     rank.update({"strength": "exact", "source": "liealg.chained.reachability.horizon_row (as verify horizon --n)"})
     return ProfileRow(nc, hr.jacobian_rank, "exact", rank, results, onto=hr.surjective, notes=list(hr.notes))
@@ -145,9 +170,17 @@ def _from_previous(flow, target, previous: TargetResult, settings, deadline=None
         exact = exact_components(target)
         z, _ = flow.evaluate_exact(U)
         if exact is not None and z == [_fraction(c) for c in exact]:
-            return TargetResult(strs, True, certificate={"kind": "exact-witness", "strength": "exact", "method": how,
-                                                         "replayed": "s(u) == target exactly (rational arithmetic)"},
-                                witness={"u": [[exact_str(c) for c in u] for u in U], "strength": "exact"}), None
+            return TargetResult(
+                strs,
+                True,
+                certificate={
+                    "kind": "exact-witness",
+                    "strength": "exact",
+                    "method": how,
+                    "replayed": "s(u) == target exactly (rational arithmetic)",
+                },
+                witness={"u": [[exact_str(c) for c in u] for u in U], "strength": "exact"},
+            ), None
     U = np.vstack([_witness_array(previous.witness), np.zeros((1, flow.m))])
     if flow.kind in ("exact", "validated") and previous.witness.get("strength") == "numerical":
         return None, None  # Krawczyk failed there: a fresh search may find a point where it holds
@@ -185,18 +218,28 @@ def _continue_from_reached(flow, targets, results, settings, deadline=None) -> N
                 cert = krawczyk(flow, targets[k], U)
                 if cert is not None:
                     cert["certificate"]["found_by"] = how
-                    results[k] = TargetResult(res.target, True, certificate=cert["certificate"], witness=cert["witness"],
-                                              search=res.search)
+                    results[k] = TargetResult(
+                        res.target, True, certificate=cert["certificate"], witness=cert["witness"], search=res.search
+                    )
                     break
-            got = numerical_witness(flow, targets[k], U, settings, how + "; Gauss-Newton on solve_ivp", res.search, deadline)
+            got = numerical_witness(
+                flow, targets[k], U, settings, how + "; Gauss-Newton on solve_ivp", res.search, deadline
+            )
             if got is not None:
                 results[k] = got
                 break
 
 
-def profile_row(flow, nc: int, targets: list, settings: ProfileSettings, chained_n: int | None = None,
-                chained_rng: random.Random | None = None, previous: ProfileRow | None = None,
-                deadline: float | None = None) -> ProfileRow:
+def profile_row(
+    flow,
+    nc: int,
+    targets: list,
+    settings: ProfileSettings,
+    chained_n: int | None = None,
+    chained_rng: random.Random | None = None,
+    previous: ProfileRow | None = None,
+    deadline: float | None = None,
+) -> ProfileRow:
     """The row of ``nc`` moves: rank and one :class:`~liealg.profile.data.TargetResult` per target.
 
     ``previous`` (the row of ``nc - 1`` moves) lends its witnesses, followed by a zero move;
@@ -251,9 +294,16 @@ def _certified(res: TargetResult) -> bool:
     return res.reached is True and res.strength in ("exact", "validated")
 
 
-def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequence = (), nc_max: int | None = None,
-                    settings: ProfileSettings = ProfileSettings(), use_default_targets: bool = True,
-                    progress=None, deadline: float | None = None) -> Profile:
+def horizon_profile(
+    system: DriftlessSystem,
+    point: dict,
+    extra_targets: Sequence = (),
+    nc_max: int | None = None,
+    settings: ProfileSettings = ProfileSettings(),
+    use_default_targets: bool = True,
+    progress=None,
+    deadline: float | None = None,
+) -> Profile:
     """Rows ``Nc = 1..nc_max`` (stopping once every target is reached) of a system from ``point``.
 
     ``point`` maps every coordinate to an exact sympy number; ``extra_targets`` are full states.
@@ -284,7 +334,9 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
     chained_n = as_chained(system) if all(sp.sympify(c) == 0 for c in z0) else None
     flow, reason = search_flow(system, z0)
     if chained_n is not None:
-        reason = f"the (2,{chained_n}) chained system (6) at the origin: rows of verify horizon --n {chained_n}; " + reason
+        reason = (
+            f"the (2,{chained_n}) chained system (6) at the origin: rows of verify horizon --n {chained_n}; " + reason
+        )
     stop_when_reached = nc_max is None and chained_n is None
     if nc_max is None and chained_n is not None:
         nc_max = chained_n + 1  # the rows of verify horizon --n: Nc = 1..n+1
@@ -302,14 +354,33 @@ def horizon_profile(system: DriftlessSystem, point: dict, extra_targets: Sequenc
         if deadline is not None and time.perf_counter() > deadline:
             notes.append(f"the row Nc = {nc} ended at the time budget: its searches say what they covered")
             break
-        if stop_when_reached and targets and all(
-                _certified(r) or (flow.kind == "numerical" and r.reached) for r in row.targets):
+        if (
+            stop_when_reached
+            and targets
+            and all(_certified(r) or (flow.kind == "numerical" and r.reached) for r in row.targets)
+        ):
             break
-    full = next((r.nc for r in rows if r.jacobian_rank == system.dimension and r.rank.get("strength") != "numerical"), None)
+    full = next(
+        (r.nc for r in rows if r.jacobian_rank == system.dimension and r.rank.get("strength") != "numerical"), None
+    )
     full_num = next((r.nc for r in rows if r.jacobian_rank == system.dimension), None)
     all_t = next((r.nc for r in rows if targets and all(_certified(t) for t in r.targets)), None)
     all_num = next((r.nc for r in rows if targets and all(t.reached for t in r.targets)), None)
-    minimal = {"full_rank": full, "all_targets": all_t, "full_rank_numerical": full_num,
-               "all_targets_numerical": all_num}
-    return Profile(rows, flow.kind, reason, [[str(c) for c in t] for t in targets], minimal, growth, degree,
-                   chained_n, notes, sources)
+    minimal = {
+        "full_rank": full,
+        "all_targets": all_t,
+        "full_rank_numerical": full_num,
+        "all_targets_numerical": all_num,
+    }
+    return Profile(
+        rows,
+        flow.kind,
+        reason,
+        [[str(c) for c in t] for t in targets],
+        minimal,
+        growth,
+        degree,
+        chained_n,
+        notes,
+        sources,
+    )

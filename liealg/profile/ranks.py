@@ -4,6 +4,7 @@
 when it falls short of ``min(n, m Nc)``), ``validated`` (a minor whose ball excludes 0, enclosed
 flows) or ``numerical`` (singular values, the margin ``sigma_r / sigma_{r+1}`` stated).
 """
+
 from __future__ import annotations
 
 import random
@@ -11,15 +12,15 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..exact.qq import exact_rank
 from ..flows.held import NotEnclosable, PolynomialFlow
 from .data import ProfileSettings, float_str, random_controls
-from ..exact.qq import exact_rank
 
 __all__ = ["rank_exact", "rank_ball_or_numerical"]
 
 
 def rank_exact(flow: PolynomialFlow, nc: int, rng: random.Random, settings: ProfileSettings) -> dict:
-    """The generic rank of ``s`` for exact flows: the best exact rank at rational controls, certified over ``QQ(u)`` when short.
+    """The generic rank of ``s`` for exact flows: the best rank at rational controls, certified over ``QQ(u)`` if short.
 
     The rank at ``settings.rank_points`` random rational controls is a lower bound; when it falls short of
     ``min(n, m Nc)``, the rank of the Jacobian over the field ``QQ(u)`` decides.  Returns the row's rank record
@@ -36,9 +37,14 @@ def rank_exact(flow: PolynomialFlow, nc: int, rng: random.Random, settings: Prof
             best, best_point = r, U
         if best == upper:
             break
-    out = {"rank": best, "upper_bound": upper, "strength": "exact",
-           "point": [[str(c) for c in u] for u in best_point], "certified": best == upper,
-           "method": "exact rank of ds/du at rational controls (a lower bound of the generic rank) and min(n, m Nc)"}
+    out = {
+        "rank": best,
+        "upper_bound": upper,
+        "strength": "exact",
+        "point": [[str(c) for c in u] for u in best_point],
+        "certified": best == upper,
+        "method": "exact rank of ds/du at rational controls (a lower bound of the generic rank) and min(n, m Nc)",
+    }
     if best < upper:
         from sympy.polys.matrices import DomainMatrix
 
@@ -47,8 +53,13 @@ def rank_exact(flow: PolynomialFlow, nc: int, rng: random.Random, settings: Prof
         K = R.to_domain().get_field()
         M = DomainMatrix([[K.convert(e) for e in row] for row in Jp], (n, m * nc), K)
         generic = M.rank()
-        out.update({"certified": generic == best, "rank_over_QQ(u)": generic,
-                    "method": out["method"] + "; the rank over QQ(u) (fraction-free elimination) is the generic rank"})
+        out.update(
+            {
+                "certified": generic == best,
+                "rank_over_QQ(u)": generic,
+                "method": out["method"] + "; the rank over QQ(u) (fraction-free elimination) is the generic rank",
+            }
+        )
         out["rank"] = generic
     return out
 
@@ -104,8 +115,13 @@ def rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: ProfileS
             continue
         Jf = got[1]
         rnum, sv, margin = _singular_margin(Jf)
-        entry = {"rank": rnum, "numerical_rank": rnum, "singular_values": [float(f"{s:.6g}") for s in sv],
-                 "margin": margin, "point": [[float_str(c) for c in u] for u in U]}
+        entry = {
+            "rank": rnum,
+            "numerical_rank": rnum,
+            "singular_values": [float(f"{s:.6g}") for s in sv],
+            "margin": margin,
+            "point": [[float_str(c) for c in u] for u in U],
+        }
         if flow.kind == "validated":
             from flint import arb
 
@@ -121,21 +137,29 @@ def rank_ball_or_numerical(flow, nc: int, rng: random.Random, settings: ProfileS
         if best["rank"] == upper:
             break
     if best["rank"] < 0:
-        return "numerical", {"rank": 0, "upper_bound": upper, "strength": "numerical", "certified": False,
-                             "method": "no random control sequence stayed in the domain of the fields"}
+        return "numerical", {
+            "rank": 0,
+            "upper_bound": upper,
+            "strength": "numerical",
+            "certified": False,
+            "method": "no random control sequence stayed in the domain of the fields",
+        }
     best["upper_bound"] = upper
     if flow.kind == "validated" and best["rank"] > 0:
         best["strength"] = "validated"
         best["certified"] = best["rank"] == upper
-        best["method"] = ("ball arithmetic: an r x r minor of ds/du whose enclosure excludes 0 at one control sequence "
-                          "proves generic rank >= r; min(n, m Nc) bounds it above; max over "
-                          f"{settings.rank_points} seeded points")
+        best["method"] = (
+            "ball arithmetic: an r x r minor of ds/du whose enclosure excludes 0 at one control sequence "
+            "proves generic rank >= r; min(n, m Nc) bounds it above; max over "
+            f"{settings.rank_points} seeded points"
+        )
         if best["numerical_rank"] > best["rank"]:
             best["note"] = "the singular values suggest a larger rank than the balls proved"
         return "validated", best
     best["strength"] = "numerical"
     best["certified"] = False
-    best["method"] = (f"singular values of ds/du (variational equations), rank = #(sigma > 1e-8 sigma_1), max over "
-                      f"{settings.rank_points} seeded points; margin = sigma_r / sigma_(r+1)")
+    best["method"] = (
+        f"singular values of ds/du (variational equations), rank = #(sigma > 1e-8 sigma_1), max over "
+        f"{settings.rank_points} seeded points; margin = sigma_r / sigma_(r+1)"
+    )
     return "numerical", best
-

@@ -16,20 +16,27 @@ to 13 significant digits.
 :func:`top_layer_directions` (directions orthogonal to ``g_{p-1}(z0)``) depends on the coordinates;
 it is kept for the record, the profile no longer uses it.
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import sympy as sp
 
-from ..lie.fields import DriftlessSystem, bracket
 from ..flows.held import dummy_cse
+from ..lie.fields import DriftlessSystem, bracket
 from ..lie.filtration import filtration_at
 from ..models import chained
 
-__all__ = ["as_chained", "top_layer_directions", "top_layer_fields", "bracket_flow", "top_layer_targets",
-           "default_targets"]
+__all__ = [
+    "as_chained",
+    "top_layer_directions",
+    "top_layer_fields",
+    "bracket_flow",
+    "top_layer_targets",
+    "default_targets",
+]
 
 
 def as_chained(system: DriftlessSystem) -> int | None:
@@ -140,7 +147,8 @@ def top_layer_fields(system: DriftlessSystem, point: dict, seed: int = 0):
     level = top + 1
     coords = system.coords
     subs = {c: point[c] for c in coords}
-    lower, chosen = [], []
+    lower: list = []
+    chosen: list = []
     for word, lv in filt.brackets:
         if lv > level:
             continue
@@ -206,7 +214,7 @@ def bracket_flow(Y: sp.Matrix, coords, point: dict, s=1, max_order: int | None =
     if moved & set().union(*(sp.sympify(e).free_symbols for e in Y)) and not polynomial:
         return _integrate(Y, coords, z0, float(s))  # a series of non-polynomial terms: seldom terminates
     term = sp.Matrix(coords)
-    terms = []
+    terms: list = []
     for k in range(1, max_order + 1):
         term = (term.jacobian(coords) * Y).applyfunc(sp.expand if polynomial else (lambda e: e))
         if all(_is_zero(e) for e in term):
@@ -240,8 +248,11 @@ def _integrate(Y, coords, z0, s: float):
     error = float(np.max(np.abs(ends[0] - ends[1])))
     scale = float(np.max(np.abs(ends[0])))
     return [_decimal(v, scale) for v in ends[0]], {
-        "flow": "numerical", "method": "solve_ivp (DOP853, rtol = atol = 1e-13), to 13 significant digits",
-        "error_estimate": float(f"{error:.3g}"), "error_estimate_method": "difference from rtol = atol = 1e-11"}
+        "flow": "numerical",
+        "method": "solve_ivp (DOP853, rtol = atol = 1e-13), to 13 significant digits",
+        "error_estimate": float(f"{error:.3g}"),
+        "error_estimate_method": "difference from rtol = atol = 1e-11",
+    }
 
 
 def top_layer_targets(system: DriftlessSystem, point: dict, seed: int = 0, s=1):
@@ -263,8 +274,15 @@ def top_layer_targets(system: DriftlessSystem, point: dict, seed: int = 0, s=1):
     for word, Y in fields:
         value, how = bracket_flow(Y, system.coords, point, s)
         targets.append(value)
-        sources.append({"kind": "top-layer bracket flow", "bracket": word, "s": str(sp.nsimplify(s)),
-                        "level": max(lv for w, lv in filt.brackets if w == word), **how})
+        sources.append(
+            {
+                "kind": "top-layer bracket flow",
+                "bracket": word,
+                "s": str(sp.nsimplify(s)),
+                "level": max(lv for w, lv in filt.brackets if w == word),
+                **how,
+            }
+        )
     return targets, sources, filt
 
 

@@ -4,8 +4,8 @@ The search (:func:`_search`) is Levenberg-Marquardt (damped min-norm Gauss-Newto
 ``s(u) = target`` from seeded starts spread over scaled boxes ``[-s, s]^(m Nc)`` (``s = 1, 2, 4, 8``
 by default: the witnesses of the trailers are moves of size 5 to 15), then continuation in the
 target: dilated targets ``z0 + k (target - z0)`` (``k = 8, 4, 2``) solved from fresh starts and
-followed back to ``k = 1``, and homotopies ``s(U0) -> target``, with an adaptive step.  It keeps its caps (starts, iterations, the
-largest move, homotopies, a wall-clock cap) and checks its clock between flow evaluations, so it
+followed back to ``k = 1``, and homotopies ``s(U0) -> target``, with an adaptive step.  It keeps its caps (starts,
+iterations, the largest move, homotopies, a wall-clock cap) and checks its clock between flow evaluations, so it
 stops cleanly at its own cap or at the caller's deadline; it returns a record of what it covered.
 
 For polynomial flows: exact rational moves when fixing the moves of some inputs makes the rest
@@ -15,23 +15,24 @@ that is not reached.  For enclosed flows: the search, then Krawczyk (or the resi
 numerical flows: the search on the fast flow, then Gauss-Newton on ``solve_ivp`` and the
 ``solve_ivp`` replay (:mod:`liealg.profile.casadi_flow`), whose residual is the one stated.
 """
+
 from __future__ import annotations
 
 import random
 import time
+from collections.abc import Sequence
 from fractions import Fraction
 from itertools import combinations
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
 
-from ..flows.held import PolynomialFlow
-from .existence import krawczyk
 from ..exact.polyring import row_echelon_fraction
-from .data import ProfileSettings, TargetResult, float_str, exact_str
-from .casadi_flow import REPLAY_METHOD, polish
 from ..exact.qq import nullspace, solve_exact
+from ..flows.held import PolynomialFlow
+from .casadi_flow import REPLAY_METHOD, polish
+from .data import ProfileSettings, TargetResult, exact_str, float_str
+from .existence import krawczyk
 
 __all__ = [
     "Clock",
@@ -80,8 +81,16 @@ class _Counted:
         return self.flow.evaluate(U)
 
 
-def levenberg_marquardt(flow, target: np.ndarray, U0: np.ndarray, iterations: int = 60, tol: float = 1e-13,
-                         move_limit: float = np.inf, clock: Clock | None = None, max_step: float | None = None):
+def levenberg_marquardt(
+    flow,
+    target: np.ndarray,
+    U0: np.ndarray,
+    iterations: int = 60,
+    tol: float = 1e-13,
+    move_limit: float = np.inf,
+    clock: Clock | None = None,
+    max_step: float | None = None,
+):
     """Levenberg-Marquardt on ``s(u) = target``: steps ``J^T (J J^T + mu I)^{-1} r``; returns ``(u, residual)``.
 
     At most ``iterations`` steps (one flow evaluation each); a step to ``max|u| > move_limit`` is
@@ -133,8 +142,15 @@ def levenberg_marquardt(flow, target: np.ndarray, U0: np.ndarray, iterations: in
     return x.reshape(nc, m), res
 
 
-def continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, clock: Clock | None = None,
-                  move_limit: float = np.inf, max_steps: int = 96):
+def continuation(
+    flow,
+    U: np.ndarray,
+    source: Sequence,
+    target: Sequence,
+    clock: Clock | None = None,
+    move_limit: float = np.inf,
+    max_steps: int = 96,
+):
     """Follow solutions of ``s(u) = (1 - l) source + l target`` from a solution ``U`` for ``source``.
 
     The step in ``l`` starts at 1/8, doubles after a success and halves after a failure (a corrector
@@ -151,8 +167,9 @@ def continuation(flow, U: np.ndarray, source: Sequence, target: Sequence, clock:
             return None, np.inf, runs
         nl = min(1.0, lam + dl)
         runs += 1
-        Y, r = levenberg_marquardt(flow, (1 - nl) * a + nl * b, X, iterations=20, tol=1e-10,
-                                    move_limit=move_limit, clock=clock)
+        Y, r = levenberg_marquardt(
+            flow, (1 - nl) * a + nl * b, X, iterations=20, tol=1e-10, move_limit=move_limit, clock=clock
+        )
         if Y is not None and r < _CANDIDATE:
             X, lam, res = Y, nl, r
             dl *= 2
@@ -177,8 +194,16 @@ def _into_domain(flow, U0: np.ndarray, tries: int = 4):
     return None
 
 
-def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings, extra_starts=(), deficient=False,
-            deadline: float | None = None):
+def _search(
+    flow,
+    target,
+    nc: int,
+    rng: random.Random,
+    settings: ProfileSettings,
+    extra_starts=(),
+    deficient=False,
+    deadline: float | None = None,
+):
     """Multistart Levenberg-Marquardt over scaled boxes, then continuation in the target: ``(u, residual, record)``.
 
     ``extra_starts`` (e.g. the witness of ``Nc - 1`` moves and a zero move) are run first.  The
@@ -207,16 +232,25 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
     runs = ([(box, U0, 1.0) for box, U0 in starts] if capped else []) + [(box, U0, None) for box, U0 in starts]
     record = {
         "method": "Levenberg-Marquardt (damped min-norm Gauss-Newton) from each start, then continuation in the "
-                  "target from dilated targets z0 + k (target - z0) and homotopies s(U0) -> target (adaptive steps "
-                  "in the target, Levenberg-Marquardt corrector)",
+        "target from dilated targets z0 + k (target - z0) and homotopies s(U0) -> target (adaptive steps "
+        "in the target, Levenberg-Marquardt corrector)",
         "flow": getattr(flow, "method", flow.kind),
         "boxes": [f"{b:g}" for b in boxes],
-        "starts_planned": count, "extra_starts": len(extra_starts), "runs_planned": len(runs),
+        "starts_planned": count,
+        "extra_starts": len(extra_starts),
+        "runs_planned": len(runs),
         "passes": "steps capped at 1, then free steps" if capped else "free steps",
-        "max_iterations": settings.max_iterations, "move_limit": settings.move_limit,
-        "run_tolerance": tol, "homotopies_planned": homotopies, "deficient_rank": bool(deficient),
+        "max_iterations": settings.max_iterations,
+        "move_limit": settings.move_limit,
+        "run_tolerance": tol,
+        "homotopies_planned": homotopies,
+        "deficient_rank": bool(deficient),
         "cap_seconds": settings.search_seconds,
-        "runs": 0, "runs_by_box": {}, "best_by_box": {}, "homotopies": 0, "homotopy_corrector_runs": 0,
+        "runs": 0,
+        "runs_by_box": {},
+        "best_by_box": {},
+        "homotopies": 0,
+        "homotopy_corrector_runs": 0,
     }
     best_u, best_res = None, np.inf
     stopped = None
@@ -228,8 +262,9 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
         if U0 is None:
             record["outside_domain"] = record.get("outside_domain", 0) + 1
             continue
-        U, res = levenberg_marquardt(counted, tgt, U0, settings.max_iterations, tol, settings.move_limit, clock,
-                                      max_step)
+        U, res = levenberg_marquardt(
+            counted, tgt, U0, settings.max_iterations, tol, settings.move_limit, clock, max_step
+        )
         key = box if box == "given" else f"{box:g}"
         record["runs"] += 1
         record["runs_by_box"][key] = record["runs_by_box"].get(key, 0) + 1
@@ -241,7 +276,9 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
             stopped = "solved"
             break
     if stopped is None and not deficient:
-        best_u, best_res, stopped = _dilated(counted, flow, tgt, nc, rng, settings, tol, clock, record, best_u, best_res)
+        best_u, best_res, stopped = _dilated(
+            counted, flow, tgt, nc, rng, settings, tol, clock, record, best_u, best_res
+        )
     if stopped is None:
         for _, U0 in sorted(seeded, key=lambda bu: bu[0])[:homotopies]:  # from the smallest boxes first
             if clock.over():
@@ -264,8 +301,14 @@ def _search(flow, target, nc: int, rng: random.Random, settings: ProfileSettings
     if stopped is None:
         stopped = clock.why() if clock.over() else "all planned runs made"
     record["best_by_box"] = {k: float(f"{v:.3g}") for k, v in record["best_by_box"].items() if np.isfinite(v)}
-    record.update({"evaluations": counted.count, "seconds": round(clock.seconds(), 3), "stopped": stopped,
-                   "best_residual": float(f"{best_res:.3g}") if np.isfinite(best_res) else None})
+    record.update(
+        {
+            "evaluations": counted.count,
+            "seconds": round(clock.seconds(), 3),
+            "stopped": stopped,
+            "best_residual": float(f"{best_res:.3g}") if np.isfinite(best_res) else None,
+        }
+    )
     return best_u, best_res, record
 
 
@@ -273,8 +316,15 @@ def _dilated(counted, flow, tgt, nc, rng, settings, tol, clock, record, best_u, 
     """Continuation in the target from dilated targets ``z0 + k (target - z0)``: ``(u, residual, stopped)``."""
     z0 = np.array([float(c) for c in flow.point])
     boxes = [float(b) for b in settings.boxes]
-    record.update({"dilations": [f"{k:g}" for k in settings.dilations], "dilation_starts": settings.dilation_starts,
-                   "dilation_runs": 0, "dilations_solved": 0, "dilations_followed": 0})
+    record.update(
+        {
+            "dilations": [f"{k:g}" for k in settings.dilations],
+            "dilation_starts": settings.dilation_starts,
+            "dilation_runs": 0,
+            "dilations_solved": 0,
+            "dilations_followed": 0,
+        }
+    )
     for kappa in settings.dilations:
         far = z0 + kappa * (tgt - z0)
         for j in range(settings.dilation_starts):
@@ -304,22 +354,29 @@ def _dilated(counted, flow, tgt, nc, rng, settings, tol, clock, record, best_u, 
 def search_summary(record: dict) -> str:
     """One line saying what a search record covered (the ``coverage`` of an undecided target)."""
     boxes = ", ".join(record["boxes"])
-    by_box = ", ".join(f"{n} in [-{k}, {k}]" if k != "given" else f"{n} from given starts"
-                       for k, n in record["runs_by_box"].items())
-    text = (f"{record['runs']} of {record['runs_planned']} Levenberg-Marquardt runs ({record['passes']}; "
-            f"starts uniform in [-s, s]^(m Nc), s = {boxes}: {by_box or 'none'}; <= {record['max_iterations']} "
-            f"iterations each, |u| <= {record['move_limit']:g})")
+    by_box = ", ".join(
+        f"{n} in [-{k}, {k}]" if k != "given" else f"{n} from given starts" for k, n in record["runs_by_box"].items()
+    )
+    text = (
+        f"{record['runs']} of {record['runs_planned']} Levenberg-Marquardt runs ({record['passes']}; "
+        f"starts uniform in [-s, s]^(m Nc), s = {boxes}: {by_box or 'none'}; <= {record['max_iterations']} "
+        f"iterations each, |u| <= {record['move_limit']:g})"
+    )
     if record.get("dilations"):
-        text += (f", continuation in the target from z0 + k (target - z0), k = {', '.join(record['dilations'])} "
-                 f"({record['dilation_runs']} runs, {record['dilations_solved']} solved, {record['dilations_followed']} "
-                 f"followed back to k = 1)")
+        text += (
+            f", continuation in the target from z0 + k (target - z0), k = {', '.join(record['dilations'])} "
+            f"({record['dilation_runs']} runs, {record['dilations_solved']} solved, {record['dilations_followed']} "
+            f"followed back to k = 1)"
+        )
     if record["homotopies_planned"]:
         text += f", {record['homotopies']} of {record['homotopies_planned']} target homotopies s(U0) -> target"
     elif record["deficient_rank"]:
         text += ", no homotopy (rank < n)"
     best = record["best_residual"]
-    text += (f"; {record['evaluations']} flow evaluations in {record['seconds']:g} s, ended: {record['stopped']}"
-             f"; best residual {best if best is not None else 'none (no start in the domain)'}")
+    text += (
+        f"; {record['evaluations']} flow evaluations in {record['seconds']:g} s, ended: {record['stopped']}"
+        f"; best residual {best if best is not None else 'none (no start in the domain)'}"
+    )
     return text
 
 
@@ -340,7 +397,6 @@ def _exact_affine_witness(flow: PolynomialFlow, target: Sequence, nc: int, rng: 
     gens = R.gens[:-1]
     tgt = [Fraction(int(sp.Rational(c).p), int(sp.Rational(c).q)) for c in target]
     eqs = [p - R(sp.QQ(t.numerator, t.denominator)) for p, t in zip(s, tgt)]
-    index = {g: k for k, g in enumerate(gens)}
 
     def used(p):
         return {k for k in range(len(gens)) if p.degree(gens[k]) > 0}
@@ -411,8 +467,11 @@ def _exact_affine_witness(flow: PolynomialFlow, target: Sequence, nc: int, rng: 
             if special:
                 # one equation is not affine: move along the solutions of the affine ones, then dilate the
                 # fixed moves so that it holds (exact when it is homogeneous of degree 1 in them; checked below)
-                null = nullspace(A, len(free)) if A else [[Fraction(int(i == j)) for j in range(len(free))]
-                                                                  for i in range(len(free))]
+                null = (
+                    nullspace(A, len(free))
+                    if A
+                    else [[Fraction(int(i == j)) for j in range(len(free))] for i in range(len(free))]
+                )
                 if not null:
                     continue
                 coef = [Fraction(rng.randint(-5, 5) or 1, rng.randint(1, 3)) for _ in null]
@@ -464,7 +523,7 @@ def _groebner_with_timeout(flow: PolynomialFlow, nc: int, target: Sequence, seco
 
     global _JOB
     R0, s0 = flow.polys(nc)
-    R, *_ = ring(R0.symbols[:-1], QQ, grevlex)   # the flow's Dummy generators, without t
+    R, *_ = ring(R0.symbols[:-1], QQ, grevlex)  # the flow's Dummy generators, without t
     s = [R.from_dict({mon[:-1]: c for mon, c in p.terms()}) if p else R.zero for p in s0]
     tgt = [QQ(int(sp.Rational(c).p), int(sp.Rational(c).q)) for c in target]
     _JOB = (R, s, tgt)
@@ -481,7 +540,6 @@ def _groebner_with_timeout(flow: PolynomialFlow, nc: int, target: Sequence, seco
             proc.terminate()
         proc.join(1)
         _JOB = None
-
 
 
 def exact_components(target: Sequence):
@@ -517,17 +575,33 @@ def target_exact(flow, target, nc, rng, settings, rank, deadline: float | None =
         hit = _exact_affine_witness(flow, exact, nc, rng)
         if hit is not None:
             U, inputs = hit
-            how = ("fixed the moves of input(s) " + ", ".join(str(i + 1) for i in inputs) + " (random rationals on the linear "
-                   "equations they alone enter), solved the remaining affine equations exactly (and, when one equation "
-                   "is not affine, dilated the fixed moves to satisfy it)") if inputs else \
-                "s - target is affine in the controls: solved exactly"
-            return TargetResult(strs, True,
-                                certificate={"kind": "exact-witness", "strength": "exact", "method": how,
-                                             "replayed": "s(u) == target exactly (rational arithmetic)"},
-                                witness={"u": [[exact_str(c) for c in u] for u in U], "strength": "exact"})
+            how = (
+                (
+                    "fixed the moves of input(s) "
+                    + ", ".join(str(i + 1) for i in inputs)
+                    + " (random rationals on the linear "
+                    "equations they alone enter), solved the remaining affine equations exactly (and, when one "
+                    "equation "
+                    "is not affine, dilated the fixed moves to satisfy it)"
+                )
+                if inputs
+                else "s - target is affine in the controls: solved exactly"
+            )
+            return TargetResult(
+                strs,
+                True,
+                certificate={
+                    "kind": "exact-witness",
+                    "strength": "exact",
+                    "method": how,
+                    "replayed": "s(u) == target exactly (rational arithmetic)",
+                },
+                witness={"u": [[exact_str(c) for c in u] for u in U], "strength": "exact"},
+            )
     # rank < n: Sard, not a certificate for one target; try the numerical search + Krawczyk
-    U, res, record = _search(flow, target, nc, rng, settings, extra_starts, deficient=rank["rank"] < flow.n,
-                             deadline=deadline)
+    U, res, record = _search(
+        flow, target, nc, rng, settings, extra_starts, deficient=rank["rank"] < flow.n, deadline=deadline
+    )
     if U is not None and res < _CANDIDATE:
         cert = krawczyk(flow, target, U)
         if cert is not None:
@@ -538,18 +612,36 @@ def target_exact(flow, target, nc, rng, settings, rank, deadline: float | None =
     if exact is not None and seconds > 0:
         gb = _groebner_with_timeout(flow, nc, exact, seconds)
         if gb == ["1"]:
-            return TargetResult(strs, False, certificate={
-                "kind": "groebner", "strength": "exact", "groebner_basis": gb, "method": "sympy buchberger, grevlex"},
-                search=record)
+            return TargetResult(
+                strs,
+                False,
+                certificate={
+                    "kind": "groebner",
+                    "strength": "exact",
+                    "groebner_basis": gb,
+                    "method": "sympy buchberger, grevlex",
+                },
+                search=record,
+            )
     if U is not None and res < settings.tolerance:
-        return TargetResult(strs, True, certificate={"kind": "residual", "strength": "numerical", "residual": f"{res:.3g}"},
-                            witness={"u": [[float_str(c) for c in u] for u in U], "strength": "numerical", "residual": f"{res:.3g}"},
-                            search=record)
-    gb_text = ("the Groebner basis is not {1} (complex solutions exist)" if gb else
-               f"no Groebner basis within {seconds:g} s" if exact is not None else "the target is not rational")
+        return TargetResult(
+            strs,
+            True,
+            certificate={"kind": "residual", "strength": "numerical", "residual": f"{res:.3g}"},
+            witness={"u": [[float_str(c) for c in u] for u in U], "strength": "numerical", "residual": f"{res:.3g}"},
+            search=record,
+        )
+    gb_text = (
+        "the Groebner basis is not {1} (complex solutions exist)"
+        if gb
+        else f"no Groebner basis within {seconds:g} s"
+        if exact is not None
+        else "the target is not rational"
+    )
     record["groebner"] = gb_text
-    return TargetResult(strs, None, coverage=f"no exact affine witness; {search_summary(record)}; {gb_text}",
-                        search=record)
+    return TargetResult(
+        strs, None, coverage=f"no exact affine witness; {search_summary(record)}; {gb_text}", search=record
+    )
 
 
 def numerical_witness(flow, target, U, settings, how: str, record: dict | None, deadline=None):
@@ -561,15 +653,29 @@ def numerical_witness(flow, target, U, settings, how: str, record: dict | None, 
     if not replayed < settings.replay_tolerance:
         return None
     text = f"{replayed:.3g}"
-    return TargetResult([str(c) for c in target], True,
-                        certificate={"kind": "residual", "strength": "numerical", "residual": text,
-                                     "replay": REPLAY_METHOD, "method": how},
-                        witness={"u": [[float_str(c) for c in u] for u in U], "strength": "numerical", "residual": text,
-                                 "replayed": REPLAY_METHOD},
-                        search=record)
+    return TargetResult(
+        [str(c) for c in target],
+        True,
+        certificate={
+            "kind": "residual",
+            "strength": "numerical",
+            "residual": text,
+            "replay": REPLAY_METHOD,
+            "method": how,
+        },
+        witness={
+            "u": [[float_str(c) for c in u] for u in U],
+            "strength": "numerical",
+            "residual": text,
+            "replayed": REPLAY_METHOD,
+        },
+        search=record,
+    )
 
 
-def target_search(flow, target, nc, rng, settings, rank, deadline: float | None = None, extra_starts=()) -> TargetResult:
+def target_search(
+    flow, target, nc, rng, settings, rank, deadline: float | None = None, extra_starts=()
+) -> TargetResult:
     """Whether enclosed or numerical flows reach ``target`` with ``nc`` moves: the search, then its evidence.
 
     A candidate found by the multistart search is certified by Krawczyk's test (enclosed flows) or polished
@@ -577,8 +683,9 @@ def target_search(flow, target, nc, rng, settings, rank, deadline: float | None 
     stated.
     """
     strs = [str(c) for c in target]
-    U, res, record = _search(flow, target, nc, rng, settings, extra_starts, deficient=rank["rank"] < flow.n,
-                             deadline=deadline)
+    U, res, record = _search(
+        flow, target, nc, rng, settings, extra_starts, deficient=rank["rank"] < flow.n, deadline=deadline
+    )
     if U is not None and res < _CANDIDATE and flow.kind == "validated":
         cert = krawczyk(flow, target, U)
         if cert is not None:
@@ -592,5 +699,9 @@ def target_search(flow, target, nc, rng, settings, rank, deadline: float | None 
             return got
     replay = record.get("replay_residual")
     extra = f"; the best run replayed by solve_ivp to {replay}" if replay is not None else ""
-    return TargetResult(strs, None, coverage=f"{search_summary(record)}{extra}; no certificate of unreachability "
-                                             f"for these flows", search=record)
+    return TargetResult(
+        strs,
+        None,
+        coverage=f"{search_summary(record)}{extra}; no certificate of unreachability for these flows",
+        search=record,
+    )
