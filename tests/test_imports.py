@@ -346,18 +346,13 @@ def test_an_old_flat_path_is_the_module_that_holds_its_code_now(old):
 LAYERS = ("liealg", "paper_checks", "verify")
 
 
-def _module_name(path: Path, root: Path) -> str:
-    parts = list(path.relative_to(root).with_suffix("").parts)
-    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-
-
 def private_imports(path: Path, root: Path, packages=LAYERS) -> list:
     """``(module, line, "source.name")`` for each underscore name ``path`` takes from another module.
 
     Both ``from liealg.x import _name`` and ``module._name`` on a module imported by name count; a
     module's use of its own private names does not.
     """
-    mod = _module_name(path, root)
+    mod = module_name(path, root)
     is_package = path.name == "__init__.py"
 
     def source(node: ast.ImportFrom) -> str:
