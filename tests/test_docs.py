@@ -145,7 +145,10 @@ def test_claims_page_lists_every_claim_with_verdict_and_sizes():
     files = sys.modules["gen_claims"].render(config, context)
     page = files["claims.rst"]
     assert ":v-holds:`holds`" in page and ":v-unresolved:`unresolved`" in page
-    assert "Nc = 3..5" in page and "boom" in page
+    # the records are on the page of their part of the paper (the Appendix for both), listed from the overview
+    assert "_generated/claims/appendix" in page and set(files) >= {"claims/appendix.rst"}
+    records = files["claims/appendix.rst"]
+    assert "Nc = 3..5" in records and "boom" in records
     assert '"id": "A.22"' in files["claims-n5.json"]
 
 

@@ -44,10 +44,10 @@ PAGES = sorted(
 MEASURE = Path(__file__).with_name("page_measure.js")
 #: The tallest page allowed, in CSS pixels at 1280 px wide with folded blocks closed.
 HEIGHT_LIMIT = 20_000
-#: Pages allowed to be taller, and why: the claims page holds one record per claim of the paper
-#: (about 37, each for two sizes), its evidence folded; split it by section of the paper before it
-#: outgrows this.
-HEIGHT_LIMITS = {"claims.html": 40_000}
+#: Pages allowed to be taller, and why: the claims' records are split by part of the paper, and the
+#: Appendix's page holds the records of its 27 equations and identities (each for two sizes, its
+#: evidence folded), which belong together.
+HEIGHT_LIMITS = {"_generated/claims/appendix.html": 40_000}
 #: The smallest scale at which an image may be shown (of its natural size).
 IMAGE_SCALE_MIN = 0.8
 

@@ -113,6 +113,8 @@ def test_built_gallery_page_shows_every_example():
     # Sphinx sets straight quotes as typographic ones (Brockett's -> Brockett’s)
     page = html.unescape((SITE / "gallery.html").read_text(encoding="utf-8")).replace("\u2019", "'")
     for ex in EXAMPLES:
-        assert ex.name in page, ex.key
-        assert f"gallery-{ex.key}.json" in page, ex.key
+        assert ex.name in page, ex.key  # in the overview, linked to the example's own page
+        own = html.unescape((SITE / "_generated" / "gallery" / f"{ex.key}.html").read_text(encoding="utf-8"))
+        assert f"gallery-{ex.key}.json" in own, ex.key
+        page += own.replace("\u2019", "'")
     assert page.count("not applicable: 3 inputs") >= 1

@@ -67,7 +67,8 @@ class Example:
         """
         args = [tool, "--vars", self.vars]
         for f in self.fields:
-            args += ["--field", f]
+            # a field starting with a minus sign would read as an option: --field=VALUE keeps it a value
+            args += [f"--field={f}"] if f.startswith("-") else ["--field", f]
         if tool == "horizon":
             if self.at:
                 args += ["--at", self.at]

@@ -315,6 +315,29 @@ def summary(data: dict[int, dict]) -> str:
     return "\n".join(out)
 
 
+#: The parts of the paper the claims pages follow: ``(page key, title)``.
+PARTS = (
+    ("section-2", "Section II: the chained system and the car"),
+    ("appendix", "The Appendix: the endpoint map and the proof, (A.16)–(A.33)"),
+    ("proposition-1", "Proposition 1: the control horizon"),
+    ("remarks", "Remarks 3 and 4"),
+    ("simulations", "Sections IV–V: the NMPC and its simulations"),
+)
+
+
+def part_of(claim_id: str) -> str:
+    """The page of a claim, from its id (the ids name the paper's equations, remarks and simulations)."""
+    if claim_id in ("D2", "E1"):
+        return "section-2"
+    if claim_id.startswith("P1"):
+        return "proposition-1"
+    if claim_id.startswith(("R3", "R4")):
+        return "remarks"
+    if claim_id.startswith(("S", "IV")):
+        return "simulations"
+    return "appendix"
+
+
 def render(config, context):
     data = claims_by_n(config, context)
     ids: list[str] = []
@@ -349,10 +372,29 @@ def render(config, context):
             ["claim", "where in the paper"] + [f"n = {n}" for n in data], rows, widths=[14, 40] + [23] * len(data)
         )
     )
+    # the records themselves, one page per part of the paper (a single page would be too long to read)
+    files = {"claims.rst": "", "summary.rst": summary(data)}
+    groups: dict = {}
     for cid in ids:
-        per = {n: c for n, d in data.items() for c in d["claims"] if c["id"] == cid}
-        out.append(claim_section(cid, per))
-    files = {"claims.rst": "\n".join(out), "summary.rst": summary(data)}
+        groups.setdefault(part_of(cid), []).append(cid)
+    out.append("The records, by part of the paper:\n")
+    out.append(
+        ".. toctree::\n   :maxdepth: 1\n\n"
+        + "".join(f"   _generated/claims/{key}\n" for key, _ in PARTS if key in groups)
+    )
+    for key, title in PARTS:
+        if key not in groups:
+            continue
+        page = [
+            heading(title, "="),
+            "The claims of this part, as on the :doc:`overview </claims>`; the "
+            "verdicts' strengths are explained there.\n",
+        ]
+        for cid in groups[key]:
+            per = {n: c for n, d in data.items() for c in d["claims"] if c["id"] == cid}
+            page.append(claim_section(cid, per))
+        files[f"claims/{key}.rst"] = "\n".join(page)
+    files["claims.rst"] = "\n".join(out)
     for n, d in data.items():
         files[f"claims-n{n}.json"] = json.dumps(d, indent=2) + "\n"
     return files

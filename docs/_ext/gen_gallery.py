@@ -150,7 +150,7 @@ def horizon_render(ex: Example, results: dict, context: dict | None = None) -> s
     if h.get("chained_n"):
         out.append(
             f"These are the rows of ``python -m verify horizon --n {h['chained_n']}`` (the "
-            f":math:`(2,{h['chained_n']})` chained system at the origin; see :doc:`reachability`).\n"
+            f":math:`(2,{h['chained_n']})` chained system at the origin; see :doc:`/reachability`).\n"
         )
     for note in h.get("notes") or []:
         out.append(f"*Note:* {escape(note)}\n")
@@ -296,27 +296,29 @@ def _singular_section(S: dict) -> str:
 
 def _transform_section(c: dict, t: dict) -> str:
     out = [
-        f"Transformation ({escape(c.get('construction') or t.get('source') or '')}); verified exactly: "
+        f"Transformation ({escape(c.get('construction') or t.get('source') or '')}): "
+        ":math:`x_1 = h_1`, :math:`x_n = h_2`, :math:`x_k = L_{f_1} x_{k+1}` with :math:`f_1 = g_1 / L_{g_1} h_1`; "
+        "verified exactly: "
         f"**{'yes' if t['exact'] else 'no'}**"
         + ("; regular at the point" if t.get("singular_at_point") is False else "")
         + ".\n"
     ]
     rows = []
     n = len(t["coordinates"])
-    for k, e in enumerate(t["coordinates"], 1):
-        shown = (
-            _math(e)
-            if len(e) <= LONGEST
-            else (
-                f":math:`L_{{f_1}} x_{{{k + 1}}}` ({len(e)} characters, in the JSON)"
-                if 2 <= k < n
-                else f"{len(e)} characters, in the JSON"
-            )
+
+    def long(e, k=None):
+        size = (
+            "too large to expand readably; exact in the JSON's chart forms"
+            if e is None
+            else f"{len(e)} characters, in the JSON"
         )
-        rows.append((f":math:`x_{{{k}}}`", shown))
+        return f":math:`L_{{f_1}} x_{{{k + 1}}}` ({size})" if k is not None and 2 <= k < n else size
+
+    for k, e in enumerate(t["coordinates"], 1):
+        rows.append((f":math:`x_{{{k}}}`", _math(e) if e is not None and len(e) <= LONGEST else long(e, k)))
     for name in ("v", "w"):
         e = t["inputs"][name]
-        rows.append((f":math:`{name}`", _math(e) if len(e) <= LONGEST else f"{len(e)} characters, in the JSON"))
+        rows.append((f":math:`{name}`", _math(e) if e is not None and len(e) <= LONGEST else long(e)))
     for name, key in (("det dx/dz", "det_jacobian"), ("det d(v,w)/du", "det_feedback")):
         e = t[key]
         rows.append((escape(name), _math(e) if len(e) <= LONGEST else f"{len(e)} characters, in the JSON"))
@@ -456,26 +458,31 @@ def _overview(results: dict) -> str:
 
 
 def render(config, context):
+    """The gallery: an overview table and a list of the examples on the page itself, each example on a page
+    of its own (``_generated/gallery/<key>.rst``, a document of the site)."""
     results = context["results"]
     out = [heading("Overview", "-")]
     out.append(
-        "One row per example; each links to its entry below. *Smallest Nc reaching the targets* counts "
+        "One row per example; each links to its page. *Smallest Nc reaching the targets* counts "
         'certified witnesses only (exact or validated); "> N" means not found up to the largest '
         "horizon computed.\n"
     )
     out.append(_overview(results))
+    out.append(
+        ".. toctree::\n   :maxdepth: 1\n   :hidden:\n\n"
+        + "".join(f"   _generated/gallery/{ex.key}\n" for ex in EXAMPLES)
+    )
     files = {}
     for ex in EXAMPLES:
-        out.append(label(f"gallery-{ex.key}"))
-        out.append(heading(ex.name, "-"))
-        out.append(text_with_math(ex.description) + "\n")
+        page = [label(f"gallery-{ex.key}"), heading(ex.name, "=")]
+        page.append(text_with_math(ex.description) + "\n")
         if ex.note:
-            out.append(f".. note::\n\n   {escape(ex.note)}\n")
+            page.append(f".. note::\n\n   {escape(ex.note)}\n")
         for section in SECTIONS:
             body = section.render(ex, results, context)
             if body.strip():
-                out.append(heading(section.title, "~"))
-                out.append(body)
+                page.append(heading(section.title, "-"))
+                page.append(body)
         data = {
             tool: _result(ex, tool, results).json
             for tool in ("growth", "horizon", "chained")
@@ -484,8 +491,20 @@ def render(config, context):
         if ex.nmpc:
             data["nmpc"] = results[nmpc_run(ex)].json
         files[f"gallery-{ex.key}.json"] = json.dumps(data, indent=2) + "\n"
-        out.append(
-            f"All the JSON of this example: :download:`gallery-{ex.key}.json </_generated/gallery-{ex.key}.json>`.\n"
+        page.append(
+            f"All the JSON of this example: :download:`gallery-{ex.key}.json "
+            f"</_generated/gallery-{ex.key}.json>`. Back to the :doc:`gallery overview </gallery>`.\n"
         )
+        files[f"gallery/{ex.key}.rst"] = "\n".join(page)
     files["gallery.rst"] = "\n".join(out)
+    files["gallery-intro.rst"] = (
+        f"The tools of the package, run on {len(EXAMPLES)} driftless systems "
+        ":math:`z' = \\sum_i u_i Z_i(z)`: " + escape(example_list()) + ".\n"
+    )
     return files
+
+
+def example_list() -> str:
+    """The examples in a sentence, from ``verify/examples.py`` (for the page's introduction)."""
+    names = [ex.name[0].lower() + ex.name[1:] if ex.name.startswith(("The ", "A ")) else ex.name for ex in EXAMPLES]
+    return "; ".join(names[:-1]) + "; and " + names[-1]

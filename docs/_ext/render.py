@@ -593,7 +593,8 @@ def records_table(rows: Sequence[dict], max_rows: int = 40, hidden=HIDDEN_KEYS, 
         keys = [c for c in columns if c != name]
         if len(rows) + 1 <= MAX_EVIDENCE_COLUMNS:
             body = [[escape(key_label(c))] + [value_rst(r.get(c), key=c, depth=2) for r in rows] for c in keys]
-            return list_table([""] + [escape(key_label(h)) for h in heads], body, classes=classes)
+            # turned on its side, a cell holds a record's long value: it wraps, so the table fits its column
+            return list_table([""] + [escape(key_label(h)) for h in heads], body, classes=classes + " wrap")
         items = [
             "* " + ", ".join(f"{escape(key_label(c))} = {value_rst(r.get(c), key=c, depth=2)}" for c in columns)
             for r in rows[:max_rows]
