@@ -399,6 +399,7 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
     regular: list = []
     residual: list = []
     seen: dict = {}
+    dropped: dict = {}  # chart factors of the components found so far
     skip = _units_and_poles(system, F)
     for level in range(n - 1):
         r = level + 2
@@ -413,10 +414,7 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
         row_sets = [tuple(B)] + [tuple(sorted(set(B) - {b} | {e})) for e in extra for b in B]
         row_sets += [rs for rs in itertools.combinations(range(len(gens)), r) if rs not in row_sets]
         basis_minors, _ = _minors(P, r, row_sets[:1], 10**6)
-        others, complete = _minors(P, r, row_sets[1:], MAX_MINORS)
-        minors = basis_minors + others
         g = _gcd(basis_minors) if basis_minors else None
-        all_g = _gcd(minors)
         # components: the irreducible factors of the basis minors' gcd
         if g is not None and not g.is_constant():
             _, factors = g.factor()
@@ -427,20 +425,34 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
                 comp = _decide(system, F, gens, r, level, f, rng, derived)
                 seen[key] = comp
                 (components if comp.drops else regular).append(comp)
-        # the rest: minors divided by their gcd
-        quotients: list = []
-        empty = False
-        for m in minors:
-            q = _strip(m // all_g if all_g is not None else m, skip)
-            if q.is_constant():
-                empty = True
+                if comp.drops:
+                    dropped[key] = f
+        # the rest: off the components (and the poles), S_i is where every minor's other factors vanish;
+        # it is empty as soon as one minor has no other factor (then no more minors are needed)
+        strip = dict(skip)
+        strip.update(dropped)
+        quotients, empty, count, complete = [], False, 0, True
+        for rows in row_sets:
+            if empty:
                 break
-            if all(str(q) != str(x) for x in quotients):
-                quotients.append(q)
+            ms = basis_minors if rows == row_sets[0] else None
+            if ms is None:
+                if count >= MAX_MINORS:
+                    complete = False
+                    break
+                ms, _ = _minors(P, r, [rows], 10**6)
+            for m in ms:
+                count += 1
+                q = _strip(m, strip)
+                if q.is_constant():
+                    empty = True
+                    break
+                if all(str(q) != str(x) for x in quotients):
+                    quotients.append(q)
         if not empty and quotients and _no_common_zero(F, quotients):
             empty = True
         readable = () if empty else tuple(_polynomial_form(F, q) for q in quotients)
-        residual.append(Residual(level, readable, complete, len(minors), empty))
+        residual.append(Residual(level, readable, complete or empty, count, empty))
     # angles at pi, outside the chart
     for a in F.angles:
         k = F._tvar[a]
@@ -495,7 +507,7 @@ def _strip(q, skip: dict):
 def _no_common_zero(F: FunctionField, polys: list) -> bool:
     """Whether the polynomials have no common complex zero (reduced Groebner basis ``{1}``), when small enough
     to ask sympy; ``False`` when too large to decide (then the part is reported, not claimed empty)."""
-    if sum(len(p) for p in polys) > 400:
+    if sum(len(p) for p in polys) > 80:  # sympy's Buchberger: only for small systems (the car's cos, sin)
         return False
     exprs = [F.to_sympy(RF(F.K, p, F.K.one.den)) for p in polys]
     gens = sorted(set().union(*(e.free_symbols for e in exprs)), key=str)

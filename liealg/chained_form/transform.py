@@ -390,8 +390,9 @@ def zero_set_text(f: sp.Expr, coords) -> str:
 # --- construction ------------------------------------------------------------------------------------
 
 
-_MAX_FAMILY = 80
-"""Largest family of candidate functions (monomials of low degree in few coordinates)."""
+_MAX_FAMILY = 300
+"""Largest family of candidate functions (monomials of low degree in few coordinates; degree 6 in 4 of them is
+210, which a polynomial change of coordinates of degree 3 in the chained ones needs for its h2)."""
 
 
 @dataclass(frozen=True)
@@ -406,12 +407,12 @@ class Candidate:
 
 def _families(system: DriftlessSystem, angles: Sequence) -> list:
     """Candidate functions for first integrals, by increasing size: coordinates, sines and cosines of
-    the angles; then monomials of degree <= 2, 3, 4 in the other coordinates (while at most 80)."""
+    the angles; then monomials of degree <= 2, 3, ..., 6 in the other coordinates (while at most 300)."""
     coords = system.coords
     trig = [f for a in angles for f in (sp.cos(a), sp.sin(a))]
     out = [list(coords) + trig]
     plain = [c for c in coords if c not in angles]
-    for degree in (2, 3, 4):
+    for degree in (2, 3, 4, 5, 6):
         fam = (
             [
                 sp.Mul(*combo)
