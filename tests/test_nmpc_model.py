@@ -188,6 +188,14 @@ def test_the_disguised_chained_system_with_finish_ends_at_the_origin_within_1e9(
     assert np.allclose(f["u_first"], f["moves"])  # (v, w) = (u1, u2) for this transformation
 
 
+def test_the_disguised_chained_system_finishes_with_the_transformation_it_constructs(tmp_path):
+    # no --transform: the construction finds one regular at the origin (issue 18, point 4), and steers with it
+    data, _ = _finish_run(tmp_path, DISGUISED + ["--x0", "0,0,0,0.5", "--finish", "--steps", "8", "--multistart", "4"])
+    f = data["finish"]
+    assert f["transform"]["source"] == "constructed"
+    assert np.linalg.norm(f["final"]) <= 1e-9 and f["replay"]["max_abs_difference"] <= 1e-9
+
+
 def test_finish_says_when_the_loop_never_comes_within_the_radius(tmp_path):
     data, stdout = _finish_run(
         tmp_path,
