@@ -274,21 +274,25 @@ def test_nmpc_on_your_model_counts_the_model_construction_in_its_budget(monkeypa
     assert_stopped(code, err, seconds, 3, "nmpc")
 
 
-def test_the_main_run_ends_at_its_budget(tmp_path):
-    # about 10 s of checks under a 4 s budget (the imports count too): the check still running when the budget
-    # ends is stopped and reported unresolved, the rest not started (exit 1); on a machine so loaded that even
-    # the report cannot be made in time, the supervisor's hard stop ends the run (one line, exit 2)
+def test_the_main_run_ends_at_its_budget(tmp_path, monkeypatch, capsys):
+    # a check made to run for 30 s under a budget of 3: it is stopped when the budget ends and reported
+    # unresolved (exit 1), the check after it not started; the run ends within the budget
+    import paper_checks.claim as claim_module
+
+    run = claim_module.REGISTRY["S4"]
+
+    def slow(ctx, _run=run):
+        time.sleep(30)
+        return _run(ctx)
+
+    slow.__doc__, slow.ref = run.__doc__, getattr(run, "ref", "")
+    monkeypatch.setitem(claim_module.REGISTRY, "S4", slow)
     path = tmp_path / "r.json"
-    code, out, err, seconds = verify_program(["--only", "R3-lateral,S4", "--budget", "4", "-q", "--json", str(path)])
-    assert seconds <= 4 + MARGIN
-    if code == 2:
-        assert err.strip().splitlines() == [err.strip()] and err.startswith("error: python -m verify: stopped after ")
-        return
-    claims = json.loads(path.read_text())["claims"]
-    assert code == 1 and [c["status"] for c in claims][-1] == "unresolved", err
-    assert all(
-        "the run's budget of 4 s ran out" in c["evidence"]["summary"] for c in claims if c["status"] == "unresolved"
-    )
+    code, err, seconds = _in_process(["--only", "D2,S4,R4", "--budget", "3", "-q", "--json", str(path)], capsys)
+    claims = {c["id"]: c for c in json.loads(path.read_text())["claims"]}
+    assert code == 1 and seconds <= 3 + MARGIN, err
+    assert claims["D2"]["status"] != "unresolved" and claims["S4"]["status"] == "unresolved"
+    assert "ran out" in claims["S4"]["evidence"]["summary"] and claims["R4"]["status"] == "unresolved"
 
 
 def test_a_sweep_waiting_for_a_scheduler_that_never_answers_stops_at_its_budget():

@@ -75,9 +75,7 @@ def run(args) -> int:
             fields = [parse_field(text, coords, k) for k, text in enumerate(args.field, 1)]
             point = resolve_point(args.at, coords) if args.at is not None else None
             system = DriftlessSystem(coords, tuple(fields))
-            warning = one_input_warning(len(fields), len(coords))
-            if warning:
-                print(warning, file=sys.stderr)
+            warning = one_input_warning(len(fields), len(coords))  # said with the result, not before a refusal
             generic = generic_filtration(system, seed=args.seed)
             result = (
                 generic if point is None else filtration_at(system, point, max_length=args.max_length, seed=args.seed)
@@ -96,6 +94,8 @@ def run(args) -> int:
 
     shown = None if point is None else {str(k): str(v) for k, v in result.point.items()}
     where = "generic point" if point is None else "point " + point_text(result.point)
+    if warning:
+        print(warning, file=sys.stderr)
     print(f"system: {len(fields)} field(s) on ({', '.join(map(str, coords))}), at a {where}")
     for k, d in enumerate(result.dims, 1):
         print(f"  dim g_{k} = {d}")

@@ -157,9 +157,7 @@ def run_system(args) -> int:
         check_defined(system, point)
     except ValueError as exc:
         raise UsageError(f"cannot compute the profile: {plain(exc)}") from None
-    warning = one_input_warning(system.inputs, system.dimension)
-    if warning:
-        print(warning, file=sys.stderr)
+    warning = one_input_warning(system.inputs, system.dimension)  # said once the profile is under way
 
     flow, _ = held_flow(system, [point[c] for c in coords])
     chained_n = as_chained(system) if all(v == 0 for v in point.values()) else None
@@ -176,6 +174,8 @@ def run_system(args) -> int:
         if not args.quiet:
             print(f"  … {message}", file=sys.stderr, flush=True)
 
+    if warning:
+        print(warning, file=sys.stderr)
     start = time.perf_counter()
     settings = ProfileSettings(seed=args.seed)
     prof = horizon_profile(

@@ -41,9 +41,6 @@ def _model(args):
         raise UsageError("--vars needs at least one --field (one per input of your model)")
     coords = parse_vars(args.vars)
     fields = tuple(parse_field(text, coords, k) for k, text in enumerate(args.field, 1))
-    warning = one_input_warning(len(fields), len(coords))
-    if warning:
-        print(warning, file=sys.stderr)
     try:
         system = DriftlessSystem(coords, fields, name="user model")
         return system, FieldModel(system)
@@ -193,6 +190,9 @@ def run_model(args) -> int:
             else ""
         ),
     )
+    warning = one_input_warning(model.m, model.n)  # said once every refusal is past
+    if warning:
+        print(warning, file=sys.stderr)
     deadline = Deadline(budget, f"nmpc on your model, --steps {args.steps}")
     steering = handover = None
     try:
