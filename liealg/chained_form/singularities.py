@@ -431,7 +431,8 @@ def singular_set(system, F: FunctionField, seed: int = 0, pole_factors: Sequence
         # it is empty as soon as one minor has no other factor (then no more minors are needed)
         strip = dict(skip)
         strip.update(dropped)
-        quotients, empty, count, complete = [], False, 0, True
+        quotients: list = []
+        empty, count, complete = False, 0, True
         for rows in row_sets:
             if empty:
                 break
