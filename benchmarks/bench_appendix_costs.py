@@ -41,6 +41,7 @@ def measure(n: int = 12) -> dict:
 
 def write(seconds: dict, n: int) -> None:
     body = "\n".join(f'    "{k}": {v!r},' for k, v in seconds.items())
+    # one key per line with a trailing comma: the file is as ruff format writes it
     recorded = {
         "command": f"python benchmarks/bench_appendix_costs.py --write --n {n}",
         "n": n,
@@ -48,6 +49,7 @@ def write(seconds: dict, n: int) -> None:
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load "
         f"{os.getloadavg()[0]:.1f}",
     }
+    rows = "\n".join(f"    {json.dumps(k)}: {json.dumps(v)}," for k, v in recorded.items())
     title = "Measured seconds of each Appendix check at n = 12: what the budget of :mod:`paper_checks.appendix` scales."
     OUT.write_text(
         f'''"""{title}
@@ -58,7 +60,9 @@ are a recording (the machine and date below); the estimates multiply them by
 """
 
 #: How the numbers were measured.
-RECORDED = {json.dumps(recorded)}
+RECORDED = {{
+{rows}
+}}
 
 #: CPU seconds of each check at n = {n} with the ring objects already derived (their cost is estimated apart).
 MEASURED_SECONDS = {{
