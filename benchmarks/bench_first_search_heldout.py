@@ -19,7 +19,7 @@ A run *matches* when its cost is at most the reference's times ``1 + 1e-8``; it 
 reference when lower by more than that.  Run by hand (the full size takes hours on one core; a
 reduced size checks the script)::
 
-    python benchmarks/bench_first_search_heldout.py --json out.json
+    python benchmarks/bench_first_search_heldout.py --workers 2 --json out.json
     python benchmarks/bench_first_search_heldout.py --sims 1,2 --ncs 3,5 --states 2 --seeds 2 --ref-starts 20
 
 and record with ``python docs/_measurements/record.py benchmarks/bench_first_search_heldout.py``.
@@ -31,6 +31,8 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -126,41 +128,40 @@ def ours(s, x0, seeds) -> list[dict]:
     return out
 
 
-def run(sims, ncs, states: int, seeds, ref_starts: int, progress=print) -> dict:
-    rows = []
+def one_row(sim: int, k: int, x0, nc: int, seeds, ref_starts: int) -> dict:
+    """One (simulation, initial state, Nc): the reference, the search from every seed, and how they compare."""
+    s = paper_settings(sim, Nc=nc)
+    ref = reference(s, x0, ref_starts, np.random.default_rng([HELDOUT_SEED, sim, k, nc]))
+    runs = ours(s, x0, seeds)
+    tol = ref["best_cost"] * (1 + MATCH) + 1e-300
+    for r in runs:
+        r["matches"] = bool(r["cost"] <= tol)
+        r["beats_reference"] = bool(r["cost"] < ref["best_cost"] * (1 - MATCH))
+        r["excess"] = (
+            float(r["cost"] / ref["best_cost"] - 1) if np.isfinite(ref["best_cost"]) and ref["best_cost"] > 0 else None
+        )
+    return {"sim": sim, "state": k, "x0": [round(float(c), 6) for c in x0], "nc": nc, "reference": ref, "runs": runs}
+
+
+def run(sims, ncs, states: int, seeds, ref_starts: int, progress=print, workers: int = 1) -> dict:
     start = time.perf_counter()
+    tasks = []
     for sim in sims:
         rng_x = np.random.default_rng(HELDOUT_SEED + sim)
         x0s = rng_x.uniform(-1.0, 1.0, (states, 5))
-        for k, x0 in enumerate(x0s):
-            for nc in ncs:
-                s = paper_settings(sim, Nc=nc)
-                ref = reference(s, x0, ref_starts, np.random.default_rng([HELDOUT_SEED, sim, k, nc]))
-                runs = ours(s, x0, seeds)
-                tol = ref["best_cost"] * (1 + MATCH) + 1e-300
-                for r in runs:
-                    r["matches"] = bool(r["cost"] <= tol)
-                    r["beats_reference"] = bool(r["cost"] < ref["best_cost"] * (1 - MATCH))
-                    r["excess"] = (
-                        float(r["cost"] / ref["best_cost"] - 1)
-                        if np.isfinite(ref["best_cost"]) and ref["best_cost"] > 0
-                        else None
-                    )
-                rows.append(
-                    {
-                        "sim": sim,
-                        "state": k,
-                        "x0": [round(float(c), 6) for c in x0],
-                        "nc": nc,
-                        "reference": ref,
-                        "runs": runs,
-                    }
-                )
-                progress(
-                    f"sim {sim} state {k} Nc {nc}: reference {ref['best_cost']:.6g}, "
-                    f"{sum(r['matches'] for r in runs)}/{len(runs)} match, "
-                    f"{sum(r['beats_reference'] for r in runs)} beat it"
-                )
+        tasks += [(sim, k, x0, nc, seeds, ref_starts) for k, x0 in enumerate(x0s) for nc in ncs]
+    # every row is independent and seeded by its own indices: the result does not depend on --workers
+    with ProcessPoolExecutor(max_workers=workers) if workers > 1 else nullcontext() as pool:
+        rows_iter = pool.map(one_row, *zip(*tasks)) if pool else (one_row(*t) for t in tasks)
+        rows = []
+        for row in rows_iter:
+            rows.append(row)
+            runs = row["runs"]
+            progress(
+                f"sim {row['sim']} state {row['state']} Nc {row['nc']}: reference {row['reference']['best_cost']:.6g}, "
+                f"{sum(r['matches'] for r in runs)}/{len(runs)} match, "
+                f"{sum(r['beats_reference'] for r in runs)} beat it"
+            )
     all_runs = [r for row in rows for r in row["runs"]]
     excess = [r["excess"] for r in all_runs if r["excess"] is not None]
     matched = sum(r["matches"] for r in all_runs)
@@ -187,6 +188,7 @@ def run(sims, ncs, states: int, seeds, ref_starts: int, progress=print) -> dict:
         "max_relative_excess": max(excess) if excess else None,
         "summary": summary,
         "seconds": round(time.perf_counter() - start, 1),
+        "workers": workers,
     }
 
 
@@ -198,10 +200,11 @@ def main() -> None:
     parser.add_argument("--seed0", type=int, default=100, help="first seed of the search (held out: tuning used 0..4)")
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--ref-starts", type=int, default=200)
+    parser.add_argument("--workers", type=int, default=1, help="processes (rows are independent; default 1)")
     parser.add_argument("--json", help="write the result here")
     args = parser.parse_args()
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
-    out = run(args.sims, args.ncs, args.states, seeds, args.ref_starts)
+    out = run(args.sims, args.ncs, args.states, seeds, args.ref_starts, workers=args.workers)
     print(out["summary"])
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
