@@ -34,22 +34,29 @@ CHILD = r"""
 import json, sys, time
 import sympy as sp
 tool, vars_, fields, nc_max, construct = json.loads(sys.argv[1])
-from liealg.lie.fields import DriftlessSystem
+try:  # the rooms of this code; a checkout from before them has flat modules (--before)
+    from liealg.lie.fields import DriftlessSystem
+    from liealg.lie.filtration import generic_filtration
+    from liealg.chained_form import chained_form
+    from liealg.profile.horizon import ProfileSettings, horizon_profile
+except ImportError:
+    from liealg.fields import DriftlessSystem
+    from liealg.filtration import generic_filtration
+    from liealg.chained_form import chained_form
+    from liealg.horizon_profile import horizon_profile
+    from liealg.profile_data import ProfileSettings
 coords = tuple(sp.Symbol(v, real=True) for v in vars_.split(","))
 local = {c.name: c for c in coords}
 system = DriftlessSystem(coords, tuple(sp.Matrix([sp.sympify(e, locals=local) for e in f.split(",")]) for f in fields))
 t0, w0 = time.process_time(), time.perf_counter()
 if tool == "growth":
-    from liealg.lie.filtration import generic_filtration
     r = generic_filtration(system, seed=0)
     out = {"growth": list(r.growth)}
 elif tool == "chained":
-    from liealg.chained_form import chained_form
     r = chained_form(system, seed=0, construct=construct)
     t = r.transform
     out = {"convertible": r.convertible, "transform": None if t is None else bool(t.exact)}
 else:
-    from liealg.profile.horizon import ProfileSettings, horizon_profile
     point = {c: sp.Integer(0) for c in coords}
     p = horizon_profile(system, point, [], nc_max=nc_max, settings=ProfileSettings(seed=0))
     out = {"nc": p.rows[-1].nc if p.rows else 0, "all_targets": p.minimal_nc["all_targets"]}

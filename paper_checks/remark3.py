@@ -42,7 +42,7 @@ from liealg.car import (
     solve_three_moves_mp,
     theta_max_abs,
 )
-from liealg.car.rotation import FAMILIES, every_rotation, steering_inside
+from liealg.car.rotation import FAMILIES, RECORDED, every_rotation, steering_inside
 from liealg.car.rotation import PREC as COVER_PREC
 from liealg.car.search import search_symmetric
 from liealg.car.symmetry import (
@@ -447,6 +447,18 @@ def _rotation_cover():
     return [c.to_json() for c in covers], all(c.complete for c in covers), round(time.perf_counter() - start, 2)
 
 
+def _cover_source(covers: list) -> str:
+    """Where the boxes came from, per family: each was tested here either way."""
+    said = {
+        "recorded": f"the boxes recorded in liealg/car/{RECORDED}, each tested again",
+        "computed": "the boxes found by continuation here",
+    }
+    sources = [c["source"] for c in covers]
+    if len(set(sources)) == 1:
+        return said[sources[0]]
+    return "; ".join(f"family {k + 1}: {said[src]}" for k, src in enumerate(sources))
+
+
 def _chained_every_rotation() -> tuple:
     """Chained form (9), n = 4, Nc = 3: v = (1, -2, 1) and w solving A(v) w = (0, 1, 0); then (v, c w) reaches
     (0, 0, c, 0) for every c, checked in Q[c] (s is linear in w for fixed v, and s_1 = sum v = 0)."""
@@ -523,8 +535,8 @@ def check_r3_rotation(ctx: Context) -> Claim:
         },
         summary=(
             f"[0, π] covered by {boxes} parametric Krawczyk boxes ({len(covers)} families of exact rates, "
-            f"{COVER_PREC}-bit balls): for every Δθ in each interval a unique exact solution in its box, final φ = 0 "
-            f"exactly; [-π, 0) by the exact reflection u2 -> -u2; Δθ = 0 by the zero moves"
+            f"{COVER_PREC}-bit balls; {_cover_source(covers)}): for every Δθ in each interval a unique exact solution "
+            f"in its box, final φ = 0 exactly; [-π, 0) by the exact reflection u2 -> -u2; Δθ = 0 by the zero moves"
         )
         if covered
         else f"the cover stopped at {min(c['covered_to'] for c in covers):.4f}",

@@ -170,6 +170,22 @@ def test_benchmarks_page_flags_a_recording_made_with_other_code():
     assert "has changed since this recording" in gen._stale({"code_sha256": "0" * 64}, path)
 
 
+def test_a_recording_depends_on_the_modules_imported_by_name():
+    """The claims run imports its check modules by name (importlib over paper_checks.SECTIONS): a change in
+    any of them must mark the recording of bench_claims stale, so they are among its hashed files."""
+    spec = importlib.util.spec_from_file_location("record_measurements", DOCS / "_measurements" / "record.py")
+    record = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(record)
+    if not (DOCS.parent / "benchmarks" / "bench_claims.py").exists():
+        pytest.skip("no benchmark script to hash")
+    files = {p.relative_to(DOCS.parent).as_posix() for p in record.dependencies("benchmarks/bench_claims.py")}
+    import paper_checks
+
+    for name in paper_checks.SECTIONS:
+        assert name.replace(".", "/") + ".py" in files
+    assert "liealg/car/rotation.py" in files  # imported by a check module, transitively
+
+
 EXTENSIONS = sorted(p.stem for p in (DOCS / "_ext").glob("*.py"))
 
 

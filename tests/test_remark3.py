@@ -18,6 +18,7 @@ from liealg.car import (
     move_mp,
     moves_float,
     moves_mp,
+    rotation,
     solve_three_moves_float,
     solve_three_moves_mp,
     theta_max_abs,
@@ -338,3 +339,35 @@ def test_car_symmetries_are_exact_and_a_wrong_map_is_refused():
     assert not pushforward_identity(1, lambda z: (z[0], -z[1], z[2], z[3]), lambda a, b: a, lambda a, b: b, 1)
     l = sp.Symbol("l", positive=True)
     assert not pushforward_identity(l, lambda z: (z[0] / l, z[1] / l, z[2], z[3]), lambda a, b: a, lambda a, b: b, 1)
+
+
+# ---- R3-rotation's cover: recorded boxes are proposals, tested again -----------------------------
+def test_r3_rotation_recorded_cover_is_complete_and_abuts_from_0_to_pi():
+    """The recorded boxes (package data) of both families pass their Krawczyk tests again and abut exactly
+    from 0 to the float above π, so the claim's cover does not depend on finding them afresh."""
+    recorded = rotation.recorded_boxes()
+    assert len(recorded) == len(rotation.FAMILIES)
+    ends = []
+    for family, lo, hi in zip(rotation.FAMILIES, rotation.SPLIT, rotation.SPLIT[1:]):
+        boxes = recorded[(family.rates, lo, hi)]
+        res = rotation.replay(family, lo, hi, boxes)
+        assert res.complete and res.tests == len(boxes) and res.source == "recorded"
+        ends.append((res.boxes[0][0], res.covered_to))
+    assert ends[0][0] == 0.0 and ends[-1][1] > math.pi
+    assert all(a[1] == b[0] for a, b in zip(ends, ends[1:]))
+
+
+def test_r3_rotation_a_tampered_recorded_box_is_refused_and_the_family_covered_afresh():
+    """A recorded box moved off its root fails its test: the replay stops there, and every_rotation covers
+    that family by continuation instead (the verdict never rests on the file)."""
+    recorded = dict(rotation.recorded_boxes())
+    family, lo, hi = rotation.FAMILIES[0], rotation.SPLIT[0], rotation.SPLIT[1]
+    boxes = list(recorded[(family.rates, lo, hi)])
+    a, b, m1, m2, r1, r2 = boxes[5]
+    boxes[5] = (a, b, m1 + 20 * r1, m2, r1, r2)
+    stopped = rotation.replay(family, lo, hi, boxes)
+    assert not stopped.complete and stopped.covered_to == a and stopped.tests == 6
+    recorded[(family.rates, lo, hi)] = boxes
+    covers = rotation.every_rotation(recorded=recorded)
+    assert [c.source for c in covers] == ["computed", "recorded"]
+    assert all(c.complete for c in covers)

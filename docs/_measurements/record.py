@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
@@ -29,6 +30,8 @@ ROOT = HERE.parent.parent
 
 #: The packages of this repository whose modules a recording depends on when a benchmark imports them.
 PACKAGES = ("liealg", "paper_checks", "verify", "benchmarks")
+#: A string that names a module of these packages (``"paper_checks.appendix"``).
+_MODULE_NAME = re.compile(rf"(?:{'|'.join(PACKAGES)})(?:\.\w+)+")
 
 
 def _module_file(name: str) -> Path | None:
@@ -68,6 +71,9 @@ def _imports(path: Path) -> set[str]:
                 base = node.module or ""
             names.add(base)
             names.update(f"{base}.{alias.name}" for alias in node.names)
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and _MODULE_NAME.fullmatch(node.value):
+            # a module imported by name (importlib.import_module over a tuple of names, as paper_checks does)
+            names.add(node.value)
     out = set()
     for name in names:
         pieces = name.split(".")

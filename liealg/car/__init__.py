@@ -34,6 +34,8 @@ from .rotation import (
     cover,
     every_rotation,
     krawczyk_rotation,
+    recorded_boxes,
+    replay,
     rescaled_float,
     steering_inside,
 )
@@ -104,5 +106,7 @@ __all__ = [
     "cover",
     "CoverResult",
     "every_rotation",
+    "replay",
+    "recorded_boxes",
     "steering_inside",
 ]

@@ -20,15 +20,24 @@ with every term enclosed by ball arithmetic (``acb.integral``), proves, when ``K
 :func:`cover` chains such tests over an interval of angles, each box centred on a floating-point
 continuation of the root (which only proposes the boxes).  Negative angles follow from the exact
 reflection symmetry (``u2 -> -u2``), ``Δθ = 0`` from the zero controls.
+
+Finding the boxes (continuation, halving refused intervals) costs about 2.4 tests per box; testing
+given boxes costs one.  So :func:`every_rotation` first tests again (:func:`replay`) the boxes of a recorded
+cover (:data:`RECORDED`, package data written by ``benchmarks/bench_rotation_cover.py --write``):
+each recorded box is only a proposal, tested again here exactly as :func:`cover` tests it, and the
+intervals must abut from ``lo`` to ``hi``; a family whose recorded boxes do not all pass (other
+code, other rates) is covered afresh by :func:`cover`.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
+from importlib import resources
 from typing import Any
 
 import numpy as np
@@ -46,6 +55,9 @@ __all__ = [
     "cover",
     "CoverResult",
     "every_rotation",
+    "replay",
+    "recorded_boxes",
+    "RECORDED",
     "steering_inside",
 ]
 
@@ -280,6 +292,8 @@ class CoverResult:
     """``(ε_lo, ε_hi, â_1 mid, â_2 mid, rad_1, rad_2)`` of each proved box, in order."""
     tests: int = 0
     seconds: float = 0.0
+    source: str = "computed"
+    """``"computed"`` (found by :func:`cover`) or ``"recorded"`` (the boxes of :data:`RECORDED`, each tested again)."""
 
     @property
     def complete(self) -> bool:
@@ -294,6 +308,7 @@ class CoverResult:
             "boxes": len(self.boxes),
             "tests": self.tests,
             "seconds": round(self.seconds, 2),
+            "source": self.source,
             "largest_box_radius": max((max(b[4], b[5]) for b in self.boxes), default=None),
             "first_box": self.boxes[0] if self.boxes else None,
             "last_box": self.boxes[-1] if self.boxes else None,
@@ -369,11 +384,79 @@ def steering_inside(family: Family) -> bool:
         return all(abs(to_arb(p)) < arb.pi() / 2 for p in (Fraction(0), b1, b1 + b2))
 
 
-def every_rotation(deadline: float | None = None) -> list[CoverResult]:
+#: The package data file of the recorded cover (:func:`recorded_boxes`).
+RECORDED = "rotation_cover.json"
+
+
+def recorded_boxes() -> dict:
+    """The recorded cover: ``{(rates, lo, hi): boxes}`` from :data:`RECORDED` (empty when the file is absent
+    or unreadable: every family is then covered afresh).  Boxes are ``(ε_lo, ε_hi, â_1, â_2, rad_1, rad_2)``."""
+    try:
+        text = resources.files(__package__).joinpath(RECORDED).read_text(encoding="utf-8")
+        data = json.loads(text)
+        return {
+            (tuple(f["rates"]), float(f["interval"][0]), float(f["interval"][1])): [
+                tuple(float(v) for v in b) for b in f["boxes"]
+            ]
+            for f in data["families"]
+        }
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def replay(family: Family, lo: float, hi: float, boxes: Sequence, deadline: float | None = None) -> CoverResult:
+    """Test given boxes as :func:`cover` tests its own: the intervals must abut exactly from ``lo`` (each box
+    starts where the previous one ended) and each must pass its parametric Krawczyk test; the cover is proved
+    on ``[lo, covered_to]``, up to the first box that does not.
+
+    Examples
+    --------
+    A cover found on a short interval, replayed; the same boxes with a gap are refused at the gap:
+
+    >>> fam = FAMILIES[0]
+    >>> found = cover(fam, 0.0, 0.05)
+    >>> again = replay(fam, 0.0, 0.05, found.boxes)
+    >>> again.complete, again.source, again.tests == len(found.boxes)
+    (True, 'recorded', True)
+    >>> replay(fam, 0.0, 0.05, found.boxes[1:]).covered_to
+    0.0
+    """
+    start = time.perf_counter()
+    res = CoverResult(family, lo, hi, lo, source="recorded")
+    setup = _setup(family.u2())
+    u2s = family.u2()
+    for a, b, m1, m2, r1, r2 in boxes:
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        if a != res.covered_to or not a < b <= hi:
+            break
+        mid = np.array([m1, m2])
+        Y = np.linalg.inv(_jac_float(mid, (a + b) / 2, setup))
+        res.tests += 1
+        ok, _, _ = krawczyk_rotation(mid, (r1, r2), a, b, u2s, Y)
+        if not ok:
+            break
+        res.boxes.append((a, b, m1, m2, r1, r2))
+        res.covered_to = b
+    res.seconds = time.perf_counter() - start
+    return res
+
+
+def every_rotation(deadline: float | None = None, recorded: dict | None = None) -> list[CoverResult]:
     """The cover of every angle in ``[0, π]`` (:data:`FAMILIES` on the pieces of :data:`SPLIT`), one
-    :class:`CoverResult` per family; complete when each is (negative angles: the reflection symmetry)."""
+    :class:`CoverResult` per family; complete when each is (negative angles: the reflection symmetry).
+
+    Each family first replays its boxes of ``recorded`` (default :func:`recorded_boxes`; ``{}``: none);
+    one whose replay is not complete is covered afresh by :func:`cover`."""
+    recorded = recorded_boxes() if recorded is None else recorded
     out = []
     for family, lo, hi in zip(FAMILIES, SPLIT, SPLIT[1:]):
+        boxes = recorded.get((family.rates, lo, hi))
+        if boxes:
+            res = replay(family, lo, hi, boxes, deadline=deadline)
+            if res.complete:
+                out.append(res)
+                continue
         root = branch(family, family.at)  # polish the proposal at its own angle
         fam = Family(family.rates, family.at, tuple(root)) if root is not None else family
         out.append(cover(fam, lo, hi, deadline=deadline))
