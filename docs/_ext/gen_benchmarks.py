@@ -42,7 +42,7 @@ def files() -> list[Path]:
 #: Columns of one table at most (a wider record is split into tables that repeat its key columns).
 MAX_COLUMNS = 7
 #: Rows of one table at most (the JSON download has them all).
-MAX_ROWS = 40
+MAX_ROWS = 24
 
 
 def column_name(key: str) -> str:

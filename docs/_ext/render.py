@@ -437,10 +437,8 @@ def aligned_product(lhs: str, expr, width: int = 48) -> str:
 
 
 # --- evidence and measurements as tables ------------------------------------------------------
-_INTERNAL = re.compile(
-    r"\s*\((?:see )?issues? \d+(?:,? points? [\d.,\s-]+)?\)"
-    r"|\bissues? \d+(?:,? points? [\d.-]+)?:\s*"
-)
+_REF = r"issues? \d+(?:,? points? [\d.,\s-]+)?"
+_INTERNAL = re.compile(rf"\s*\((?:see )?{_REF}(?:;\s*{_REF})*\)" r"|\bissues? \d+(?:,? points? [\d.-]+)?:\s*")
 
 
 def public_title(text: str) -> str:
@@ -450,6 +448,8 @@ def public_title(text: str) -> str:
     'How many starts are needed'
     >>> public_title("CPU time of the first step (issue 10: at most a second).")
     'CPU time of the first step (at most a second).'
+    >>> public_title("Speed on a user's model (issue 11, point 5; issue 22, point 4): one step")
+    "Speed on a user's model: one step"
     """
     return " ".join(_INTERNAL.sub(lambda m: "" if m.group(0).lstrip().startswith("(") else "", str(text)).split())
 
