@@ -433,7 +433,7 @@ def replay(family: Family, lo: float, hi: float, boxes: Sequence, deadline: floa
         mid = np.array([m1, m2])
         Y = np.linalg.inv(_jac_float(mid, (a + b) / 2, setup))
         res.tests += 1
-        ok, _, _ = krawczyk_rotation(mid, (r1, r2), a, b, u2s, Y)
+        ok, _, _ = krawczyk_rotation((m1, m2), (r1, r2), a, b, u2s, Y)
         if not ok:
             break
         res.boxes.append((a, b, m1, m2, r1, r2))
