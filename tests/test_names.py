@@ -210,6 +210,10 @@ def _valid(name: str) -> bool:
     return True
 
 
+#: The package code of this checkout (not a virtual environment inside it, as README suggests: `.venv/`).
+PACKAGE_DIRS = tuple(os.path.join(ROOT, name) + os.sep for name in ("liealg", "paper_checks", "verify"))
+
+
 class _Recorder:
     """Records the name and the creating repository line of every plain ``sympy.Symbol`` made."""
 
@@ -219,11 +223,7 @@ class _Recorder:
     def __call__(self, original):
         def new(cls, name, **assumptions):
             if cls is sp.Symbol and name not in self.sites:
-                frames = [
-                    f
-                    for f in traceback.extract_stack()[:-1]
-                    if f.filename.startswith(ROOT) and os.sep + "tests" + os.sep not in f.filename
-                ]
+                frames = [f for f in traceback.extract_stack()[:-1] if f.filename.startswith(PACKAGE_DIRS)]
                 where = frames[-1] if frames else None
                 self.sites[name] = (os.path.relpath(where.filename, ROOT), where.lineno) if where else ("?", 0)
             return original(cls, name, **assumptions)
